@@ -1,5 +1,10 @@
-"""Versioned file contracts and atomic writes."""
+"""Versioned file contracts, restricted unpickling and atomic writes."""
 
 from r1opt.io.atomic import atomic_write_bytes, atomic_writer, code_version
+from r1opt.io.pickles import UnsafePickleError, safe_loads
+from r1opt.io.raw import RAW_VERSION, ContractError, RawMotion, RawTargets, load_raw, save_raw, validate_raw
 
-__all__ = ["atomic_write_bytes", "atomic_writer", "code_version"]
+__all__ = [
+    "atomic_write_bytes", "atomic_writer", "code_version", "UnsafePickleError", "safe_loads",
+    "RAW_VERSION", "ContractError", "RawMotion", "RawTargets", "load_raw", "save_raw", "validate_raw",
+]

@@ -1,0 +1,27 @@
+# r1opt: `make demo` runs the main job on the bundled demo, `make test` runs the test suite.
+# Both create the virtual environment .venv on first use (CPU only; never a CUDA build of torch).
+
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.r1opt-installed
+export MUJOCO_GL ?= egl
+
+.PHONY: setup demo test bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[dev]"
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+demo: setup
+	$(PY) -m r1opt.kinematics
+
+test: setup
+	$(PY) -m pytest -q
+
+clean:
+	rm -rf $(VENV) .pytest_cache .hypothesis

@@ -1,0 +1,112 @@
+"""The raw ``.pkl`` contract written by ``r1opt.retarget`` (``DESIGN.md``).
+
+A pickled dict of plain data and numpy arrays:
+
+``version`` (``"r1opt.raw/1"``), ``fps``, ``base_pose (T,3)`` [x, y, yaw], ``joint_names (18)``,
+``joint_pos (T,18)``, ``source`` (dict), ``meta`` (dict), and optionally ``targets``:
+``{"link_names": (L,), "poses": (T,L,7) position + wxyz}`` — the per-frame targets the IK solved for.
+"""
+
+from __future__ import annotations
+
+import pickle
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from r1opt.io.atomic import atomic_write_bytes
+from r1opt.io.pickles import safe_loads
+from r1opt.kinematics.joints import BODY_JOINTS
+
+RAW_VERSION = "r1opt.raw/1"
+
+
+class ContractError(ValueError):
+    """A file that does not follow its contract; the message names the file, the key and the expectation."""
+
+
+@dataclass(frozen=True)
+class RawTargets:
+    """Per-frame IK targets: link names (L) and poses (T, L, 7) = position (3) + wxyz quaternion (4)."""
+
+    link_names: tuple[str, ...]
+    poses: np.ndarray
+
+
+@dataclass(frozen=True)
+class RawMotion:
+    """A retargeted clip: planar base pose and 18 body joints per frame."""
+
+    fps: float
+    base_pose: np.ndarray  # (T, 3)
+    joint_pos: np.ndarray  # (T, 18), order BODY_JOINTS
+    source: dict = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
+    targets: RawTargets | None = None
+    joint_names: tuple[str, ...] = BODY_JOINTS
+
+    @property
+    def num_frames(self) -> int:
+        return self.base_pose.shape[0]
+
+    def to_dict(self) -> dict:
+        data = {
+            "version": RAW_VERSION, "fps": float(self.fps), "base_pose": self.base_pose,
+            "joint_names": list(self.joint_names), "joint_pos": self.joint_pos,
+            "source": self.source, "meta": self.meta,
+        }
+        if self.targets is not None:
+            data["targets"] = {"link_names": list(self.targets.link_names), "poses": self.targets.poses}
+        return data
+
+
+def _require(cond: bool, path: Path | str, key: str, expected: str, got) -> None:
+    if not cond:
+        raise ContractError(f"{path}: key '{key}': expected {expected}, got {got}")
+
+
+def validate_raw(data: dict, path: Path | str = "<raw>") -> RawMotion:
+    """Check a raw dict against the contract and build the :class:`RawMotion`."""
+    _require(isinstance(data, dict), path, "<root>", "a dict", type(data).__name__)
+    for key in ("version", "fps", "base_pose", "joint_names", "joint_pos"):
+        _require(key in data, path, key, "present", "missing")
+    _require(data["version"] == RAW_VERSION, path, "version", repr(RAW_VERSION), repr(data["version"]))
+    fps = data["fps"]
+    _require(isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0, path, "fps", "a positive number", fps)
+    base = np.asarray(data["base_pose"], dtype=float)
+    _require(base.ndim == 2 and base.shape[1] == 3 and base.shape[0] >= 1, path, "base_pose", "shape (T>=1, 3)", base.shape)
+    T = base.shape[0]
+    names = tuple(data["joint_names"])
+    _require(names == BODY_JOINTS, path, "joint_names", f"the 18 body joints {BODY_JOINTS}", names)
+    joints = np.asarray(data["joint_pos"], dtype=float)
+    _require(joints.shape == (T, 18), path, "joint_pos", f"shape ({T}, 18)", joints.shape)
+    for key, arr in (("base_pose", base), ("joint_pos", joints)):
+        _require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
+    targets = None
+    if data.get("targets") is not None:
+        t = data["targets"]
+        _require(isinstance(t, dict) and "link_names" in t and "poses" in t, path, "targets", "a dict with link_names and poses", type(t).__name__)
+        poses = np.asarray(t["poses"], dtype=float)
+        L = len(t["link_names"])
+        _require(poses.shape == (T, L, 7), path, "targets.poses", f"shape ({T}, {L}, 7)", poses.shape)
+        targets = RawTargets(tuple(t["link_names"]), poses)
+    return RawMotion(float(fps), base, joints, dict(data.get("source", {})), dict(data.get("meta", {})), targets)
+
+
+def save_raw(path: str | Path, raw: RawMotion) -> None:
+    """Write the raw contract atomically."""
+    validate_raw(raw.to_dict(), path)
+    atomic_write_bytes(path, pickle.dumps(raw.to_dict(), protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def load_raw(path: str | Path) -> RawMotion:
+    """Read a raw ``.pkl`` with the restricted unpickler and validate it."""
+    path = Path(path)
+    try:
+        data = safe_loads(path.read_bytes())
+    except FileNotFoundError:
+        raise ContractError(f"{path}: file not found") from None
+    except Exception as exc:  # any unpickling failure is a contract failure of this file
+        raise ContractError(f"{path}: not a readable raw pickle ({type(exc).__name__}: {exc})") from None
+    return validate_raw(data, path)

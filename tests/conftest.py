@@ -1,0 +1,36 @@
+"""Shared fixtures: the project's config and robot models, and the reference data beside the checkout."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from r1opt.config import load_config
+from r1opt.kinematics import RobotModel
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+REFERENCE_URDF = SHARED / "models" / "r1pro" / "r1pro_2025.urdf"
+CMU_BVH = SHARED / "motions" / "cmu_bvh"
+
+
+@pytest.fixture(scope="session")
+def cfg():
+    return load_config()
+
+
+@pytest.fixture(scope="session")
+def ik_robot(cfg) -> RobotModel:
+    return RobotModel.ik(cfg.robot.urdf)
+
+
+@pytest.fixture(scope="session")
+def full_robot(cfg) -> RobotModel:
+    return RobotModel.full(cfg.robot.urdf)
+
+
+@pytest.fixture(scope="session")
+def reference_urdf() -> Path:
+    if not REFERENCE_URDF.is_file():
+        pytest.skip(f"reference R1 Pro URDF not found at {REFERENCE_URDF} (../shared is absent)")
+    return REFERENCE_URDF

@@ -11,9 +11,9 @@ import hashlib
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -47,10 +47,27 @@ class RobotConfig(Section):
         return Path(value) if isinstance(value, str) else value
 
 
+class QPConfig(Section):
+    """``[qp]``: the differential-IK QP layer (``r1opt.qp``): backend, mode, damping, stopping rule."""
+
+    backend: str  # "proxsuite" (persistent dense workspaces) or a qpsolvers name, see r1opt.qp.BACKENDS
+    mode: Literal["weighted", "hierarchical"]
+    damping: float = Field(ge=0.0)  # λ of λ‖Δq‖²
+    error_damping: float = Field(ge=0.0)  # μ of the Levenberg–Marquardt term μ·(Σ w‖e‖²)·‖Δq‖²
+    hierarchy_tolerance: float = Field(gt=0.0)  # how far a higher level's linearised rows may move (m or rad)
+    limit_gain: float = Field(gt=0.0, le=1.0)  # ConfigurationLimit: fraction of the distance to a bound per step
+    dt: float = Field(gt=0.0)  # step duration (s) that turns velocity limits into step bounds
+    max_iterations: int = Field(ge=1)  # step-and-integrate iterations per solve_ik call
+    convergence_tolerance: float = Field(ge=0.0)  # stop once no level's error improves by more than this
+    solver_eps: float = Field(gt=0.0)  # absolute accuracy asked of every QP backend
+    solver_max_iter: int = Field(ge=1)  # iteration cap passed to the backends that have one
+
+
 class Config(Section):
     """The whole file: one field per section."""
 
     robot: RobotConfig
+    qp: QPConfig
 
 
 def _resolve_paths(section: BaseModel, base: Path) -> BaseModel:

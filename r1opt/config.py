@@ -11,9 +11,9 @@ import hashlib
 import json
 import sys
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -63,11 +63,201 @@ class QPConfig(Section):
     solver_max_iter: int = Field(ge=1)  # iteration cap passed to the backends that have one
 
 
+class HumanConfig(Section):
+    """``[human]``: human motion input (``r1opt.human``, paper §5): rates, canonical body, BVH joint maps."""
+
+    target_fps: float = Field(gt=0.0)  # resampling rate of every clip (paper §5.2: 30 Hz)
+    center: bool  # planar centering: subtract the first-frame pelvis position (paper §5.2)
+    canonical_beta: list[float]  # β_can of canonical-shape SMPL-X/SMPL-H FK (paper §5.1), zero-padded
+    # canonical rest offset (m) of every non-root SMPL-X body joint from its parent, in the canonical
+    # rest frame (facing +x, z up, left +y); its norm is the canonical segment length used for BVH
+    canonical_offsets: dict[str, list[float]]
+    rest_pelvis_height: float = Field(gt=0.0)  # pelvis height (m) of the canonical standing rest pose
+    bvh_up_axis: Literal["x", "y", "z"]  # world up axis of BVH files (Y-up for CMU, LAFAN1, Mixamo)
+    bvh_units: dict[str, float]  # candidate BVH length units: metres per file unit
+    standing_height_range: list[float]  # [min, max] plausible rest joint span (m) that identifies the unit
+    calibration_jump_deg: float = Field(gt=0.0)  # frame 0 is a calibration T-pose if a joint jumps this much to frame 1
+    bvh_joint_maps: dict[str, dict[str, str]]  # map name -> {SMPL-X joint: BVH joint}; first complete match wins
+
+    @field_validator("canonical_offsets")
+    @classmethod
+    def _offsets_cover_the_body(cls, value: dict[str, list[float]]) -> dict[str, list[float]]:
+        from r1opt.human.motion import SMPLX_BODY_JOINTS
+
+        expected = set(SMPLX_BODY_JOINTS[1:])
+        if set(value) != expected:
+            raise ValueError(f"expected one offset per non-root SMPL-X body joint; missing "
+                             f"{sorted(expected - set(value))}, unknown {sorted(set(value) - expected)}")
+        if any(len(v) != 3 for v in value.values()):
+            raise ValueError("every offset must be a 3-vector [x, y, z] in metres")
+        return value
+
+    @field_validator("bvh_joint_maps")
+    @classmethod
+    def _maps_cover_the_body(cls, value: dict[str, dict[str, str]]) -> dict[str, dict[str, str]]:
+        from r1opt.human.motion import SMPLX_BODY_JOINTS
+
+        for name, mapping in value.items():
+            if set(mapping) != set(SMPLX_BODY_JOINTS):
+                raise ValueError(f"map '{name}' must name a BVH joint for each of the 22 SMPL-X body joints; "
+                                 f"missing {sorted(set(SMPLX_BODY_JOINTS) - set(mapping))}, "
+                                 f"unknown {sorted(set(mapping) - set(SMPLX_BODY_JOINTS))}")
+        return value
+
+    @field_validator("standing_height_range")
+    @classmethod
+    def _is_a_range(cls, value: list[float]) -> list[float]:
+        if len(value) != 2 or not 0.0 < value[0] < value[1]:
+            raise ValueError("expected [min, max] with 0 < min < max")
+        return value
+
+
+def _array_to_tuple(value: Any) -> Any:
+    """TOML arrays arrive as lists; fixed-length config vectors are tuples."""
+    return tuple(value) if isinstance(value, list) else value
+
+
+#: three positive numbers per planar base coordinate (v_x, v_y, ω) or (x, y, yaw), a TOML array
+_Positive = Annotated[float, Field(gt=0.0)]
+_NonNegative = Annotated[float, Field(ge=0.0)]
+Positive3 = Annotated[tuple[_Positive, _Positive, _Positive], BeforeValidator(_array_to_tuple)]
+NonNegative3 = Annotated[tuple[_NonNegative, _NonNegative, _NonNegative], BeforeValidator(_array_to_tuple)]
+
+
+class DecoderConfig(Section):
+    """``[planner.decoder]``: three-wheel inversion bounds and speed hysteresis (paper §9.2–9.3)."""
+
+    s_on: float = Field(gt=0.0)  # m/s: a wheel's contact speed at or above which it steers (h = 1)
+    s_off: float = Field(gt=0.0)  # m/s: at or below which its steering is held (h = 0)
+    steer_rate_max: float = Field(gt=0.0)  # rad/s: |Δφ|/Δt bound (also capped by the URDF velocity limit)
+    wheel_rate_max: float = Field(gt=0.0)  # rad/s: rolling-rate bound
+    wheel_acc_max: float = Field(gt=0.0)  # rad/s²: |Δφ̇_roll|/Δt bound
+
+    @model_validator(mode="after")
+    def _hysteresis_order(self) -> "DecoderConfig":
+        if self.s_off >= self.s_on:
+            raise ValueError(f"s_off ({self.s_off}) must be below s_on ({self.s_on})")
+        return self
+
+
+class MpcConfig(Section):
+    """``[planner.mpc]``: CasADi receding-horizon base-twist planner."""
+
+    horizon: int = Field(ge=2)  # prediction steps N
+    pose_weight: NonNegative3  # Q on (x, y, yaw) pose error
+    twist_weight: NonNegative3  # R on base-frame twist error to the reference twist
+    accel_weight: Positive3  # S on the twist change per second (keeps the problem strictly convex)
+    solver: str  # nlpsol plugin (ipopt, fatrop) or conic plugin used by sqpmethod (qrqp, osqp, proxqp, hpipm, piqp, ...)
+    sqp_iterations: int = Field(ge=1)  # SQP iterations per step when solver is a conic plugin (1 = real-time iteration)
+
+
+class TimeScalingConfig(Section):
+    """``[planner.toppra]``: TOPP-RA re-parameterisation of references the base cannot follow at speed."""
+
+    body_acc_max: float = Field(gt=0.0)  # rad/s², every torso/arm joint
+    max_slowdown: float = Field(ge=1.0)  # duration ratio beyond which a clip is marked infeasible
+    tolerance: float = Field(ge=0.0)  # relative slack of the at-speed feasibility check
+
+
+class PlannerConfig(Section):
+    """``[planner]``: base-twist planning (paper §9.1), decoder, MPC and time scaling."""
+
+    kind: Literal["reactive", "mpc"]
+    twist_max: Positive3  # |v_x|, |v_y| (m/s), |ω| (rad/s), base frame
+    accel_max: Positive3  # |Δv_x|/Δt, |Δv_y|/Δt (m/s²), |Δω|/Δt (rad/s²)
+    kp: NonNegative3  # feedback gains on the base-frame pose error (1/s)
+    feedback_max: Positive3  # bound on each feedback term K_p·e (m/s, m/s, rad/s)
+    lpf_cutoff_hz: float = Field(gt=0.0)  # first-order low-pass cutoff on the saturated twist
+    decoder: DecoderConfig
+    mpc: MpcConfig
+    toppra: TimeScalingConfig
+
+
+class TaskConfig(Section):
+    """One ``[[retarget.tasks]]`` row (paper Appendix A): a robot link tracking a scaled human joint.
+
+    ``stage1`` / ``stage2`` are the ``(w_p, w_R)`` weight pairs of the two task tables; ``priority`` is
+    the level in hierarchical mode (1 = highest). ``local_scale``: a triple is the three-axis shoulder
+    scale from the root, a scalar (one-element list) the segment scale from ``parent`` (paper §6.2).
+    ``rest_rotation`` (wxyz) is the link's world orientation when the human is in the canonical rest
+    pose (T-pose): the target orientation is ``R_human · R_rest``.
+    """
+
+    link: str
+    human: str
+    human_scale: float = Field(gt=0.0)
+    stage1: list[float] = Field(min_length=2, max_length=2)
+    stage2: list[float] = Field(min_length=2, max_length=2)
+    priority: int = Field(ge=1)
+    rest_rotation: list[float] = Field(min_length=4, max_length=4)
+    parent: str | None = None
+    local_scale: list[float] | None = None
+    arm: bool = False  # re-solved by the arm-only pass after the torso override (paper §7.3)
+
+    @model_validator(mode="after")
+    def _check(self) -> "TaskConfig":
+        if self.local_scale is not None and len(self.local_scale) not in (1, 3):
+            raise ValueError("local_scale must have 1 (segment scale) or 3 (shoulder x, y, z scale) entries")
+        if self.parent is not None and (self.local_scale is None or len(self.local_scale) != 1):
+            raise ValueError("a task with a parent needs a one-element local_scale")
+        if min(self.stage1 + self.stage2) < 0:
+            raise ValueError("task weights must be >= 0")
+        return self
+
+
+class SquatConfig(Section):
+    """``[retarget.squat]``: continuous torso substitution (paper §7, eqs. of h_t, α, ρ, q_torso)."""
+
+    h_mid: float  # m: pelvis–knee height at which the raw activation is 1/2
+    sigma: float = Field(gt=0.0)  # m: sigmoid width
+    ema_beta: float = Field(gt=0.0, le=1.0)  # α_t = β α_raw + (1 − β) α_{t−1}
+    guard: float = Field(ge=0.0, lt=1.0)  # α_guard
+    ramp: float = Field(gt=0.0)  # α_ramp: ρ = clip((α − α_guard) / α_ramp, 0, 1)
+    torso_posture: list[float] = Field(min_length=3, max_length=3)  # q_squat_max of torso joints 1–3 (rad)
+
+
+class YawSafeguardConfig(Section):
+    """``[retarget.yaw]``: keep global yaw in the base, not in torso_joint4 (paper §6.3)."""
+
+    enabled: bool
+    max_torso_yaw: float = Field(ge=0.0)  # rad: |torso_joint4 − human chest-relative yaw| tolerated before correction
+
+
+class RetargetConfig(Section):
+    """``[retarget]``: the per-sequence algorithm (paper Algorithm 1) and its task tables."""
+
+    root_human: str  # the human joint whose scaled position is the root of every target (pelvis)
+    arm_scaling: Literal["shoulder_rooted", "uniform"]  # paper §6.2, or the pelvis-rooted ablation
+    output_ema: float = Field(gt=0.0, le=1.0)  # weight of the new frame in the optional EMA of the saved sequence (1 = off)
+    tasks: list[TaskConfig] = Field(min_length=1)
+    squat: SquatConfig
+    yaw: YawSafeguardConfig
+
+
+class EvalConfig(Section):
+    """``[eval]``: the link groups of the paper's metrics table (§10.2, Table gmr_baseline)."""
+
+    torso_links: list[str] = Field(min_length=1)  # ground-referenced torso error, averaged over these
+    shoulder_links: list[str] = Field(min_length=1)  # left, right
+    elbow_links: list[str] = Field(min_length=1)  # same sides and order as shoulder_links
+    wrist_links: list[str] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _sides(self) -> "EvalConfig":
+        if not len(self.shoulder_links) == len(self.elbow_links) == len(self.wrist_links):
+            raise ValueError("shoulder_links, elbow_links and wrist_links must list the same sides")
+        return self
+
+
 class Config(Section):
     """The whole file: one field per section."""
 
     robot: RobotConfig
     qp: QPConfig
+    human: HumanConfig
+    planner: PlannerConfig
+    retarget: RetargetConfig
+    eval: EvalConfig
 
 
 def _resolve_paths(section: BaseModel, base: Path) -> BaseModel:

@@ -1,0 +1,89 @@
+"""The human ``.npz`` file: a saved :class:`HumanMotion`, so any later stage can re-run without the source.
+
+Keys (``np.savez``, no pickled objects): ``version`` (``"r1opt.human/1"``), ``fps`` (scalar),
+``joint_names`` (J,) str, ``positions`` (T, J, 3) m, ``rotations`` (T, J, 4) wxyz unit quaternions,
+``source_json`` (the ``source`` dict as a JSON string).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+from r1opt.human.errors import HumanInputError, require
+from r1opt.human.motion import HumanMotion
+from r1opt.io import atomic_write_bytes
+
+HUMAN_VERSION = "r1opt.human/1"
+_KEYS = ("version", "fps", "joint_names", "positions", "rotations", "source_json")
+_READ_ERRORS = (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error, KeyError)
+
+
+def save_human(path: str | Path, motion: HumanMotion) -> None:
+    """Write ``motion`` to ``path`` atomically (a crash leaves no partial file)."""
+    buffer = io.BytesIO()
+    np.savez(buffer, version=np.str_(HUMAN_VERSION), fps=np.float64(motion.fps),
+             joint_names=np.array(motion.joint_names, dtype=str),
+             positions=np.asarray(motion.positions, dtype=np.float64),
+             rotations=np.asarray(motion.rotations, dtype=np.float64),
+             source_json=np.str_(json.dumps(motion.source, sort_keys=True, default=str)))
+    atomic_write_bytes(path, buffer.getvalue())
+
+
+def _read_arrays(path: Path) -> dict[str, np.ndarray]:
+    """All contract keys of the archive, read with ``allow_pickle=False``; unreadable files raise."""
+    try:
+        archive = np.load(path, allow_pickle=False)
+        require(isinstance(archive, np.lib.npyio.NpzFile), path, "<file>", "an .npz archive", "an .npy array")
+        with archive:
+            for key in _KEYS:
+                require(key in archive.files, path, key, "present", "missing")
+            return {key: archive[key] for key in _KEYS}
+    except HumanInputError:
+        raise
+    except FileNotFoundError:
+        raise HumanInputError(f"{path}: field '<file>': expected an existing file, got no such file") from None
+    except _READ_ERRORS as exc:
+        raise HumanInputError(f"{path}: field '<file>': expected a readable .npz archive, got {exc!r}") from None
+
+
+def load_human(path: str | Path) -> HumanMotion:
+    """Read and validate a human ``.npz``; bad content raises :class:`HumanInputError` naming the key."""
+    path = Path(path)
+    data = _read_arrays(path)
+    version = data["version"]
+    require(version.shape == () and version.dtype.kind == "U" and str(version) == HUMAN_VERSION,
+            path, "version", repr(HUMAN_VERSION), repr(version))
+    fps = data["fps"]
+    require(fps.shape == () and fps.dtype.kind in "fiu" and np.isfinite(fps) and fps > 0,
+            path, "fps", "a positive finite scalar frame rate", repr(fps))
+    names = data["joint_names"]
+    require(names.ndim == 1 and names.dtype.kind == "U" and len(set(names.tolist())) == len(names) > 0
+            and "pelvis" in names, path, "joint_names", "unique joint names (J,) including 'pelvis'",
+            repr(names)[:200])
+    J = len(names)
+    positions, rotations = data["positions"], data["rotations"]
+    for key, arr, width in (("positions", positions, 3), ("rotations", rotations, 4)):
+        require(arr.dtype.kind == "f" and arr.ndim == 3 and arr.shape[0] >= 1 and arr.shape[1:] == (J, width),
+                path, key, f"a float array of shape (T>=1, {J}, {width})", f"{arr.dtype} {arr.shape}")
+        require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
+    require(rotations.shape[0] == positions.shape[0], path, "rotations",
+            f"{positions.shape[0]} frames like positions", rotations.shape[0])
+    norms = np.linalg.norm(rotations, axis=-1)
+    require(bool(np.all(np.abs(norms - 1.0) < 1e-3)), path, "rotations", "unit quaternions (wxyz)",
+            f"norms in [{norms.min():.4g}, {norms.max():.4g}]")
+    source_json = data["source_json"]
+    require(source_json.shape == () and source_json.dtype.kind == "U", path, "source_json", "a JSON string",
+            repr(source_json.dtype))
+    try:
+        source = json.loads(str(source_json))
+    except json.JSONDecodeError as exc:
+        raise HumanInputError(f"{path}: field 'source_json': expected a JSON object, got {exc}") from None
+    require(isinstance(source, dict), path, "source_json", "a JSON object", type(source).__name__)
+    return HumanMotion(fps=float(fps), joint_names=tuple(names.tolist()), positions=positions.astype(np.float64),
+                       rotations=rotations / norms[..., None], source=source)

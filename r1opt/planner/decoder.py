@@ -1,0 +1,137 @@
+"""Three-wheel swerve decoder: base twist → steering angles and rolling rates (paper §9.2–9.3).
+
+For a base-frame twist ``(v_x, v_y, ω)`` and wheel contact point ``(x_i, y_i)`` in the base frame,
+the contact-point velocity is ``v_i = (v_x − ω y_i, v_y + ω x_i)``; the wheel steers to
+``φ_i = atan2(v_i,y, v_i,x)`` and rolls at ``φ̇_i = ‖v_i‖ / r_w``.
+
+Per frame and per wheel (vectorised over the three wheels):
+
+* **hysteresis** on the contact speed ``s_i = ‖v_i‖``: ``h_i = 1`` if ``s_i ≥ s_on``, ``0`` if
+  ``s_i ≤ s_off``, else the previous ``h_i``. The paper gates on the base's linear speed; gating on
+  each contact point's speed is the same for a pure translation and also steers the wheels when the
+  base spins in place (zero linear speed, non-zero contact speeds).
+* **equivalent representation**: among ``φ_i + kπ`` (rolling sign ``(−1)^k``) inside the steering
+  joint limits, the one nearest the previous steering target; the steering joint is limited, so the
+  distance is measured in joint space (it equals the wrapped distance away from the limits).
+  With ``h_i = 0`` the previous target is held.
+* **bounds**: the steering command moves towards the target by at most ``φ̇_max Δt`` per frame and
+  stays within the joint limits; the rolling rate is the contact velocity projected on the wheel's
+  actual heading, ``(v_i · [cos φ_i, sin φ_i]) / r_w`` (``±‖v_i‖/r_w`` once aligned), moved by at
+  most ``a_w,max Δt`` per frame and clipped to ``±φ̇_roll,max``.
+
+The initial steering target is the direction of each wheel's first moving frame, so a clip starts
+with aligned wheels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from r1opt.config import DecoderConfig
+from r1opt.kinematics import STEER_JOINTS, RobotModel
+
+_HALF_TURNS = np.arange(-2, 3)  # k in φ + kπ
+
+
+@dataclass(frozen=True)
+class WheelGeometry:
+    """Contact points (3, 2) in the base frame, wheel radius and steering limits, from the robot model."""
+
+    contacts: np.ndarray  # (3, 2) x_i, y_i (m)
+    radius: float  # r_w (m)
+    steer_lower: np.ndarray  # (3,) rad
+    steer_upper: np.ndarray  # (3,) rad
+    steer_rate_limit: np.ndarray  # (3,) rad/s, URDF velocity limit
+
+    @classmethod
+    def from_model(cls, robot: RobotModel) -> "WheelGeometry":
+        """Wheel contacts at the neutral configuration (base at the world origin, so world = base frame)."""
+        robot.update(robot.neutral())
+        q_index = [robot.joint_q_index(name) for name in STEER_JOINTS]
+        v_index = [robot.joint_v_index(name) for name in STEER_JOINTS]
+        lower, upper = robot.position_limits()
+        return cls(robot.wheel_contact_points()[:, :2].copy(), robot.wheel_radius,
+                   lower[q_index], upper[q_index], robot.velocity_limits()[v_index])
+
+    def contact_velocities(self, twist: np.ndarray) -> np.ndarray:
+        """(..., 3, 2) contact-point velocities ``v_i = (v_x − ω y_i, v_y + ω x_i)`` of (..., 3) twists."""
+        twist = np.asarray(twist)[..., None, :]
+        x, y = self.contacts[:, 0], self.contacts[:, 1]
+        return np.stack([twist[..., 0] - twist[..., 2] * y, twist[..., 1] + twist[..., 2] * x], axis=-1)
+
+    def twist_from_wheels(self, steer: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        """(..., 3) least-squares twist from (..., 3) steering angles and rolling rates.
+
+        Each wheel contributes ``r φ̇_i [cos φ_i, sin φ_i] = A_i ξ`` with ``A_i = [[1, 0, −y_i], [0, 1, x_i]]``;
+        the stacked 6×3 system is solved with its pseudo-inverse.
+        """
+        velocity = self.radius * rate[..., None] * np.stack([np.cos(steer), np.sin(steer)], axis=-1)
+        x, y = self.contacts[:, 0], self.contacts[:, 1]
+        rows = np.stack([np.stack([np.ones(3), np.zeros(3), -y], -1), np.stack([np.zeros(3), np.ones(3), x], -1)], 1)
+        return velocity.reshape(*velocity.shape[:-2], 6) @ np.linalg.pinv(rows.reshape(6, 3)).T
+
+
+@dataclass(frozen=True)
+class WheelCommands:
+    """Per-frame steering targets (T, 3) rad, rolling rates (T, 3) rad/s and hysteresis state (T, 3)."""
+
+    steer: np.ndarray
+    rate: np.ndarray
+    moving: np.ndarray
+
+    def roll_angle(self, dt: float) -> np.ndarray:
+        """(T, 3) rolling joint angles: the integral of the rate, zero at the first frame."""
+        return np.vstack([np.zeros((1, 3)), np.cumsum(self.rate[:-1] * dt, axis=0)])
+
+
+class WheelDecoder:
+    """Stateful frame-by-frame decoding of base twists into the six wheel commands."""
+
+    def __init__(self, geometry: WheelGeometry, config: DecoderConfig, dt: float):
+        self.geometry = geometry
+        self.config = config
+        self.dt = dt
+        self.steer_step = np.minimum(config.steer_rate_max, geometry.steer_rate_limit) * dt
+        self.rate_step = config.wheel_acc_max * dt
+
+    def _nearest_equivalent(self, heading: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        """Per wheel, the angle among ``heading + kπ`` within the steering limits nearest ``previous``."""
+        candidates = heading[:, None] + np.pi * _HALF_TURNS[None, :]
+        inside = (candidates >= self.geometry.steer_lower[:, None]) & (candidates <= self.geometry.steer_upper[:, None])
+        distance = np.where(inside, np.abs(candidates - previous[:, None]), np.inf)
+        return candidates[np.arange(3), np.argmin(distance, axis=1)]
+
+    def _initial_target(self, velocity: np.ndarray, speed: np.ndarray) -> np.ndarray:
+        """Each wheel's heading at its first frame with ``s_i ≥ s_on`` (0 for a wheel that never moves)."""
+        moving = speed >= self.config.s_on
+        first = np.argmax(moving, axis=0)
+        heading = np.arctan2(velocity[first, np.arange(3), 1], velocity[first, np.arange(3), 0])
+        return self._nearest_equivalent(np.where(moving.any(axis=0), heading, 0.0), np.zeros(3))
+
+    def _rolling_rate(self, velocity: np.ndarray, steer: np.ndarray) -> np.ndarray:
+        """Contact velocity (3, 2) projected on the wheel heading, over the radius: ``(v_i · [cos φ, sin φ]) / r_w``."""
+        return (velocity[:, 0] * np.cos(steer) + velocity[:, 1] * np.sin(steer)) / self.geometry.radius
+
+    def decode(self, twist: np.ndarray) -> WheelCommands:
+        """Decode (T, 3) base-frame twists into :class:`WheelCommands`."""
+        cfg, geometry = self.config, self.geometry
+        velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
+        speed = np.linalg.norm(velocity, axis=-1)
+        heading = np.arctan2(velocity[..., 1], velocity[..., 0])
+        T = len(twist)
+        steer, rate, moving = np.empty((T, 3)), np.empty((T, 3)), np.empty((T, 3), dtype=bool)
+        target = command = self._initial_target(velocity, speed)
+        active = speed[0] >= cfg.s_on
+        rolling = np.clip(self._rolling_rate(velocity[0], command), -cfg.wheel_rate_max, cfg.wheel_rate_max)
+        for t in range(T):
+            active = np.where(speed[t] >= cfg.s_on, True, np.where(speed[t] <= cfg.s_off, False, active))
+            target = np.where(active, self._nearest_equivalent(heading[t], target), target)
+            command = np.clip(command + np.clip(target - command, -self.steer_step, self.steer_step),
+                              geometry.steer_lower, geometry.steer_upper)
+            wanted = self._rolling_rate(velocity[t], command)
+            rolling = np.clip(rolling + np.clip(wanted - rolling, -self.rate_step, self.rate_step),
+                              -cfg.wheel_rate_max, cfg.wheel_rate_max)
+            steer[t], rate[t], moving[t] = command, rolling, active
+        return WheelCommands(steer, rate, moving)

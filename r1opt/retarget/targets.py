@@ -52,7 +52,7 @@ def heading_rotations(rotations_wxyz: np.ndarray) -> np.ndarray:
     """(T, 3, 3) rotations about z by the yaw of each frame's x-axis projected on the ground."""
     R = Rotation.from_quat(wxyz_to_xyzw(rotations_wxyz)).as_matrix()
     yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
-    return Rotation.from_euler("z", yaw).as_matrix()
+    return Rotation.from_euler("z", yaw[:, None]).as_matrix()
 
 
 def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:

@@ -1,0 +1,115 @@
+"""Retargeting error metrics with the paper's definitions (§10.2, Table gmr_baseline).
+
+Against the transformed human targets the IK solved for (the raw file's ``targets``), per frame:
+
+* ground-referenced position error  ``‖p_link − p*_link‖``;
+* ground-referenced rotation error  ``∠(R_linkᵀ R*_link) = ‖log(R_linkᵀ R*_link)‖`` (degrees);
+* shoulder-relative position error  ``‖(p_j − p_shoulder) − (p*_j − p*_shoulder)‖`` for elbow, wrist.
+
+Per motion each category is the mean over its frames and links (torso over the torso links, shoulder
+over both shoulders, elbow/wrist over both sides); a set of motions is then macro-averaged: each
+motion contributes its own mean, and mean / std / range are over the per-motion means.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from r1opt.config import EvalConfig
+from r1opt.io.raw import RawMotion
+from r1opt.kinematics.robot import RobotModel
+
+#: metric name -> unit, in the order of the paper's table
+METRICS: dict[str, str] = {
+    "torso_ground_pos": "m", "torso_ground_rot": "deg",
+    "shoulder_ground_pos": "m", "shoulder_ground_rot": "deg",
+    "elbow_shoulder_pos": "m", "elbow_ground_rot": "deg",
+    "wrist_shoulder_pos": "m", "wrist_ground_rot": "deg",
+}
+
+
+@dataclass(frozen=True)
+class LinkTrajectories:
+    """Robot link poses and their targets over a clip: positions (T, L, 3), rotations (T, L, 3, 3)."""
+
+    link_names: tuple[str, ...]
+    robot_pos: np.ndarray
+    robot_rot: np.ndarray
+    target_pos: np.ndarray
+    target_rot: np.ndarray
+
+    def column(self, link: str) -> int:
+        return self.link_names.index(link)
+
+
+def link_trajectories(raw: RawMotion, robot: RobotModel) -> LinkTrajectories:
+    """FK of every target link of ``raw`` at every frame, next to its targets."""
+    if raw.targets is None:
+        raise ValueError("raw motion has no 'targets': metrics need the targets the IK solved for")
+    links = raw.targets.link_names
+    T, L = raw.num_frames, len(links)
+    pos, rot = np.empty((T, L, 3)), np.empty((T, L, 3, 3))
+    for t in range(T):
+        robot.update(robot.configuration(raw.base_pose[t], raw.joint_pos[t]))
+        for k, link in enumerate(links):
+            M = robot.frame_placement(link)
+            pos[t, k], rot[t, k] = M.translation, M.rotation
+    poses = raw.targets.poses
+    target_rot = Rotation.from_quat(np.roll(poses[..., 3:], -1, axis=-1).reshape(-1, 4)).as_matrix().reshape(T, L, 3, 3)
+    return LinkTrajectories(links, pos, rot, poses[..., :3], target_rot)
+
+
+def rotation_error_deg(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
+    """Angle of ``Rᵀ R*`` in degrees, elementwise over leading axes."""
+    rel = np.einsum("...ji,...jk->...ik", R, R_target)
+    return np.degrees(Rotation.from_matrix(rel.reshape(-1, 3, 3)).magnitude()).reshape(R.shape[:-2])
+
+
+def motion_metrics(traj: LinkTrajectories, cfg: EvalConfig) -> dict[str, float]:
+    """The eight per-motion category means of :data:`METRICS`."""
+    def cols(links):
+        return [traj.column(l) for l in links]
+    pos_err = np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1)  # (T, L)
+    rot_err = rotation_error_deg(traj.robot_rot, traj.target_rot)  # (T, L)
+    shoulders = cols(cfg.shoulder_links)
+    def shoulder_relative(links):
+        c = cols(links)
+        d_robot = traj.robot_pos[:, c] - traj.robot_pos[:, shoulders]
+        d_target = traj.target_pos[:, c] - traj.target_pos[:, shoulders]
+        return float(np.linalg.norm(d_robot - d_target, axis=-1).mean())
+    return {
+        "torso_ground_pos": float(pos_err[:, cols(cfg.torso_links)].mean()),
+        "torso_ground_rot": float(rot_err[:, cols(cfg.torso_links)].mean()),
+        "shoulder_ground_pos": float(pos_err[:, shoulders].mean()),
+        "shoulder_ground_rot": float(rot_err[:, shoulders].mean()),
+        "elbow_shoulder_pos": shoulder_relative(cfg.elbow_links),
+        "elbow_ground_rot": float(rot_err[:, cols(cfg.elbow_links)].mean()),
+        "wrist_shoulder_pos": shoulder_relative(cfg.wrist_links),
+        "wrist_ground_rot": float(rot_err[:, cols(cfg.wrist_links)].mean()),
+    }
+
+
+@dataclass(frozen=True)
+class MetricSummary:
+    """Macro-average of one metric over motions."""
+
+    name: str
+    unit: str
+    mean: float
+    std: float
+    low: float
+    high: float
+
+
+def macro_average(per_motion: list[dict[str, float]]) -> list[MetricSummary]:
+    """Mean, population std and range over the per-motion means (each motion weighs the same)."""
+    if not per_motion:
+        raise ValueError("no motions to average")
+    out = []
+    for name, unit in METRICS.items():
+        values = np.array([m[name] for m in per_motion])
+        out.append(MetricSummary(name, unit, float(values.mean()), float(values.std()), float(values.min()), float(values.max())))
+    return out

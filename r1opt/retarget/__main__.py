@@ -1,0 +1,79 @@
+"""``python -m r1opt.retarget CLIP [-o OUT.pkl] [--config F] [--solver NAME] [--body-model P]``
+
+Retarget a human clip (AMASS SMPL-X/SMPL-H ``.npz``, ``.bvh``, or a human ``.npz`` of
+``python -m r1opt.human``) onto the R1 Pro and write the raw ``.pkl`` contract. ``--demo`` runs on the
+demo clip made by our own code (walk a curve, reach, bend, squat).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from r1opt.config import Config, ConfigError, load_config
+from r1opt.human import make_demo_motion
+from r1opt.io.raw import ContractError, RawMotion, save_raw
+from r1opt.qp import BACKENDS
+from r1opt.retarget.pipeline import retarget_motion
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="python -m r1opt.retarget", description=__doc__.splitlines()[0])
+    parser.add_argument("clip", nargs="?", help="input clip (.npz AMASS / human, .bvh)")
+    parser.add_argument("-o", "--output", help="raw .pkl to write (default: <clip stem>_r1pro.pkl here)")
+    parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
+    parser.add_argument("--solver", help=f"QP backend, overrides qp.backend: {', '.join(BACKENDS)}")
+    parser.add_argument("--mode", choices=("weighted", "hierarchical"), help="overrides qp.mode")
+    parser.add_argument("--arm-scaling", choices=("shoulder_rooted", "uniform"), help="overrides retarget.arm_scaling")
+    parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
+    parser.add_argument("--demo", action="store_true", help="retarget the built-in demo clip")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    if (args.clip is None) == (not args.demo):
+        parser.error("give a CLIP or --demo (not both)")
+    return args
+
+
+def effective_config(args: argparse.Namespace) -> Config:
+    """The config file with the command-line overrides applied (they enter the config hash)."""
+    cfg = load_config(args.config)
+    if args.solver is not None and args.solver not in BACKENDS:
+        raise ConfigError(f"--solver: unknown QP backend {args.solver!r}; valid: {', '.join(BACKENDS)}")
+    qp = {k: v for k, v in (("backend", args.solver), ("mode", args.mode)) if v is not None}
+    retarget = {"arm_scaling": args.arm_scaling} if args.arm_scaling else {}
+    return cfg.model_copy(update={"qp": cfg.qp.model_copy(update=qp), "retarget": cfg.retarget.model_copy(update=retarget)})
+
+
+def summary_line(raw: RawMotion, path: Path) -> str:
+    errors = raw.meta["per_frame"]["task_errors"]
+    pos = errors[..., 0].mean()
+    rot = np.degrees(errors[..., 1].mean())
+    return (f"{path}: {raw.num_frames} frames, {raw.meta['frames_per_second']:.0f} frames/s "
+            f"({raw.meta['solver']}), mean task error {pos:.3f} m / {rot:.1f} deg, "
+            f"{raw.meta['squat_frames']} squat frames, {raw.meta['qp_fallbacks']} QP fallbacks")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    try:
+        cfg = effective_config(args)
+        if args.demo:
+            motion, output = make_demo_motion(config=cfg.human), Path(args.output or "demo_r1pro.pkl")
+        else:
+            from r1opt.human import load_motion
+            motion = load_motion(args.clip, cfg.human, body_model=args.body_model)
+            output = Path(args.output or f"{Path(args.clip).stem}_r1pro.pkl")
+        raw = retarget_motion(motion, cfg, progress=not args.no_progress and sys.stderr.isatty())
+        save_raw(output, raw)
+    except (ConfigError, ContractError, FileNotFoundError, ValueError, KeyError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(summary_line(raw, output))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

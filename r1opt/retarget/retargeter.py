@@ -1,0 +1,215 @@
+"""The per-sequence retargeting algorithm (paper Algorithm 1) on the hierarchical QP layer.
+
+Per frame t, warm-started from frame t−1:
+
+1. targets of every task link (:mod:`r1opt.retarget.targets`, paper §6.2);
+2. stage-1 then stage-2 task tables (Appendix A), each solved to convergence (bounded iterations);
+3. where the squat gate is active (ρ_t > 0, §7): blend torso joints 1–3 toward ``q^squat_max``, update
+   FK, and re-solve the arm tasks with only the arm joints free;
+4. the yaw safeguard (§6.3): torso_joint4 may differ from the human chest-relative yaw by at most
+   ``max_torso_yaw``; any excess moves into the base yaw.
+
+Every step is bounded by the joint position limits and by the joint velocity limits over one frame
+(``|q_t − q_{t−1}| ≤ v_max / fps``, :class:`FrameVelocityLimit`), so the saved sequence respects both.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+from scipy.signal import lfilter
+from scipy.spatial.transform import Rotation
+from tqdm import tqdm
+
+from r1opt.config import Config, QPConfig
+from r1opt.human.motion import HumanMotion
+from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
+from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, coordinate_mask
+from r1opt.retarget.squat import SquatGate, blend_torso
+from r1opt.retarget.targets import TargetSequence, build_targets, wxyz_to_xyzw
+
+TORSO_BLEND = slice(3, 6)  # torso_joint1..3 in the IK configuration
+TORSO_YAW = 6  # torso_joint4
+BASE_YAW = 2
+
+
+class FrameVelocityLimit:
+    """``|q ⊕ Δq − q_anchor| ≤ v_max·Δt``: joint speed bound over one frame of the clip.
+
+    The anchor is the previous frame's solution, so the bound holds for the frame's total motion
+    however many IK iterations it takes: ``q_anchor − q − v_max Δt ≤ Δq ≤ q_anchor − q + v_max Δt``.
+    """
+
+    def __init__(self, robot: RobotModel, frame_dt: float):
+        self.max_step = robot.velocity_limits() * frame_dt
+        self.anchor: np.ndarray | None = None
+
+    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.anchor is None:
+            return np.full_like(q, -np.inf), np.full_like(q, np.inf)
+        return self.anchor - q - self.max_step, self.anchor - q + self.max_step
+
+    def clip(self, q: np.ndarray) -> np.ndarray:
+        """``q`` clipped into the frame's box (for values set directly, like the torso blend)."""
+        if self.anchor is None:
+            return q
+        return np.clip(q, self.anchor - self.max_step, self.anchor + self.max_step)
+
+
+@dataclass
+class StageTimer:
+    """Accumulated wall time per named stage (seconds)."""
+
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    def add(self, stage: str, start: float) -> float:
+        now = time.perf_counter()
+        self.seconds[stage] = self.seconds.get(stage, 0.0) + now - start
+        return now
+
+
+@dataclass(frozen=True)
+class RetargetResult:
+    """Output of :meth:`Retargeter.run`: the sequence, its targets, gate and diagnostics."""
+
+    fps: float
+    base_pose: np.ndarray  # (T, 3) x, y, yaw
+    joint_pos: np.ndarray  # (T, 18) BODY_JOINTS
+    targets: TargetSequence
+    gate: SquatGate
+    task_errors: np.ndarray  # (T, L, 2) position (m) and orientation (rad) error per task after the frame
+    iterations: np.ndarray  # (T,) IK iterations over all passes of the frame
+    fallbacks: np.ndarray  # (T,) QPs that failed and fell back to a damped step
+    yaw_corrections: np.ndarray  # (T,) rad moved from torso_joint4 into the base yaw
+    timings: dict[str, float]  # seconds per stage
+
+    @property
+    def num_frames(self) -> int:
+        return self.base_pose.shape[0]
+
+
+def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
+    """Task lists by priority level (level 1 first); weighted mode merges them into one QP."""
+    priorities = sorted({t.priority for t in cfg.retarget.tasks})
+    return [[tasks[t.link] for t in cfg.retarget.tasks if t.priority == p] for p in priorities]
+
+
+def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
+    """(T,) yaw of spine3 relative to the pelvis heading, wrapped to (−π, π]."""
+    def yaw(joint: str) -> np.ndarray:
+        R = Rotation.from_quat(wxyz_to_xyzw(motion.rotations[:, motion.index(joint)])).as_matrix()
+        return np.arctan2(R[:, 1, 0], R[:, 0, 0])
+    return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))
+
+
+class Retargeter:
+    """Retarget clips onto the R1 Pro with one config; QP workspaces persist across frames."""
+
+    def __init__(self, cfg: Config, qp: QPConfig | None = None):
+        self.cfg = cfg
+        self.qp = qp or cfg.qp
+        self.robot = RobotModel.ik(cfg.robot.urdf)
+        self.tasks = {t.link: FrameTask(t.link, *t.stage1) for t in cfg.retarget.tasks}
+        self.levels = _levels(self.tasks, cfg)
+        self.arm_level = [[self.tasks[t.link] for t in cfg.retarget.tasks if t.arm]]
+        self.arm_mask = coordinate_mask(self.robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
+        self.lower, self.upper = self.robot.position_limits()
+
+    def initial_configuration(self, targets: TargetSequence) -> np.ndarray:
+        """Neutral body, base at the first root target's planar position and heading."""
+        q = self.robot.neutral()
+        root = targets.link_names.index(self.cfg.retarget.tasks[0].link)
+        q[:2] = targets.positions[0, root, :2]
+        R = targets.rotations[0, root]
+        q[BASE_YAW] = np.arctan2(R[1, 0], R[0, 0])
+        return q
+
+    def _set_targets(self, targets: TargetSequence, t: int) -> None:
+        for k, link in enumerate(targets.link_names):
+            self.tasks[link].set_target(pin.SE3(targets.rotations[t, k], targets.positions[t, k]))
+
+    def _set_stage(self, stage: str) -> None:
+        for task_cfg in self.cfg.retarget.tasks:
+            self.tasks[task_cfg.link].set_weights(*getattr(task_cfg, stage))
+
+    def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float) -> float:
+        """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place)."""
+        yaw_cfg = self.cfg.retarget.yaw
+        if not yaw_cfg.enabled:
+            return 0.0
+        allowed = np.clip(q[TORSO_YAW], chest_yaw - yaw_cfg.max_torso_yaw, chest_yaw + yaw_cfg.max_torso_yaw)
+        allowed = np.clip(allowed, self.lower[TORSO_YAW], self.upper[TORSO_YAW])
+        excess = q[TORSO_YAW] - allowed
+        q[TORSO_YAW] = allowed
+        q[BASE_YAW] += excess
+        return float(excess)
+
+    def run(self, motion: HumanMotion, progress: bool = False) -> RetargetResult:
+        """Algorithm 1 over every frame of ``motion`` (already canonical, resampled and centred)."""
+        cfg, robot = self.cfg, self.robot
+        timer = StageTimer()
+        start = time.perf_counter()
+        targets = build_targets(motion, cfg.retarget)
+        gate = SquatGate.from_motion(motion, cfg.retarget.squat)
+        chest_yaw = chest_relative_yaw(motion)
+        start = timer.add("targets_and_gate", start)
+        rate_limit = FrameVelocityLimit(robot, 1.0 / motion.fps)
+        solver = IKSolver(robot, self.qp, limits=[ConfigurationLimit(robot, self.qp.limit_gain), rate_limit])
+        posture = np.asarray(cfg.retarget.squat.torso_posture)
+        T, L = motion.num_frames, len(targets.link_names)
+        qs = np.empty((T, robot.nq))
+        task_errors = np.empty((T, L, 2))
+        iterations, fallbacks, yaw_moved = np.zeros(T, int), np.zeros(T, int), np.zeros(T)
+        q = self.initial_configuration(targets)
+        for t in tqdm(range(T), disable=not progress, desc="retarget", unit="frame"):
+            self._set_targets(targets, t)
+            start = timer.add("targets_and_gate", start)
+            results = []
+            for stage in ("stage1", "stage2"):
+                self._set_stage(stage)
+                results.append(solver.solve(q, self.levels))
+                q = results[-1].q
+                start = timer.add(f"ik_{stage}", start)
+            if gate.override[t] > 0.0:
+                q = q.copy()
+                q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], gate.override[t], posture)
+                q = np.clip(rate_limit.clip(q), self.lower, self.upper)
+                results.append(solver.solve(q, self.arm_level, free=self.arm_mask))
+                q = results[-1].q
+                start = timer.add("squat_arm_reik", start)
+            q = q.copy()
+            yaw_moved[t] = self._yaw_safeguard(q, chest_yaw[t])
+            robot.update(q)
+            for k, link in enumerate(targets.link_names):
+                task_errors[t, k] = _pose_error(robot.frame_placement(link), self.tasks[link].target)
+            iterations[t] = sum(r.iterations for r in results)
+            fallbacks[t] = sum(r.fallbacks for r in results)
+            qs[t] = q
+            rate_limit.anchor = q
+            start = timer.add("yaw_and_bookkeeping", start)
+        qs = _output_ema(qs, cfg.retarget.output_ema)
+        timer.add("output_ema", start)
+        return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), targets, gate, task_errors,
+                              iterations, fallbacks, yaw_moved, timer.seconds)
+
+
+def _pose_error(placement: pin.SE3, target: pin.SE3) -> tuple[float, float]:
+    """Position error (m) and rotation angle (rad) between a placement and its target."""
+    return (float(np.linalg.norm(placement.translation - target.translation)),
+            float(np.linalg.norm(pin.log3(target.rotation.T @ placement.rotation))))
+
+
+def _output_ema(qs: np.ndarray, weight: float) -> np.ndarray:
+    """Optional EMA of the saved sequence: ``q̄_t = a q_t + (1 − a) q̄_{t−1}`` (``a = 1``: unchanged).
+
+    A convex combination of in-limit configurations stays in the (box) limits, and it never moves a
+    frame more than the raw sequence did, so the velocity bound holds too.
+    """
+    if weight >= 1.0:
+        return qs
+    zi = (1.0 - weight) * qs[:1]
+    out, _ = lfilter([weight], [1.0, weight - 1.0], qs, axis=0, zi=zi)
+    return out

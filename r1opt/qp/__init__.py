@@ -1,0 +1,45 @@
+"""The differential-IK QP layer: frame tasks, joint limits, weighted / hierarchical QPs on ProxSuite.
+
+Per call, the step ``Δq`` solves (paper §3, eq. of the IK objective; DESIGN.md "The IK")::
+
+    min_Δq  Σ_i w_i ‖J_i Δq + e_i‖² + λ ‖Δq‖²   s.t. joint position and velocity limits,
+
+either in one QP (``qp.mode = "weighted"``) or level by level (``"hierarchical"``: each level is solved
+in the null space of the higher levels' task rows, so it never changes their residual; limits hold at
+every level), then ``q ← q ⊕ Δq`` until the error stops improving (:mod:`r1opt.qp.solve`). Conventions: ``e(q ⊕ Δq) ≈ e + J Δq``, world-frame
+residuals ``e = [p − p*; log3(R R*ᵀ)]`` (see :class:`FrameTask`), ``Δq = v·dt``.
+
+Use from the retargeter::
+
+    robot = RobotModel.ik(cfg.robot.urdf)
+    tasks = {link: FrameTask(link, w_p, w_R) for link, (w_p, w_R) in stage1.items()}
+    solver = IKSolver(robot, cfg.qp)                       # workspaces live for the whole sequence
+    arms = coordinate_mask(robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
+    for frame in frames:
+        for link, task in tasks.items():
+            task.set_target_pose(position[link], wxyz[link])    # per-frame targets
+        result = solver.solve(q, [list(tasks.values())])         # warm start: q of the previous frame
+        tasks["base_link"].set_weights(100.0, 5.0)               # switch to stage-2 weights in place
+        result = solver.solve(result.q, [list(tasks.values())])
+        ...
+        result = solver.solve(q_blend, [arm_tasks], free=arms)  # arm-only re-IK, base and torso frozen
+        q = result.q
+
+Backends: ``qp.backend`` is ``"proxsuite"`` (dense ProxQP, persistent warm-started workspaces) or any
+name in :data:`QPSOLVERS_BACKENDS`; :data:`BACKENDS` lists every valid name. A QP that fails never
+raises: its step falls back to damped least squares and :attr:`IKResult.fallbacks` counts it.
+"""
+
+from r1opt.qp.backends import BACKENDS, QPSOLVERS_BACKENDS, ProxsuiteBackend, QPSolution, QpsolversBackend, make_backend
+from r1opt.qp.limits import ConfigurationLimit, Limit, VelocityLimit, default_limits, step_bounds
+from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
+from r1opt.qp.solve import IKResult, IKSolver, coordinate_mask, solve_ik
+from r1opt.qp.step import Step, StepSolver, damped_least_squares
+from r1opt.qp.tasks import TASK_ROWS, FrameTask
+
+__all__ = [
+    "BACKENDS", "QPSOLVERS_BACKENDS", "TASK_ROWS",
+    "ConfigurationLimit", "FrameTask", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPProblem",
+    "QPSolution", "QpsolversBackend", "Step", "StepSolver", "TaskRows", "TaskStack", "VelocityLimit",
+    "coordinate_mask", "damped_least_squares", "default_limits", "make_backend", "solve_ik", "step_bounds",
+]

@@ -1,0 +1,74 @@
+"""Joint limits as box rows on the step ``Δq = v·dt`` (mink's ``ConfigurationLimit`` / ``VelocityLimit``).
+
+Each limit gives lower and upper bounds ``lo(q) ≤ Δq ≤ hi(q)`` over the ``nv`` coordinates (±inf where
+unbounded); :func:`step_bounds` intersects them. Both are enforced in every QP of every level.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, Sequence
+
+import numpy as np
+
+from r1opt.config import QPConfig
+from r1opt.kinematics import RobotModel
+
+
+class Limit(Protocol):
+    """Anything that bounds the step at a configuration."""
+
+    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+class ConfigurationLimit:
+    """Keep ``q ⊕ Δq`` inside ``[q_min, q_max]``, approaching a bound by at most a fraction ``gain`` per step::
+
+        gain·(q_min − q) ≤ Δq ≤ gain·(q_max − q)
+
+    (for models with ``nq == nv``, where ``⊕`` is addition: the IK model). A ``q`` outside its bounds gets
+    a step that moves it back in.
+    """
+
+    def __init__(self, robot: RobotModel, gain: float):
+        if robot.nq != robot.nv:
+            raise ValueError(f"{robot.urdf}: ConfigurationLimit needs a model with nq == nv (the IK model), got nq={robot.nq}, nv={robot.nv}")
+        if not 0.0 < gain <= 1.0:
+            raise ValueError(f"ConfigurationLimit: gain must be in (0, 1], got {gain!r}")
+        self.lower, self.upper = robot.position_limits()
+        self.gain = gain
+
+    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.gain * (self.lower - q), self.gain * (self.upper - q)
+
+
+class VelocityLimit:
+    """``|v| ≤ v_max`` from the URDF, i.e. ``|Δq| ≤ v_max·dt`` (inf for the base)."""
+
+    def __init__(self, robot: RobotModel, dt: float):
+        if not dt > 0.0:
+            raise ValueError(f"VelocityLimit: dt must be > 0, got {dt!r}")
+        self.max_step = robot.velocity_limits() * dt
+
+    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return -self.max_step, self.max_step
+
+
+def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:
+    """Configuration limits with ``qp.limit_gain`` and velocity limits over ``qp.dt``."""
+    return [ConfigurationLimit(robot, config.limit_gain), VelocityLimit(robot, config.dt)]
+
+
+def step_bounds(limits: Sequence[Limit], q: np.ndarray, nv: int) -> tuple[np.ndarray, np.ndarray]:
+    """Intersection ``max_i lo_i ≤ Δq ≤ min_i hi_i``. Where it is empty (a ``q`` outside its position
+    bounds by more than one velocity-limited step can fix) both bounds become the one nearer zero, so the
+    box stays feasible and the step moves back as fast as the velocity limit allows."""
+    lower, upper = np.full(nv, -np.inf), np.full(nv, np.inf)
+    for limit in limits:
+        lo, hi = limit.bounds(q)
+        np.maximum(lower, lo, out=lower)
+        np.minimum(upper, hi, out=upper)
+    empty = lower > upper
+    if empty.any():
+        slower = np.where(np.abs(lower) < np.abs(upper), lower, upper)
+        lower[empty] = upper[empty] = slower[empty]
+    return lower, upper

@@ -1,0 +1,154 @@
+"""Step-and-integrate differential IK: ``q ← q ⊕ Δq`` until the task error stops improving.
+
+Each iteration evaluates every task at ``q`` (one FK pass), solves one step (:mod:`r1opt.qp.step`),
+integrates with ``pinocchio.integrate`` and compares the per-level errors ``ε_k = sqrt(Σ_{i∈k} w_i‖e_i‖²)``
+before and after, lexicographically with tolerance ``δ = qp.convergence_tolerance``: scanning levels
+from the highest priority, the first level whose error changed by more than ``δ`` decides — better:
+keep the step and continue; worse: halve the step and compare again (backtracking, at most
+``qp.backtracking_steps`` halvings; a scaled step stays inside the limit box, which is convex and holds
+``0``), and if still worse undo it and stop; no level changed by more than ``δ``: keep it and stop
+(converged). At most ``qp.max_iterations`` steps. The returned ``q`` is therefore never worse than the
+input in that order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from r1opt.config import QPConfig
+from r1opt.kinematics import RobotModel
+from r1opt.qp.backends import make_backend
+from r1opt.qp.limits import Limit, default_limits, step_bounds
+from r1opt.qp.problem import TaskStack
+from r1opt.qp.step import StepSolver
+from r1opt.qp.tasks import FrameTask
+
+_BETTER, _WORSE, _STALLED = 1, -1, 0
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Outcome of one :meth:`IKSolver.solve` call."""
+
+    q: np.ndarray  # the new configuration (robot.data are left at this q)
+    iterations: int  # steps taken (an undone step counts)
+    converged: bool  # stopped because the error stopped improving, not at the iteration cap
+    statuses: tuple[str, ...]  # backend status of every QP solved, in order (iteration-major, level-minor)
+    fallbacks: int  # QPs that failed and were replaced by a damped least-squares / previous-level step
+    task_names: tuple[str, ...]  # frame of each task, levels flattened in order
+    task_errors: np.ndarray  # (T, 2) position error (m) and orientation error (rad) per task at q
+    level_errors: np.ndarray  # (K,) sqrt(Σ w‖e‖²) per level at q
+
+
+def coordinate_mask(robot: RobotModel, free: Sequence[str]) -> np.ndarray:
+    """Boolean (nv,) mask, True for the named coordinates (``x``, ``y``, ``yaw`` or joint names) that may move."""
+    names = robot.coordinate_names
+    unknown = sorted(set(free) - set(names))
+    if unknown:
+        raise ValueError(f"{robot.urdf}: unknown coordinates {unknown}; valid: {list(names)}")
+    return np.isin(np.array(names), list(free))
+
+
+def _compare(before: np.ndarray, after: np.ndarray, tolerance: float) -> int:
+    change = before - after
+    decisive = np.flatnonzero(np.abs(change) > tolerance)
+    if decisive.size == 0:
+        return _STALLED
+    return _BETTER if change[decisive[0]] > 0 else _WORSE
+
+
+class IKSolver:
+    """Differential IK on one robot with one backend whose QP workspaces persist across calls.
+
+    Keep one instance per sequence: task targets and weights are read at every call, ProxSuite
+    workspaces are warm-started from the previous call's step, and the task stack of a given list of
+    levels is allocated once.
+    """
+
+    def __init__(self, robot: RobotModel, config: QPConfig, limits: Sequence[Limit] | None = None):
+        self.robot = robot
+        self.config = config
+        self.limits = list(default_limits(robot, config) if limits is None else limits)
+        self.step_solver = StepSolver(config, make_backend(config))
+        self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
+
+    def _stack(self, levels: Sequence[Sequence[FrameTask]]) -> TaskStack:
+        key = tuple(tuple(id(task) for task in level) for level in levels)
+        stack = self._stacks.get(key)
+        if stack is None:
+            stack = self._stacks[key] = TaskStack(levels, self.robot.nv)
+        return stack
+
+    def _evaluate(self, stack: TaskStack, q: np.ndarray) -> np.ndarray:
+        self.robot.update(q)
+        stack.evaluate(self.robot)
+        return stack.level_errors()
+
+    def _backtrack(self, stack: TaskStack, q: np.ndarray, errors: np.ndarray, dq: np.ndarray):
+        """``q ⊕ α Δq`` for α = 1, ½, ¼, … (``qp.backtracking_steps`` halvings) until it is not worse."""
+        for halving in range(self.config.backtracking_steps + 1):
+            q_next = pin.integrate(self.robot.model, q, dq * 0.5**halving)
+            errors_next = self._evaluate(stack, q_next)
+            verdict = _compare(errors, errors_next, self.config.convergence_tolerance)
+            if verdict != _WORSE:
+                break
+        return q_next, errors_next, verdict
+
+    def solve(
+        self, q: np.ndarray, levels: Sequence[Sequence[FrameTask]], free: np.ndarray | None = None
+    ) -> IKResult:
+        """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode).
+
+        ``free``: optional boolean (nv,) mask of the coordinates that may move (:func:`coordinate_mask`);
+        the others keep their value in ``q``.
+        """
+        robot, config = self.robot, self.config
+        stack = self._stack(levels)
+        free_index = None if free is None or free.all() else np.flatnonzero(free)
+        q = np.array(q, dtype=float)
+        errors = self._evaluate(stack, q)
+        task_errors = stack.task_errors()
+        statuses: list[str] = []
+        fallbacks, iterations, converged = 0, 0, False
+        dq = np.zeros(robot.nv)
+        while iterations < config.max_iterations:
+            iterations += 1
+            lower, upper = step_bounds(self.limits, q, robot.nv)
+            if free_index is not None:
+                lower, upper = lower[free_index], upper[free_index]
+            step = self.step_solver.solve(stack, lower, upper, free_index)
+            statuses.extend(step.statuses)
+            fallbacks += step.fallbacks
+            if free_index is None:
+                dq = step.dq
+            else:
+                dq[free_index] = step.dq
+            q_next, errors_next, verdict = self._backtrack(stack, q, errors, dq)
+            if verdict == _WORSE:
+                robot.update(q)
+                converged = True
+                break
+            q, errors, task_errors = q_next, errors_next, stack.task_errors()
+            if verdict == _STALLED:
+                converged = True
+                break
+        return IKResult(
+            q=q, iterations=iterations, converged=converged, statuses=tuple(statuses), fallbacks=fallbacks,
+            task_names=tuple(task.frame for task in stack.tasks), task_errors=task_errors, level_errors=errors,
+        )
+
+
+def solve_ik(
+    robot: RobotModel,
+    q: np.ndarray,
+    levels: Sequence[Sequence[FrameTask]],
+    config: QPConfig,
+    limits: Sequence[Limit] | None = None,
+    free: np.ndarray | None = None,
+) -> IKResult:
+    """One-off :meth:`IKSolver.solve` (fresh workspaces: use an :class:`IKSolver` across frames)."""
+    return IKSolver(robot, config, limits).solve(q, levels, free)

@@ -1,0 +1,184 @@
+"""The QP layer on the real R1 Pro IK model: FrameTask residual and Jacobian, solve_ik reaching reachable
+poses in both modes, limits, the coordinate mask, runtime weight switches and QP-failure fallbacks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
+from r1opt.qp import FrameTask, IKSolver, QPSolution, coordinate_mask, solve_ik
+
+LINKS = ("base_link", "torso_link4", "left_arm_link4", "left_arm_link7", "right_arm_link7")
+SEEDS = st.integers(0, 2**32 - 1)
+
+
+def _random_q(robot, rng, spread: float) -> np.ndarray:
+    """A configuration inside the joint limits, within ``spread`` of half the range around the middle."""
+    lower, upper = robot.position_limits()
+    finite = np.isfinite(lower)
+    lower, upper = np.where(finite, lower, -1.0), np.where(finite, upper, 1.0)
+    middle, half = (lower + upper) / 2, (upper - lower) / 2
+    return middle + spread * half * rng.uniform(-1, 1, robot.nv)
+
+
+def _targets_at(robot, q, links) -> list[FrameTask]:
+    robot.update(q)
+    tasks = [FrameTask(link, 1.0, 1.0) for link in links]
+    for task in tasks:
+        task.set_target(robot.frame_placement(task.frame))
+    return tasks
+
+
+def _config(cfg, **changes):
+    precise = {"damping": 1e-6, "dt": 1.0, "max_iterations": 60, "convergence_tolerance": 1e-10}
+    return cfg.qp.model_copy(update=precise | changes)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=SEEDS, link=st.sampled_from(LINKS))
+def test_frame_task_jacobian_matches_finite_differences(ik_robot, seed, link):
+    rng = np.random.default_rng(seed)
+    q = _random_q(ik_robot, rng, 0.9)
+    task = FrameTask(link, 1.0, 1.0)
+    task.set_target(pin.SE3(pin.exp3(rng.uniform(-2, 2, 3)), rng.standard_normal(3)))
+    ik_robot.update(q)
+    error, jacobian = np.zeros(6), np.zeros((6, ik_robot.nv))
+    task.evaluate(ik_robot, error, jacobian)
+    h = 1e-6
+    numeric = np.zeros_like(jacobian)
+    for i in range(ik_robot.nv):
+        step = np.zeros(ik_robot.nv)
+        step[i] = h
+        ik_robot.update(q + step)
+        plus = task.residual(ik_robot)
+        ik_robot.update(q - step)
+        numeric[:, i] = (plus - task.residual(ik_robot)) / (2 * h)
+    np.testing.assert_allclose(jacobian, numeric, atol=1e-6)
+
+
+def test_frame_task_residual_is_world_position_and_rotation_error(ik_robot):
+    rng = np.random.default_rng(0)
+    q = _random_q(ik_robot, rng, 0.5)
+    ik_robot.update(q)
+    position, wxyz = ik_robot.frame_pose("left_arm_link7")
+    task = FrameTask("left_arm_link7", 1.0, 1.0)
+    task.set_target_pose(position, wxyz)
+    np.testing.assert_allclose(task.residual(ik_robot), 0.0, atol=1e-12)
+    offset, turn = np.array([0.01, -0.02, 0.03]), np.array([0.0, 0.0, 0.2])
+    placement = ik_robot.frame_placement("left_arm_link7")
+    # the frame is the target moved by +offset and turned by +0.2 rad about world z
+    task.set_target(pin.SE3(pin.exp3(-turn) @ placement.rotation, placement.translation - offset))
+    np.testing.assert_allclose(task.residual(ik_robot), np.concatenate([offset, turn]), atol=1e-12)
+
+
+def test_frame_task_rejects_negative_weights():
+    with pytest.raises(ValueError, match="'left_arm_link7'.*position_weight"):
+        FrameTask("left_arm_link7", -1.0, 1.0)
+
+
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_solve_ik_reaches_a_reachable_pose(cfg, ik_robot, mode, seed):
+    rng = np.random.default_rng(seed)
+    goal = _random_q(ik_robot, rng, 0.5)
+    tasks = _targets_at(ik_robot, goal, ("base_link", "left_arm_link7", "right_arm_link7"))
+    levels = [tasks[:1], tasks[1:]] if mode == "hierarchical" else [tasks]
+    result = solve_ik(ik_robot, _random_q(ik_robot, rng, 0.0), levels, _config(cfg, mode=mode))
+    assert result.fallbacks == 0 and result.converged
+    assert result.task_errors[:, 0].max() < 1e-4  # metres
+    assert result.task_errors[:, 1].max() < 1e-3  # radians
+    assert result.task_names == ("base_link", "left_arm_link7", "right_arm_link7")
+    assert result.level_errors.shape == (len(levels),)
+    assert len(result.statuses) >= result.iterations
+
+
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+def test_limits_hold_on_targets_beyond_the_joint_limits(cfg, ik_robot, mode):
+    """Targets from FK of a configuration past the left arm's upper limits: every step keeps within the
+    velocity bound and the joint limits, and the arm ends up against a limit."""
+    rng = np.random.default_rng(3)
+    lower, upper = ik_robot.position_limits()
+    arm = coordinate_mask(ik_robot, LEFT_ARM_JOINTS)
+    goal = _random_q(ik_robot, rng, 0.3)
+    goal[arm] = upper[arm] + 0.3
+    tasks = _targets_at(ik_robot, goal, ("left_arm_link4", "left_arm_link7"))
+    config = _config(cfg, mode=mode, dt=cfg.qp.dt, max_iterations=1)
+    solver = IKSolver(ik_robot, config)
+    max_step = ik_robot.velocity_limits() * config.dt
+    q = _random_q(ik_robot, rng, 0.0)
+    for _ in range(60):
+        new_q = solver.solve(q, [tasks[:1], tasks[1:]]).q
+        assert np.all(np.abs(new_q - q) <= max_step + 1e-9)
+        assert np.all(new_q >= lower - 1e-9) and np.all(new_q <= upper + 1e-9)
+        q = new_q
+    assert np.any(np.isclose(q, upper, atol=1e-3))
+
+
+def test_mask_freezes_base_and_torso(cfg, ik_robot):
+    rng = np.random.default_rng(4)
+    arms = coordinate_mask(ik_robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
+    assert arms.sum() == 14 and not arms[:7].any()
+    goal = _random_q(ik_robot, rng, 0.4)
+    start = goal.copy()
+    start[arms] = _random_q(ik_robot, rng, 0.0)[arms]
+    tasks = _targets_at(ik_robot, goal, ("left_arm_link7", "right_arm_link7"))
+    result = IKSolver(ik_robot, _config(cfg)).solve(start, [tasks], free=arms)
+    np.testing.assert_array_equal(result.q[~arms], start[~arms])
+    assert result.task_errors[:, 0].max() < 1e-4
+
+
+def test_coordinate_mask_rejects_unknown_names(ik_robot):
+    with pytest.raises(ValueError, match="left_arm_joint9"):
+        coordinate_mask(ik_robot, ["left_arm_joint9"])
+
+
+def test_weights_switch_at_runtime(cfg, ik_robot):
+    """The same task objects with a weight set to zero no longer pull: the other task is met exactly."""
+    rng = np.random.default_rng(5)
+    goal = _random_q(ik_robot, rng, 0.4)
+    wrist, elbow = _targets_at(ik_robot, goal, ("left_arm_link7", "left_arm_link4"))
+    elbow.set_target(pin.SE3(elbow.target.rotation, elbow.target.translation + 0.3))  # conflicts
+    solver = IKSolver(ik_robot, _config(cfg))
+    start = _random_q(ik_robot, rng, 0.0)
+    both = solver.solve(start, [[wrist, elbow]])
+    elbow.set_weights(0.0, 0.0)
+    wrist_only = solver.solve(start, [[wrist, elbow]])
+    assert both.task_errors[0, 0] > 1e-3
+    assert wrist_only.task_errors[0, 0] < 1e-4
+
+
+def test_warm_started_solver_matches_a_fresh_one(cfg, ik_robot):
+    rng = np.random.default_rng(6)
+    solver = IKSolver(ik_robot, _config(cfg, dt=cfg.qp.dt, max_iterations=3))
+    q = _random_q(ik_robot, rng, 0.0)
+    for _ in range(3):
+        tasks = _targets_at(ik_robot, _random_q(ik_robot, rng, 0.3), LINKS)
+        warm = solver.solve(q, [tasks])
+        fresh = solve_ik(ik_robot, q, [tasks], solver.config)
+        np.testing.assert_allclose(warm.q, fresh.q, atol=1e-7)
+        q = warm.q
+
+
+class _FailingBackend:
+    name = "failing"
+
+    def solve(self, problem, slot=0):
+        return QPSolution(None, False, "failed")
+
+
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+def test_qp_failure_falls_back_and_is_counted(cfg, ik_robot, mode):
+    rng = np.random.default_rng(7)
+    tasks = _targets_at(ik_robot, _random_q(ik_robot, rng, 0.4), LINKS)
+    solver = IKSolver(ik_robot, _config(cfg, mode=mode, dt=cfg.qp.dt, max_iterations=5))
+    solver.step_solver.backend = _FailingBackend()
+    start = _random_q(ik_robot, rng, 0.0)
+    result = solver.solve(start, [tasks[:2], tasks[2:]])
+    assert result.fallbacks == len(result.statuses) > 0
+    assert result.level_errors.sum() < solve_ik(ik_robot, start, [tasks[:2], tasks[2:]], solver.config, free=None).level_errors.sum() * 10
+    lower, upper = ik_robot.position_limits()
+    assert np.all(result.q >= lower) and np.all(result.q <= upper)

@@ -1,0 +1,208 @@
+"""The step QPs on random IK-shaped problems: weighted = damped least squares, lexicographic hierarchy,
+limits at every level, every backend on the same problem, failures replaced by a counted fallback."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepSolver, TaskStack, make_backend
+
+NV = 21
+SEEDS = st.integers(0, 2**32 - 1)
+FEW = settings(max_examples=25, deadline=None)
+
+
+def _stack(rng: np.random.Generator, tasks_per_level: tuple[int, ...], zero_weight_rows: bool = False) -> TaskStack:
+    """A task stack filled with random Jacobians, residuals and weights (no robot needed)."""
+    levels = [[FrameTask(f"l{k}t{i}", 1.0, 1.0) for i in range(n)] for k, n in enumerate(tasks_per_level)]
+    stack = TaskStack(levels, NV)
+    stack.jacobian[:] = rng.standard_normal(stack.jacobian.shape)
+    stack.error[:] = rng.standard_normal(stack.error.shape)
+    stack.weights[:] = rng.uniform(0.5, 10.0, stack.weights.shape)
+    if zero_weight_rows:
+        stack.weights[rng.random(stack.weights.shape) < 0.3] = 0.0
+    return stack
+
+
+def _solver(cfg, **changes) -> StepSolver:
+    config = cfg.qp.model_copy(update=changes)
+    return StepSolver(config, make_backend(config))
+
+
+def _unbounded() -> tuple[np.ndarray, np.ndarray]:
+    return np.full(NV, -np.inf), np.full(NV, np.inf)
+
+
+def _box(rng: np.random.Generator, half_width: float) -> tuple[np.ndarray, np.ndarray]:
+    lower = -rng.uniform(0.2, 1.0, NV) * half_width
+    upper = rng.uniform(0.2, 1.0, NV) * half_width
+    lower[:3], upper[:3] = -np.inf, np.inf  # the base is unbounded, as on the robot
+    return lower, upper
+
+
+def _weighted_residual(stack: TaskStack, block: slice, x: np.ndarray) -> float:
+    r = stack.jacobian[block] @ x + stack.error[block]
+    return float(np.sqrt(stack.weights[block] @ r**2))
+
+
+@FEW
+@given(seed=SEEDS, damping=st.floats(1e-4, 2.0), zero_rows=st.booleans())
+def test_weighted_unconstrained_equals_damped_least_squares(cfg, seed, damping, zero_rows):
+    rng = np.random.default_rng(seed)
+    stack = _stack(rng, (2, 3), zero_weight_rows=zero_rows)
+    step = _solver(cfg, mode="weighted", damping=damping, error_damping=0.0).solve(stack, *_unbounded(), None)
+    W = np.diag(stack.weights)
+    J, e = stack.jacobian, stack.error
+    expected = -np.linalg.solve(J.T @ W @ J + damping * np.eye(NV), J.T @ W @ e)
+    assert step.fallbacks == 0
+    np.testing.assert_allclose(step.dq, expected, atol=1e-7, rtol=1e-6)
+
+
+@FEW
+@given(seed=SEEDS)
+def test_error_damping_adds_lm_term(cfg, seed):
+    rng = np.random.default_rng(seed)
+    stack = _stack(rng, (2,))
+    lam, mu = 0.1, 0.01
+    step = _solver(cfg, mode="weighted", damping=lam, error_damping=mu).solve(stack, *_unbounded(), None)
+    W = np.diag(stack.weights)
+    J, e = stack.jacobian, stack.error
+    total = lam + mu * float(e @ W @ e)
+    expected = -np.linalg.solve(J.T @ W @ J + total * np.eye(NV), J.T @ W @ e)
+    np.testing.assert_allclose(step.dq, expected, atol=1e-7, rtol=1e-6)
+
+
+def _first_levels(stack: TaskStack, depth: int) -> TaskStack:
+    """The same problem with only its first ``depth`` levels."""
+    levels, start = [], 0
+    for block in stack.level_rows[:depth]:
+        count = (block.stop - block.start) // TASK_ROWS
+        levels.append(stack.tasks[start : start + count])
+        start += count
+    truncated = TaskStack(levels, NV)
+    rows = truncated.jacobian.shape[0]
+    for name in ("jacobian", "error", "weights"):
+        getattr(truncated, name)[:] = getattr(stack, name)[:rows]
+    return truncated
+
+
+@FEW
+@given(seed=SEEDS, zero_rows=st.booleans())
+def test_hierarchy_lower_levels_do_not_change_higher_residuals(cfg, seed, zero_rows):
+    """Levels of 6, 6 and 12 rows in 21 coordinates, conflicting, with limits: adding level k+1 leaves
+    the rows (so the residual) of every level <= k where the shorter hierarchy put them."""
+    rng = np.random.default_rng(seed)
+    stack = _stack(rng, (1, 1, 2), zero_weight_rows=zero_rows)
+    lower, upper = _box(rng, 1.0)
+    full = _solver(cfg, mode="hierarchical").solve(stack, lower, upper, None)
+    assert full.fallbacks == 0
+    for depth in (1, 2):
+        partial = _solver(cfg, mode="hierarchical").solve(_first_levels(stack, depth), lower, upper, None).dq
+        for block in stack.level_rows[:depth]:
+            moved = stack.jacobian[block] @ (full.dq - partial)
+            assert np.abs(moved[stack.weights[block] > 0]).max(initial=0.0) <= 1e-6
+            assert _weighted_residual(stack, block, full.dq) == pytest.approx(_weighted_residual(stack, block, partial), abs=1e-6)
+
+
+def test_weighted_mode_lets_lower_tasks_degrade_the_top_one(cfg):
+    """The contrast that makes the hierarchy test meaningful: merged into one QP, level 0 gets worse."""
+    rng = np.random.default_rng(7)
+    stack = _stack(rng, (1, 1, 2))
+    lower, upper = _unbounded()
+    top = stack.level_rows[0]
+    top_only = _solver(cfg, mode="weighted").solve(_first_levels(stack, 1), lower, upper, None).dq
+    merged = _solver(cfg, mode="weighted").solve(stack, lower, upper, None).dq
+    hierarchical = _solver(cfg, mode="hierarchical").solve(stack, lower, upper, None).dq
+    r_alone = _weighted_residual(stack, top, top_only)
+    assert _weighted_residual(stack, top, merged) > r_alone + 1e-3
+    assert _weighted_residual(stack, top, hierarchical) == pytest.approx(r_alone, abs=1e-6)
+
+
+def test_hierarchy_stops_when_no_freedom_is_left(cfg):
+    rng = np.random.default_rng(4)
+    stack = _stack(rng, (4, 1))  # 24 rows fix all 21 coordinates
+    step = _solver(cfg, mode="hierarchical").solve(stack, *_unbounded(), None)
+    assert len(step.statuses) == 1
+    top_only = _solver(cfg, mode="hierarchical").solve(_first_levels(stack, 1), *_unbounded(), None).dq
+    np.testing.assert_allclose(step.dq, top_only, atol=1e-9)
+
+
+@FEW
+@given(seed=SEEDS, mode=st.sampled_from(["weighted", "hierarchical"]), width=st.floats(0.01, 0.5))
+def test_limits_hold_at_every_level(cfg, seed, mode, width):
+    rng = np.random.default_rng(seed)
+    stack = _stack(rng, (1, 1, 1))
+    lower, upper = _box(rng, width)
+    for depth in (1, 2, 3):
+        dq = _solver(cfg, mode=mode).solve(_first_levels(stack, depth), lower, upper, None).dq
+        assert np.all(dq >= lower - 1e-8) and np.all(dq <= upper + 1e-8)
+
+
+def test_free_coordinates_select_columns(cfg):
+    rng = np.random.default_rng(3)
+    stack = _stack(rng, (2,))
+    free = np.arange(7, 14)
+    lower, upper = _unbounded()
+    step = _solver(cfg, mode="weighted").solve(stack, lower[free], upper[free], free)
+    W = np.diag(stack.weights)
+    J, e = stack.jacobian[:, free], stack.error
+    expected = -np.linalg.solve(J.T @ W @ J + cfg.qp.damping * np.eye(free.size), J.T @ W @ e)
+    np.testing.assert_allclose(step.dq, expected, atol=1e-7, rtol=1e-6)
+
+
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+def test_every_backend_returns_the_same_solution(cfg, mode):
+    """A well-conditioned problem with active bounds: all backends agree with ProxSuite to 1e-6."""
+    rng = np.random.default_rng(11)
+    stack = _stack(rng, (1, 2))
+    lower, upper = _box(rng, 0.05)
+    solutions = {}
+    for backend in BACKENDS:
+        step = _solver(cfg, mode=mode, backend=backend).solve(stack, lower, upper, None)
+        assert step.fallbacks == 0, (backend, step.statuses)
+        solutions[backend] = step.dq
+    reference = solutions["proxsuite"]
+    assert np.sum(np.isclose(reference, lower) | np.isclose(reference, upper)) >= 2  # bounds are active
+    for backend, dq in solutions.items():
+        np.testing.assert_allclose(dq, reference, atol=1e-6, err_msg=backend)
+
+
+def test_warm_started_workspace_gives_the_same_answer_as_a_fresh_one(cfg):
+    rng = np.random.default_rng(5)
+    lower, upper = _box(rng, 0.1)
+    warm = _solver(cfg, mode="hierarchical")
+    for _ in range(3):
+        stack = _stack(rng, (1, 2))
+        fresh = _solver(cfg, mode="hierarchical").solve(stack, lower, upper, None).dq
+        np.testing.assert_allclose(warm.solve(stack, lower, upper, None).dq, fresh, atol=1e-7)
+
+
+def test_unknown_backend_lists_the_valid_ones(cfg):
+    with pytest.raises(ValueError, match="unknown backend 'gurobi'.*proxsuite.*daqp.*quadprog.*osqp"):
+        make_backend(cfg.qp.model_copy(update={"backend": "gurobi"}))
+
+
+class _FailingBackend:
+    name = "failing"
+
+    def solve(self, problem, slot=0):
+        return QPSolution(None, False, "failed")
+
+
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+def test_failed_qp_falls_back_to_clipped_damped_least_squares(cfg, mode):
+    rng = np.random.default_rng(2)
+    stack = _stack(rng, (1, 2))
+    lower, upper = _box(rng, 0.05)
+    config = cfg.qp.model_copy(update={"mode": mode})
+    step = StepSolver(config, _FailingBackend()).solve(stack, lower, upper, None)
+    assert step.fallbacks == len(step.statuses) >= 1
+    assert np.all(step.dq >= lower) and np.all(step.dq <= upper)
+    rows = stack.level_rows[0] if mode == "hierarchical" else stack.all_rows
+    J, e, W = stack.jacobian[rows], stack.error[rows], np.diag(stack.weights[rows])
+    unclipped = -np.linalg.solve(J.T @ W @ J + cfg.qp.damping * np.eye(NV), J.T @ W @ e)
+    np.testing.assert_allclose(step.dq, np.clip(unclipped, lower, upper), atol=1e-9)
+    assert TASK_ROWS == 6

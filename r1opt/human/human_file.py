@@ -9,19 +9,17 @@ from __future__ import annotations
 
 import io
 import json
-import zipfile
-import zlib
 from pathlib import Path
 
 import numpy as np
 
 from r1opt.human.errors import HumanInputError, require
 from r1opt.human.motion import HumanMotion
+from r1opt.human.npz import read_npz
 from r1opt.io import atomic_write_bytes
 
 HUMAN_VERSION = "r1opt.human/1"
 _KEYS = ("version", "fps", "joint_names", "positions", "rotations", "source_json")
-_READ_ERRORS = (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error, KeyError)
 
 
 def save_human(path: str | Path, motion: HumanMotion) -> None:
@@ -35,27 +33,10 @@ def save_human(path: str | Path, motion: HumanMotion) -> None:
     atomic_write_bytes(path, buffer.getvalue())
 
 
-def _read_arrays(path: Path) -> dict[str, np.ndarray]:
-    """All contract keys of the archive, read with ``allow_pickle=False``; unreadable files raise."""
-    try:
-        archive = np.load(path, allow_pickle=False)
-        require(isinstance(archive, np.lib.npyio.NpzFile), path, "<file>", "an .npz archive", "an .npy array")
-        with archive:
-            for key in _KEYS:
-                require(key in archive.files, path, key, "present", "missing")
-            return {key: archive[key] for key in _KEYS}
-    except HumanInputError:
-        raise
-    except FileNotFoundError:
-        raise HumanInputError(f"{path}: field '<file>': expected an existing file, got no such file") from None
-    except _READ_ERRORS as exc:
-        raise HumanInputError(f"{path}: field '<file>': expected a readable .npz archive, got {exc!r}") from None
-
-
 def load_human(path: str | Path) -> HumanMotion:
     """Read and validate a human ``.npz``; bad content raises :class:`HumanInputError` naming the key."""
     path = Path(path)
-    data = _read_arrays(path)
+    data = read_npz(path, _KEYS)
     version = data["version"]
     require(version.shape == () and version.dtype.kind == "U" and str(version) == HUMAN_VERSION,
             path, "version", repr(HUMAN_VERSION), repr(version))

@@ -1,0 +1,138 @@
+"""BVH -> :class:`HumanMotion` (paper §5 for mocap skeletons): joint map, Z-up, metres, canonical lengths.
+
+Steps, for a parsed clip (:mod:`r1opt.human.bvh_parser`):
+
+1. **Joint map**: BVH names (a ``namespace:`` prefix stripped) are matched against the config maps
+   ``[human.bvh_joint_maps.*]``; the first map whose 22 joints all exist is used, and every SMPL-X
+   parent must map to a BVH ancestor of its child.
+2. **Axes**: ``W`` takes BVH world vectors to the canonical frame, rows ``[forward, left, up]``:
+   ``up`` is the configured axis, ``left`` the horizontal direction from the right to the left hip
+   of the rest skeleton, ``forward = left × up``. Positions map as ``W·p``, global rotations as
+   ``W·R·Wᵀ``: the BVH zero pose (T-pose, facing forward) gets the identity for every joint.
+3. **Units**: the rest skeleton's vertical span (End Sites included) times a candidate unit of
+   ``[human.bvh_units]`` must lie in ``standing_height_range``; the first unit that fits is used.
+4. **Calibration frame**: frame 0 is dropped when some mapped joint turns by more than
+   ``calibration_jump_deg`` between frames 0 and 1 (the cgspeed T-pose frame).
+5. **Canonical segment lengths** (the BVH analogue of β_can, paper §5.1): joints are re-placed along
+   the SMPL-X tree, ``x_j = x_p(j) + B_j · (L_j · d_j)``, with ``B_j`` the canonical global rotation
+   of the BVH joint that carries the bone (the BVH parent of ``j``'s joint), ``d_j`` the measured rest
+   direction from ``p(j)`` to ``j`` (the config direction where they coincide) and ``L_j`` the norm of
+   the config offset. The root keeps its measured trajectory (like SMPL-X's ``τ``); measured lengths are
+   kept in ``source["measured_lengths"]``. The rebuild is exact where the joints between ``p(j)`` and
+   ``j``'s BVH parent have zero offsets (the CMU, LAFAN1 and Mixamo rigs).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from r1opt.config import HumanConfig
+from r1opt.human.bvh_parser import BvhClip, read_bvh
+from r1opt.human.errors import HumanInputError, require
+from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
+from r1opt.human.skeleton import SMPLX_BODY_PARENTS, matrices_to_wxyz, place_joints
+
+_AXES = {"x": 0, "y": 1, "z": 2}
+_COINCIDENT = 1e-6  # m: a measured bone shorter than this has no direction of its own
+_PARENT_OR_ROOT = [max(p, 0) for p in SMPLX_BODY_PARENTS]
+
+
+def _select_map(clip: BvhClip, config: HumanConfig) -> tuple[str, np.ndarray]:
+    """Name of the first complete joint map and the BVH index of each SMPL-X body joint."""
+    names = [n.split(":")[-1] for n in clip.names]
+    missing = {}
+    for map_name, mapping in config.bvh_joint_maps.items():
+        absent = sorted({mapping[j] for j in SMPLX_BODY_JOINTS} - set(names))
+        if not absent:
+            return map_name, np.array([names.index(mapping[j]) for j in SMPLX_BODY_JOINTS])
+        missing[map_name] = absent
+    raise HumanInputError(f"{clip.path}: field 'HIERARCHY joint names': expected the joints of one of the "
+                          f"maps {sorted(missing)} ([human.bvh_joint_maps]), got none complete (missing "
+                          + "; ".join(f"{m}: {', '.join(a[:4])}" for m, a in missing.items()) + ")")
+
+
+def _ancestors(parents: tuple[int, ...], j: int) -> list[int]:
+    chain = []
+    while parents[j] >= 0:
+        j = parents[j]
+        chain.append(j)
+    return chain
+
+
+def _check_tree(clip: BvhClip, index: np.ndarray, map_name: str) -> None:
+    for j in range(1, len(SMPLX_BODY_JOINTS)):
+        parent = index[SMPLX_BODY_PARENTS[j]]
+        require(parent in _ancestors(clip.parents, index[j]), clip.path, f"joint map '{map_name}'",
+                f"{clip.names[parent]!r} ({SMPLX_BODY_JOINTS[SMPLX_BODY_PARENTS[j]]}) above "
+                f"{clip.names[index[j]]!r} ({SMPLX_BODY_JOINTS[j]}) in the hierarchy", "not an ancestor")
+
+
+def _canonical_axes(clip: BvhClip, rest: np.ndarray, index: np.ndarray, up_axis: str) -> np.ndarray:
+    """``W`` with rows [forward, left, up] in BVH coordinates."""
+    up = np.eye(3)[_AXES[up_axis]]
+    across = rest[index[SMPLX_BODY_JOINTS.index("left_hip")]] - rest[index[SMPLX_BODY_JOINTS.index("right_hip")]]
+    left = across - (across @ up) * up
+    require(np.linalg.norm(left) > 1e-9, clip.path, "OFFSET (hips)",
+            f"left and right hips apart across the {up_axis}-up axis", "coincident hips")
+    left /= np.linalg.norm(left)
+    return np.stack([np.cross(left, up), left, up])
+
+
+def _unit(clip: BvhClip, rest: np.ndarray, up_axis: str, config: HumanConfig) -> tuple[str, float]:
+    span = np.ptp(rest[:, _AXES[up_axis]])
+    low, high = config.standing_height_range
+    for name, metres in config.bvh_units.items():
+        if low <= span * metres <= high:
+            return name, metres
+    raise HumanInputError(f"{clip.path}: field 'OFFSET': expected a rest skeleton {low}-{high} m tall in one of "
+                          f"the units {dict(config.bvh_units)}, got a vertical span of {span:.4g} file units")
+
+
+def _calibration_frame(world: np.ndarray, threshold_deg: float) -> bool:
+    """Whether frame 0 jumps by more than ``threshold_deg`` to frame 1 at some joint (geodesic angle)."""
+    if world.shape[0] < 2:
+        return False
+    relative = np.einsum("jba,jbc->jac", world[0], world[1])
+    cosine = np.clip((np.trace(relative, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
+    return bool(np.degrees(np.arccos(cosine)).max() > threshold_deg)
+
+
+def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
+    """Convert a parsed BVH clip to a (not yet resampled or centred) :class:`HumanMotion`."""
+    map_name, index = _select_map(clip, config)
+    _check_tree(clip, index, map_name)
+    rest = clip.rest_positions()
+    W = _canonical_axes(clip, rest, index, config.bvh_up_axis)
+    unit, metres = _unit(clip, rest, config.bvh_up_axis, config)
+
+    positions, world = clip.forward_kinematics()
+    skip = _calibration_frame(world[:, index], config.calibration_jump_deg)
+    positions, world = positions[int(skip):], world[int(skip):]
+    require(positions.shape[0] >= 1, clip.path, "Frames", "at least one frame after the calibration frame", 0)
+
+    canonical = W @ world @ W.T                                   # (F, Jb, 3, 3)
+    owner = np.array([max(clip.parents[i], 0) for i in index])
+    measured = (rest[index] - rest[index[_PARENT_OR_ROOT]]) @ W.T * metres
+    lengths = np.linalg.norm(measured, axis=1)
+    template = np.array([[0.0, 0.0, 0.0]] + [config.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]])
+    template_len = np.linalg.norm(template, axis=1)
+    direction = np.where((lengths > _COINCIDENT)[:, None], measured / np.maximum(lengths, _COINCIDENT)[:, None],
+                         template / np.maximum(template_len, _COINCIDENT)[:, None])
+    root = positions[:, index[0]] @ W.T * metres
+    joints = place_joints(root, canonical[:, owner], direction * template_len[:, None], SMPLX_BODY_PARENTS)
+
+    source = {
+        "format": "bvh", "path": str(clip.path), "dataset": clip.path.parent.name, "action": clip.path.stem,
+        "joint_map": map_name, "unit": unit, "metres_per_unit": metres, "up_axis": config.bvh_up_axis,
+        "calibration_frame_skipped": skip, "source_frames": clip.num_frames,
+        "measured_lengths": {n: float(v) for n, v in zip(SMPLX_BODY_JOINTS[1:], lengths[1:])},
+    }
+    return HumanMotion(fps=1.0 / clip.frame_time, joint_names=SMPLX_BODY_JOINTS, positions=joints,
+                       rotations=matrices_to_wxyz(canonical[:, index]), source=source)
+
+
+def load_bvh(path: str | Path, config: HumanConfig) -> HumanMotion:
+    """Read a BVH file into a :class:`HumanMotion` at the file's own frame rate (uncentred)."""
+    return bvh_to_motion(read_bvh(path), config)

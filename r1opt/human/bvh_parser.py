@@ -1,0 +1,184 @@
+"""A small BVH reader: the HIERARCHY (joints, offsets, channels, End Sites) and the MOTION table.
+
+Grammar (whitespace separated tokens)::
+
+    HIERARCHY ROOT name { OFFSET x y z CHANNELS n c1..cn (JOINT name { ... })* (End Site { OFFSET x y z })? }
+    MOTION Frames: F Frame Time: dt  v_1 ... v_(F·C)
+
+End Sites become channel-less leaf nodes named ``<parent>_End`` (they carry the head top, finger and
+toe tips). Every malformed, truncated or non-finite input raises :class:`HumanInputError` naming the
+file, the field and what was expected. The parser is iterative (no recursion), so deep nesting cannot
+exhaust the stack.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from r1opt.human.errors import HumanInputError, require
+from r1opt.human.skeleton import chain_fk
+
+_ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
+_POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
+_MAX_JOINTS = 1024
+
+
+@dataclass(frozen=True)
+class BvhClip:
+    """A parsed BVH file: tree (parents precede children), rest offsets, channels and the motion table."""
+
+    path: Path
+    names: tuple[str, ...]
+    parents: tuple[int, ...]
+    offsets: np.ndarray             # (J, 3) file units, from the parent
+    channels: tuple[tuple[str, ...], ...]
+    frame_time: float               # s
+    motion: np.ndarray              # (F, C) channel values, degrees for rotations
+
+    @property
+    def num_frames(self) -> int:
+        return self.motion.shape[0]
+
+    def rest_positions(self) -> np.ndarray:
+        """Joint positions (J, 3) of the zero-channel pose, root at the origin (file units)."""
+        J = len(self.names)
+        return chain_fk(np.tile(np.eye(3), (1, J, 1, 1)), self.offsets, np.zeros((1, 3)), self.parents)[0][0]
+
+    def forward_kinematics(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (F, J, 3) in file units and global rotations (F, J, 3, 3) of every frame.
+
+        Local rotation of a joint: its rotation channels in file order as *intrinsic* rotations
+        (``Zrotation Yrotation Xrotation`` = R_z·R_y·R_x); local translation: offset + position channels.
+        """
+        F, J = self.num_frames, len(self.names)
+        local = np.tile(np.eye(3), (F, J, 1, 1))
+        translation = np.broadcast_to(self.offsets, (F, J, 3)).copy()
+        column = 0
+        for j, chans in enumerate(self.channels):
+            values = self.motion[:, column:column + len(chans)]
+            column += len(chans)
+            rot = [i for i, c in enumerate(chans) if c in _ROTATION_CHANNELS]
+            if rot:
+                order = "".join(chans[i][0] for i in rot)
+                local[:, j] = Rotation.from_euler(order, values[:, rot], degrees=True).as_matrix()
+            for i, c in enumerate(chans):
+                if c in _POSITION_CHANNELS:
+                    translation[:, j, _POSITION_CHANNELS.index(c)] += values[:, i]
+        root = translation[:, 0]
+        return chain_fk(local, translation, root, self.parents)
+
+
+class _Tokens:
+    """Whitespace tokens with a cursor; ``take`` raises the clear error at end of file."""
+
+    def __init__(self, path: Path, text: str) -> None:
+        self.path, self.items, self.pos = path, text.split(), 0
+
+    def take(self, field: str, expected: str) -> str:
+        require(self.pos < len(self.items), self.path, field, expected, "end of file (truncated)")
+        self.pos += 1
+        return self.items[self.pos - 1]
+
+    def expect(self, word: str, field: str) -> None:
+        got = self.take(field, repr(word))
+        require(got == word, self.path, field, repr(word), repr(got))
+
+    def number(self, field: str) -> float:
+        token = self.take(field, "a number")
+        try:
+            value = float(token)
+        except ValueError:
+            raise HumanInputError(f"{self.path}: field '{field}': expected a number, got {token!r}") from None
+        require(np.isfinite(value), self.path, field, "a finite number", token)
+        return value
+
+
+def _read_hierarchy(tok: _Tokens):
+    """Joints in file order (parents first): names, parents, offsets, channels."""
+    names, parents, offsets, channels = [], [], [], []
+    tok.expect("HIERARCHY", "HIERARCHY")
+    tok.expect("ROOT", "ROOT")
+    stack: list[int] = []  # open joint blocks
+    name, parent = tok.take("ROOT", "a joint name"), -1
+    while True:
+        require(len(names) < _MAX_JOINTS, tok.path, "HIERARCHY", f"at most {_MAX_JOINTS} joints", "more")
+        end_site = name is None
+        label = f"{names[parent]}_End" if end_site else name
+        tok.expect("{", f"{label}")
+        tok.expect("OFFSET", f"{label}.OFFSET")
+        offset = [tok.number(f"{label}.OFFSET") for _ in range(3)]
+        chans: tuple[str, ...] = ()
+        if not end_site:
+            tok.expect("CHANNELS", f"{label}.CHANNELS")
+            count = tok.number(f"{label}.CHANNELS")
+            require(count in range(0, 7), tok.path, f"{label}.CHANNELS", "a channel count 0..6", count)
+            chans = tuple(tok.take(f"{label}.CHANNELS", "a channel name") for _ in range(int(count)))
+            known = _ROTATION_CHANNELS + _POSITION_CHANNELS
+            bad = [c for c in chans if c not in known]
+            require(not bad and len(set(chans)) == len(chans), tok.path, f"{label}.CHANNELS",
+                    f"distinct names from {known}", bad or chans)
+        names.append(label)
+        parents.append(parent)
+        offsets.append(offset)
+        channels.append(chans)
+        stack.append(len(names) - 1)
+        name = None
+        while name is None:  # next child, or close blocks
+            word = tok.take("HIERARCHY", "'JOINT', 'End Site', '}' or 'MOTION'")
+            if word == "JOINT" and not end_site:
+                name, parent = tok.take("JOINT", "a joint name"), stack[-1]
+            elif word == "End" and not end_site:
+                tok.expect("Site", "End Site")
+                parent = stack[-1]
+                break
+            elif word == "}":
+                stack.pop()
+                end_site = False
+                if not stack:
+                    return names, parents, np.array(offsets), channels
+            else:
+                raise HumanInputError(f"{tok.path}: field 'HIERARCHY': expected 'JOINT', 'End Site' or '}}' "
+                                      f"inside {names[stack[-1]]!r}, got {word!r}")
+
+
+def _read_motion(tok: _Tokens, num_channels: int) -> tuple[float, np.ndarray]:
+    tok.expect("MOTION", "MOTION")
+    tok.expect("Frames:", "Frames")
+    frames = tok.number("Frames")
+    require(frames == int(frames) and frames >= 1, tok.path, "Frames", "a frame count >= 1", frames)
+    tok.expect("Frame", "Frame Time")
+    tok.expect("Time:", "Frame Time")
+    frame_time = tok.number("Frame Time")
+    require(frame_time > 0, tok.path, "Frame Time", "a positive frame time (s)", frame_time)
+    values = tok.items[tok.pos:]
+    expected = int(frames) * num_channels
+    require(len(values) == expected, tok.path, "MOTION", f"{int(frames)} frames x {num_channels} channels = "
+            f"{expected} values", f"{len(values)} values (truncated or malformed)")
+    try:
+        motion = np.array(values, dtype=float).reshape(int(frames), num_channels)
+    except ValueError:
+        raise HumanInputError(f"{tok.path}: field 'MOTION': expected numbers, got a non-numeric value") from None
+    require(bool(np.isfinite(motion).all()), tok.path, "MOTION", "finite channel values", "NaN or inf")
+    return frame_time, motion
+
+
+def read_bvh(path: str | Path) -> BvhClip:
+    """Parse a BVH file; raises :class:`HumanInputError` for unreadable, malformed or truncated files."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8", errors="strict")
+    except FileNotFoundError:
+        raise HumanInputError(f"{path}: field '<file>': expected an existing file, got no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise HumanInputError(f"{path}: field '<file>': expected a readable text BVH file, got {exc!r}") from None
+    tok = _Tokens(path, text)
+    names, parents, offsets, channels = _read_hierarchy(tok)
+    require(len(set(names)) == len(names), path, "HIERARCHY", "unique joint names",
+            sorted({n for n in names if names.count(n) > 1}))
+    frame_time, motion = _read_motion(tok, sum(len(c) for c in channels))
+    return BvhClip(path=path, names=tuple(names), parents=tuple(parents), offsets=offsets,
+                   channels=tuple(channels), frame_time=frame_time, motion=motion)

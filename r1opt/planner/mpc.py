@@ -10,8 +10,10 @@ the horizon k = 0 … N−1
 with ``e`` the base-frame pose error in the reference's heading, then apply ``ξ_0``. The NLP
 (multiple shooting, variables ``[ξ_0, p_1, ξ_1, p_2, …]``) is built once per clip with ``nlpsol``;
 each step is warm-started from the previous solution shifted by one stage (primal and dual).
-``solver`` is an ``nlpsol`` plugin (``ipopt``) or a conic plugin (``qrqp``, ``osqp``, ``proxqp``,
-``hpipm``, ``piqp``, ``daqp``, ``highs``, ``qpoases``) that ``sqpmethod`` uses for its QPs.
+``solver`` is an ``nlpsol`` plugin (``ipopt``) or a conic plugin (``proxqp``, ``osqp``, ``piqp``,
+``daqp``, ``highs``) that ``sqpmethod`` uses for its QPs. Of the other conic plugins the pip build
+loads, ``qrqp`` returned steps outside the twist bounds on references far beyond the limits,
+``hpipm`` needs the OCP structure passed separately and ``qpoases`` prints a banner per solve.
 """
 
 from __future__ import annotations
@@ -27,11 +29,8 @@ from r1opt.planner.twist import integrate_twist
 
 #: options that silence a conic plugin inside sqpmethod
 _QUIET_CONIC = {
-    "qrqp": {"print_iter": False, "print_header": False, "print_info": False},
     "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-9, "eps_rel": 1e-9, "polish": True}},
     "proxqp": {"proxqp": {"eps_abs": 1e-9}},
-    "hpipm": {"hpipm": {"iter_max": 100}},
-    "qpoases": {"printLevel": "none"},
     "daqp": {},
     "piqp": {},
     "highs": {"highs": {"output_flag": False}},

@@ -1,0 +1,106 @@
+"""Three-wheel decoder (paper §9.2–9.3): inversion, equivalent steering, hysteresis, bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from r1opt.planner import WheelDecoder, WheelGeometry
+
+DT = 1.0 / 30.0
+
+
+@pytest.fixture(scope="module")
+def geometry(full_robot) -> WheelGeometry:
+    return WheelGeometry.from_model(full_robot)
+
+
+@pytest.fixture(scope="module")
+def decoder(geometry, cfg) -> WheelDecoder:
+    return WheelDecoder(geometry, cfg.planner.decoder, DT)
+
+
+def test_geometry_comes_from_the_model(geometry, full_robot):
+    full_robot.update(full_robot.neutral())
+    assert np.allclose(geometry.contacts, full_robot.wheel_contact_points()[:, :2])
+    assert geometry.radius == full_robot.wheel_radius
+    assert np.linalg.matrix_rank(np.c_[geometry.contacts, np.ones(3)]) == 3  # three non-collinear wheels
+
+
+def test_decoding_then_recomposing_gives_the_twist_back(decoder, geometry, cfg):
+    rng = np.random.default_rng(0)
+    twists = rng.uniform([-1.0, -1.0, -1.5], [1.0, 1.0, 1.5], size=(300, 3))
+    speeds = np.linalg.norm(geometry.contact_velocities(twists), axis=-1)
+    twists = twists[(speeds > cfg.planner.decoder.s_on).all(axis=1)]
+    assert len(twists) > 200
+    for twist in twists:  # each twist from a fresh decoder state: no rate limit is active
+        wheels = decoder.decode(twist[None])
+        assert np.abs(geometry.twist_from_wheels(wheels.steer, wheels.rate) - twist).max() < 1e-9
+
+
+def test_smooth_arc_is_recomposed_along_the_whole_clip(decoder, geometry):
+    t = np.arange(150) * DT
+    twists = np.c_[0.6 + 0.1 * np.sin(t), 0.2 * np.cos(0.5 * t), 0.3 + 0.05 * t]
+    wheels = decoder.decode(twists)
+    assert wheels.moving.all()
+    assert np.abs(geometry.twist_from_wheels(wheels.steer, wheels.rate) - twists).max() < 1e-9
+
+
+def test_every_command_respects_its_bounds_on_a_violent_twist_sequence(decoder, geometry, cfg):
+    rng = np.random.default_rng(1)
+    twists = rng.uniform(-1.5, 1.5, size=(400, 3))
+    wheels = decoder.decode(twists)
+    limits = cfg.planner.decoder
+    steer_rate = min(limits.steer_rate_max, geometry.steer_rate_limit.min())
+    assert np.abs(np.diff(wheels.steer, axis=0)).max() <= steer_rate * DT + 1e-12
+    assert np.abs(np.diff(wheels.rate, axis=0)).max() <= limits.wheel_acc_max * DT + 1e-12
+    assert np.abs(wheels.rate).max() <= limits.wheel_rate_max + 1e-12
+    assert (wheels.steer >= geometry.steer_lower).all() and (wheels.steer <= geometry.steer_upper).all()
+
+
+def test_reversing_path_flips_the_rolling_sign_not_the_steering(decoder):
+    t = np.linspace(0.0, 1.0, 120)
+    twists = np.c_[0.5 * np.cos(np.pi * t), 0.1 * np.cos(np.pi * t), np.zeros_like(t)]  # forward, stop, back
+    wheels = decoder.decode(twists)
+    assert np.abs(np.diff(wheels.steer, axis=0)).max() < 1e-12  # no π jump: the same steering angle throughout
+    assert (wheels.rate[:10] > 0).all() and (wheels.rate[-10:] < 0).all()
+
+
+def test_reversing_arc_has_no_pi_jumps(decoder):
+    t = np.linspace(0.0, 2.0, 240)
+    speed = 0.6 * np.cos(np.pi * t / 2.0)  # moving forward along an arc, stopping, backing up the same arc
+    twists = np.c_[speed, np.zeros_like(t), 0.8 * speed]
+    wheels = decoder.decode(twists)
+    assert np.abs(np.diff(wheels.steer, axis=0)).max() < 0.05
+
+
+def test_hysteresis_holds_the_steering_at_rest(decoder, cfg):
+    rng = np.random.default_rng(2)
+    moving = np.tile([0.0, 0.4, 0.0], (30, 1))
+    noise = rng.normal(scale=0.004, size=(90, 3))  # contact speeds well below s_off, random directions
+    wheels = decoder.decode(np.vstack([moving, noise]))
+    rest = slice(40, None)
+    assert not wheels.moving[rest].any()
+    assert np.ptp(wheels.steer[rest], axis=0).max() == 0.0  # steering held exactly
+    assert np.allclose(wheels.steer[rest], wheels.steer[29])
+
+
+def test_hysteresis_band_keeps_the_previous_state(decoder, geometry, cfg):
+    limits = cfg.planner.decoder
+    middle = 0.5 * (limits.s_on + limits.s_off)
+    fast, slow = np.array([[0.3, 0.0, 0.0]]), np.array([[0.005, 0.0, 0.0]])
+    band = np.array([[middle, 0.0, 0.0]])
+    from_moving = decoder.decode(np.vstack([np.repeat(fast, 5, 0), np.repeat(band, 5, 0)]))
+    from_rest = decoder.decode(np.vstack([np.repeat(slow, 5, 0), np.repeat(band, 5, 0)]))
+    assert from_moving.moving[5:].all()
+    assert not from_rest.moving[5:].any()
+
+
+def test_spin_in_place_steers_every_wheel_tangentially(decoder, geometry):
+    twists = np.tile([0.0, 0.0, 1.0], (30, 1))
+    wheels = decoder.decode(twists)
+    assert wheels.moving.all()
+    tangent = np.arctan2(geometry.contacts[:, 0], -geometry.contacts[:, 1])
+    residual = (wheels.steer[-1] - tangent + np.pi / 2) % np.pi - np.pi / 2  # equal modulo π
+    assert np.abs(residual).max() < 1e-9
+    assert np.abs(geometry.twist_from_wheels(wheels.steer, wheels.rate) - twists).max() < 1e-9

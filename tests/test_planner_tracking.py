@@ -1,0 +1,134 @@
+"""Both base planners on synthetic clips, the demo clip and the CMU clips: tracking distance and bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.ndimage import gaussian_filter1d
+from scipy.spatial.transform import Rotation
+
+from r1opt.planner import MpcPlanner, ReactivePlanner, integrate_twist, plan_reference, reference_twist
+from r1opt.io import RawMotion
+from tests.conftest import CMU_BVH
+
+FPS = 30.0
+DT = 1.0 / FPS
+#: stated tracking distance of the planned base from its (time-scaled) reference
+MAX_POSITION_ERROR = 0.05  # m
+MAX_YAW_ERROR = 0.05  # rad
+
+
+def synthetic_base(kind: str, seconds: float = 6.0) -> np.ndarray:
+    """(T, 3) planar base paths within the planner limits: the shapes a retargeter produces."""
+    t = np.arange(int(seconds * FPS)) * DT
+    ease = 0.5 - 0.5 * np.cos(np.pi * t / seconds)  # 0 → 1 with zero speed at both ends
+    if kind == "line":
+        return np.c_[2.0 * ease, 0.5 * ease, np.zeros_like(t)]
+    if kind == "arc":
+        angle = 1.5 * ease
+        return np.c_[1.5 * np.sin(angle), 1.5 * (1.0 - np.cos(angle)), angle]
+    if kind == "reversal":
+        x = 1.0 * np.sin(np.pi * t / seconds * 2.0)
+        return np.c_[x, 0.2 * x, np.zeros_like(t)]
+    if kind == "spin":
+        return np.c_[np.zeros_like(t), np.zeros_like(t), 1.5 * np.pi * ease]  # 1.2 rad/s peak
+    if kind == "stop_and_go":
+        steps = np.clip(np.floor(t / 1.5) + np.clip((t % 1.5) / 0.75, 0.0, 1.0), 0.0, None)
+        smooth = np.convolve(np.pad(steps, 7, mode="edge"), np.ones(15) / 15, mode="valid")
+        return np.c_[0.6 * smooth, 0.3 * np.sin(0.5 * smooth), 0.2 * smooth]
+    raise ValueError(kind)
+
+
+CLIPS = ("line", "arc", "reversal", "spin", "stop_and_go")
+
+
+def base_from_human(motion, smoothing_s: float = 0.2) -> np.ndarray:
+    """A plausible retargeter base: pelvis x, y and heading (yaw of its forward axis), smoothed over
+    ``smoothing_s`` (Gaussian σ) as the retargeter's yaw safeguard / EMA would, removing the gait sway."""
+    pelvis = motion.joint_names.index("pelvis")
+    forward = Rotation.from_quat(motion.rotations[:, pelvis][:, [1, 2, 3, 0]]).apply([1.0, 0.0, 0.0])
+    yaw = np.unwrap(np.arctan2(forward[:, 1], forward[:, 0]))
+    base = np.c_[motion.positions[:, pelvis, :2], yaw]
+    return gaussian_filter1d(base, smoothing_s * motion.fps, axis=0, mode="nearest")
+
+
+def _planners(cfg):
+    return {"reactive": ReactivePlanner(cfg.planner, DT), "mpc": MpcPlanner(cfg.planner, DT)}
+
+
+@pytest.fixture(scope="module")
+def planners(cfg):
+    return _planners(cfg)
+
+
+def test_reference_twist_integrates_back_to_the_poses():
+    pose = synthetic_base("arc")
+    twist = reference_twist(pose, DT)
+    rebuilt = [pose[0]]
+    for xi in twist[:-1]:
+        rebuilt.append(integrate_twist(rebuilt[-1], xi, DT))
+    assert np.abs(np.array(rebuilt) - pose).max() < 1e-12
+
+
+def test_reference_twist_is_in_the_base_frame():
+    t = np.arange(30) * DT
+    sideways = np.c_[np.zeros_like(t), 0.5 * t, np.full_like(t, np.pi / 2)]  # facing +y, moving +y
+    assert np.allclose(reference_twist(sideways, DT), [0.5, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+@pytest.mark.parametrize("kind", ("reactive", "mpc"))
+def test_planner_tracks_synthetic_clips(planners, clip, kind):
+    pose = synthetic_base(clip)
+    plan = planners[kind].plan(pose, reference_twist(pose, DT))
+    error = plan.tracking_error(pose)
+    assert error["max_position_error_m"] < MAX_POSITION_ERROR, error
+    assert error["max_yaw_error_rad"] < MAX_YAW_ERROR, error
+
+
+@pytest.mark.parametrize("kind", ("reactive", "mpc"))
+def test_planners_respect_every_bound_on_a_reference_beyond_them(planners, cfg, kind):
+    t = np.arange(90) * DT
+    pose = np.c_[3.0 * t, np.sin(4.0 * t), 3.0 * np.sin(2.0 * t)]  # 3 m/s and 6 rad/s: far past the limits
+    pose[45:, 0] -= 2.0  # and a position step
+    plan = planners[kind].plan(pose, reference_twist(pose, DT))
+    twist_max, accel_max = np.array(cfg.planner.twist_max), np.array(cfg.planner.accel_max)
+    assert (np.abs(plan.twist) <= twist_max + 1e-6).all()
+    assert (np.abs(np.diff(plan.twist, axis=0)) / DT <= accel_max + 1e-6).all()
+
+
+def test_mpc_solves_each_step_fast_enough_to_report(planners):
+    pose = synthetic_base("arc")
+    plan = planners["mpc"].plan(pose, reference_twist(pose, DT))
+    assert plan.planner.startswith("mpc:") and np.isfinite(plan.step_seconds).all() and (plan.step_seconds > 0).all()
+
+
+def _assert_tracks(reference):
+    tracking = reference.meta["tracking"]
+    assert reference.meta["time_scaling"]["feasible"], reference.meta["time_scaling"]
+    assert tracking["max_position_error_m"] < MAX_POSITION_ERROR, tracking
+    assert tracking["max_yaw_error_rad"] < MAX_YAW_ERROR, tracking
+
+
+@pytest.mark.parametrize("kind", ("reactive", "mpc"))
+def test_planners_track_the_demo_clip(cfg, full_robot, kind):
+    from r1opt.human import make_demo_motion
+
+    motion = make_demo_motion(fps=FPS, config=cfg.human)
+    raw = RawMotion(FPS, base_from_human(motion), np.zeros((motion.positions.shape[0], 18)), {"dataset": "demo"})
+    _assert_tracks(plan_reference(raw, cfg, kind, robot=full_robot))
+
+
+@pytest.mark.parametrize("kind", ("reactive", "mpc"))
+def test_planners_track_the_cmu_clips(cfg, full_robot, kind):
+    if not CMU_BVH.is_dir():
+        pytest.skip(f"CMU clips not found at {CMU_BVH} (../shared beside the checkout)")
+    from r1opt.human import resample
+    from r1opt.human.bvh import load_bvh
+
+    clips = sorted(CMU_BVH.glob("*.bvh"))
+    assert clips
+    for path in clips:
+        motion = resample(load_bvh(path, cfg.human), FPS)
+        raw = RawMotion(FPS, base_from_human(motion), np.zeros((motion.positions.shape[0], 18)), {"path": path.name})
+        _assert_tracks(plan_reference(raw, cfg, kind, robot=full_robot))

@@ -41,7 +41,7 @@ def test_round_trip_is_exact(tmp_path, motion):
 
 @pytest.mark.parametrize("key, value, fragment", [
     ("positions", None, "'positions': expected present"),
-    ("fps", np.float64(0.0), "'fps': expected a positive"),
+    ("fps", np.float64(0.0), "'fps': expected a frame rate"),
     ("fps", np.float64(np.nan), "'fps'"),
     ("version", np.str_("r1opt.human/0"), "'version'"),
     ("joint_names", np.array(["a", "a"]), "'joint_names'"),

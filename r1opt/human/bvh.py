@@ -122,6 +122,8 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
                          template / np.maximum(template_len, _COINCIDENT)[:, None])
     root = positions[:, index[0]] @ W.T * metres
     joints = place_joints(root, canonical[:, owner], direction * template_len[:, None], SMPLX_BODY_PARENTS)
+    require(bool(np.isfinite(joints).all()), clip.path, "MOTION", "channel values giving finite joint positions",
+            "NaN or inf after FK")
 
     source = {
         "format": "bvh", "path": str(clip.path), "dataset": clip.path.parent.name, "action": clip.path.stem,

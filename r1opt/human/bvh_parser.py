@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.human.errors import HumanInputError, require
+from r1opt.human.errors import HumanInputError, require, require_frame_rate
 from r1opt.human.skeleton import chain_fk
 
 _ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
@@ -154,6 +154,7 @@ def _read_motion(tok: _Tokens, num_channels: int) -> tuple[float, np.ndarray]:
     tok.expect("Time:", "Frame Time")
     frame_time = tok.number("Frame Time")
     require(frame_time > 0, tok.path, "Frame Time", "a positive frame time (s)", frame_time)
+    require_frame_rate(1.0 / frame_time, tok.path, "Frame Time")
     values = tok.items[tok.pos:]
     expected = int(frames) * num_channels
     require(len(values) == expected, tok.path, "MOTION", f"{int(frames)} frames x {num_channels} channels = "

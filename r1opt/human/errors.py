@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from r1opt.io import ContractError
 
 
@@ -15,3 +17,16 @@ def require(condition: bool, path: str | Path, field: str, expected: str, got: o
     """Raise :class:`HumanInputError` ``"<path>: field '<field>': expected <expected>, got <got>"`` unless ``condition``."""
     if not condition:
         raise HumanInputError(f"{path}: field '{field}': expected {expected}, got {got}")
+
+
+#: frame rates (Hz) a motion file may declare: beyond them a file is corrupt, not a capture
+FRAME_RATE_RANGE = (0.1, 10000.0)
+
+
+def require_frame_rate(value: object, path: str | Path, field: str) -> float:
+    """``value`` as a float frame rate (Hz) inside :data:`FRAME_RATE_RANGE`, else :class:`HumanInputError`."""
+    low, high = FRAME_RATE_RANGE
+    arr = np.asarray(value)
+    ok = arr.shape == () and arr.dtype.kind in "fiu" and bool(np.isfinite(arr)) and low <= float(arr) <= high
+    require(ok, path, field, f"a frame rate in [{low}, {high}] Hz", repr(value))
+    return float(arr)

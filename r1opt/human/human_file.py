@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from r1opt.human.errors import HumanInputError, require
+from r1opt.human.errors import HumanInputError, require, require_frame_rate
 from r1opt.human.motion import HumanMotion
 from r1opt.human.npz import read_npz
 from r1opt.io import atomic_write_bytes
@@ -40,9 +40,7 @@ def load_human(path: str | Path) -> HumanMotion:
     version = data["version"]
     require(version.shape == () and version.dtype.kind == "U" and str(version) == HUMAN_VERSION,
             path, "version", repr(HUMAN_VERSION), repr(version))
-    fps = data["fps"]
-    require(fps.shape == () and fps.dtype.kind in "fiu" and np.isfinite(fps) and fps > 0,
-            path, "fps", "a positive finite scalar frame rate", repr(fps))
+    fps = require_frame_rate(data["fps"], path, "fps")
     names = data["joint_names"]
     require(names.ndim == 1 and names.dtype.kind == "U" and len(set(names.tolist())) == len(names) > 0
             and "pelvis" in names, path, "joint_names", "unique joint names (J,) including 'pelvis'",
@@ -66,5 +64,5 @@ def load_human(path: str | Path) -> HumanMotion:
     except json.JSONDecodeError as exc:
         raise HumanInputError(f"{path}: field 'source_json': expected a JSON object, got {exc}") from None
     require(isinstance(source, dict), path, "source_json", "a JSON object", type(source).__name__)
-    return HumanMotion(fps=float(fps), joint_names=tuple(names.tolist()), positions=positions.astype(np.float64),
+    return HumanMotion(fps=fps, joint_names=tuple(names.tolist()), positions=positions.astype(np.float64),
                        rotations=rotations / norms[..., None], source=source)

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from r1opt.config import HumanConfig
-from r1opt.human.errors import HumanInputError, require
+from r1opt.human.errors import HumanInputError, require, require_frame_rate
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.npz import read_npz
 from r1opt.human.skeleton import SMPLX_BODY_PARENTS, chain_fk, matrices_to_wxyz
@@ -108,13 +108,10 @@ class AmassClip:
     gender: str
 
 
-def _scalar(data: dict, keys: tuple[str, ...], path: Path) -> float:
-    key = next((k for k in keys if k in data), None)
-    require(key is not None, path, "/".join(keys), "present", "missing")
-    value = data[key]
-    require(value.shape == () and value.dtype.kind in "fiu" and np.isfinite(value) and value > 0, path, key,
-            "a positive finite frame rate", repr(value))
-    return float(value)
+def _frame_rate(data: dict, path: Path) -> float:
+    key = next((k for k in ("mocap_frame_rate", "mocap_framerate") if k in data), None)
+    require(key is not None, path, "mocap_frame_rate", "present (or mocap_framerate)", "missing")
+    return require_frame_rate(data[key], path, key)
 
 
 def read_amass(path: str | Path) -> AmassClip:
@@ -141,7 +138,7 @@ def read_amass(path: str | Path) -> AmassClip:
     betas = _float_array(data, "betas", path, (None,), "(B,)") if "betas" in data else np.zeros(0)
     gender = data["gender"].item() if "gender" in data and data["gender"].dtype.kind in "US" else "unknown"
     gender = gender.decode(errors="replace") if isinstance(gender, bytes) else str(gender)
-    fps = _scalar(data, ("mocap_frame_rate", "mocap_framerate"), path)
+    fps = _frame_rate(data, path)
     return AmassClip(path=path, fps=fps, root_orient=root, pose_body=body, trans=trans, betas=betas,
                      model_joints=joints, gender=gender)
 

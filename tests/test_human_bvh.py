@@ -1,0 +1,196 @@
+"""BVH path: the real CMU clips (skipped when ../shared is absent) and synthetic files made here."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from r1opt.config import load_config
+from r1opt.human import SMPLX_BODY_JOINTS, HumanInputError, load_bvh, load_motion
+from r1opt.human.skeleton import SMPLX_BODY_PARENTS
+
+CMU = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
+CFG = load_config().human
+J = {n: i for i, n in enumerate(SMPLX_BODY_JOINTS)}
+CLIPS = ["cmu_12_01_walk.bvh", "02_01.bvh", "05_06.bvh"]
+
+
+def _cmu(name):
+    if not (CMU / name).exists():
+        pytest.skip(f"CMU reference clip {CMU / name} not present (../shared is absent)")
+    return CMU / name
+
+
+def _matrices(motion):
+    return Rotation.from_quat(motion.rotations.reshape(-1, 4), scalar_first=True).as_matrix().reshape(
+        motion.num_frames, len(motion.joint_names), 3, 3)
+
+
+def _bones(motion):
+    return np.linalg.norm(motion.positions[:, 1:] - motion.positions[:, list(SMPLX_BODY_PARENTS[1:])], axis=2)
+
+
+@pytest.fixture(scope="module", params=CLIPS)
+def cmu_motion(request):
+    return load_motion(_cmu(request.param), CFG)
+
+
+def test_cmu_clip_properties(cmu_motion):
+    m = cmu_motion
+    assert m.fps == 30.0 and m.source["unit"] == "cmu" and m.source["joint_map"] == "cmu"
+    np.testing.assert_allclose(m.positions[0, J["pelvis"]], 0.0, atol=1e-12)      # centred
+    bones = _bones(m)
+    np.testing.assert_allclose(bones, np.broadcast_to(bones[0], bones.shape), atol=1e-3)  # constant (30 Hz lerp)
+    canonical = np.linalg.norm([CFG.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]], axis=1)
+    np.testing.assert_allclose(bones[0], canonical, atol=1e-3)                     # canonical lengths
+    measured = m.source["measured_lengths"]
+    assert 0.3 < measured["left_knee"] < 0.5 and measured["spine1"] == 0.0        # kept, in metres
+    R = _matrices(m)
+    for side, sign in (("left", 1), ("right", -1)):  # left joints on +y of the pelvis (hips) / chest frame
+        for joint, frame in (("hip", "pelvis"), ("shoulder", "spine3")):
+            rel = m.positions[:, J[f"{side}_{joint}"]] - m.positions[:, J[frame]]
+            assert np.all(sign * np.einsum("tba,tb->ta", R[:, J[frame]], rel)[:, 1] > 0.03), f"{side}_{joint}"
+
+
+def test_cmu_standing_height_is_adult():
+    m = load_motion(_cmu("02_01.bvh"), CFG, center=False)
+    z = m.positions[0, :, 2]
+    span = z.max() - z.min()          # head joint to toes; the head top adds ~0.15 m
+    assert 1.4 <= span + 0.15 <= 2.1
+    assert 0.8 < m.positions[0, J["pelvis"], 2] < 1.2  # the pelvis stands at hip height before centring
+
+
+def test_cmu_walk_heading_is_the_direction_of_travel():
+    m = load_motion(_cmu("cmu_12_01_walk.bvh"), CFG)
+    assert m.source["calibration_frame_skipped"] is True and m.source["source_frames"] == 524
+    velocity = np.gradient(m.positions[:, J["pelvis"], :2], axis=0) * m.fps
+    moving = np.linalg.norm(velocity, axis=1) > 0.5
+    assert moving.mean() > 0.8
+    forward = _matrices(m)[moving, J["pelvis"], :2, 0]
+    # average over the gait cycle: the pelvis yaws a little each step
+    travel = velocity[moving].mean(0)
+    heading = forward.mean(0)
+    assert heading @ travel / np.linalg.norm(heading) / np.linalg.norm(travel) > 0.97
+    assert np.all(_matrices(m)[:, J["pelvis"], 2, 2] > 0.9)  # upright: pelvis z axis up
+
+
+def test_clip_without_calibration_frame_keeps_frame_zero():
+    m = load_bvh(_cmu("02_01.bvh"), CFG)
+    assert m.source["calibration_frame_skipped"] is False and m.num_frames == 343
+
+
+# ---- synthetic BVH files (no ../shared needed) ---------------------------------------------------------
+
+MIXAMO = CFG.bvh_joint_maps["mixamo"]
+CHILDREN = {j: [c for c in range(22) if SMPLX_BODY_PARENTS[c] == j] for j in range(22)}
+
+
+def synthetic_bvh(frames=4, scale=1.0, prefix="mixamorig:", seed=0, tpose_frame=False):
+    """A Y-up, +z-facing BVH with Mixamo names, the canonical offsets (times ``scale``) and random motion."""
+    rng = np.random.default_rng(seed)
+    lines = ["HIERARCHY"]
+
+    def block(j, depth):
+        pad = "  " * depth
+        off = np.array(CFG.canonical_offsets[SMPLX_BODY_JOINTS[j]]) if j else np.zeros(3)
+        x, y, z = off[1] * scale, off[2] * scale, off[0] * scale  # canonical (fwd, left, up) -> BVH (x, y, z)
+        head = "ROOT" if j == 0 else "JOINT"
+        chans = "6 Xposition Yposition Zposition Zrotation Yrotation Xrotation" if j == 0 else \
+            "3 Zrotation Yrotation Xrotation"
+        lines.extend([f"{pad}{head} {prefix}{MIXAMO[SMPLX_BODY_JOINTS[j]]}", f"{pad}{{",
+                      f"{pad}  OFFSET {x:.6f} {y:.6f} {z:.6f}", f"{pad}  CHANNELS {chans}"])
+        for c in CHILDREN[j]:
+            block(c, depth + 1)
+        if not CHILDREN[j]:
+            lines.extend([f"{pad}  End Site", f"{pad}  {{", f"{pad}    OFFSET 0 {0.1 * scale:.6f} 0", f"{pad}  }}"])
+        lines.append(f"{pad}}}")
+
+    block(0, 0)
+    motion = rng.normal(0, 10, (1, 3 + 66)) + np.cumsum(rng.normal(0, 1.5, (frames, 3 + 66)), axis=0)  # smooth
+    motion[:, :3] = np.stack([np.zeros(frames), np.full(frames, 0.95), np.linspace(0, 0.2, frames)], 1) * scale
+    if tpose_frame:
+        motion[0, 3:] = 0.0
+        motion[0, 3 + 3 * 16 + 2] = 80.0   # the calibration frame is far from frame 1
+    lines += ["MOTION", f"Frames: {frames}", "Frame Time: 0.0333333"]
+    lines += [" ".join(f"{v:.6f}" for v in row) for row in motion]
+    return "\n".join(lines) + "\n"
+
+
+def test_units_are_detected_and_canonical_lengths_make_them_agree(tmp_path):
+    (tmp_path / "m.bvh").write_text(synthetic_bvh(scale=1.0))
+    (tmp_path / "cm.bvh").write_text(synthetic_bvh(scale=100.0))
+    m, cm = load_bvh(tmp_path / "m.bvh", CFG), load_bvh(tmp_path / "cm.bvh", CFG)
+    assert (m.source["unit"], cm.source["unit"], m.source["joint_map"]) == ("m", "cm", "mixamo")
+    np.testing.assert_allclose(m.positions, cm.positions, atol=1e-6)
+    np.testing.assert_allclose(m.rotations, cm.rotations, atol=1e-9)
+    assert m.positions[-1, 0, 0] - m.positions[0, 0, 0] == pytest.approx(0.2, abs=1e-6)  # +z of file = +x
+    assert m.positions[0, 0, 2] == pytest.approx(0.95, abs=1e-6)                        # y of file = z
+
+
+def test_zero_pose_is_identity_and_matches_the_canonical_rest(tmp_path):
+    text = synthetic_bvh(frames=2).split("MOTION")[0] + "MOTION\nFrames: 1\nFrame Time: 0.01\n" + \
+        " ".join(["0"] * 69) + "\n"
+    (tmp_path / "rest.bvh").write_text(text)
+    m = load_bvh(tmp_path / "rest.bvh", CFG)
+    np.testing.assert_allclose(_matrices(m)[0], np.broadcast_to(np.eye(3), (22, 3, 3)), atol=1e-12)
+    offsets = m.positions[0, 1:] - m.positions[0, list(SMPLX_BODY_PARENTS[1:])]
+    np.testing.assert_allclose(offsets, [CFG.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]], atol=1e-9)
+
+
+def test_calibration_frame_is_skipped(tmp_path):
+    (tmp_path / "t.bvh").write_text(synthetic_bvh(frames=5, tpose_frame=True, seed=3))
+    m = load_bvh(tmp_path / "t.bvh", CFG)
+    assert m.source["calibration_frame_skipped"] is True and m.num_frames == 4
+
+
+@pytest.mark.parametrize("edit, fragment", [
+    (lambda t: t.replace("mixamorig:Hips", "Root"), "one of the maps"),
+    (lambda t: t[: len(t) // 2], "truncated"),
+    (lambda t: t[: t.rindex(" ")], "MOTION"),
+    (lambda t: t.replace("Frame Time: 0.0333333", "Frame Time: 0"), "Frame Time"),
+    (lambda t: t.replace("Frames: 4", "Frames: 0"), "Frames"),
+    (lambda t: t.replace("Zrotation", "Qrotation", 1), "CHANNELS"),
+    (lambda t: t.replace("HIERARCHY", "HIERARCHIE"), "HIERARCHY"),
+    (lambda t: t.replace("OFFSET 0.000000 0.000000 0.000000", "OFFSET 0 nan 0", 1), "finite"),
+    (lambda t: t.replace("Frame Time: 0.0333333", "Frame Time: 1e300"), "frame rate"),
+])
+def test_bad_bvh_gives_the_clear_error(tmp_path, edit, fragment):
+    path = tmp_path / "bad.bvh"
+    path.write_text(edit(synthetic_bvh()))
+    with pytest.raises(HumanInputError, match=fragment) as info:
+        load_bvh(path, CFG)
+    assert str(path) in str(info.value)
+
+
+def test_unreadable_bvh(tmp_path):
+    (tmp_path / "bin.bvh").write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(HumanInputError, match="readable text"):
+        load_bvh(tmp_path / "bin.bvh", CFG)
+    with pytest.raises(HumanInputError, match="no such file"):
+        load_bvh(tmp_path / "absent.bvh", CFG)
+
+
+VALID = synthetic_bvh(frames=3)
+TOKENS = VALID.split()
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cut=st.integers(0, len(TOKENS)), swaps=st.lists(
+    st.tuples(st.integers(0, len(TOKENS) - 1),
+              st.sampled_from(["{", "}", "JOINT", "End", "Site", "OFFSET", "CHANNELS", "MOTION", "nan", "1e309",
+                               "-7", "0", "99", "Xposition", "Frames:", "x"])), max_size=3))
+def test_fuzzed_bvh_never_crashes(tmp_path, cut, swaps):
+    tokens = TOKENS[:cut] if not swaps else list(TOKENS)
+    for pos, word in swaps:
+        tokens[pos % len(tokens)] = word
+    path = tmp_path / "fuzz.bvh"
+    path.write_text(" ".join(tokens))
+    try:
+        motion = load_bvh(path, CFG)
+    except HumanInputError as exc:
+        assert str(path) in str(exc)
+    else:
+        assert np.isfinite(motion.positions).all()

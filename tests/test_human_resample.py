@@ -1,0 +1,78 @@
+"""Exact-time resampling (paper §5.2) on analytic motions, and planar centering."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from r1opt.human import SMPLX_BODY_JOINTS, HumanMotion, center_planar, resample
+
+AXES = np.random.default_rng(0).normal(size=(22, 3))
+AXES /= np.linalg.norm(AXES, axis=1, keepdims=True)
+RATES = np.linspace(0.5, 3.0, 22)  # rad/s per joint
+
+
+def analytic(t):
+    """Positions linear in time and rotations at constant angular velocity: both interpolate exactly."""
+    positions = np.array([0.3, -0.2, 1.0]) + np.arange(22)[None, :, None] * 0.01 + \
+        t[:, None, None] * np.array([1.1, -0.4, 0.05])
+    rotvec = t[:, None, None] * (RATES[:, None] * AXES)[None]
+    rot = Rotation.from_rotvec(rotvec.reshape(-1, 3)).as_quat(scalar_first=True).reshape(len(t), 22, 4)
+    return positions, rot
+
+
+def motion_at(fps, frames):
+    t = np.arange(frames) / fps
+    p, q = analytic(t)
+    return HumanMotion(fps=fps, joint_names=SMPLX_BODY_JOINTS, positions=p, rotations=q, source={"format": "test"})
+
+
+def _angle(q1, q2):
+    """Geodesic angle between wxyz quaternion arrays (robust near zero, sign-invariant)."""
+    r1 = Rotation.from_quat(q1.reshape(-1, 4), scalar_first=True)
+    r2 = Rotation.from_quat(q2.reshape(-1, 4), scalar_first=True)
+    return (r1.inv() * r2).magnitude()
+
+
+@pytest.mark.parametrize("src_fps, frames, fps", [(120.0, 241, 30.0), (100.0, 201, 30.0), (24.0, 49, 30.0),
+                                                  (120.00048, 524, 30.0)])
+def test_resampling_is_exact_on_analytic_motion(src_fps, frames, fps):
+    out = resample(motion_at(src_fps, frames), fps)
+    duration = (frames - 1) / src_fps
+    assert out.num_frames == int(np.floor(duration * fps + 1e-9)) + 1
+    t = np.arange(out.num_frames) / fps
+    assert t[-1] <= duration + 1e-12
+    p, q = analytic(t)
+    np.testing.assert_allclose(out.positions, p, atol=1e-12)
+    assert _angle(out.rotations, q).max() < 1e-9
+    assert out.fps == fps and out.source["resampling"] == {
+        "source_fps": src_fps, "fps": fps, "source_frames": frames, "frames": out.num_frames}
+
+
+def test_slerp_takes_the_short_way_even_across_a_sign_flip():
+    m = motion_at(10.0, 3)
+    flipped = m.rotations.copy()
+    flipped[1] *= -1.0  # same rotations, opposite hemisphere
+    out = resample(HumanMotion(10.0, m.joint_names, m.positions, flipped), 40.0)
+    t = np.arange(out.num_frames) / 40.0
+    assert _angle(out.rotations, analytic(t)[1]).max() < 1e-9
+
+
+def test_same_rate_is_the_identity_and_one_frame_survives():
+    m = motion_at(30.0, 7)
+    out = resample(m, 30.0)
+    np.testing.assert_allclose(out.positions, m.positions, atol=1e-15)
+    assert _angle(out.rotations, m.rotations).max() < 1e-12
+    single = resample(motion_at(50.0, 1), 30.0)
+    assert single.num_frames == 1 and single.fps == 30.0
+    with pytest.raises(ValueError, match="positive target"):
+        resample(m, 0.0)
+
+
+def test_center_planar_subtracts_the_first_pelvis_position_only():
+    m = motion_at(30.0, 5)
+    out = center_planar(m)
+    np.testing.assert_allclose(out.positions[0, 0], 0.0, atol=1e-15)
+    np.testing.assert_allclose(out.positions - out.positions[:, :1], m.positions - m.positions[:, :1], atol=1e-15)
+    np.testing.assert_allclose(out.positions[-1] - out.positions[0], m.positions[-1] - m.positions[0], atol=1e-15)
+    assert out.source["centering_offset"] == pytest.approx(m.positions[0, 0].tolist())
+    np.testing.assert_array_equal(out.rotations, m.rotations)

@@ -1,0 +1,97 @@
+"""TOPP-RA time scaling: untouched when feasible, limits at every sample, same geometric path, slowdown cap."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import toppra
+
+from r1opt.kinematics import BODY_JOINTS
+from r1opt.planner import TimeScaler, WheelGeometry, reference_twist
+from r1opt.planner.timescale import base_twist_path_terms
+
+FPS = 30.0
+
+
+@pytest.fixture(scope="module")
+def geometry(full_robot):
+    return WheelGeometry.from_model(full_robot)
+
+
+@pytest.fixture(scope="module")
+def body_velocity_limit(full_robot):
+    return full_robot.velocity_limits()[[full_robot.joint_v_index(name) for name in BODY_JOINTS]]
+
+
+@pytest.fixture(scope="module")
+def scaler(cfg, geometry, body_velocity_limit):
+    return TimeScaler(cfg.planner, geometry, body_velocity_limit)
+
+
+def _clip(speed: float, seconds: float = 4.0, arm_rate: float = 0.0):
+    t = np.arange(int(seconds * FPS)) * (1.0 / FPS)
+    base = np.c_[speed * t, 0.3 * np.sin(t), 0.4 * t]
+    joints = np.zeros((len(t), 18))
+    joints[:, 5] = 0.2 * np.sin(arm_rate * t)
+    return base, joints
+
+
+def test_a_feasible_clip_is_left_untouched(scaler):
+    base, joints = _clip(speed=0.5)
+    result = scaler.scale(base, joints, FPS)
+    assert not result.retimed and result.feasible and result.slowdown == 1.0
+    assert result.base_pose is base and result.joint_pos is joints
+    assert np.all(result.time_scale == 1.0)
+
+
+def test_too_fast_a_clip_is_slowed_within_every_limit(scaler, cfg, geometry, body_velocity_limit):
+    base, joints = _clip(speed=2.0, arm_rate=6.0)
+    result = scaler.scale(base, joints, FPS)
+    assert result.retimed and result.feasible and result.slowdown > 1.5
+    grid = np.arange(len(base)) / FPS
+    path = toppra.SplineInterpolator(grid, np.hstack([base, joints]))
+    s, sd = result.path_time, result.time_scale
+    twist_s, _ = base_twist_path_terms(path, s)
+    twist = twist_s * sd[:, None]
+    assert (np.abs(twist) <= np.array(cfg.planner.twist_max) * (1 + 1e-3)).all()
+    body_velocity = path(s, 1)[:, 3:] * sd[:, None]
+    assert (np.abs(body_velocity) <= body_velocity_limit * (1 + 1e-3)).all()
+    wheel_rate = np.linalg.norm(geometry.contact_velocities(twist), axis=-1) / geometry.radius
+    assert (wheel_rate <= cfg.planner.decoder.wheel_rate_max * (1 + 1e-3)).all()
+    sampled = reference_twist(result.base_pose, 1.0 / FPS)  # what the planner will see, frame to frame
+    accel = np.abs(np.diff(sampled[:-1], axis=0)) * FPS
+    assert (accel <= np.array(cfg.planner.accel_max) * 1.05).all(), accel.max(axis=0)
+    assert (sd <= 1.0 + 1e-9).all()
+
+
+def test_the_geometric_path_is_preserved(scaler):
+    base, joints = _clip(speed=2.0, arm_rate=6.0)
+    result = scaler.scale(base, joints, FPS)
+    assert result.retimed
+    assert np.all(np.diff(result.path_time) >= -1e-12)
+    assert result.path_time[0] == 0.0 and result.path_time[-1] == pytest.approx((len(base) - 1) / FPS, abs=1.0 / FPS)
+    dense = toppra.SplineInterpolator(np.arange(len(base)) / FPS, np.hstack([base, joints]))(
+        np.linspace(0.0, (len(base) - 1) / FPS, 20 * len(base)))
+    retimed = np.hstack([result.base_pose, result.joint_pos])
+    distance = np.min(np.linalg.norm(retimed[:, None, :] - dense[None, :, :], axis=-1), axis=1)
+    assert distance.max() < 5e-3  # every new frame lies on the original path
+    assert np.allclose(retimed[0], np.r_[base[0], joints[0]])
+    duration = (len(result.base_pose) - 1) / FPS
+    assert duration == pytest.approx(result.slowdown * (len(base) - 1) / FPS, abs=1.0 / FPS)
+
+
+def test_fast_body_joints_alone_slow_the_clip(scaler, body_velocity_limit):
+    base, joints = _clip(speed=0.3)
+    joints[:, 0] = 1.5 * np.sin(4.0 * np.arange(len(base)) / FPS)  # torso joint at 6 rad/s > 2.5 rad/s
+    result = scaler.scale(base, joints, FPS)
+    assert result.retimed and result.slowdown > 1.5
+    torso_rate = np.abs(np.diff(result.joint_pos[:, 0])) * FPS
+    assert torso_rate.max() <= body_velocity_limit[0] * 1.02 < 6.0
+
+
+def test_beyond_the_maximum_slowdown_the_clip_is_infeasible(scaler, cfg):
+    base, joints = _clip(speed=6.0)
+    result = scaler.scale(base, joints, FPS)
+    assert not result.feasible and not result.retimed
+    assert result.slowdown > cfg.planner.toppra.max_slowdown
+    assert result.base_pose is base

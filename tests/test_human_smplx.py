@@ -2,6 +2,9 @@
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from scipy.spatial.transform import Rotation
 
 from r1opt.config import load_config
@@ -170,3 +173,24 @@ def test_bad_body_model_is_refused(tmp_path):
     np.savez(tmp_path / "bad2.npz", **m)
     with pytest.raises(HumanInputError, match="'shapedirs': expected present"):
         load_amass(clip, CFG, body_model=tmp_path / "bad2.npz")
+
+
+_KEYS = ["trans", "poses", "root_orient", "pose_body", "betas", "gender", "mocap_frame_rate", "mocap_framerate"]
+_ARRAYS = hnp.arrays(
+    dtype=st.sampled_from([np.float64, np.float32, np.int32, np.bool_, np.dtype("<U3")]),
+    shape=st.sampled_from([(), (0,), (3,), (3, 3), (3, 63), (3, 156), (3, 165), (2, 165), (3, 3, 1)]))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(content=st.dictionaries(st.sampled_from(_KEYS), _ARRAYS, max_size=6))
+def test_fuzzed_amass_files_give_the_clear_error(tmp_path, content):
+    """Random keys, dtypes and shapes: a motion or HumanInputError, never another exception."""
+    model = make_body_model(tmp_path / "model.npz")
+    path = tmp_path / "fuzz.npz"
+    np.savez(path, **content)
+    try:
+        motion = load_amass(path, CFG, body_model=model)
+    except HumanInputError as exc:
+        assert str(tmp_path) in str(exc)
+    else:
+        assert np.isfinite(motion.positions).all()

@@ -97,52 +97,56 @@ class _Tokens:
         return value
 
 
+def _read_node(tok: _Tokens, label: str, end_site: bool) -> tuple[list[float], tuple[str, ...]]:
+    """``{ OFFSET x y z [CHANNELS n c1..cn]`` of one joint (End Sites have no channels)."""
+    tok.expect("{", label)
+    tok.expect("OFFSET", f"{label}.OFFSET")
+    offset = [tok.number(f"{label}.OFFSET") for _ in range(3)]
+    if end_site:
+        return offset, ()
+    tok.expect("CHANNELS", f"{label}.CHANNELS")
+    count = tok.number(f"{label}.CHANNELS")
+    require(count in range(0, 7), tok.path, f"{label}.CHANNELS", "a channel count 0..6", count)
+    chans = tuple(tok.take(f"{label}.CHANNELS", "a channel name") for _ in range(int(count)))
+    known = _ROTATION_CHANNELS + _POSITION_CHANNELS
+    bad = [c for c in chans if c not in known]
+    require(not bad and len(set(chans)) == len(chans), tok.path, f"{label}.CHANNELS",
+            f"distinct names from {known}", bad or chans)
+    return offset, chans
+
+
 def _read_hierarchy(tok: _Tokens):
-    """Joints in file order (parents first): names, parents, offsets, channels."""
+    """Joints in file order (parents first): names, parents, offsets (J, 3), channels."""
     names, parents, offsets, channels = [], [], [], []
     tok.expect("HIERARCHY", "HIERARCHY")
     tok.expect("ROOT", "ROOT")
-    stack: list[int] = []  # open joint blocks
-    name, parent = tok.take("ROOT", "a joint name"), -1
+    pending = (tok.take("ROOT", "a joint name"), -1, False)  # (label, parent, is an End Site)
+    open_blocks: list[int] = []
     while True:
+        label, parent, end_site = pending
         require(len(names) < _MAX_JOINTS, tok.path, "HIERARCHY", f"at most {_MAX_JOINTS} joints", "more")
-        end_site = name is None
-        label = f"{names[parent]}_End" if end_site else name
-        tok.expect("{", f"{label}")
-        tok.expect("OFFSET", f"{label}.OFFSET")
-        offset = [tok.number(f"{label}.OFFSET") for _ in range(3)]
-        chans: tuple[str, ...] = ()
-        if not end_site:
-            tok.expect("CHANNELS", f"{label}.CHANNELS")
-            count = tok.number(f"{label}.CHANNELS")
-            require(count in range(0, 7), tok.path, f"{label}.CHANNELS", "a channel count 0..6", count)
-            chans = tuple(tok.take(f"{label}.CHANNELS", "a channel name") for _ in range(int(count)))
-            known = _ROTATION_CHANNELS + _POSITION_CHANNELS
-            bad = [c for c in chans if c not in known]
-            require(not bad and len(set(chans)) == len(chans), tok.path, f"{label}.CHANNELS",
-                    f"distinct names from {known}", bad or chans)
+        offset, chans = _read_node(tok, label, end_site)
         names.append(label)
         parents.append(parent)
         offsets.append(offset)
         channels.append(chans)
-        stack.append(len(names) - 1)
-        name = None
-        while name is None:  # next child, or close blocks
-            word = tok.take("HIERARCHY", "'JOINT', 'End Site', '}' or 'MOTION'")
+        open_blocks.append(len(names) - 1)
+        pending = None
+        while pending is None:  # the next child of the innermost open block, or close blocks
+            word = tok.take("HIERARCHY", "'JOINT', 'End Site' or '}'")
             if word == "JOINT" and not end_site:
-                name, parent = tok.take("JOINT", "a joint name"), stack[-1]
+                pending = (tok.take("JOINT", "a joint name"), open_blocks[-1], False)
             elif word == "End" and not end_site:
                 tok.expect("Site", "End Site")
-                parent = stack[-1]
-                break
+                pending = (f"{names[open_blocks[-1]]}_End", open_blocks[-1], True)
             elif word == "}":
-                stack.pop()
-                end_site = False
-                if not stack:
+                open_blocks.pop()
+                if not open_blocks:
                     return names, parents, np.array(offsets), channels
+                end_site = False  # End Sites have no children: the block now innermost is a joint
             else:
                 raise HumanInputError(f"{tok.path}: field 'HIERARCHY': expected 'JOINT', 'End Site' or '}}' "
-                                      f"inside {names[stack[-1]]!r}, got {word!r}")
+                                      f"inside {names[open_blocks[-1]]!r}, got {word!r}")
 
 
 def _read_motion(tok: _Tokens, num_channels: int) -> tuple[float, np.ndarray]:

@@ -136,7 +136,8 @@ def read_amass(path: str | Path) -> AmassClip:
                 poses.shape)
         root, body, joints = poses[:, :3], poses[:, 3:3 * _NUM_BODY], _JOINTS_OF_POSE_WIDTH[poses.shape[1]]
     betas = _float_array(data, "betas", path, (None,), "(B,)") if "betas" in data else np.zeros(0)
-    gender = data["gender"].item() if "gender" in data and data["gender"].dtype.kind in "US" else "unknown"
+    raw = data.get("gender")
+    gender = raw.item() if raw is not None and raw.shape == () and raw.dtype.kind in "US" else "unknown"
     gender = gender.decode(errors="replace") if isinstance(gender, bytes) else str(gender)
     fps = _frame_rate(data, path)
     return AmassClip(path=path, fps=fps, root_orient=root, pose_body=body, trans=trans, betas=betas,

@@ -76,7 +76,7 @@ class HumanConfig(Section):
     rest_pelvis_height: float = Field(gt=0.0)  # pelvis height (m) of the canonical standing rest pose
     bvh_up_axis: Literal["x", "y", "z"]  # world up axis of BVH files (Y-up for CMU, LAFAN1, Mixamo)
     bvh_units: dict[str, float]  # candidate BVH length units: metres per file unit
-    standing_height_range: list[float]  # [min, max] plausible rest joint span (m) that identifies the unit
+    standing_height_range: list[float]  # [min, max] m of the ankle-to-head joint chain: identifies the BVH unit
     calibration_jump_deg: float = Field(gt=0.0)  # frame 0 is a calibration T-pose if a joint jumps this much to frame 1
     bvh_joint_maps: dict[str, dict[str, str]]  # map name -> {SMPL-X joint: BVH joint}; first complete match wins
 
@@ -229,6 +229,10 @@ class RetargetConfig(Section):
 
     root_human: str  # the human joint whose scaled position is the root of every target (pelvis)
     arm_scaling: Literal["shoulder_rooted", "uniform"]  # paper §6.2, or the pelvis-rooted ablation
+    # "cost": the Appendix A numbers are mink/GMR task costs, which multiply the residual, so the QP
+    # weight of ‖J v + e‖² is cost²; "quadratic": the numbers are the w_i of paper eq. 3 as written
+    weight_semantics: Literal["cost", "quadratic"]
+    frame_velocity_limit: bool  # bound |q_t − q_{t−1}| ≤ v_max / fps inside the IK (else TOPP-RA re-times later)
     output_ema: float = Field(gt=0.0, le=1.0)  # weight of the new frame in the optional EMA of the saved sequence (1 = off)
     tasks: list[TaskConfig] = Field(min_length=1)
     squat: SquatConfig

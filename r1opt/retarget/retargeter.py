@@ -5,12 +5,17 @@ Per frame t, warm-started from frame t−1:
 1. targets of every task link (:mod:`r1opt.retarget.targets`, paper §6.2);
 2. stage-1 then stage-2 task tables (Appendix A), each solved to convergence (bounded iterations);
 3. where the squat gate is active (ρ_t > 0, §7): blend torso joints 1–3 toward ``q^squat_max``, update
-   FK, and re-solve the arm tasks with only the arm joints free;
+   FK, re-root each arm chain at the folded shoulder and re-solve the arm tasks with only the arm
+   joints free. Re-rooting (our reading of "prevents the arms from remaining attached to the
+   pre-folding shoulder position"): with ``d = ρ_t (p_shoulder(q) − p*_shoulder)``, every target of the
+   chain (shoulder, elbow, wrist) moves by ``d``, so the elbow and wrist keep their shoulder-relative
+   targets while the shoulder target follows the synthesized torso; the saved ``targets`` are these;
 4. the yaw safeguard (§6.3): torso_joint4 may differ from the human chest-relative yaw by at most
    ``max_torso_yaw``; any excess moves into the base yaw.
 
-Every step is bounded by the joint position limits and by the joint velocity limits over one frame
-(``|q_t − q_{t−1}| ≤ v_max / fps``, :class:`FrameVelocityLimit`), so the saved sequence respects both.
+Every step is bounded by the joint position limits and, with ``retarget.frame_velocity_limit``, by the
+joint velocity limits over one frame (``|q_t − q_{t−1}| ≤ v_max / fps``, :class:`FrameVelocityLimit`);
+without it the planner's TOPP-RA stage re-times a reference that moves too fast.
 """
 
 from __future__ import annotations
@@ -116,6 +121,7 @@ class Retargeter:
         self.levels = _levels(self.tasks, cfg)
         self.arm_level = [[self.tasks[t.link] for t in cfg.retarget.tasks if t.arm]]
         self.arm_mask = coordinate_mask(self.robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
+        self.arm_chains = _arm_chains(cfg)
         self.lower, self.upper = self.robot.position_limits()
 
     def initial_configuration(self, targets: TargetSequence) -> np.ndarray:
@@ -132,8 +138,18 @@ class Retargeter:
             self.tasks[link].set_target(pin.SE3(targets.rotations[t, k], targets.positions[t, k]))
 
     def _set_stage(self, stage: str) -> None:
+        """Weights of one task table; with ``weight_semantics = "cost"`` the QP weight is cost²."""
+        power = 2 if self.cfg.retarget.weight_semantics == "cost" else 1
         for task_cfg in self.cfg.retarget.tasks:
-            self.tasks[task_cfg.link].set_weights(*getattr(task_cfg, stage))
+            w_p, w_r = getattr(task_cfg, stage)
+            self.tasks[task_cfg.link].set_weights(w_p**power, w_r**power)
+
+    def _reroot_arm_targets(self, positions: np.ndarray, link_index: dict[str, int], rho: float) -> None:
+        """Move each arm chain's targets (in place, one frame) by ρ (p_shoulder(q) − p*_shoulder)."""
+        for root, chain in self.arm_chains.items():
+            shift = rho * (self.robot.frame_placement(root).translation - positions[link_index[root]])
+            for link in chain:
+                positions[link_index[link]] += shift
 
     def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float) -> float:
         """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place)."""
@@ -157,13 +173,16 @@ class Retargeter:
         chest_yaw = chest_relative_yaw(motion)
         start = timer.add("targets_and_gate", start)
         rate_limit = FrameVelocityLimit(robot, 1.0 / motion.fps)
-        solver = IKSolver(robot, self.qp, limits=[ConfigurationLimit(robot, self.qp.limit_gain), rate_limit])
+        limits = [ConfigurationLimit(robot, self.qp.limit_gain)] + ([rate_limit] if cfg.retarget.frame_velocity_limit else [])
+        solver = IKSolver(robot, self.qp, limits=limits)
         posture = np.asarray(cfg.retarget.squat.torso_posture)
         T, L = motion.num_frames, len(targets.link_names)
         qs = np.empty((T, robot.nq))
         task_errors = np.empty((T, L, 2))
         iterations, fallbacks, yaw_moved = np.zeros(T, int), np.zeros(T, int), np.zeros(T)
         q = self.initial_configuration(targets)
+        solved_positions = targets.positions.copy()
+        link_index = {link: k for k, link in enumerate(targets.link_names)}
         for t in tqdm(range(T), disable=not progress, desc="retarget", unit="frame"):
             self._set_targets(targets, t)
             start = timer.add("targets_and_gate", start)
@@ -177,6 +196,9 @@ class Retargeter:
                 q = q.copy()
                 q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], gate.override[t], posture)
                 q = np.clip(rate_limit.clip(q), self.lower, self.upper)
+                robot.update(q)
+                self._reroot_arm_targets(solved_positions[t], link_index, gate.override[t])
+                self._set_targets(TargetSequence(targets.link_names, solved_positions, targets.rotations), t)
                 results.append(solver.solve(q, self.arm_level, free=self.arm_mask))
                 q = results[-1].q
                 start = timer.add("squat_arm_reik", start)
@@ -188,12 +210,28 @@ class Retargeter:
             iterations[t] = sum(r.iterations for r in results)
             fallbacks[t] = sum(r.fallbacks for r in results)
             qs[t] = q
-            rate_limit.anchor = q
+            rate_limit.anchor = q if cfg.retarget.frame_velocity_limit else None
             start = timer.add("yaw_and_bookkeeping", start)
         qs = _output_ema(qs, cfg.retarget.output_ema)
         timer.add("output_ema", start)
-        return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), targets, gate, task_errors,
+        solved = TargetSequence(targets.link_names, solved_positions, targets.rotations)
+        return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), solved, gate, task_errors,
                               iterations, fallbacks, yaw_moved, timer.seconds)
+
+
+def _arm_chains(cfg: Config) -> dict[str, list[str]]:
+    """Arm chain root link (an arm task without parent) -> the links of its chain, root first."""
+    by_human = {t.human: t for t in cfg.retarget.tasks}
+    chains: dict[str, list[str]] = {}
+    for task in cfg.retarget.tasks:
+        if not task.arm:
+            continue
+        root = task
+        while root.parent is not None:
+            root = by_human[root.parent]
+        chains.setdefault(root.link, [])
+        chains[root.link].append(task.link)
+    return chains
 
 
 def _pose_error(placement: pin.SE3, target: pin.SE3) -> tuple[float, float]:

@@ -1,0 +1,135 @@
+"""Retargeting benchmark: every QP backend and both modes, against mink (GMR's stack), same targets.
+
+    python benchmarks/bench_retarget.py [--clips demo cmu] [--backends proxsuite daqp ...] [--frames N]
+                                        [--markdown OUT.md]
+
+For each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh when present), the
+targets are built once; every solver then runs on exactly those targets from the same start. One table:
+frames/s (wall, one process), per-stage ms per frame, mean task position / rotation error (FK of the
+result against the targets, all task links), max joint-limit violation, QP fallbacks, iterations/frame.
+The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, yaw safeguard); the
+mink row runs GMR's two-table loop only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from rich.console import Console
+from rich.table import Table
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from mink_baseline import MinkRetargeter  # noqa: E402
+
+from r1opt.config import Config, load_config  # noqa: E402
+from r1opt.human import HumanMotion, make_demo_motion  # noqa: E402
+from r1opt.kinematics import RobotModel  # noqa: E402
+from r1opt.qp import BACKENDS  # noqa: E402
+from r1opt.retarget import Retargeter, TargetSequence, build_targets  # noqa: E402
+
+CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
+
+
+def clips(names: list[str], cfg: Config, frames: int | None) -> dict[str, HumanMotion]:
+    out: dict[str, HumanMotion] = {}
+    if "demo" in names:
+        out["demo"] = make_demo_motion(config=cfg.human)
+    if "cmu" in names and CMU_DIR.is_dir():
+        from r1opt.human import load_motion
+        for path in sorted(CMU_DIR.glob("*.bvh")):
+            out[path.stem] = load_motion(path, cfg.human)
+    if frames:
+        out = {k: _truncate(m, frames) for k, m in out.items()}
+    return out
+
+
+def _truncate(m: HumanMotion, frames: int) -> HumanMotion:
+    return HumanMotion(m.fps, m.joint_names, m.positions[:frames], m.rotations[:frames], m.source)
+
+
+def task_errors(robot: RobotModel, q: np.ndarray, targets: TargetSequence) -> tuple[float, float]:
+    """Mean position (m) and rotation (deg) error over frames and task links."""
+    pos, rot = [], []
+    for t in range(q.shape[0]):
+        robot.update(q[t])
+        for k, link in enumerate(targets.link_names):
+            M = robot.frame_placement(link)
+            pos.append(np.linalg.norm(M.translation - targets.positions[t, k]))
+            rot.append(np.linalg.norm(pin.log3(targets.rotations[t, k].T @ M.rotation)))
+    return float(np.mean(pos)), float(np.degrees(np.mean(rot)))
+
+
+def limit_violation(robot: RobotModel, q: np.ndarray) -> float:
+    lower, upper = robot.position_limits()
+    return float(max(0.0, (lower - q).max(), (q - upper).max()))
+
+
+def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str) -> dict:
+    qp = cfg.qp.model_copy(update={"backend": backend, "mode": mode})
+    retargeter = Retargeter(cfg, qp)
+    start = time.perf_counter()
+    result = retargeter.run(motion)
+    seconds = time.perf_counter() - start
+    q = np.c_[result.base_pose, result.joint_pos]
+    T = result.num_frames
+    return {
+        "solver": f"r1opt {backend}/{mode}", "fps": T / seconds, "q": q, "targets": result.targets,
+        "stages": {k: 1e3 * v / T for k, v in result.timings.items()}, "fallbacks": int(result.fallbacks.sum()),
+        "iterations": float(result.iterations.mean()),
+    }
+
+
+def bench_mink(cfg: Config, motion: HumanMotion, targets: TargetSequence) -> dict:
+    baseline = MinkRetargeter(cfg)
+    q0 = Retargeter(cfg).initial_configuration(targets)
+    run = baseline.run(targets, q0)
+    T = run.q.shape[0]
+    return {"solver": "mink + daqp (GMR loop)", "fps": T / run.seconds, "q": run.q, "targets": targets,
+            "stages": {"ik (both tables)": 1e3 * run.seconds / T}, "fallbacks": 0, "iterations": float(run.iterations.mean())}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--clips", nargs="+", default=["demo", "cmu"])
+    parser.add_argument("--backends", nargs="+", default=list(BACKENDS))
+    parser.add_argument("--modes", nargs="+", default=["weighted", "hierarchical"])
+    parser.add_argument("--frames", type=int, help="truncate every clip to this many frames")
+    parser.add_argument("--no-mink", action="store_true")
+    parser.add_argument("--markdown", help="also write the table as Markdown here")
+    args = parser.parse_args(argv)
+    cfg = load_config()
+    robot = RobotModel.ik(cfg.robot.urdf)
+    console = Console()
+    table = Table(title=f"Retargeting on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, one process")
+    columns = ["clip", "solver", "frames/s", "ms/frame by stage", "pos err m", "rot err deg", "max limit viol", "fallbacks", "iter/frame"]
+    for c in columns:
+        table.add_column(c)
+    rows = []
+    for name, motion in clips(args.clips, cfg, args.frames).items():
+        runs = [bench_r1opt(cfg, motion, b, m) for m in args.modes for b in args.backends]
+        if not args.no_mink:
+            runs.append(bench_mink(cfg, motion, build_targets(motion, cfg.retarget)))
+        for run in runs:
+            pos, rot = task_errors(robot, run["q"], run["targets"])
+            stages = ", ".join(f"{k} {v:.2f}" for k, v in run["stages"].items())
+            row = [f"{name} ({motion.num_frames})", run["solver"], f"{run['fps']:.0f}", stages, f"{pos:.4f}",
+                   f"{rot:.2f}", f"{limit_violation(robot, run['q']):.1e}", str(run["fallbacks"]), f"{run['iterations']:.1f}"]
+            rows.append(row)
+            table.add_row(*row)
+            console.print(" | ".join(row))
+    console.print(table)
+    if args.markdown:
+        lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)] + ["| " + " | ".join(r) + " |" for r in rows]
+        Path(args.markdown).write_text("\n".join(lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -30,6 +30,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--arm-scaling", choices=("shoulder_rooted", "uniform"), help="overrides retarget.arm_scaling")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--demo", action="store_true", help="retarget the built-in demo clip")
+    parser.add_argument("--reference", help="also plan the base and wheels and write this reference .npz (python -m r1opt.plan)")
+    parser.add_argument("--planner", choices=("reactive", "mpc"), help="with --reference: overrides planner.kind")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     if (args.clip is None) == (not args.demo):
@@ -68,10 +70,14 @@ def main(argv: list[str] | None = None) -> int:
             output = Path(args.output or f"{Path(args.clip).stem}_r1pro.pkl")
         raw = retarget_motion(motion, cfg, progress=not args.no_progress and sys.stderr.isatty())
         save_raw(output, raw)
+        print(summary_line(raw, output))
+        if args.reference:
+            from r1opt.plan import main as plan_main
+            return plan_main([str(output), "-o", args.reference] + (["--planner", args.planner] if args.planner else [])
+                             + (["--config", args.config] if args.config else []))
     except (ConfigError, ContractError, FileNotFoundError, ValueError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(summary_line(raw, output))
     return 0
 
 

@@ -88,35 +88,49 @@ MIXAMO = CFG.bvh_joint_maps["mixamo"]
 CHILDREN = {j: [c for c in range(22) if SMPLX_BODY_PARENTS[c] == j] for j in range(22)}
 
 
-def synthetic_bvh(frames=4, scale=1.0, prefix="mixamorig:", seed=0, tpose_frame=False):
-    """A Y-up, +z-facing BVH with Mixamo names, the canonical offsets (times ``scale``) and random motion."""
-    rng = np.random.default_rng(seed)
+def _dfs(j=0):
+    return [j] + [k for c in CHILDREN[j] for k in _dfs(c)]
+
+
+DFS = _dfs()
+TO_BVH = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])  # canonical (fwd, left, up) -> BVH (x, y, z)
+CANONICAL = np.array([[0.0, 0.0, 0.0]] + [CFG.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]])
+
+
+def bvh_text(offsets, tips, euler_zyx, root, prefix="mixamorig:", frame_time=0.0333333):
+    """A Y-up BVH with Mixamo names: offsets/tips (22, 3) in BVH axes, euler_zyx (F, 22, 3) deg, root (F, 3)."""
     lines = ["HIERARCHY"]
 
     def block(j, depth):
         pad = "  " * depth
-        off = np.array(CFG.canonical_offsets[SMPLX_BODY_JOINTS[j]]) if j else np.zeros(3)
-        x, y, z = off[1] * scale, off[2] * scale, off[0] * scale  # canonical (fwd, left, up) -> BVH (x, y, z)
-        head = "ROOT" if j == 0 else "JOINT"
         chans = "6 Xposition Yposition Zposition Zrotation Yrotation Xrotation" if j == 0 else \
             "3 Zrotation Yrotation Xrotation"
-        lines.extend([f"{pad}{head} {prefix}{MIXAMO[SMPLX_BODY_JOINTS[j]]}", f"{pad}{{",
-                      f"{pad}  OFFSET {x:.6f} {y:.6f} {z:.6f}", f"{pad}  CHANNELS {chans}"])
+        lines.extend([f"{pad}{'ROOT' if j == 0 else 'JOINT'} {prefix}{MIXAMO[SMPLX_BODY_JOINTS[j]]}", f"{pad}{{",
+                      f"{pad}  OFFSET " + " ".join(f"{v:.9f}" for v in offsets[j]), f"{pad}  CHANNELS {chans}"])
         for c in CHILDREN[j]:
             block(c, depth + 1)
         if not CHILDREN[j]:
-            lines.extend([f"{pad}  End Site", f"{pad}  {{", f"{pad}    OFFSET 0 {0.1 * scale:.6f} 0", f"{pad}  }}"])
+            lines.extend([f"{pad}  End Site", f"{pad}  {{", f"{pad}    OFFSET " + " ".join(f"{v:.9f}" for v in tips[j]),
+                          f"{pad}  }}"])
         lines.append(f"{pad}}}")
 
     block(0, 0)
-    motion = rng.normal(0, 10, (1, 3 + 66)) + np.cumsum(rng.normal(0, 1.5, (frames, 3 + 66)), axis=0)  # smooth
-    motion[:, :3] = np.stack([np.zeros(frames), np.full(frames, 0.95), np.linspace(0, 0.2, frames)], 1) * scale
-    if tpose_frame:
-        motion[0, 3:] = 0.0
-        motion[0, 3 + 3 * 16 + 2] = 80.0   # the calibration frame is far from frame 1
-    lines += ["MOTION", f"Frames: {frames}", "Frame Time: 0.0333333"]
-    lines += [" ".join(f"{v:.6f}" for v in row) for row in motion]
+    motion = np.concatenate([root, euler_zyx[:, DFS].reshape(len(root), -1)], axis=1)
+    lines += ["MOTION", f"Frames: {len(root)}", f"Frame Time: {frame_time}"]
+    lines += [" ".join(f"{v:.9f}" for v in row) for row in motion]
     return "\n".join(lines) + "\n"
+
+
+def synthetic_bvh(frames=4, scale=1.0, prefix="mixamorig:", seed=0, tpose_frame=False):
+    """The canonical skeleton (times ``scale``), T-pose zero pose facing +z, smooth random motion."""
+    rng = np.random.default_rng(seed)
+    offsets = CANONICAL @ TO_BVH.T * scale
+    euler = rng.normal(0, 10, (1, 22, 3)) + np.cumsum(rng.normal(0, 1.5, (frames, 22, 3)), axis=0)
+    root = np.stack([np.zeros(frames), np.full(frames, 0.95), np.linspace(0, 0.2, frames)], 1) * scale
+    if tpose_frame:
+        euler[0] = 0.0
+        euler[0, J["left_shoulder"], 2] = 80.0   # the calibration frame is far from frame 1
+    return bvh_text(offsets, offsets / 2, euler, root, prefix)  # End Sites continue the leaf bones
 
 
 def test_units_are_detected_and_canonical_lengths_make_them_agree(tmp_path):
@@ -140,6 +154,37 @@ def test_zero_pose_is_identity_and_matches_the_canonical_rest(tmp_path):
     np.testing.assert_allclose(offsets, [CFG.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]], atol=1e-9)
 
 
+def test_a_zero_pose_that_is_not_a_t_pose_gives_the_same_motion(tmp_path):
+    """LAFAN1-style rigs: every joint's zero-pose frame turned by Q_j (a swing off its bone). Re-expressing
+    the same motion (offsets Q_p(c)ᵀ·o_c, local rotations Q_pᵀ·r_j·Q_j) must give the same positions and
+    the same canonical rotations: the rest corrections recover Q_j from the bones."""
+    rng = np.random.default_rng(5)
+    frames = 6
+    offsets = CANONICAL @ TO_BVH.T
+    tips = offsets / 2
+    local = Rotation.from_rotvec(rng.normal(0, 0.3, (frames * 22, 3))).as_matrix().reshape(frames, 22, 3, 3)
+    root = np.stack([np.zeros(frames), np.full(frames, 0.95), np.linspace(0, 0.3, frames)], 1)
+    first_child = {j: CHILDREN[j][0] for j in range(22) if CHILDREN[j]}
+    Q = np.empty((22, 3, 3))
+    for j in range(22):
+        bone = offsets[first_child[j]] if j in first_child else tips[j]
+        axis = np.cross(bone, rng.normal(size=3))
+        Q[j] = Rotation.from_rotvec(axis / np.linalg.norm(axis) * rng.uniform(0.3, 1.2)).as_matrix()
+    parent_q = Q[[max(p, 0) for p in SMPLX_BODY_PARENTS]]
+    parent_q[0] = np.eye(3)
+    offsets2 = np.einsum("jba,jb->ja", parent_q, offsets)
+    tips2 = np.einsum("jba,jb->ja", Q, tips)
+    local2 = parent_q.transpose(0, 2, 1)[None] @ local @ Q[None]
+    euler = lambda m: Rotation.from_matrix(m.reshape(-1, 3, 3)).as_euler("ZYX", degrees=True).reshape(frames, 22, 3)
+    (tmp_path / "tpose.bvh").write_text(bvh_text(offsets, tips, euler(local), root))
+    (tmp_path / "odd.bvh").write_text(bvh_text(offsets2, tips2, euler(local2), root))
+    a, b = load_bvh(tmp_path / "tpose.bvh", CFG), load_bvh(tmp_path / "odd.bvh", CFG)
+    np.testing.assert_allclose(b.positions, a.positions, atol=1e-6)
+    angle = (Rotation.from_quat(a.rotations.reshape(-1, 4), scalar_first=True).inv()
+             * Rotation.from_quat(b.rotations.reshape(-1, 4), scalar_first=True)).magnitude()
+    assert angle.max() < 1e-5
+
+
 def test_calibration_frame_is_skipped(tmp_path):
     (tmp_path / "t.bvh").write_text(synthetic_bvh(frames=5, tpose_frame=True, seed=3))
     m = load_bvh(tmp_path / "t.bvh", CFG)
@@ -154,7 +199,7 @@ def test_calibration_frame_is_skipped(tmp_path):
     (lambda t: t.replace("Frames: 4", "Frames: 0"), "Frames"),
     (lambda t: t.replace("Zrotation", "Qrotation", 1), "CHANNELS"),
     (lambda t: t.replace("HIERARCHY", "HIERARCHIE"), "HIERARCHY"),
-    (lambda t: t.replace("OFFSET 0.000000 0.000000 0.000000", "OFFSET 0 nan 0", 1), "finite"),
+    (lambda t: t.replace("OFFSET 0.000000000 0.000000000 0.000000000", "OFFSET 0 nan 0", 1), "finite"),
     (lambda t: t.replace("Frame Time: 0.0333333", "Frame Time: 1e300"), "frame rate"),
 ])
 def test_bad_bvh_gives_the_clear_error(tmp_path, edit, fragment):

@@ -5,21 +5,24 @@ Steps, for a parsed clip (:mod:`r1opt.human.bvh_parser`):
 1. **Joint map**: BVH names (a ``namespace:`` prefix stripped) are matched against the config maps
    ``[human.bvh_joint_maps.*]``; the first map whose 22 joints all exist is used, and every SMPL-X
    parent must map to a BVH ancestor of its child.
-2. **Axes**: ``W`` takes BVH world vectors to the canonical frame, rows ``[forward, left, up]``:
-   ``up`` is the configured axis, ``left`` the horizontal direction from the right to the left hip
-   of the rest skeleton, ``forward = left × up``. Positions map as ``W·p``, global rotations as
-   ``W·R·Wᵀ``: the BVH zero pose (T-pose, facing forward) gets the identity for every joint.
-3. **Units**: the rest skeleton's vertical span (End Sites included) times a candidate unit of
-   ``[human.bvh_units]`` must lie in ``standing_height_range``; the first unit that fits is used.
+2. **Axes**: ``W`` takes BVH world vectors to the canonical frame (x forward, y left, z up); its rows
+   are the BVH axes after the configured up axis, cyclically (Y-up: forward +z, left +x). Positions
+   map as ``W·p``, global rotations as ``W·R·Wᵀ``.
+3. **Units**: the ankle-knee-hip-pelvis-spine-neck-head chain of the zero pose, times a candidate unit
+   of ``[human.bvh_units]``, must lie in ``standing_height_range``; the first unit that fits is used.
 4. **Calibration frame**: frame 0 is dropped when some mapped joint turns by more than
    ``calibration_jump_deg`` between frames 0 and 1 (the cgspeed T-pose frame).
-5. **Canonical segment lengths** (the BVH analogue of β_can, paper §5.1): joints are re-placed along
-   the SMPL-X tree, ``x_j = x_p(j) + B_j · (L_j · d_j)``, with ``B_j`` the canonical global rotation
-   of the BVH joint that carries the bone (the BVH parent of ``j``'s joint), ``d_j`` the measured rest
-   direction from ``p(j)`` to ``j`` (the config direction where they coincide) and ``L_j`` the norm of
-   the config offset. The root keeps its measured trajectory (like SMPL-X's ``τ``); measured lengths are
-   kept in ``source["measured_lengths"]``. The rebuild is exact where the joints between ``p(j)`` and
-   ``j``'s BVH parent have zero offsets (the CMU, LAFAN1 and Mixamo rigs).
+5. **Canonical rotations**: the zero pose need not be the canonical T-pose (LAFAN1 rigs): a constant
+   correction ``G_j`` per joint turns its zero-pose bone onto the canonical T-pose bone
+   (:func:`_rest_corrections`), and ``R_can,j = W·R_j·Wᵀ·G_jᵀ`` is the identity in the T-pose. For a
+   CMU/Mixamo T-pose rig the corrections are near the identity.
+6. **Canonical segment lengths** (the BVH analogue of β_can, paper §5.1): joints are re-placed along
+   the SMPL-X tree, ``x_j = x_p(j) + B_j · (L_j · d_j)``, with ``B_j = W·R·Wᵀ`` of the BVH joint that
+   carries the bone (the BVH parent of ``j``'s joint), ``d_j`` the measured zero-pose direction from
+   ``p(j)`` to ``j`` (the config direction where they coincide) and ``L_j`` the norm of the config
+   offset. The root keeps its measured trajectory (like SMPL-X's ``τ``); measured lengths are kept in
+   ``source["measured_lengths"]``. The rebuild is exact where the joints between ``p(j)`` and ``j``'s
+   BVH parent have zero offsets (the CMU, LAFAN1 and Mixamo rigs).
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
+from scipy.spatial.transform import Rotation
 
 from r1opt.config import HumanConfig
 from r1opt.human.bvh_parser import BvhClip, read_bvh
@@ -37,6 +42,19 @@ from r1opt.human.skeleton import SMPLX_BODY_PARENTS, matrices_to_wxyz, place_joi
 _AXES = {"x": 0, "y": 1, "z": 2}
 _COINCIDENT = 1e-6  # m: a measured bone shorter than this has no direction of its own
 _PARENT_OR_ROOT = [max(p, 0) for p in SMPLX_BODY_PARENTS]
+_J = {name: i for i, name in enumerate(SMPLX_BODY_JOINTS)}
+_STANDING_CHAIN = ("left_ankle", "left_knee", "left_hip", "pelvis", "spine1", "spine2", "spine3", "neck", "head")
+_FIRST_CHILD = {p: j for j, p in reversed(list(enumerate(SMPLX_BODY_PARENTS))) if p > 0}
+
+
+def _root_path(j: int) -> list[int]:
+    path = [j]
+    while SMPLX_BODY_PARENTS[path[-1]] > 0:
+        path.append(SMPLX_BODY_PARENTS[path[-1]])
+    return path
+
+
+_ROOT_PATHS = np.array([(_root_path(j) + [0] * 8)[:8] for j in range(len(SMPLX_BODY_JOINTS))])
 
 
 def _select_map(clip: BvhClip, config: HumanConfig) -> tuple[str, np.ndarray]:
@@ -69,25 +87,62 @@ def _check_tree(clip: BvhClip, index: np.ndarray, map_name: str) -> None:
                 f"{clip.names[index[j]]!r} ({SMPLX_BODY_JOINTS[j]}) in the hierarchy", "not an ancestor")
 
 
-def _canonical_axes(clip: BvhClip, rest: np.ndarray, index: np.ndarray, up_axis: str) -> np.ndarray:
-    """``W`` with rows [forward, left, up] in BVH coordinates."""
-    up = np.eye(3)[_AXES[up_axis]]
-    across = rest[index[SMPLX_BODY_JOINTS.index("left_hip")]] - rest[index[SMPLX_BODY_JOINTS.index("right_hip")]]
-    left = across - (across @ up) * up
-    require(np.linalg.norm(left) > 1e-9, clip.path, "OFFSET (hips)",
-            f"left and right hips apart across the {up_axis}-up axis", "coincident hips")
-    left /= np.linalg.norm(left)
-    return np.stack([np.cross(left, up), left, up])
+def _canonical_axes(up_axis: str) -> np.ndarray:
+    """``W`` (rows [forward, left, up] in BVH coordinates): cyclic after ``up`` (Y-up: forward +z, left +x)."""
+    u = _AXES[up_axis]
+    return np.eye(3)[[(u + 1) % 3, (u + 2) % 3, u]]
 
 
-def _unit(clip: BvhClip, rest: np.ndarray, up_axis: str, config: HumanConfig) -> tuple[str, float]:
-    span = np.ptp(rest[:, _AXES[up_axis]])
+def _standing_height(rest: np.ndarray, index: np.ndarray) -> float:
+    """Thigh + shin + the pelvis-to-head chain of the rest skeleton (file units): any zero pose works."""
+    chain = [_J[n] for n in _STANDING_CHAIN]
+    return float(np.linalg.norm(rest[index[chain[1:]]] - rest[index[chain[:-1]]], axis=1).sum())
+
+
+def _unit(clip: BvhClip, height: float, config: HumanConfig) -> tuple[str, float]:
     low, high = config.standing_height_range
     for name, metres in config.bvh_units.items():
-        if low <= span * metres <= high:
+        if low <= height * metres <= high:
             return name, metres
-    raise HumanInputError(f"{clip.path}: field 'OFFSET': expected a rest skeleton {low}-{high} m tall in one of "
-                          f"the units {dict(config.bvh_units)}, got a vertical span of {span:.4g} file units")
+    raise HumanInputError(f"{clip.path}: field 'OFFSET': expected a skeleton whose ankle-to-head chain is {low}-"
+                          f"{high} m in one of the units {dict(config.bvh_units)}, got {height:.4g} file units")
+
+
+def _align(canonical: np.ndarray, measured: np.ndarray) -> np.ndarray:
+    """Shortest-arc rotation taking direction ``measured`` onto ``canonical`` (identity for a zero vector)."""
+    if np.linalg.norm(measured) < _COINCIDENT or np.linalg.norm(canonical) < _COINCIDENT:
+        return np.eye(3)
+    return Rotation.align_vectors(canonical[None], measured[None])[0].as_matrix()
+
+
+def _rest_corrections(clip: BvhClip, rest: np.ndarray, index: np.ndarray, template: np.ndarray) -> np.ndarray:
+    """``G_j`` (22, 3, 3): the rotation taking joint ``j``'s zero-pose bone onto the canonical T-pose.
+
+    Bone of ``j``: to its (first) SMPL-X child; for a leaf, to its farthest BVH descendant, matched with
+    the leaf's own canonical bone (continuing straight). The pelvis aligns two directions: right-to-left
+    hip exactly, and pelvis to the lowest spine joint apart from it as well as it can. Canonical rotations are then ``W·R·Wᵀ·G_jᵀ``.
+    """
+    rest_j = rest[index]
+    canonical_rest = template[_ROOT_PATHS].sum(axis=1)  # T-pose joint positions from the pelvis (22, 3)
+    corrections = np.tile(np.eye(3), (len(SMPLX_BODY_JOINTS), 1, 1))
+    spine = next((_J[n] for n in ("spine1", "spine2", "spine3")
+                  if np.linalg.norm(rest_j[_J[n]] - rest_j[0]) > _COINCIDENT), _J["neck"])
+
+    def pelvis_axes(x: np.ndarray) -> list[np.ndarray]:  # across the hips; up to the lowest spine joint
+        return [x[_J["left_hip"]] - x[_J["right_hip"]], x[spine] - x[0]]
+
+    corrections[0] = Rotation.align_vectors(pelvis_axes(canonical_rest), pelvis_axes(rest_j),
+                                            weights=[np.inf, 1.0])[0].as_matrix()
+    for j in range(1, len(SMPLX_BODY_JOINTS)):
+        child = _FIRST_CHILD.get(j)
+        if child is not None:
+            corrections[j] = _align(template[child], rest_j[child] - rest_j[j])
+            continue
+        below = [k for k in range(len(clip.names)) if index[j] in _ancestors(clip.parents, k)]
+        if below:
+            far = max(below, key=lambda k: np.linalg.norm(rest[k] - rest_j[j]))
+            corrections[j] = _align(template[j], rest[far] - rest_j[j])
+    return corrections
 
 
 def _calibration_frame(world: np.ndarray, threshold_deg: float) -> bool:
@@ -103,9 +158,12 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
     """Convert a parsed BVH clip to a (not yet resampled or centred) :class:`HumanMotion`."""
     map_name, index = _select_map(clip, config)
     _check_tree(clip, index, map_name)
-    rest = clip.rest_positions()
-    W = _canonical_axes(clip, rest, index, config.bvh_up_axis)
-    unit, metres = _unit(clip, rest, config.bvh_up_axis, config)
+    W = _canonical_axes(config.bvh_up_axis)
+    rest = clip.rest_positions() @ W.T                            # zero pose, canonical axes, file units
+    height = _standing_height(rest, index)
+    unit, metres = _unit(clip, height, config)
+    template = np.array([[0.0, 0.0, 0.0]] + [config.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]])
+    corrections = _rest_corrections(clip, rest, index, template)
 
     positions, world = clip.forward_kinematics()
     skip = _calibration_frame(world[:, index], config.calibration_jump_deg)
@@ -114,9 +172,8 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
 
     canonical = W @ world @ W.T                                   # (F, Jb, 3, 3)
     owner = np.array([max(clip.parents[i], 0) for i in index])
-    measured = (rest[index] - rest[index[_PARENT_OR_ROOT]]) @ W.T * metres
+    measured = (rest[index] - rest[index[_PARENT_OR_ROOT]]) * metres
     lengths = np.linalg.norm(measured, axis=1)
-    template = np.array([[0.0, 0.0, 0.0]] + [config.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]])
     template_len = np.linalg.norm(template, axis=1)
     direction = np.where((lengths > _COINCIDENT)[:, None], measured / np.maximum(lengths, _COINCIDENT)[:, None],
                          template / np.maximum(template_len, _COINCIDENT)[:, None])
@@ -130,9 +187,11 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
         "joint_map": map_name, "unit": unit, "metres_per_unit": metres, "up_axis": config.bvh_up_axis,
         "calibration_frame_skipped": skip, "source_frames": clip.num_frames,
         "measured_lengths": {n: float(v) for n, v in zip(SMPLX_BODY_JOINTS[1:], lengths[1:])},
+        "measured_standing_chain": height * metres,
     }
     return HumanMotion(fps=1.0 / clip.frame_time, joint_names=SMPLX_BODY_JOINTS, positions=joints,
-                       rotations=matrices_to_wxyz(canonical[:, index]), source=source)
+                       rotations=matrices_to_wxyz(canonical[:, index] @ corrections.transpose(0, 2, 1)),
+                       source=source)
 
 
 def load_bvh(path: str | Path, config: HumanConfig) -> HumanMotion:

@@ -18,7 +18,8 @@ $(STAMP): pyproject.toml
 setup: $(STAMP)
 
 demo: setup
-	$(PY) -m r1opt.kinematics
+	$(PY) -m r1opt.retarget --demo -o out/demo_r1pro.pkl --reference out/demo_ref.npz
+	$(PY) -m r1opt.eval out/demo_r1pro.pkl -o out/demo_metrics
 
 test: setup
 	$(PY) -m pytest -q

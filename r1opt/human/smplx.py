@@ -45,7 +45,7 @@ def _float_array(data: dict, key: str, path: Path, shape: tuple, text: str) -> n
         s is None or s == n for s, n in zip(shape, arr.shape))
     require(ok, path, key, f"a numeric array of shape {text}", f"{arr.dtype} {arr.shape}")
     require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
-    return arr.astype(np.float64)
+    return arr.astype(np.float64, copy=False)
 
 
 @dataclass(frozen=True)
@@ -90,8 +90,9 @@ def load_body_model(path: str | Path | None) -> BodyModel:
     parents[0] = -1
     require(J >= _NUM_BODY and tuple(parents[:_NUM_BODY]) == SMPLX_BODY_PARENTS, path, "kintree_table",
             f"the SMPL-X body tree {SMPLX_BODY_PARENTS} in its first {_NUM_BODY} joints", tuple(parents[:_NUM_BODY]))
-    return BodyModel(path=path, joint_template=regressor @ v_template,
-                     joint_shapedirs=np.einsum("jv,vkb->jkb", regressor, shapedirs), parents=parents)
+    joint_shapedirs = (regressor @ shapedirs.reshape(V, -1)).reshape(J, 3, -1)  # one BLAS product
+    return BodyModel(path=path, joint_template=regressor @ v_template, joint_shapedirs=joint_shapedirs,
+                     parents=parents)
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ from r1opt.config import HumanConfig
 from r1opt.human.bvh_parser import BvhClip, read_bvh
 from r1opt.human.errors import HumanInputError, require
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
-from r1opt.human.skeleton import SMPLX_BODY_PARENTS, matrices_to_wxyz, place_joints
+from r1opt.human.skeleton import SMPLX_BODY_PARENTS, chain_fk, matrices_to_wxyz, place_joints
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 _COINCIDENT = 1e-6  # m: a measured bone shorter than this has no direction of its own
@@ -45,16 +45,6 @@ _PARENT_OR_ROOT = [max(p, 0) for p in SMPLX_BODY_PARENTS]
 _J = {name: i for i, name in enumerate(SMPLX_BODY_JOINTS)}
 _STANDING_CHAIN = ("left_ankle", "left_knee", "left_hip", "pelvis", "spine1", "spine2", "spine3", "neck", "head")
 _FIRST_CHILD = {p: j for j, p in reversed(list(enumerate(SMPLX_BODY_PARENTS))) if p > 0}
-
-
-def _root_path(j: int) -> list[int]:
-    path = [j]
-    while SMPLX_BODY_PARENTS[path[-1]] > 0:
-        path.append(SMPLX_BODY_PARENTS[path[-1]])
-    return path
-
-
-_ROOT_PATHS = np.array([(_root_path(j) + [0] * 8)[:8] for j in range(len(SMPLX_BODY_JOINTS))])
 
 
 def _select_map(clip: BvhClip, config: HumanConfig) -> tuple[str, np.ndarray]:
@@ -120,10 +110,14 @@ def _rest_corrections(clip: BvhClip, rest: np.ndarray, index: np.ndarray, templa
 
     Bone of ``j``: to its (first) SMPL-X child; for a leaf, to its farthest BVH descendant, matched with
     the leaf's own canonical bone (continuing straight). The pelvis aligns two directions: right-to-left
-    hip exactly, and pelvis to the lowest spine joint apart from it as well as it can. Canonical rotations are then ``W·R·Wᵀ·G_jᵀ``.
+    hip exactly, and pelvis to the lowest spine joint apart from it as well as it can. Canonical
+    rotations are then ``W·R·Wᵀ·G_jᵀ``.
     """
     rest_j = rest[index]
-    canonical_rest = template[_ROOT_PATHS].sum(axis=1)  # T-pose joint positions from the pelvis (22, 3)
+    require(np.linalg.norm(rest_j[_J["left_hip"]] - rest_j[_J["right_hip"]]) > _COINCIDENT, clip.path,
+            "OFFSET (hips)", "left and right hips apart in the zero pose", "coincident hips")
+    identity = np.tile(np.eye(3), (1, len(SMPLX_BODY_JOINTS), 1, 1))
+    canonical_rest = chain_fk(identity, template, np.zeros((1, 3)), SMPLX_BODY_PARENTS)[0][0]  # T-pose
     corrections = np.tile(np.eye(3), (len(SMPLX_BODY_JOINTS), 1, 1))
     spine = next((_J[n] for n in ("spine1", "spine2", "spine3")
                   if np.linalg.norm(rest_j[_J[n]] - rest_j[0]) > _COINCIDENT), _J["neck"])

@@ -14,7 +14,7 @@ class HumanInputError(ContractError):
 
 
 def require(condition: bool, path: str | Path, field: str, expected: str, got: object) -> None:
-    """Raise :class:`HumanInputError` ``"<path>: field '<field>': expected <expected>, got <got>"`` unless ``condition``."""
+    """Unless ``condition``: raise :class:`HumanInputError` ``"<path>: field '<field>': expected …, got …"``."""
     if not condition:
         raise HumanInputError(f"{path}: field '{field}': expected {expected}, got {got}")
 

@@ -254,6 +254,84 @@ class EvalConfig(Section):
         return self
 
 
+_Unit = Annotated[float, Field(ge=0.0, le=1.0)]
+RGBA = Annotated[tuple[_Unit, _Unit, _Unit, _Unit], BeforeValidator(_array_to_tuple)]
+_Byte = Annotated[int, Field(ge=0, le=255)]
+RGB8 = Annotated[tuple[_Byte, _Byte, _Byte], BeforeValidator(_array_to_tuple)]
+
+
+class ViewConfig(Section):
+    """``[view]``: offscreen rendering of robot and human (``r1opt.view``): image, camera, overlay geometry."""
+
+    width: int = Field(ge=16, le=4096)  # px of one rendered frame (one cell of a contact sheet)
+    height: int = Field(ge=16, le=4096)
+    fps: float = Field(gt=0.0)  # video frame rate; frames are picked from the clip by time
+    multisamples: int = Field(ge=0, le=16)  # offscreen MSAA samples (0: fastest on a software renderer)
+    camera_distance: float = Field(gt=0.0)  # m from the look-at point, which follows the base
+    camera_elevation: float = Field(ge=-90.0, le=90.0)  # deg (negative: looking down)
+    camera_azimuth: float  # deg, world frame (fixed: the base moves through a still view direction)
+    lookat_height: float = Field(ge=0.0)  # m above the floor of the followed point
+    human_offset: float  # m along the camera's right: the human skeleton beside the robot (0: overlaid)
+    bone_radius: float = Field(gt=0.0)  # m
+    joint_radius: float = Field(gt=0.0)  # m
+    triad_length: float = Field(gt=0.0)  # m, each axis of a target triad
+    triad_radius: float = Field(gt=0.0)  # m
+    squat_marker_radius: float = Field(gt=0.0)  # m
+    squat_marker_height: float = Field(ge=0.0)  # m above the base origin
+    human_rgba: RGBA  # bones
+    joint_rgba: RGBA  # human joints
+    squat_rgba: RGBA  # the marker shown while the squat gate ρ > 0
+    text_rgb: RGB8  # frame index / time label, 0–255
+    font_size: int = Field(ge=6)  # px of the label
+
+
+class RolloutConfig(Section):
+    """``[feasibility.rollout]``: the optional MuJoCo dynamics layer (paper §8, layer 4), PD tracking of the reference."""
+
+    max_tilt_deg: float = Field(gt=0.0)  # a frame fails once the base z axis leans this far from world z (a fall)
+    max_base_error: float = Field(gt=0.0)  # m: ... or once the simulated base is this far (xy) from the reference base
+
+
+FeasibilityLayer = Literal["com", "zmp", "collision", "rollout"]
+
+
+class FeasibilityConfig(Section):
+    """``[feasibility]``: the short-circuit screening chain (paper §8, §10.4) and its sequence decision."""
+
+    layers: list[FeasibilityLayer] = Field(min_length=1)  # run in this order; the first failing layer stops the chain
+    # safety margin: the wheel-contact triangle is scaled about its centroid by this factor before the COM/ZMP
+    # tests, P' = c + s (P − c); 1.0 is the full triangle (the paper's "100 % margin" screening), 0.8 keeps 80 %
+    support_scale: float = Field(gt=0.0, le=1.0)
+    failure_tolerance: float = Field(ge=0.0, lt=1.0)  # fraction of failing frames a layer tolerates (paper: 0)
+    gravity: float = Field(gt=0.0)  # m/s² of the cart-table / centroidal ZMP
+    penetration_tolerance: float = Field(ge=0.0)  # m: contact depth ignored by the collision layer (solver noise)
+    rollout: RolloutConfig
+
+    @field_validator("layers")
+    @classmethod
+    def _unique(cls, value: list[str]) -> list[str]:
+        if len(set(value)) != len(value):
+            raise ValueError(f"each layer may appear once, got {value}")
+        return value
+
+
+class BatchConfig(Section):
+    """``[batch]``: dataset-scale generation (``python -m r1opt.batch``, paper §10.4)."""
+
+    workers: int = Field(ge=1)  # default process count (``--workers``)
+    min_frames: int = Field(ge=1)  # clips shorter than this (at [human] target_fps) are skipped ("length limit")
+    max_frames: int = Field(ge=1)  # ... and longer than this
+    exclude_suffixes: list[str]  # file-name endings that are not motions (AMASS ``_stagei.npz`` shape files)
+    # endings tried, in order, for a manifest path given without one (AMASS stage-II, AMASS, BVH, human npz)
+    manifest_suffixes: list[str] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _frame_range(self) -> "BatchConfig":
+        if self.max_frames < self.min_frames:
+            raise ValueError(f"max_frames ({self.max_frames}) must be >= min_frames ({self.min_frames})")
+        return self
+
+
 class Config(Section):
     """The whole file: one field per section."""
 
@@ -263,6 +341,9 @@ class Config(Section):
     planner: PlannerConfig
     retarget: RetargetConfig
     eval: EvalConfig
+    feasibility: FeasibilityConfig
+    batch: BatchConfig
+    view: ViewConfig
 
 
 def _resolve_paths(section: BaseModel, base: Path) -> BaseModel:

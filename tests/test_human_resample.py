@@ -76,3 +76,12 @@ def test_center_planar_subtracts_the_first_pelvis_position_only():
     np.testing.assert_allclose(out.positions[-1] - out.positions[0], m.positions[-1] - m.positions[0], atol=1e-15)
     assert out.source["centering_offset"] == pytest.approx(m.positions[0, 0].tolist())
     np.testing.assert_array_equal(out.rotations, m.rotations)
+
+
+def test_repeated_processing_keeps_the_original_rate_and_offset():
+    m = motion_at(120.0, 121)
+    once = center_planar(resample(m, 30.0))
+    twice = center_planar(resample(once, 15.0))
+    assert twice.source["resampling"] == {"source_fps": 120.0, "fps": 15.0, "source_frames": 121, "frames": 16}
+    np.testing.assert_allclose(twice.source["centering_offset"], m.positions[0, 0], atol=1e-12)
+    np.testing.assert_allclose(twice.positions[-1] + twice.source["centering_offset"], m.positions[-1], atol=1e-12)

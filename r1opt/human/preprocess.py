@@ -16,7 +16,8 @@ def resample(motion: HumanMotion, fps: float) -> HumanMotion:
     Output times are ``t_k = k / fps`` for every ``t_k`` within the clip. Between the bracketing source
     frames ``i, i+1`` at fraction ``u``: positions ``(1-u)·p_i + u·p_{i+1}``; rotations by slerp,
     ``q_i · exp(u · log(q_i⁻¹ q_{i+1}))`` (shortest arc, via scipy). The achieved rate is the new ``fps``;
-    ``source["resampling"]`` records both rates and frame counts.
+    ``source["resampling"]`` records it with the original source rate and frame count (kept across
+    repeated resampling, e.g. when a saved human file is loaded again).
     """
     if not (np.isfinite(fps) and fps > 0):
         raise ValueError(f"resample: expected a positive target frame rate, got {fps}")
@@ -33,16 +34,20 @@ def resample(motion: HumanMotion, fps: float) -> HumanMotion:
     q1 = Rotation.from_quat(motion.rotations[i1].reshape(-1, 4), scalar_first=True)
     step = (q0.inv() * q1).as_rotvec() * np.repeat(u, J)[:, None]
     rotations = (q0 * Rotation.from_rotvec(step)).as_quat(scalar_first=True).reshape(count, J, 4)
+    first = motion.source.get("resampling", {"source_fps": float(motion.fps), "source_frames": T})
     source = dict(motion.source, resampling={
-        "source_fps": float(motion.fps), "fps": float(fps), "source_frames": T, "frames": count})
+        "source_fps": first["source_fps"], "fps": float(fps), "source_frames": first["source_frames"],
+        "frames": count})
     return dataclasses.replace(motion, fps=float(fps), positions=positions, rotations=rotations, source=source)
 
 
 def center_planar(motion: HumanMotion) -> HumanMotion:
     """Planar centering (paper eq. 2): ``p̃_{j,t} = p_{j,t} − p_{pelvis,1}`` for every joint and frame.
 
-    The subtracted first-frame pelvis position is kept in ``source["centering_offset"]``.
+    ``source["centering_offset"]`` accumulates the subtracted positions, so ``p + centering_offset``
+    is always the position in the source's own world frame (re-centring a centred clip adds zero).
     """
     origin = motion.positions[0, motion.index("pelvis")].copy()
-    source = dict(motion.source, centering_offset=origin.tolist())
+    total = origin + np.asarray(motion.source.get("centering_offset", np.zeros(3)), dtype=float)
+    source = dict(motion.source, centering_offset=total.tolist())
     return dataclasses.replace(motion, positions=motion.positions - origin, source=source)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from r1opt.planner import WheelDecoder, WheelGeometry
+from r1opt.planner.decoder import speed_hysteresis
 
 DT = 1.0 / 30.0
 
@@ -104,3 +105,14 @@ def test_spin_in_place_steers_every_wheel_tangentially(decoder, geometry):
     residual = (wheels.steer[-1] - tangent + np.pi / 2) % np.pi - np.pi / 2  # equal modulo π
     assert np.abs(residual).max() < 1e-9
     assert np.abs(geometry.twist_from_wheels(wheels.steer, wheels.rate) - twists).max() < 1e-9
+
+
+def test_speed_hysteresis_follows_its_definition(cfg):
+    limits = cfg.planner.decoder
+    rng = np.random.default_rng(4)
+    speed = rng.uniform(0.0, 0.1, size=(500, 3))
+    expected, state = np.empty_like(speed, dtype=bool), np.zeros(3, dtype=bool)
+    for t, s in enumerate(speed):  # the recursion of paper §9.3, literally
+        state = np.where(s >= limits.s_on, True, np.where(s <= limits.s_off, False, state))
+        expected[t] = state
+    assert np.array_equal(speed_hysteresis(speed, limits.s_on, limits.s_off), expected)

@@ -6,6 +6,7 @@ import json
 import pickle
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from scipy.spatial.transform import Rotation
 
@@ -13,7 +14,7 @@ from r1opt.io import ContractError, RawMotion, load_reference, save_raw, save_re
 from r1opt.io.reference import KEYS
 from r1opt.kinematics import ACTIVE_JOINTS, ROLL_JOINTS, STEER_JOINTS
 from r1opt.plan import main as plan_main
-from r1opt.planner import plan_reference
+from r1opt.planner import body_states, plan_reference
 
 FPS = 30.0
 
@@ -141,3 +142,26 @@ def test_plan_command_reports_bad_raw_files(tmp_path, capsys, edit, key):
     message = capsys.readouterr().err
     assert str(raw_path) in message and f"'{key}'" in message
     assert not (tmp_path / "out.npz").exists()
+
+
+def test_body_states_equal_pinocchio_frame_queries(full_robot):
+    rng = np.random.default_rng(3)
+    lower, upper = full_robot.position_limits()
+    q = np.array([pin.randomConfiguration(full_robot.model, np.nan_to_num(lower, neginf=-2.0),
+                                          np.nan_to_num(upper, posinf=2.0)) for _ in range(4)])
+    v = rng.normal(size=(4, full_robot.nv))
+    names = full_robot.link_names
+    states = body_states(full_robot, q, v, names)
+    for t in range(4):
+        pin.forwardKinematics(full_robot.model, full_robot.data, q[t], v[t])
+        pin.updateFramePlacements(full_robot.model, full_robot.data)
+        for b, name in enumerate(names):
+            fid = full_robot.frame_id(name)
+            placement = full_robot.data.oMf[fid]
+            velocity = pin.getFrameVelocity(full_robot.model, full_robot.data, fid, pin.LOCAL_WORLD_ALIGNED)
+            x, y, z, w = pin.Quaternion(placement.rotation).coeffs()
+            quat = states.quat_w[t, b] * np.sign(states.quat_w[t, b] @ [w, x, y, z])
+            assert np.allclose(states.pos_w[t, b], placement.translation, atol=1e-12)
+            assert np.allclose(quat, [w, x, y, z], atol=1e-9)
+            assert np.allclose(states.lin_vel_w[t, b], velocity.linear, atol=1e-9)
+            assert np.allclose(states.ang_vel_w[t, b], velocity.angular, atol=1e-9)

@@ -73,8 +73,18 @@ class Reference:
         return {
             "fps": np.array([self.fps], dtype=float), "joint_names": np.array(self.joint_names),
             "body_names": np.array(self.body_names), **arrays,
-            "meta": np.array(json.dumps({"contract": REFERENCE_VERSION, **self.meta}, sort_keys=True)),
+            "meta": np.array(json.dumps({"contract": REFERENCE_VERSION, **self.meta}, sort_keys=True,
+                                        default=_json_value)),
         }
+
+
+def _json_value(value):
+    """numpy arrays and scalars inside ``meta`` (e.g. the raw file's per-frame errors) as JSON lists / numbers."""
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    raise TypeError(f"meta value of type {type(value).__name__} is not JSON serialisable")
 
 
 def _require(cond: bool, path, key: str, expected: str, got) -> None:

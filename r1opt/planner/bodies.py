@@ -2,9 +2,13 @@
 
 For each frame, ``q`` and ``v`` of the full model are assembled from the planar base (``x, y, ψ``
 and world rates ``ẋ, ẏ, ψ̇``, which are the base joint's own ``q`` and ``v``) and the 24 active
-joints; Pinocchio's first-order FK gives each link's placement ``oMf`` and its
-``LOCAL_WORLD_ALIGNED`` spatial velocity, i.e. the world-frame linear velocity of the link origin and
-the world-frame angular velocity (the BeyondMimic ``body_*_w`` quantities).
+joints. Pinocchio's first-order FK gives every joint's placement ``oMi = (R_j, p_j)`` and its spatial
+velocity ``(v_j, ω_j)`` in the joint frame; a link rigidly attached to joint ``j`` at ``(R_f, t_f)``
+then has, vectorised over frames and links,
+
+    R = R_j R_f,   p = p_j + R_j t_f,   ṗ = R_j (v_j + ω_j × t_f),   ω = R_j ω_j,
+
+the world-frame (``LOCAL_WORLD_ALIGNED``) quantities BeyondMimic calls ``body_*_w``.
 """
 
 from __future__ import annotations
@@ -48,18 +52,23 @@ def full_model_state(robot: RobotModel, base_pose: np.ndarray, base_rate: np.nda
 
 
 def body_states(robot: RobotModel, q: np.ndarray, v: np.ndarray, names: tuple[str, ...]) -> BodyStates:
-    """FK of the full model at each (q_t, v_t) for the links ``names``."""
+    """FK of the full model at each (q_t, v_t) for the links ``names`` (joint pass per frame, links vectorised)."""
     model, data = robot.model, robot.data
-    ids = [robot.frame_id(name) for name in names]
-    T, B = len(q), len(ids)
-    pos, rot = np.empty((T, B, 3)), np.empty((T, B, 3, 3))
-    velocity = np.empty((T, B, 6))
+    frames = [model.frames[robot.frame_id(name)] for name in names]
+    parent = np.array([frame.parentJoint for frame in frames])
+    local_rot = np.array([frame.placement.rotation for frame in frames])
+    local_pos = np.array([frame.placement.translation for frame in frames])
+    T, J = len(q), model.njoints
+    joint_pose, joint_vel = np.empty((T, J, 4, 4)), np.empty((T, J, 6))
     for t in range(T):
         pin.forwardKinematics(model, data, q[t], v[t])
-        pin.updateFramePlacements(model, data)
-        for b, fid in enumerate(ids):
-            placement = data.oMf[fid]
-            pos[t, b], rot[t, b] = placement.translation, placement.rotation
-            velocity[t, b] = pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
-    xyzw = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(T, B, 4)
-    return BodyStates(tuple(names), pos, xyzw[..., [3, 0, 1, 2]], velocity[..., :3], velocity[..., 3:])
+        joint_pose[t] = [placement.homogeneous for placement in data.oMi]
+        joint_vel[t] = [motion.vector for motion in data.v]
+    pose_j, vel_j = joint_pose[:, parent], joint_vel[:, parent]
+    rot_j = pose_j[..., :3, :3]
+    rot = rot_j @ local_rot
+    pos = pose_j[..., :3, 3] + np.einsum("tbij,bj->tbi", rot_j, local_pos)
+    lin = np.einsum("tbij,tbj->tbi", rot_j, vel_j[..., :3] + np.cross(vel_j[..., 3:], local_pos))
+    ang = np.einsum("tbij,tbj->tbi", rot_j, vel_j[..., 3:])
+    xyzw = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(T, len(frames), 4)
+    return BodyStates(tuple(names), pos, xyzw[..., [3, 0, 1, 2]], lin, ang)

@@ -10,10 +10,10 @@ Per frame and per wheel (vectorised over the three wheels):
   ``s_i ≤ s_off``, else the previous ``h_i``. The paper gates on the base's linear speed; gating on
   each contact point's speed is the same for a pure translation and also steers the wheels when the
   base spins in place (zero linear speed, non-zero contact speeds).
-* **equivalent representation**: among ``φ_i + kπ`` (rolling sign ``(−1)^k``) inside the steering
-  joint limits, the one nearest the previous steering target; the steering joint is limited, so the
-  distance is measured in joint space (it equals the wrapped distance away from the limits).
-  With ``h_i = 0`` the previous target is held.
+* **equivalent representation**: among ``φ_i + kπ`` (rolling sign ``(−1)^k``) the one nearest the
+  previous steering target ``φ⁻``, ``k = round((φ⁻ − φ_i)/π)``, moved by ±π back inside the steering
+  joint limits if it left them; the joint is limited, so the distance is measured in joint space (it
+  equals the wrapped distance away from the limits). With ``h_i = 0`` the previous target is held.
 * **bounds**: the steering command moves towards the target by at most ``φ̇_max Δt`` per frame and
   stays within the joint limits; the rolling rate is the contact velocity projected on the wheel's
   actual heading, ``(v_i · [cos φ_i, sin φ_i]) / r_w`` (``±‖v_i‖/r_w`` once aligned), moved by at
@@ -32,9 +32,6 @@ import numpy as np
 from r1opt.config import DecoderConfig
 from r1opt.kinematics import STEER_JOINTS, RobotModel
 
-_HALF_TURNS = np.arange(-2, 3)  # k in φ + kπ
-
-
 @dataclass(frozen=True)
 class WheelGeometry:
     """Contact points (3, 2) in the base frame, wheel radius and steering limits, from the robot model."""
@@ -52,6 +49,9 @@ class WheelGeometry:
         q_index = [robot.joint_q_index(name) for name in STEER_JOINTS]
         v_index = [robot.joint_v_index(name) for name in STEER_JOINTS]
         lower, upper = robot.position_limits()
+        if np.any(upper[q_index] - lower[q_index] < np.pi):
+            raise ValueError(f"{robot.urdf}: steering joints {STEER_JOINTS} must turn through at least π "
+                             f"(limits {lower[q_index]} .. {upper[q_index]}) for every heading to be reachable")
         return cls(robot.wheel_contact_points()[:, :2].copy(), robot.wheel_radius,
                    lower[q_index], upper[q_index], robot.velocity_limits()[v_index])
 
@@ -71,6 +71,18 @@ class WheelGeometry:
         x, y = self.contacts[:, 0], self.contacts[:, 1]
         rows = np.stack([np.stack([np.ones(3), np.zeros(3), -y], -1), np.stack([np.zeros(3), np.ones(3), x], -1)], 1)
         return velocity.reshape(*velocity.shape[:-2], 6) @ np.linalg.pinv(rows.reshape(6, 3)).T
+
+
+def speed_hysteresis(speed: np.ndarray, s_on: float, s_off: float) -> np.ndarray:
+    """(T, ...) moving state ``h_t``: 1 where ``s_t ≥ s_on``, 0 where ``s_t ≤ s_off``, else ``h_{t−1}`` (``h_{−1} = 0``).
+
+    Vectorised as a forward fill of the frames where the state is decided.
+    """
+    decided = (speed >= s_on) | (speed <= s_off)
+    frames = np.arange(len(speed)).reshape(-1, *([1] * (speed.ndim - 1)))
+    last = np.maximum.accumulate(np.where(decided, frames, -1), axis=0)
+    state = np.take_along_axis(speed >= s_on, np.maximum(last, 0), axis=0)
+    return state & (last >= 0)
 
 
 @dataclass(frozen=True)
@@ -98,10 +110,9 @@ class WheelDecoder:
 
     def _nearest_equivalent(self, heading: np.ndarray, previous: np.ndarray) -> np.ndarray:
         """Per wheel, the angle among ``heading + kπ`` within the steering limits nearest ``previous``."""
-        candidates = heading[:, None] + np.pi * _HALF_TURNS[None, :]
-        inside = (candidates >= self.geometry.steer_lower[:, None]) & (candidates <= self.geometry.steer_upper[:, None])
-        distance = np.where(inside, np.abs(candidates - previous[:, None]), np.inf)
-        return candidates[np.arange(3), np.argmin(distance, axis=1)]
+        angle = heading + np.pi * np.round((previous - heading) / np.pi)
+        angle = angle - np.pi * (angle > self.geometry.steer_upper) + np.pi * (angle < self.geometry.steer_lower)
+        return angle
 
     def _initial_target(self, velocity: np.ndarray, speed: np.ndarray) -> np.ndarray:
         """Each wheel's heading at its first frame with ``s_i ≥ s_on`` (0 for a wheel that never moves)."""
@@ -120,18 +131,17 @@ class WheelDecoder:
         velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
         speed = np.linalg.norm(velocity, axis=-1)
         heading = np.arctan2(velocity[..., 1], velocity[..., 0])
+        moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off)
         T = len(twist)
-        steer, rate, moving = np.empty((T, 3)), np.empty((T, 3)), np.empty((T, 3), dtype=bool)
+        steer, rate = np.empty((T, 3)), np.empty((T, 3))
         target = command = self._initial_target(velocity, speed)
-        active = speed[0] >= cfg.s_on
         rolling = np.clip(self._rolling_rate(velocity[0], command), -cfg.wheel_rate_max, cfg.wheel_rate_max)
         for t in range(T):
-            active = np.where(speed[t] >= cfg.s_on, True, np.where(speed[t] <= cfg.s_off, False, active))
-            target = np.where(active, self._nearest_equivalent(heading[t], target), target)
+            target = np.where(moving[t], self._nearest_equivalent(heading[t], target), target)
             command = np.clip(command + np.clip(target - command, -self.steer_step, self.steer_step),
                               geometry.steer_lower, geometry.steer_upper)
             wanted = self._rolling_rate(velocity[t], command)
             rolling = np.clip(rolling + np.clip(wanted - rolling, -self.rate_step, self.rate_step),
                               -cfg.wheel_rate_max, cfg.wheel_rate_max)
-            steer[t], rate[t], moving[t] = command, rolling, active
+            steer[t], rate[t] = command, rolling
         return WheelCommands(steer, rate, moving)

@@ -1,0 +1,108 @@
+"""Planner benchmark: per-step time of both base planners and of the decoder, TOPP-RA time per clip.
+
+    python benchmarks/bench_planner.py [--clips demo cmu] [--repeats N] [--solvers proxqp osqp ipopt]
+                                       [--markdown OUT.md]
+
+Each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh when present) is first
+retargeted by ``r1opt.retarget`` (its wall time is the budget: planning should cost < 10 % of it), then
+planned with the ``reactive`` planner and the ``mpc`` planner for each solver. Times are the best of
+``--repeats`` runs (one process, wall clock). Columns: frames in → out, TOPP-RA slowdown, planner,
+mean / max planner step (µs), decoder µs per frame, TOPP-RA ms per clip, body FK ms per clip, whole
+``plan_reference`` ms, its share of the retargeting time, and the max / RMS base distance to the
+(time-scaled) reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from r1opt.config import Config, load_config
+from r1opt.human import HumanMotion, load_motion, make_demo_motion
+from r1opt.io import RawMotion, Reference
+from r1opt.kinematics import RobotModel
+from r1opt.planner import plan_reference
+from r1opt.retarget.pipeline import retarget_motion
+
+CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
+COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", "decoder µs/frame",
+           "TOPP-RA ms", "FK ms", "plan ms", "plan / retarget", "max err m", "rms err m")
+
+
+def clips(names: list[str], cfg: Config) -> dict[str, HumanMotion]:
+    out: dict[str, HumanMotion] = {}
+    if "demo" in names:
+        out["demo"] = make_demo_motion(config=cfg.human)
+    if "cmu" in names and CMU_DIR.is_dir():
+        for path in sorted(CMU_DIR.glob("*.bvh")):
+            out[path.stem] = load_motion(path, cfg.human)
+    return out
+
+
+def with_solver(cfg: Config, solver: str) -> Config:
+    mpc = cfg.planner.mpc.model_copy(update={"solver": solver})
+    return cfg.model_copy(update={"planner": cfg.planner.model_copy(update={"mpc": mpc})})
+
+
+def best_plan(raw: RawMotion, cfg: Config, kind: str, robot: RobotModel, repeats: int) -> tuple[Reference, float]:
+    """The reference of the fastest of ``repeats`` runs and its wall time; stage timings come from that run."""
+    best, best_seconds = None, float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        reference = plan_reference(raw, cfg, kind, robot=robot)
+        seconds = time.perf_counter() - start
+        if seconds < best_seconds:
+            best, best_seconds = reference, seconds
+    return best, best_seconds
+
+
+def row(name: str, raw: RawMotion, reference: Reference, seconds: float, retarget_seconds: float) -> tuple[str, ...]:
+    timing, tracking = reference.meta["timings"], reference.meta["tracking"]
+    return (
+        name, f"{raw.num_frames} → {reference.num_frames}", f"{reference.meta['time_scaling']['slowdown']:.3f}",
+        reference.meta["planner"], f"{timing['planner_step_mean_s'] * 1e6:.0f}", f"{timing['planner_step_max_s'] * 1e6:.0f}",
+        f"{timing['decoder_s'] / reference.num_frames * 1e6:.0f}", f"{timing['time_scaling_s'] * 1e3:.1f}",
+        f"{timing['body_fk_s'] * 1e3:.1f}", f"{seconds * 1e3:.0f}", f"{seconds / retarget_seconds:.1%}",
+        f"{tracking['max_position_error_m']:.4f}", f"{tracking['rms_position_error_m']:.4f}",
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--clips", nargs="+", default=["demo", "cmu"], choices=("demo", "cmu"))
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--solvers", nargs="+", default=None, help="MPC solvers (default: planner.mpc.solver)")
+    parser.add_argument("--markdown", type=Path, help="also write the table as Markdown")
+    args = parser.parse_args()
+    cfg = load_config()
+    robot = RobotModel.full(cfg.robot.urdf)
+    solvers = args.solvers or [cfg.planner.mpc.solver]
+    rows = []
+    for name, motion in clips(args.clips, cfg).items():
+        start = time.perf_counter()
+        raw = retarget_motion(motion, cfg)
+        retarget_seconds = time.perf_counter() - start
+        reference, seconds = best_plan(raw, cfg, "reactive", robot, args.repeats)
+        rows.append(row(name, raw, reference, seconds, retarget_seconds))
+        for solver in solvers:
+            reference, seconds = best_plan(raw, with_solver(cfg, solver), "mpc", robot, args.repeats)
+            rows.append(row(name, raw, reference, seconds, retarget_seconds))
+    table = Table(title=f"planner benchmark ({platform.processor() or platform.machine()}, best of {args.repeats})")
+    for column in COLUMNS:
+        table.add_column(column, justify="left" if column in ("clip", "planner") else "right")
+    for values in rows:
+        table.add_row(*values)
+    Console().print(table)
+    if args.markdown:
+        lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+        lines += ["| " + " | ".join(values) + " |" for values in rows]
+        args.markdown.write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -148,7 +148,7 @@ class MpcConfig(Section):
     pose_weight: NonNegative3  # Q on (x, y, yaw) pose error
     twist_weight: NonNegative3  # R on base-frame twist error to the reference twist
     accel_weight: Positive3  # S on the twist change per second (keeps the problem strictly convex)
-    solver: str  # nlpsol plugin (ipopt) or conic plugin used by sqpmethod (proxqp, osqp, piqp, daqp, highs)
+    solver: Literal["proxqp", "osqp", "piqp", "daqp", "highs", "ipopt"]  # conic plugin for sqpmethod, or the ipopt NLP solver
     sqp_iterations: int = Field(ge=1)  # SQP iterations per step when solver is a conic plugin (1 = real-time iteration)
 
 

@@ -86,15 +86,22 @@ def test_planner_tracks_synthetic_clips(planners, clip, kind):
     assert error["max_yaw_error_rad"] < MAX_YAW_ERROR, error
 
 
-@pytest.mark.parametrize("kind", ("reactive", "mpc"))
-def test_planners_respect_every_bound_on_a_reference_beyond_them(planners, cfg, kind):
+def _with_solver(cfg, solver):
+    mpc = cfg.planner.mpc.model_copy(update={"solver": solver})
+    return cfg.planner.model_copy(update={"mpc": mpc})
+
+
+@pytest.mark.parametrize("kind", ("reactive", "mpc:proxqp", "mpc:osqp", "mpc:ipopt"))
+def test_planners_respect_every_bound_on_a_reference_beyond_them(cfg, kind):
     t = np.arange(90) * DT
     pose = np.c_[3.0 * t, np.sin(4.0 * t), 3.0 * np.sin(2.0 * t)]  # 3 m/s and 6 rad/s: far past the limits
     pose[45:, 0] -= 2.0  # and a position step
-    plan = planners[kind].plan(pose, reference_twist(pose, DT))
+    planner = ReactivePlanner(cfg.planner, DT) if kind == "reactive" else MpcPlanner(_with_solver(cfg, kind[4:]), DT)
+    plan = planner.plan(pose, reference_twist(pose, DT))
+    assert plan.planner == kind
     twist_max, accel_max = np.array(cfg.planner.twist_max), np.array(cfg.planner.accel_max)
-    assert (np.abs(plan.twist) <= twist_max + 1e-6).all()
-    assert (np.abs(np.diff(plan.twist, axis=0)) / DT <= accel_max + 1e-6).all()
+    assert (np.abs(plan.twist) <= twist_max + 1e-9).all()
+    assert (np.abs(np.diff(plan.twist, axis=0)) / DT <= accel_max + 1e-9).all()
 
 
 def test_mpc_solves_each_step_fast_enough_to_report(planners):

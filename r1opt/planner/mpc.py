@@ -44,9 +44,6 @@ def _solver_options(config: MpcConfig) -> tuple[str, dict]:
     """``(nlpsol plugin, options)`` for the configured solver name."""
     if config.solver in _NLP_OPTIONS:
         return config.solver, dict(_NLP_OPTIONS[config.solver])
-    if config.solver not in _QUIET_CONIC:
-        raise ValueError(f"planner.mpc.solver: unknown solver {config.solver!r}; "
-                         f"expected one of {sorted(_NLP_OPTIONS) + sorted(_QUIET_CONIC)}")
     return "sqpmethod", {
         "qpsol": config.solver, "qpsol_options": {"error_on_fail": False, **_QUIET_CONIC[config.solver]},
         "max_iter": config.sqp_iterations, "print_header": False, "print_iteration": False,
@@ -119,6 +116,13 @@ class MpcPlanner:
         last = np.r_[stages[-1, :3], integrate_twist(stages[-1, 3:], stages[-1, :3], self.dt)]
         return np.vstack([stages[1:], last]).ravel()
 
+    def _project(self, previous: np.ndarray, twist: np.ndarray) -> np.ndarray:
+        """The solved ``ξ_0`` projected onto ``|ξ − ξ_{−1}| ≤ a Δt`` then ``|ξ| ≤ ξ_max``, in that order (the
+        second clip only moves towards ``ξ_{−1}``, so both hold): removes the ~1e-5 excursions of
+        first-order solvers such as OSQP, so every applied twist meets the bounds exactly."""
+        step = self.limits.accel_max * self.dt
+        return np.clip(previous + np.clip(twist - previous, -step, step), -self.limits.twist_max, self.limits.twist_max)
+
     def plan(self, reference_pose: np.ndarray, reference_twist: np.ndarray) -> BasePlan:
         """Track (T, 3) reference poses (continuous yaw) and (T, 3) base-frame twists, one solve per frame."""
         T, N = len(reference_pose), self.horizon
@@ -137,7 +141,7 @@ class MpcPlanner:
             result = self._solver(x0=guess, p=params, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg,
                                   ubg=self._ubg, lam_x0=lam_x, lam_g0=lam_g)
             solution = result["x"].full().ravel()
-            applied = solution[:3]
+            applied = self._project(applied, solution[:3])
             guess = self._shift(solution)
             lam_x = _shift_blocks(result["lam_x"].full().ravel(), [6 * N], 6)
             lam_g = _shift_blocks(result["lam_g"].full().ravel(), [3 * N, 3 * N], 3)

@@ -151,6 +151,8 @@ def test_body_model_from_the_environment_and_load_motion(tmp_path, model, monkey
     ("a.npz", {"trans": np.zeros((3, 3)), "poses": np.zeros((3, 165))}, "mocap_frame_rate"),
     ("a.npz", {"trans": np.zeros((3, 3)), "poses": np.zeros((3, 165)), "mocap_frame_rate": np.float64(0)},
      "a frame rate in"),
+    ("a.npz", {"trans": np.zeros((0, 3)), "poses": np.zeros((0, 165)), "mocap_frame_rate": np.float64(30)},
+     "'trans': expected at least one frame"),
     ("a.npz", {"trans": np.full((3, 3), np.nan), "poses": np.zeros((3, 165)),
                "mocap_frame_rate": np.float64(30)}, "'trans': expected finite"),
 ])

@@ -165,7 +165,7 @@ class TimeScaler:
         self.constraints = [
             BaseTwistConstraint(np.array(config.twist_max), np.array(config.accel_max), dof),
             WheelConstraint(geometry, config.decoder.wheel_rate_max, config.decoder.wheel_acc_max,
-                            config.decoder.steer_rate_max, config.decoder.s_on, dof),
+                            min(config.decoder.steer_rate_max, geometry.steer_rate_limit.min()), config.decoder.s_on, dof),
             JointVelocityConstraint(np.r_[unbounded, body_velocity_limit]),
             JointAccelerationConstraint(np.r_[unbounded, np.full(dof - 3, cfg.body_acc_max)]),
             NominalSpeedConstraint(dof),

@@ -165,3 +165,11 @@ def test_body_states_equal_pinocchio_frame_queries(full_robot):
             assert np.allclose(quat, [w, x, y, z], atol=1e-9)
             assert np.allclose(states.lin_vel_w[t, b], velocity.linear, atol=1e-9)
             assert np.allclose(states.ang_vel_w[t, b], velocity.angular, atol=1e-9)
+
+
+@pytest.mark.parametrize("frames", [1, 2, 5])
+@pytest.mark.parametrize("kind", ["reactive", "mpc"])
+def test_very_short_clips_plan(cfg, full_robot, frames, kind):
+    reference = plan_reference(_raw(frames), cfg, kind, robot=full_robot)
+    assert reference.num_frames == frames and np.isfinite(reference.joint_vel).all()
+    assert np.allclose(reference.base_pose[0], _raw(frames).base_pose[0])

@@ -8,7 +8,8 @@ Per frame, with the base-frame pose error ``e_t`` of :func:`~r1opt.planner.twist
 where ``Sat_ξ`` clips each component to ``±ξ_max``, ``LPF`` is the first-order low-pass
 ``y_t = y_{t−1} + α (u_t − y_{t−1})`` with ``α = 1 − exp(−2π f_c Δt)``, and ``RateLimit`` moves the
 output by at most ``a_ξ,max Δt`` per frame. The base then moves by ``ξ_t`` (Euler step) and the next
-frame's error is measured from there.
+frame's error is measured from there. The base starts on the first reference pose and both filter
+states start at ``Sat_ξ(ξ_ref,0)``, so a clip that starts in motion is not lagged.
 """
 
 from __future__ import annotations

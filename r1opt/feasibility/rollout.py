@@ -1,0 +1,85 @@
+"""Layer 4, optional and most expensive (paper §8): a MuJoCo dynamics rollout of the reference.
+
+The robot starts at frame 0's state on the floor and the MJCF's actuators track the reference: position
+servos (PD) on the torso, arm and steering joints take ``joint_pos``, velocity servos on the rolling joints
+take the decoder's ``wheel_rate``; each reference frame holds its command for ``round(1 / (fps Δt_sim))``
+physics steps. The base moves only through the wheel–floor contacts. Frame ``t`` fails when the robot falls —
+the base tilt ``θ = arccos(1 − 2 (q_x² + q_y²))`` (angle of the base z axis from world z) exceeds
+``max_tilt_deg``, or a body other than the wheels touches the floor (a torso the servos cannot hold up) —
+or when the simulated base is farther than ``max_base_error`` (xy) from the reference base. The robot
+cannot get up: after a fall the rollout stops and every later frame fails.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from r1opt.config import RolloutConfig
+from r1opt.feasibility.collision import RobotContacts
+from r1opt.feasibility.mujoco_state import MujocoStates
+from r1opt.feasibility.result import LayerResult
+from r1opt.io import Reference
+from r1opt.kinematics import ACTIVE_JOINTS, ROLL_JOINTS
+
+
+class RolloutLayer:
+    """PD tracking of the reference in MuJoCo; fails on a fall or on losing the base trajectory."""
+
+    name = "rollout"
+
+    def __init__(self, model: mujoco.MjModel, config: RolloutConfig, tolerance: float):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.states = MujocoStates(model)
+        self.config = config
+        self.tolerance = tolerance
+        self.actuator = np.array([model.actuator(name).id for name in ACTIVE_JOINTS])
+        self.rolling = np.isin(ACTIVE_JOINTS, ROLL_JOINTS)
+        self.contacts = RobotContacts(model)
+
+    def commands(self, reference: Reference) -> np.ndarray:
+        """(T, nu) actuator commands: joint targets for position servos, rolling rates for the wheel servos."""
+        ctrl = np.zeros((reference.num_frames, self.model.nu))
+        ctrl[:, self.actuator[~self.rolling]] = reference.joint_pos[:, ~self.rolling]
+        ctrl[:, self.actuator[self.rolling]] = reference.wheel_rate
+        return ctrl
+
+    def simulate(self, reference: Reference) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per frame after its physics steps: base tilt (rad), base xy error (m) and whether the robot is
+        down (fallen over or lying on the floor); frames after a fall are down with inf tilt and error."""
+        model, data = self.model, self.data
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = self.states.qpos(reference)[0]
+        data.qvel[:] = self.states.qvel(reference)[0]
+        mujoco.mj_forward(model, data)
+        substeps = max(1, round(1.0 / (reference.fps * model.opt.timestep)))
+        ctrl = self.commands(reference)
+        base = self.states.base_qpos
+        T = reference.num_frames
+        tilt, error, down = np.full(T, np.inf), np.full(T, np.inf), np.ones(T, dtype=bool)
+        max_tilt = np.radians(self.config.max_tilt_deg)
+        for t in range(T):
+            data.ctrl[:] = ctrl[t]
+            mujoco.mj_step(model, data, nstep=substeps)
+            qx, qy = data.qpos[base + 4 : base + 6]
+            tilt[t] = np.arccos(np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0))
+            error[t] = np.linalg.norm(data.qpos[base : base + 2] - reference.base_pose[t, :2])
+            down[t] = tilt[t] > max_tilt or self.contacts.depths(data)[1] > 0.0 or not np.isfinite(data.qpos).all()
+            if down[t]:
+                break
+        return tilt, error, down
+
+    def check(self, reference: Reference) -> LayerResult:
+        tilt, error, down = self.simulate(reference)
+        lost = error > self.config.max_base_error
+        first = int(np.argmax(down | lost))
+        if down[first]:
+            reason = (f"the robot falls (tilt {np.degrees(tilt[first]):.1f} deg, a body on the floor or tilt > "
+                      f"{self.config.max_tilt_deg:g} deg) at frame {first}")
+        else:
+            reason = f"the base drifts {error[first]:.2f} m (> {self.config.max_base_error:g} m) from the reference at frame {first}"
+        finite = np.isfinite(tilt)
+        metrics = {"max_tilt_deg": float(np.degrees(tilt[finite].max(initial=0.0))),
+                   "max_base_error_m": float(error[finite].max(initial=0.0)), "simulated_frames": int(finite.sum())}
+        return LayerResult.from_mask(self.name, down | lost, self.tolerance, reason, metrics)

@@ -1,0 +1,254 @@
+"""Feasibility layers on constructed references that must pass and must fail, the chain and its report."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from r1opt.feasibility import (
+    CollisionLayer, ComLayer, FeasibilityFilter, RobotTrajectory, RolloutLayer, ZmpLayer, scale_polygon,
+    signed_distance,
+)
+from r1opt.filter import main as filter_main
+from r1opt.io import ContractError, Reference, load_report, save_reference, save_report
+from r1opt.kinematics import BODY_JOINTS
+from r1opt.kinematics.mujoco_model import load_mujoco_model
+from r1opt.planner.twist import world_to_base
+
+FPS = 30.0
+#: torso folded forward (joint 1) and leaning (joint 2): COM ≈ 6 cm in front of the wheel triangle, nothing touches
+LEAN = {"torso_joint1": 1.0, "torso_joint2": 0.5}
+#: torso folded into the floor
+FLOOR = {"torso_joint1": 1.5, "torso_joint2": 1.5}
+#: left arm swept across the chest: forearm (link 5) ≈ 10 cm inside torso_link2
+ARM_IN_TORSO = dict(zip(BODY_JOINTS[4:11], (0.06, -0.02, -1.3, -1.09, -0.78, -0.88, 1.36)))
+
+
+def body_pose(**joints: float) -> np.ndarray:
+    body = np.zeros(18)
+    for name, value in joints.items():
+        body[BODY_JOINTS.index(name)] = value
+    return body
+
+
+def make_reference(base_pose: np.ndarray, body: np.ndarray) -> Reference:
+    """A reference with consistent velocities (finite differences) and zero wheel commands; no body states needed."""
+    T = len(base_pose)
+    joint_pos = np.zeros((T, 24))
+    joint_pos[:, :18] = body
+    dt = 1.0 / FPS
+    joint_vel = np.gradient(joint_pos, dt, axis=0)
+    rate = np.gradient(base_pose, dt, axis=0)
+    twist = np.column_stack([world_to_base(base_pose[:, 2], rate[:, :2]), rate[:, 2]])
+    zeros3, unit = np.zeros((T, 1, 3)), np.tile([1.0, 0.0, 0.0, 0.0], (T, 1, 1))
+    return Reference(fps=FPS, joint_pos=joint_pos, joint_vel=joint_vel, body_names=("base_link",),
+                     body_pos_w=zeros3, body_quat_w=unit, body_lin_vel_w=zeros3, body_ang_vel_w=zeros3,
+                     base_pose=base_pose, base_twist=twist, steer_angle=np.zeros((T, 3)),
+                     wheel_rate=np.zeros((T, 3)), time_scale=np.ones(T), meta={"source": {"dataset": "test"}})
+
+
+def still(body: np.ndarray, frames: int = 20) -> Reference:
+    return make_reference(np.zeros((frames, 3)), np.tile(body, (frames, 1)))
+
+
+@pytest.fixture(scope="module")
+def mj_model(cfg):
+    return load_mujoco_model(cfg.robot.mjcf)
+
+
+def trajectory(robot, reference):
+    return RobotTrajectory.from_reference(robot, reference)
+
+
+# ----- support polygon -------------------------------------------------------------------------------
+def test_signed_distance_is_the_distance_to_the_nearest_edge():
+    square = np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]])
+    points = np.array([[0.5, 0.5], [0.9, 0.5], [1.3, 0.5], [0.5, -0.2]])
+    d = signed_distance(points, np.repeat(square, 4, axis=0))
+    np.testing.assert_allclose(d, [0.5, 0.1, -0.3, -0.2])
+
+
+def test_scaling_shrinks_the_polygon_about_its_centroid():
+    triangle = np.array([[[0.0, 0.0], [3.0, 0.0], [0.0, 3.0]]])
+    half = scale_polygon(triangle, 0.5)
+    np.testing.assert_allclose(half.mean(axis=1), triangle.mean(axis=1))
+    np.testing.assert_allclose(half[0, 1] - half[0, 0], 0.5 * (triangle[0, 1] - triangle[0, 0]))
+    near_edge = np.array([[1.0, 0.1]])
+    assert signed_distance(near_edge, triangle)[0] > 0 > signed_distance(near_edge, half)[0]
+
+
+# ----- COM -------------------------------------------------------------------------------------------------
+def test_com_layer_passes_standing_and_fails_a_lean(full_robot):
+    layer = ComLayer(support_scale=1.0, tolerance=0.0)
+    standing = layer.check(trajectory(full_robot, still(body_pose())))
+    assert standing.passed and standing.failed_frames == 0 and standing.metrics["min_margin_m"] > 0.05
+    leaning = layer.check(trajectory(full_robot, still(body_pose(**LEAN))))
+    assert not leaning.passed and leaning.failed_frames == 20 and leaning.failure_indices == tuple(range(20))
+    assert leaning.metrics["min_margin_m"] < -0.03 and "COM" in leaning.reason
+
+
+def test_com_margin_rejects_a_stance_the_full_polygon_accepts(full_robot):
+    standing = trajectory(full_robot, still(body_pose()))
+    assert ComLayer(1.0, 0.0).check(standing).passed
+    assert not ComLayer(0.05, 0.0).check(standing).passed  # COM ≈ 6 cm behind the centroid
+
+
+def test_com_support_follows_the_base(full_robot):
+    """The polygon moves and turns with the base: a pose that passes at the origin passes anywhere."""
+    pose = np.tile([2.0, -1.0, 2.5], (10, 1))
+    result = ComLayer(1.0, 0.0).check(trajectory(full_robot, make_reference(pose, np.zeros((10, 18)))))
+    assert result.passed and result.metrics["min_margin_m"] > 0.05
+
+
+def test_failure_tolerance_is_a_fraction_of_frames(full_robot):
+    body = np.tile(body_pose(), (20, 1))
+    body[7] = body_pose(**LEAN)
+    one_bad = trajectory(full_robot, make_reference(np.zeros((20, 3)), body))
+    strict, lenient = ComLayer(1.0, 0.0).check(one_bad), ComLayer(1.0, 0.1).check(one_bad)
+    assert strict.failure_indices == lenient.failure_indices == (7,)
+    assert not strict.passed and lenient.passed and lenient.passed_frames == 19
+
+
+# ----- ZMP -------------------------------------------------------------------------------------------------
+def base_motion(accel: float, frames: int = 30, start: int = 10, duration: int = 3) -> np.ndarray:
+    """x(t) at rest, then accelerating at ``accel`` for ``duration`` frames, then at constant speed."""
+    acc = np.zeros(frames)
+    acc[start : start + duration] = accel
+    vel = np.cumsum(acc) / FPS
+    pose = np.zeros((frames, 3))
+    pose[:, 0] = np.cumsum(vel) / FPS
+    return pose
+
+
+def test_zmp_layer_passes_rest_and_constant_speed(full_robot, cfg):
+    layer = ZmpLayer(1.0, 0.0, cfg.feasibility.gravity)
+    assert layer.check(trajectory(full_robot, still(body_pose()))).passed
+    cruise = np.zeros((30, 3))
+    cruise[:, 0] = 0.8 * np.arange(30) / FPS
+    assert layer.check(trajectory(full_robot, make_reference(cruise, np.zeros((30, 18))))).passed
+
+
+def test_zmp_leaves_the_polygon_under_a_sharp_acceleration(full_robot, cfg):
+    reference = make_reference(base_motion(accel=12.0), np.zeros((30, 18)))
+    traj = trajectory(full_robot, reference)
+    assert ComLayer(1.0, 0.0).check(traj).passed  # statically fine …
+    result = ZmpLayer(1.0, 0.0, cfg.feasibility.gravity).check(traj)
+    assert not result.passed  # … dynamically not: the ZMP shifts ≈ c_z a / g ≈ 0.6 m backwards
+    assert set(result.failure_indices) <= set(range(8, 15)) and result.failed_frames >= 2
+    assert "ZMP" in result.reason
+    gentle = make_reference(base_motion(accel=1.0), np.zeros((30, 18)))
+    assert ZmpLayer(1.0, 0.0, cfg.feasibility.gravity).check(trajectory(full_robot, gentle)).passed
+
+
+def test_zmp_fails_when_the_wheels_would_leave_the_floor(full_robot, cfg):
+    reference = still(body_pose(), frames=10)
+    traj = trajectory(full_robot, reference)
+    falling = RobotTrajectory(traj.fps, traj.q, traj.v, traj.com + np.array([0, 0, -6.0]) * (np.arange(10)[:, None] / FPS) ** 2,
+                              traj.angular_momentum, traj.support, traj.mass)  # c̈_z = −12 m/s² < −g
+    result = ZmpLayer(1.0, 0.0, cfg.feasibility.gravity).check(falling)
+    assert not result.passed and "lose contact" in result.reason
+
+
+# ----- collision ---------------------------------------------------------------------------------------
+def test_collision_layer_separates_self_collision_and_ground(mj_model):
+    layer = CollisionLayer(mj_model, penetration_tolerance=0.002, tolerance=0.0)
+    standing = layer.check(still(body_pose()))
+    assert standing.passed and standing.metrics["max_self_depth_m"] == 0.0
+
+    arm = layer.check(still(body_pose(**ARM_IN_TORSO), frames=5))
+    assert not arm.passed and arm.failed_frames == 5
+    assert arm.metrics["self_collision_frames"] == 5 and arm.metrics["ground_penetration_frames"] == 0
+    assert "self-collision" in arm.reason and "torso" in arm.reason
+
+    floor = layer.check(still(body_pose(**FLOOR), frames=5))
+    assert not floor.passed and floor.metrics["ground_penetration_frames"] == 5
+    assert floor.metrics["self_collision_frames"] == 0 and "ground penetration" in floor.reason
+
+
+def test_collision_layer_flags_only_the_colliding_frames(mj_model):
+    body = np.tile(body_pose(), (12, 1))
+    body[4:6] = body_pose(**ARM_IN_TORSO)
+    result = CollisionLayer(mj_model, 0.002, 0.0).check(make_reference(np.zeros((12, 3)), body))
+    assert result.failure_indices == (4, 5)
+
+
+def test_wheels_on_the_floor_are_not_ground_penetration(mj_model):
+    """The wheels touch the floor in every frame; only other bodies count."""
+    layer = CollisionLayer(mj_model, 0.0, 0.0)
+    result = layer.check(make_reference(np.tile([0.3, 0.2, 1.0], (3, 1)), np.zeros((3, 18))))
+    assert result.passed and result.metrics["max_ground_depth_m"] == 0.0
+
+
+# ----- rollout ------------------------------------------------------------------------------------------
+def test_rollout_keeps_a_standing_robot_up(mj_model, cfg):
+    result = RolloutLayer(mj_model, cfg.feasibility.rollout, 0.0).check(still(body_pose(), frames=30))
+    assert result.passed and result.metrics["max_tilt_deg"] < 1.0 and result.metrics["max_base_error_m"] < 0.02
+
+
+def test_rollout_falls_when_the_torso_leans_out_of_the_polygon(mj_model, cfg):
+    frames = 60
+    ramp = np.clip(np.arange(frames) / 20.0, 0.0, 1.0)[:, None]
+    reference = make_reference(np.zeros((frames, 3)), ramp * body_pose(**LEAN))
+    result = RolloutLayer(mj_model, cfg.feasibility.rollout, 0.0).check(reference)
+    assert not result.passed and "falls" in result.reason
+    first = result.failure_indices[0]
+    assert result.failure_indices == tuple(range(first, frames))  # it does not get up again
+
+
+def test_rollout_fails_a_base_the_wheels_cannot_follow(mj_model, cfg):
+    pose = np.zeros((30, 3))
+    pose[15:, 0] = 2.0  # a 2 m jump with no wheel command
+    result = RolloutLayer(mj_model, cfg.feasibility.rollout, 0.0).check(make_reference(pose, np.zeros((30, 18))))
+    assert not result.passed and result.failure_indices[0] == 15 and "drifts" in result.reason
+
+
+# ----- chain, report, command -------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def screen(cfg, full_robot):
+    return FeasibilityFilter(cfg, full_robot)
+
+
+def test_chain_short_circuits_at_the_first_failing_layer(screen, cfg):
+    report = screen.screen(still(body_pose(**LEAN)))
+    assert report.status == "rejected" and report.first_failure == "com"
+    statuses = {layer["name"]: layer["status"] for layer in report.layers}
+    assert statuses == {"com": "failed", "zmp": "skipped", "collision": "skipped"}
+    assert report.support_scale == cfg.feasibility.support_scale
+    assert report.failure_tolerance == cfg.feasibility.failure_tolerance
+    assert report.config_hash == screen.config_hash and report.code_version.startswith("r1opt")
+    assert report.processing_time_s > 0 and report.num_frames == 20
+
+
+def test_chain_reaches_the_collision_layer(screen):
+    report = screen.screen(still(body_pose(**ARM_IN_TORSO), frames=5))
+    assert report.first_failure == "collision"
+    assert [layer["status"] for layer in report.layers] == ["passed", "passed", "failed"]
+    passed = screen.screen(still(body_pose()))
+    assert passed.passed and passed.first_failure is None and len(passed.layers) == 3
+
+
+def test_report_round_trip_and_bad_reports(screen, tmp_path):
+    report = screen.screen(still(body_pose(**LEAN)))
+    save_report(tmp_path / "r.json", report)
+    assert load_report(tmp_path / "r.json") == report
+    (tmp_path / "bad.json").write_text(json.dumps({"contract": "other"}))
+    with pytest.raises(ContractError, match="contract"):
+        load_report(tmp_path / "bad.json")
+    (tmp_path / "cut.json").write_text(report.to_json()[:50])
+    with pytest.raises(ContractError, match="cut.json"):
+        load_report(tmp_path / "cut.json")
+
+
+def test_filter_command_prints_and_writes_reports(tmp_path, capsys):
+    good, bad = tmp_path / "good.npz", tmp_path / "lean.npz"
+    save_reference(good, still(body_pose()))
+    save_reference(bad, still(body_pose(**LEAN)))
+    assert filter_main([str(good), "-o", str(tmp_path / "out")]) == 0
+    assert '"status": "passed"' in capsys.readouterr().out
+    assert filter_main([str(good), str(bad), "-o", str(tmp_path / "out")]) == 1
+    assert load_report(tmp_path / "out" / "lean.report.json").first_failure == "com"
+    (tmp_path / "broken.npz").write_bytes(b"not a zip")
+    assert filter_main([str(tmp_path / "broken.npz")]) == 2
+    assert "broken.npz" in capsys.readouterr().err

@@ -222,6 +222,7 @@ class YawSafeguardConfig(Section):
 
     enabled: bool
     max_torso_yaw: float = Field(ge=0.0)  # rad: |torso_joint4 − human chest-relative yaw| tolerated before correction
+    max_pelvis_tilt: float = Field(ge=0.0)  # rad: beyond this pelvis tilt headings are undefined; no correction
 
 
 class RetargetConfig(Section):
@@ -271,6 +272,8 @@ class ViewConfig(Section):
     camera_elevation: float = Field(ge=-90.0, le=90.0)  # deg (negative: looking down)
     camera_azimuth: float  # deg, world frame (fixed: the base moves through a still view direction)
     lookat_height: float = Field(ge=0.0)  # m above the floor of the followed point
+    headlight_ambient: float = Field(ge=0.0, le=1.0)  # the camera's headlight (the MJCF's sun points straight down)
+    headlight_diffuse: float = Field(ge=0.0, le=1.0)
     human_offset: float  # m along the camera's right: the human skeleton beside the robot (0: overlaid)
     bone_radius: float = Field(gt=0.0)  # m
     joint_radius: float = Field(gt=0.0)  # m

@@ -11,7 +11,8 @@ Per frame t, warm-started from frame t−1:
    chain (shoulder, elbow, wrist) moves by ``d``, so the elbow and wrist keep their shoulder-relative
    targets while the shoulder target follows the synthesized torso; the saved ``targets`` are these;
 4. the yaw safeguard (§6.3): torso_joint4 may differ from the human chest-relative yaw by at most
-   ``max_torso_yaw``; any excess moves into the base yaw.
+   ``max_torso_yaw``; any excess moves into the base yaw. Headings are only defined for an upright
+   body, so frames whose pelvis tilts more than ``max_pelvis_tilt`` from vertical are left alone.
 
 Every step is bounded by the joint position limits and, with ``retarget.frame_velocity_limit``, by the
 joint velocity limits over one frame (``|q_t − q_{t−1}| ≤ v_max / fps``, :class:`FrameVelocityLimit`);
@@ -110,6 +111,12 @@ def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
     return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))
 
 
+def pelvis_tilt(motion: HumanMotion) -> np.ndarray:
+    """(T,) angle (rad) between the pelvis z-axis and the world vertical."""
+    R = Rotation.from_quat(wxyz_to_xyzw(motion.rotations[:, motion.index("pelvis")])).as_matrix()
+    return np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0))
+
+
 class Retargeter:
     """Retarget clips onto the R1 Pro with one config; QP workspaces persist across frames."""
 
@@ -171,6 +178,7 @@ class Retargeter:
         targets = build_targets(motion, cfg.retarget)
         gate = SquatGate.from_motion(motion, cfg.retarget.squat)
         chest_yaw = chest_relative_yaw(motion)
+        upright = pelvis_tilt(motion) <= cfg.retarget.yaw.max_pelvis_tilt
         start = timer.add("targets_and_gate", start)
         rate_limit = FrameVelocityLimit(robot, 1.0 / motion.fps)
         limits = [ConfigurationLimit(robot, self.qp.limit_gain)] + ([rate_limit] if cfg.retarget.frame_velocity_limit else [])
@@ -203,7 +211,7 @@ class Retargeter:
                 q = results[-1].q
                 start = timer.add("squat_arm_reik", start)
             q = q.copy()
-            yaw_moved[t] = self._yaw_safeguard(q, chest_yaw[t])
+            yaw_moved[t] = self._yaw_safeguard(q, chest_yaw[t]) if upright[t] else 0.0
             robot.update(q)
             for k, link in enumerate(targets.link_names):
                 task_errors[t, k] = _pose_error(robot.frame_placement(link), self.tasks[link].target)

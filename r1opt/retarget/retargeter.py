@@ -21,6 +21,7 @@ without it the planner's TOPP-RA stage re-times a reference that moves too fast.
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 
@@ -37,6 +38,7 @@ from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, coordinate_mask
 from r1opt.retarget.squat import SquatGate, blend_torso
 from r1opt.retarget.targets import TargetSequence, build_targets, wxyz_to_xyzw
 
+LOG = logging.getLogger(__name__)
 TORSO_BLEND = slice(3, 6)  # torso_joint1..3 in the IK configuration
 TORSO_YAW = 6  # torso_joint4
 BASE_YAW = 2
@@ -217,6 +219,9 @@ class Retargeter:
                 task_errors[t, k] = _pose_error(robot.frame_placement(link), self.tasks[link].target)
             iterations[t] = sum(r.iterations for r in results)
             fallbacks[t] = sum(r.fallbacks for r in results)
+            if fallbacks[t]:
+                statuses = sorted({status for r in results for status in r.statuses})
+                LOG.warning("frame %d: %d QP(s) failed (%s); used the damped least-squares fallback step", t, fallbacks[t], ", ".join(statuses))
             qs[t] = q
             rate_limit.anchor = q if cfg.retarget.frame_velocity_limit else None
             start = timer.add("yaw_and_bookkeeping", start)

@@ -1,0 +1,213 @@
+"""r1opt.view: headless rendering of raw / reference clips, overlays, sheets, videos and input errors."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported anywhere in this process
+
+import pickle
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+from r1opt.human import make_demo_motion
+from r1opt.io.raw import ContractError, RawMotion, RawTargets, save_raw
+from r1opt.kinematics.joints import BODY_JOINTS
+from r1opt.kinematics.mujoco_model import load_mujoco_model
+from r1opt.view import ClipRenderer, camera_right, contact_sheet, human_skeleton, load_clip, sheet_frames, video_frames
+from r1opt.view.__main__ import main
+from r1opt.view.clip import clip_from_reference
+from r1opt.view.interactive import NoDisplayError, require_display
+from r1opt.view.output import parse_grid
+from r1opt.view.overlay import skeleton_bones, triads_from_raw
+
+W, H = 96, 72
+T = 6
+
+
+@pytest.fixture(scope="module")
+def model(cfg):
+    return load_mujoco_model(cfg.robot.mjcf)
+
+
+def _raw(gate: np.ndarray | None = None) -> RawMotion:
+    """A short synthetic clip: the base drives forward and turns, the arms swing; targets at the wrists."""
+    t = np.arange(T) / 30.0
+    base = np.column_stack([0.3 * t, 0.1 * t, 1.5 * t])
+    joints = np.zeros((T, 18))
+    joints[:, BODY_JOINTS.index("left_arm_joint1")] = -3.0 * t
+    joints[:, BODY_JOINTS.index("right_arm_joint1")] = -3.0 * t
+    poses = np.zeros((T, 2, 7))
+    poses[..., :3] = [[0.2, 0.3, 1.0], [0.2, -0.3, 1.0]]
+    poses[..., 3] = 1.0
+    per_frame = {"gate_override": np.zeros(T) if gate is None else gate}
+    return RawMotion(30.0, base, joints, source={"dataset": "synthetic", "action": "drive"}, meta={"per_frame": per_frame},
+                     targets=RawTargets(("left_arm_link7", "right_arm_link7"), poses))
+
+
+@pytest.fixture
+def raw_file(tmp_path) -> Path:
+    path = tmp_path / "clip.pkl"
+    save_raw(path, _raw(np.array([0.0, 0.0, 0.0, 0.5, 1.0, 1.0])))
+    return path
+
+
+def _red_pixels(image: np.ndarray) -> int:
+    r, g, b = (image[..., i].astype(int) for i in range(3))
+    return int(((r > 150) & (g < 60) & (b < 60)).sum())
+
+
+def _green_columns(image: np.ndarray) -> np.ndarray:
+    r, g, b = (image[..., i].astype(int) for i in range(3))
+    return np.nonzero((g > r + 40) & (g > b + 40))[1]
+
+
+def test_frames_have_the_requested_size_are_not_blank_and_change(model, cfg, raw_file):
+    clip = load_clip(raw_file, model)
+    with ClipRenderer(model, clip, cfg.view, W, H) as renderer:
+        images = [renderer.render(k) for k in (0, T - 1)]
+    for image in images:
+        assert image.shape == (H, W, 3) and image.dtype == np.uint8
+        assert image.std() > 10.0  # a robot on a floor, not a flat colour
+    assert np.abs(images[0].astype(int) - images[1].astype(int)).mean() > 1.0
+
+
+def test_squat_marker_is_red_and_only_while_the_gate_is_on(model, cfg, tmp_path):
+    off, on = tmp_path / "off.pkl", tmp_path / "on.pkl"
+    save_raw(off, _raw(np.zeros(T)))
+    save_raw(on, _raw(np.ones(T)))
+    images = []
+    for path in (off, on):
+        with ClipRenderer(model, load_clip(path, model), cfg.view, 160, 120) as renderer:
+            images.append(renderer.render(2))
+    assert _red_pixels(images[1]) > _red_pixels(images[0]) + 20
+
+
+def test_human_skeleton_is_drawn_on_the_camera_right(model, cfg, raw_file):
+    clip = load_clip(raw_file, model)
+    motion = make_demo_motion(fps=30.0, seconds=0.3, config=cfg.human)
+    skeleton = human_skeleton(motion, 1.2 * camera_right(cfg.view.camera_azimuth))
+    with ClipRenderer(model, clip, cfg.view, 160, 120, human=skeleton) as renderer:
+        image = renderer.render(0)
+    green = _green_columns(image[40:])  # below the label
+    assert green.size > 50
+    # the lookat sits between robot and human, so the human is right of the image centre
+    assert np.median(green) > 80
+
+
+def test_skeleton_bones_follow_the_smplx_tree(cfg):
+    motion = make_demo_motion(fps=30.0, seconds=0.2, config=cfg.human)
+    bones = skeleton_bones(motion.joint_names)
+    assert bones.shape == (len(motion.joint_names) - 1, 2)  # a tree: one bone per non-root joint
+    names = motion.joint_names
+    assert (names.index("left_knee"), names.index("left_ankle")) in set(map(tuple, bones))
+    # lifted by the centering offset: the feet stand on the floor, not 0.9 m below it
+    skeleton = human_skeleton(motion, np.zeros(3))
+    assert abs(skeleton.positions[0].min(axis=0)[2]) < 0.15
+
+
+def test_triads_carry_the_target_rotation(raw_file):
+    from r1opt.io.raw import load_raw
+    raw = load_raw(raw_file)
+    triads = triads_from_raw(raw.targets, raw.fps)
+    np.testing.assert_allclose(triads.rotations[0, 0], np.eye(3), atol=1e-12)
+    pos, rot = triads.at(10.0)  # clamped to the last frame
+    np.testing.assert_allclose(pos, raw.targets.poses[-1, :, :3])
+
+
+def test_reference_clip_time_follows_the_time_scale(model):
+    from types import SimpleNamespace
+    n = 11
+    ref = SimpleNamespace(
+        fps=10.0, num_frames=n, time_scale=np.full(n, 0.6), base_pose=np.zeros((n, 3)),
+        joint_pos=np.zeros((n, 24)), meta={"raw_meta": {"per_frame": {"gate_override": [0, 0, 0, 1, 1, 1]}}},
+        joint_names=__import__("r1opt.kinematics.joints", fromlist=["ACTIVE_JOINTS"]).ACTIVE_JOINTS,
+    )
+    clip = clip_from_reference(ref, model, Path("ref.npz"))
+    np.testing.assert_allclose(clip.clip_time, 0.06 * np.arange(n))  # ṡ = 0.6: 1 s shows 0.6 s of the clip
+    # raw frame round(s_k · fps) = round(0.6 k): the gated raw frames 3..5 are shown from output frame 5 on
+    np.testing.assert_array_equal(clip.squat_gate > 0, np.arange(n) >= 5)
+
+
+def test_frame_selection():
+    np.testing.assert_array_equal(video_frames(10, 30.0, 15.0), [0, 2, 4, 6, 8])
+    np.testing.assert_array_equal(video_frames(10, 30.0, 30.0, 2, 5), [2, 3, 4])
+    np.testing.assert_array_equal(sheet_frames(101, 2, 3), [0, 20, 40, 60, 80, 100])
+    with pytest.raises(ValueError, match="frame range"):
+        video_frames(10, 30.0, 30.0, 5, 20)
+    assert parse_grid("3x4") == (3, 4)
+    with pytest.raises(ValueError, match="ROWSxCOLS"):
+        parse_grid("3by4")
+
+
+def test_contact_sheet_tiles_row_by_row():
+    images = [np.full((4, 5, 3), k, dtype=np.uint8) for k in range(6)]
+    sheet = contact_sheet(images, 2, 3)
+    assert sheet.shape == (8, 15, 3)
+    for k in range(6):
+        r, c = divmod(k, 3)
+        assert (sheet[4 * r:4 * r + 4, 5 * c:5 * c + 5] == k).all()
+
+
+def test_cli_png_sheet_and_video(raw_file, tmp_path, capsys):
+    png, sheet, video = tmp_path / "f.png", tmp_path / "s.png", tmp_path / "v.mp4"
+    size = ["--width", str(W), "--height", str(H)]
+    assert main([str(raw_file), "-o", str(png), "--frame", "3", *size]) == 0
+    assert iio.imread(png).shape == (H, W, 3)
+    assert main([str(raw_file), "-o", str(sheet), "--sheet", "2x3", *size]) == 0
+    assert iio.imread(sheet).shape == (2 * H, 3 * W, 3)
+    assert main([str(raw_file), "-o", str(video), "--fps", "15", "--human", "demo", *size]) == 0
+    frames = iio.imread(video, plugin="pyav") if _has_pyav() else np.stack(list(iio.imiter(video)))
+    assert frames.shape[0] == 3 and frames.shape[1:3] == (H, W)
+    assert "wrote" in capsys.readouterr().out
+
+
+def _has_pyav() -> bool:
+    try:
+        import av  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("make_bad, message", [
+    (lambda p: p.with_name("missing.pkl"), "file not found"),
+    (lambda p: p.write_bytes(pickle.dumps({**_raw().to_dict(), "joint_pos": np.zeros((T, 17))})) and p, "key 'joint_pos'"),
+    (lambda p: p.with_suffix(".npz").write_bytes(b"not a zip") and p.with_suffix(".npz"), "not a readable reference"),
+    (lambda p: p.with_suffix(".txt").write_text("x") and p.with_suffix(".txt"), "expected a raw .pkl or a reference .npz"),
+])
+def test_bad_input_is_a_clear_error(tmp_path, capsys, make_bad, message):
+    path = make_bad(tmp_path / "bad.pkl")
+    assert main([str(path), "-o", str(tmp_path / "out.png")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and path.name in err
+    assert not (tmp_path / "out.png").exists()
+
+
+def test_bad_options_are_clear_errors(raw_file, tmp_path, capsys):
+    assert main([str(raw_file), "-o", str(tmp_path / "v.mp4"), "--width", "95"]) == 2
+    assert "even sizes" in capsys.readouterr().err
+    assert main([str(raw_file), "-o", str(tmp_path / "v.gif")]) == 2
+    assert ".mp4 or .png" in capsys.readouterr().err
+    assert main([str(raw_file), "-o", str(tmp_path / "f.png"), "--frame", "99"]) == 2
+    assert "frame range" in capsys.readouterr().err
+
+
+def test_load_clip_names_missing_model_joints(cfg, tmp_path):
+    import mujoco
+    bare = mujoco.MjModel.from_xml_string('<mujoco><worldbody><body><freejoint name="floating_base"/>'
+                                          '<geom size="0.1"/></body></worldbody></mujoco>')
+    path = tmp_path / "clip.pkl"
+    save_raw(path, _raw())
+    with pytest.raises(ContractError, match="torso_joint1"):
+        load_clip(path, bare)
+
+
+def test_interactive_without_display_is_a_clear_error(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(NoDisplayError, match="needs a display"):
+        require_display()

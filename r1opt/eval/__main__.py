@@ -1,7 +1,9 @@
-"""``python -m r1opt.eval RAW.pkl [RAW.pkl ...] [-o DIR] [--config F]``: the paper's metrics table.
+"""``python -m r1opt.eval RAW.pkl [RAW.pkl ...] [-o DIR] [--plot DIR] [--config F]``: the paper's metrics table.
 
 Prints the macro-averaged table (mean, std, range over motions) and, with ``-o``, writes
-``metrics.csv`` (per-motion rows + summary) and ``metrics.md``.
+``metrics.csv`` (per-motion rows + summary) and ``metrics.md``. ``--plot DIR`` writes the figures of
+:mod:`r1opt.eval.plots` (``metrics.png``, ``link_errors.csv``; with ``--arm-ablation`` /
+``--canonical-ablation`` the paper's Fig. 3 / Fig. 5 layouts from two earlier ``link_errors.csv``).
 """
 
 from __future__ import annotations
@@ -10,8 +12,10 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from r1opt.config import ConfigError, load_config
-from r1opt.eval.metrics import link_trajectories, macro_average, motion_metrics
+from r1opt.eval.metrics import METRICS, link_trajectories, macro_average, motion_metrics
 from r1opt.eval.report import per_motion_csv, summary_markdown
 from r1opt.io.atomic import atomic_write_bytes
 from r1opt.io.raw import ContractError, load_raw
@@ -20,24 +24,45 @@ from r1opt.kinematics.robot import RobotModel
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m r1opt.eval", description=__doc__.splitlines()[0])
-    parser.add_argument("raw", nargs="+", help="raw .pkl files written by python -m r1opt.retarget")
+    parser.add_argument("raw", nargs="*", help="raw .pkl files written by python -m r1opt.retarget")
     parser.add_argument("-o", "--out-dir", help="write metrics.csv and metrics.md here")
     parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
+    parser.add_argument("--plot", metavar="DIR", help="write metrics.png and link_errors.csv (and the ablation figures) here")
+    parser.add_argument("--metrics-csv", help="with --plot and no RAW: plot this metrics.csv")
+    parser.add_argument("--arm-ablation", nargs=2, metavar=("BASELINE", "ABLATION"),
+                        help="with --plot: link_errors.csv of the shoulder-rooted and uniform-root runs (paper Fig. 3)")
+    parser.add_argument("--canonical-ablation", nargs=2, metavar=("NO_NORM", "CANONICAL"),
+                        help="with --plot: link_errors.csv without and with canonical-shape FK (paper Fig. 5)")
     args = parser.parse_args(argv)
+    plot_inputs = (args.metrics_csv, args.arm_ablation, args.canonical_ablation)
+    if any(v is not None for v in plot_inputs) and not args.plot:
+        parser.error("--metrics-csv, --arm-ablation and --canonical-ablation need --plot DIR")
+    if not args.raw and all(v is None for v in plot_inputs):
+        parser.error("give RAW files, or --plot DIR with --metrics-csv / --arm-ablation / --canonical-ablation")
+    if args.raw and args.metrics_csv:
+        parser.error("--metrics-csv replaces RAW files: give one or the other")
     try:
         cfg = load_config(args.config)
         robot = RobotModel.ik(cfg.robot.urdf)
         raws = [load_raw(p) for p in args.raw]
-        per_motion = [motion_metrics(link_trajectories(raw, robot), cfg.eval) for raw in raws]
-    except (ConfigError, ContractError, ValueError, KeyError) as exc:
+        trajectories = [link_trajectories(raw, robot) for raw in raws]
+        per_motion = [motion_metrics(traj, cfg.eval) for traj in trajectories]
+        names = [Path(p).stem for p in args.raw]
+        if args.plot:
+            from r1opt.eval.plots import write_plots  # matplotlib only when plotting
+            values = np.array([[m[k] for k in METRICS] for m in per_motion]) if per_motion else None
+            written = write_plots(Path(args.plot), cfg, names, values, trajectories, *plot_inputs)
+            print("wrote " + ", ".join(str(p) for p in written))
+    except (ConfigError, ContractError, ValueError, KeyError) as exc:  # PlotInputError is a ValueError
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if not raws:
+        return 0
     summary = macro_average(per_motion)
     table = summary_markdown(summary, len(raws))
     print(table, end="")
     if args.out_dir:
         out = Path(args.out_dir)
-        names = [Path(p).stem for p in args.raw]
         atomic_write_bytes(out / "metrics.csv", per_motion_csv(names, per_motion, summary).encode())
         atomic_write_bytes(out / "metrics.md", table.encode())
         print(f"wrote {out / 'metrics.csv'} and {out / 'metrics.md'}")

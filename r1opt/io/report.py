@@ -5,7 +5,8 @@ Keys: ``contract`` (``"r1opt.feasibility/1"``); ``status`` — ``passed`` (every
 QP/planner error, length limit; ``first_failure`` names the stage); ``reason`` (human-readable);
 ``num_frames``, ``fps``; ``layers`` (per layer: name, status passed/failed/skipped, passed and failed frame
 counts, failure indices, reason, metrics); ``support_scale`` (the safety margin), ``failure_tolerance``,
-``code_version``, ``config_hash``, ``processing_time_s``; ``source`` (dataset, subject, action, path);
+``code_version``, ``config_hash``, ``processing_time_s`` (the screening; from ``r1opt.batch``, the whole clip from
+loading to report); ``source`` (dataset, subject, action, path);
 ``batch`` (the batch runner's record of the input file and outputs, empty from ``r1opt.filter``).
 """
 

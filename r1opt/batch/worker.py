@@ -1,0 +1,157 @@
+"""One clip through the whole pipeline: load → retarget → plan → screen, outputs written atomically.
+
+:func:`process_clip` is what the local process pool and Ray both run. It never raises for a bad clip: any
+error is caught and recorded with the stage it happened in (``load``, ``length``, ``retarget``, ``plan``,
+``filter``), the clip's report (status ``failed``) is written, and the batch goes on.
+
+Resume rule: a clip is skipped when its report exists, was made with the same config hash, for the same
+input (size and modification time) and frame range, and every output it lists exists. The report is
+written last, so a clip killed mid-way has no report and is redone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from r1opt.batch.clips import Clip, ClipOutputs
+from r1opt.config import Config, config_hash
+from r1opt.feasibility import FeasibilityFilter
+from r1opt.human import HumanMotion, load_motion
+from r1opt.io import ContractError, FeasibilityReport, load_report, save_raw, save_reference, save_report
+from r1opt.planner import plan_reference
+from r1opt.retarget import retarget_motion
+
+#: the first-failure category of a clip that was never screened (paper: "skipped/failed retargeting or length limits")
+SKIP = "skip"
+
+_FILTERS: dict[str, FeasibilityFilter] = {}  # per worker process, by config hash: models built once
+
+
+@dataclass(frozen=True)
+class ClipJob:
+    """Everything a worker needs for one clip (picklable for process pools and Ray)."""
+
+    clip: Clip
+    out_dir: Path
+    config: Config
+    body_model: str | None = None
+
+
+@dataclass(frozen=True)
+class ClipRecord:
+    """A clip's line in the batch manifest."""
+
+    path: str
+    dataset: str
+    label: str
+    status: str  # passed | rejected | failed | missing
+    first_failure: str | None  # layer name, or the stage that failed
+    category: str | None  # summary category: the layer name, "skip" for failed / missing, None if passed
+    reason: str
+    frames: int
+    processing_time_s: float
+    resumed: bool
+    outputs: dict
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def _input_identity(clip: Clip) -> dict:
+    stat = clip.path.stat()
+    return {"size": stat.st_size, "mtime_ns": stat.st_mtime_ns, "frames": list(clip.frames) if clip.frames else None}
+
+
+def _record(clip: Clip, report: FeasibilityReport, outputs: dict, resumed: bool) -> ClipRecord:
+    category = None if report.passed else (report.first_failure if report.status == "rejected" else SKIP)
+    return ClipRecord(clip.relpath, clip.dataset, clip.label, report.status, report.first_failure, category,
+                      report.reason, report.num_frames, report.processing_time_s, resumed, outputs)
+
+
+def missing_record(clip: Clip) -> ClipRecord:
+    """The record of a manifest entry that matches no input file."""
+    return ClipRecord(clip.relpath, clip.dataset, clip.label, "missing", "load", SKIP,
+                      f"{clip.relpath}: no input file found", 0, 0.0, False, {})
+
+
+def _finished(clip: Clip, outputs: ClipOutputs, out_dir: Path, digest: str) -> ClipRecord | None:
+    """The stored record of a clip whose outputs are complete for this config and input, else None."""
+    try:
+        report = load_report(outputs.report)
+    except ContractError:
+        return None
+    listed = report.batch.get("outputs", {})
+    complete = all((out_dir / rel).is_file() for rel in listed.values())
+    if report.config_hash != digest or report.batch.get("input") != _input_identity(clip) or not complete:
+        return None
+    return _record(clip, report, listed, resumed=True)
+
+
+def _frame_range(motion: HumanMotion, clip: Clip) -> HumanMotion:
+    source = {**motion.source, "relative_path": clip.relpath, "dataset": motion.source.get("dataset") or clip.dataset}
+    if clip.frames is None:
+        return dataclasses.replace(motion, source=source)
+    start, stop = clip.frames
+    if stop > motion.num_frames:
+        raise ContractError(f"{clip.path}: frames [{start}, {stop}) outside the clip's {motion.num_frames} frames")
+    return dataclasses.replace(motion, positions=motion.positions[start:stop], rotations=motion.rotations[start:stop],
+                               source={**source, "frames": [start, stop]})
+
+
+def _filter(config: Config) -> FeasibilityFilter:
+    digest = config_hash(config)
+    if digest not in _FILTERS:
+        _FILTERS[digest] = FeasibilityFilter(config)
+    return _FILTERS[digest]
+
+
+def _failed_report(screen: FeasibilityFilter, stage: str, exc: Exception, frames: int, fps: float) -> FeasibilityReport:
+    s = screen.settings
+    return FeasibilityReport(status="failed", first_failure=stage, reason=f"{stage}: {type(exc).__name__}: {exc}",
+                             num_frames=frames, fps=fps, layers=[], support_scale=s.support_scale,
+                             failure_tolerance=s.failure_tolerance, code_version=screen.code_version,
+                             config_hash=screen.config_hash, processing_time_s=0.0)
+
+
+def process_clip(job: ClipJob) -> ClipRecord:
+    """Run one clip (see the module docstring); returns its record, never raises for a bad clip."""
+    clip, config, out_dir = job.clip, job.config, job.out_dir
+    if clip.path is None:
+        return missing_record(clip)
+    screen = _filter(config)
+    outputs = ClipOutputs.of(clip, out_dir)
+    if (done := _finished(clip, outputs, out_dir, screen.config_hash)) is not None:
+        return done
+    start = time.perf_counter()
+    identity = _input_identity(clip)
+    stage, frames, fps = "load", 0, 0.0
+    written: dict[str, str] = {}
+    try:
+        motion = _frame_range(load_motion(clip.path, config.human, body_model=job.body_model), clip)
+        frames, fps = motion.num_frames, motion.fps
+        stage = "length"
+        limits = config.batch
+        if not limits.min_frames <= frames <= limits.max_frames:
+            raise ContractError(f"{clip.path}: {frames} frames, expected [batch] min_frames {limits.min_frames} "
+                                f"to max_frames {limits.max_frames}")
+        stage = "retarget"
+        raw = retarget_motion(motion, config)
+        save_raw(outputs.raw, raw)
+        written["raw"] = outputs.raw.relative_to(out_dir).as_posix()
+        stage = "plan"
+        reference = plan_reference(raw, config, robot=screen.robot)
+        save_reference(outputs.reference, reference)
+        written["reference"] = outputs.reference.relative_to(out_dir).as_posix()
+        frames = reference.num_frames
+        stage = "filter"
+        report = screen.screen(reference)
+    except Exception as exc:  # noqa: BLE001 -- a failing clip is recorded with its reason; the batch goes on
+        report = _failed_report(screen, stage, exc, frames, fps)
+    written["report"] = outputs.report.relative_to(out_dir).as_posix()
+    batch = {"input": identity, "relative_path": clip.relpath, "label": clip.label, "outputs": written}
+    report = dataclasses.replace(report, processing_time_s=time.perf_counter() - start, batch=batch)
+    save_report(outputs.report, report)
+    return _record(clip, report, written, resumed=False)

@@ -1,0 +1,203 @@
+"""The batch runner on a folder mixing good clips, a truncated file and a NaN file; resume; manifests; Ray."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from r1opt.batch import Clip, ClipJob, ClipOutputs, discover_clips, load_motion_set, process_clip, run_batch
+from r1opt.batch.__main__ import main as batch_main
+from r1opt.human import make_demo_motion, save_human
+from r1opt.io import ContractError, load_raw, load_reference, load_report
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+CMU_CLIP = SHARED / "motions" / "cmu_bvh" / "02_01.bvh"
+MANIFESTS = Path(__file__).resolve().parents[1] / "manifests"
+GOOD = ("demo/s1/static.npz", "demo/s1/walk.npz")
+BAD = ("broken/nan.npz", "broken/truncated.npz")
+
+
+def write_inputs(root: Path, cfg) -> list[str]:
+    """Two short demo clips (one standing still), a truncated and a NaN file, an AMASS shape file to ignore,
+    and a real CMU BVH clip when ../shared is present. Returns the relative paths that must be processed."""
+    demo = make_demo_motion(config=cfg.human, seconds=2.0)
+    walk = dataclasses.replace(demo, positions=demo.positions[:40], rotations=demo.rotations[:40])
+    static = dataclasses.replace(demo, positions=np.repeat(demo.positions[:1], 30, axis=0),
+                                 rotations=np.repeat(demo.rotations[:1], 30, axis=0))
+    save_human(root / GOOD[0], static)
+    save_human(root / GOOD[1], walk)
+    positions = walk.positions.copy()
+    positions[5, 3] = np.nan
+    save_human(root / BAD[0], dataclasses.replace(walk, positions=positions))
+    data = (root / GOOD[1]).read_bytes()
+    (root / BAD[1]).write_bytes(data[: len(data) // 2])
+    (root / "demo" / "s1" / "neutral_stagei.npz").write_bytes(b"shape file")
+    (root / "demo" / "notes.txt").write_text("not a clip")
+    inputs = [*GOOD, *BAD]
+    if CMU_CLIP.is_file():
+        (root / "CMU" / "02").mkdir(parents=True)
+        shutil.copy(CMU_CLIP, root / "CMU" / "02" / CMU_CLIP.name)
+        inputs.append(f"CMU/02/{CMU_CLIP.name}")
+    return sorted(inputs)
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory, cfg):
+    root = tmp_path_factory.mktemp("datasets")
+    return root, write_inputs(root, cfg)
+
+
+@pytest.fixture(scope="module")
+def first_run(dataset, cfg, tmp_path_factory):
+    root, _ = dataset
+    out = tmp_path_factory.mktemp("out")
+    clips = discover_clips(root, cfg.batch.exclude_suffixes)
+    return out, run_batch(clips, out, cfg, workers=2, progress=False)
+
+
+def _manifest(out: Path) -> dict:
+    return json.loads((out / "manifest.json").read_text())
+
+
+def test_discovery_finds_motions_only(dataset, cfg):
+    root, inputs = dataset
+    clips = discover_clips(root, cfg.batch.exclude_suffixes)
+    assert [c.relpath for c in clips] == inputs
+    assert {c.dataset for c in clips} >= {"demo", "broken"}
+    with pytest.raises(FileNotFoundError, match="nowhere"):
+        discover_clips(root / "nowhere", cfg.batch.exclude_suffixes)
+
+
+def test_every_input_appears_in_the_manifest(first_run, dataset):
+    out, records = first_run
+    manifest = _manifest(out)
+    assert [c["path"] for c in manifest["clips"]] == dataset[1]
+    assert manifest["totals"]["inputs"] == len(dataset[1])
+    assert sum(v for k, v in manifest["totals"].items() if k != "inputs") == len(dataset[1])
+    assert manifest["config_hash"] and manifest["code_version"].startswith("r1opt")
+
+
+def test_good_clips_have_complete_outputs(first_run, cfg):
+    out, records = first_run
+    by_path = {r.path: r for r in records}
+    for path in GOOD + tuple(p for p in by_path if p.startswith("CMU/")):
+        record = by_path[path]
+        assert record.status in ("passed", "rejected"), record.reason
+        outputs = ClipOutputs.of(Clip(path, None), out)
+        raw, reference, report = load_raw(outputs.raw), load_reference(outputs.reference), load_report(outputs.report)
+        assert raw.num_frames >= 1 and reference.num_frames == report.num_frames == record.frames
+        assert report.batch["relative_path"] == path and set(report.batch["outputs"]) == {"raw", "reference", "report"}
+        assert reference.meta["source"]["relative_path"] == path
+        assert {layer["name"] for layer in report.layers} == set(cfg.feasibility.layers)
+    assert by_path[GOOD[0]].status == "passed" and by_path[GOOD[0]].category is None
+
+
+def test_bad_clips_carry_their_reason(first_run):
+    out, records = first_run
+    by_path = {r.path: r for r in records}
+    nan, cut = by_path[BAD[0]], by_path[BAD[1]]
+    assert nan.status == cut.status == "failed" and nan.category == cut.category == "skip"
+    assert "nan.npz" in nan.reason and "positions" in nan.reason and "finite" in nan.reason
+    assert "truncated.npz" in cut.reason and nan.first_failure == cut.first_failure == "load"
+    assert load_report(out / "broken" / "nan.report.json").status == "failed"
+    assert not (out / "broken" / "nan.ref.npz").exists()
+
+
+def test_summary_table_counts_every_input(first_run, dataset):
+    out, records = first_run
+    with open(out / "summary.csv") as handle:
+        rows = {row["Dataset"]: row for row in csv.DictReader(handle)}
+    total = rows["Total"]
+    assert int(total["Input"]) == len(dataset[1])
+    assert int(total["Pass"]) == sum(r.status == "passed" for r in records)
+    assert rows["broken"]["Input"] == "2" and rows["broken"]["Pass"] == "0" and rows["broken"]["Dominant rejection"] == "skip"
+    categories = [c for c in total if c.startswith("first failure")]
+    assert sum(int(total[c]) for c in categories) + int(total["Pass"]) == len(dataset[1])
+    markdown = (out / "summary.md").read_text()
+    assert "| Total |" in markdown and markdown.count("\n") == len(rows) + 2
+
+
+def test_second_run_skips_finished_clips(first_run, dataset, cfg):
+    out, records = first_run
+    root, _ = dataset
+    stamps = {p: p.stat().st_mtime_ns for p in out.rglob("*.ref.npz")}
+    again = run_batch(discover_clips(root, cfg.batch.exclude_suffixes), out, cfg, workers=1, progress=False)
+    assert all(r.resumed for r in again)
+    assert [(r.path, r.status, r.reason) for r in again] == [(r.path, r.status, r.reason) for r in records]
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*.ref.npz")} == stamps
+
+
+def test_a_changed_input_config_or_lost_output_is_redone(dataset, cfg, tmp_path):
+    root, _ = dataset
+    shutil.copy(root / GOOD[0], tmp_path / "clip.npz")
+    clip = Clip("demo/clip.npz", tmp_path / "clip.npz")
+    out = tmp_path / "out"
+    run = lambda config: process_clip(ClipJob(clip, out, config)).resumed  # noqa: E731 -- in-process, no pool
+    assert process_clip(ClipJob(clip, out, cfg)).status == "passed"
+    assert run(cfg)
+    other = cfg.model_copy(update={"feasibility": cfg.feasibility.model_copy(update={"support_scale": 0.5})})
+    assert not run(other) and run(other)
+    (out / "demo" / "clip.ref.npz").unlink()
+    assert not run(other)
+    with open(tmp_path / "clip.npz", "ab") as handle:
+        handle.write(b"\0")  # a changed input (size) is redone; the zip still reads
+    assert not run(other) and run(other)
+
+
+def test_motion_set_manifests_of_the_paper():
+    au, b15 = load_motion_set(MANIFESTS / "A-U.toml"), load_motion_set(MANIFESTS / "B1-B5.toml")
+    assert [e.id for e in au.entries] == [chr(c) for c in range(ord("A"), ord("U") + 1)]
+    assert [e.id for e in b15.entries] == [f"B{k}" for k in range(1, 6)]
+    for entry in au.entries + b15.entries:
+        assert not entry.path.startswith("/") and entry.path.split("/")[0] in (
+            "ACCAD", "BMLmovi", "BMLrub", "CMU", "GRAB", "HDM05", "KIT", "WEIZMANN", "Eyes_Japan_Dataset")
+    assert dict(zip([e.id for e in au.entries], [e.path for e in au.entries]))["O"] == "CMU/13/13_07"
+
+
+def test_batch_runs_exactly_a_named_set(dataset, cfg, tmp_path, capsys):
+    root, _ = dataset
+    amass = tmp_path / "amass"
+    (amass / "GRAB" / "s2").mkdir(parents=True)
+    shutil.copy(root / GOOD[0], amass / "GRAB" / "s2" / "apple_eat_1_stageii.npz")
+    shutil.copy(root / GOOD[0], amass / "GRAB" / "s2" / "not_in_the_set.npz")
+    manifest = tmp_path / "set.toml"
+    manifest.write_text(
+        'name = "pair"\n[[motion]]\nid = "B"\npath = "GRAB/s2/apple_eat_1"\nframes = [0, 20]\n'
+        '[[motion]]\nid = "X"\npath = "CMU/13/13_07"\n')
+    out = tmp_path / "out"
+    assert batch_main([str(amass), "-o", str(out), "--manifest", str(manifest), "--workers", "1", "--no-progress"]) == 0
+    clips = _manifest(out)["clips"]
+    assert [(c["label"], c["path"], c["status"]) for c in clips] == [
+        ("B", "GRAB/s2/apple_eat_1_stageii.npz", "passed"), ("X", "CMU/13/13_07", "missing")]
+    assert clips[0]["frames"] == 20 and "no input file" in clips[1]["reason"]
+    assert "Total" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("text, key", [
+    ('name = "x"\n[[motion]]\nid = "A"\npath = "../A/b"\n', "path"),
+    ('name = "x"\n[[motion]]\nid = "A"\npath = "A/b"\nframes = [5, 2]\n', "frames"),
+    ('name = "x"\n[[motion]]\nid = "A"\npath = "A/b"\nspeed = 2\n', "unknown keys"),
+    ('name = "x"\n[[motion]]\nid = "A"\npath = "A/b"\n[[motion]]\nid = "A"\npath = "A/c"\n', "unique"),
+])
+def test_bad_manifests_name_the_file_and_key(tmp_path, text, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ContractError, match=rf"bad.toml.*{key}"):
+        load_motion_set(path)
+
+
+def test_ray_backend_gives_the_same_manifest(first_run, dataset, cfg, tmp_path):
+    pytest.importorskip("ray", reason="ray is not installed (optional extra r1opt[cluster])")
+    out, records = first_run
+    root, _ = dataset
+    ray_records = run_batch(discover_clips(root, cfg.batch.exclude_suffixes), tmp_path, cfg, workers=2,
+                            backend="ray", progress=False)
+    strip = lambda rs: [(r.path, r.status, r.first_failure, r.reason, r.frames, r.outputs) for r in rs]  # noqa: E731
+    assert strip(ray_records) == strip(records)
+    assert _manifest(tmp_path)["backend"] == "ray"

@@ -268,6 +268,8 @@ class ViewConfig(Section):
     height: int = Field(ge=16, le=4096)
     fps: float = Field(gt=0.0)  # video frame rate; frames are picked from the clip by time
     multisamples: int = Field(ge=0, le=16)  # offscreen MSAA samples (0: fastest on a software renderer)
+    primitive_slices: int = Field(ge=3)  # tessellation of spheres, capsules, cylinders (MuJoCo vis.quality.numslices)
+    primitive_stacks: int = Field(ge=1)  # (vis.quality.numstacks)
     camera_distance: float = Field(gt=0.0)  # m from the look-at point, which follows the base
     camera_elevation: float = Field(ge=-90.0, le=90.0)  # deg (negative: looking down)
     camera_azimuth: float  # deg, world frame (fixed: the base moves through a still view direction)

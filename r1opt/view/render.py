@@ -36,6 +36,7 @@ class ClipRenderer:
     def __init__(self, model: mujoco.MjModel, clip: ViewClip, cfg: ViewConfig, width: int, height: int,
                  human: HumanSkeleton | None = None, triads: TargetTriads | None = None) -> None:
         model.vis.quality.offsamples = cfg.multisamples
+        model.vis.quality.numslices, model.vis.quality.numstacks = cfg.primitive_slices, cfg.primitive_stacks
         model.vis.headlight.ambient[:] = cfg.headlight_ambient
         model.vis.headlight.diffuse[:] = cfg.headlight_diffuse
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
@@ -80,15 +81,23 @@ class ClipRenderer:
         return self.annotate(self.renderer.render(), frame)
 
     def annotate(self, pixels: np.ndarray, frame: int) -> np.ndarray:
-        """Write the clip label, ``frame k/T  t s`` and, while the gate is on, ``squat rho`` onto the image."""
-        clip = self.clip
-        image = Image.fromarray(pixels)
-        draw = ImageDraw.Draw(image)
-        step = int(self.cfg.font_size * 1.25)
-        draw.text((6, 4), clip.label, fill=self.cfg.text_rgb, font=self.font, stroke_width=2, stroke_fill=(0, 0, 0))
-        draw.text((6, 4 + step), f"frame {frame}/{clip.num_frames - 1}  t = {frame / clip.fps:.2f} s",
-                  fill=self.cfg.text_rgb, font=self.font, stroke_width=2, stroke_fill=(0, 0, 0))
+        """Write the clip label, ``frame k/T  t s`` and, while the gate is on, ``squat rho`` onto the image.
+
+        Only the label's band is handed to Pillow; it is darkened to 45 % behind the text so white text
+        reads on any background (cheaper than stroked text).
+        """
+        clip, cfg = self.clip, self.cfg
+        lines = [(clip.label, cfg.text_rgb),
+                 (f"frame {frame}/{clip.num_frames - 1}  t = {frame / clip.fps:.2f} s", cfg.text_rgb)]
         if clip.squat_gate[frame] > 0.0:
-            red = tuple(int(255 * c) for c in self.cfg.squat_rgba[:3])
-            draw.text((6, 4 + 2 * step), f"squat rho = {clip.squat_gate[frame]:.2f}", fill=red, font=self.font, stroke_width=2, stroke_fill=(0, 0, 0))
-        return np.asarray(image)
+            lines.append((f"squat rho = {clip.squat_gate[frame]:.2f}", tuple(int(255 * c) for c in cfg.squat_rgba[:3])))
+        step = int(cfg.font_size * 1.25)
+        height = min(pixels.shape[0], 8 + step * len(lines))
+        width = min(pixels.shape[1], 12 + int(max(self.font.getlength(text) for text, _ in lines)))
+        pixels[:height, :width] = (pixels[:height, :width] * 0.45).astype(np.uint8)
+        band = Image.fromarray(pixels[:height])
+        draw = ImageDraw.Draw(band)
+        for i, (text, rgb) in enumerate(lines):
+            draw.text((6, 4 + i * step), text, fill=rgb, font=self.font)
+        pixels[:height] = np.asarray(band)
+        return pixels

@@ -287,7 +287,7 @@ class ViewConfig(Section):
     joint_rgba: RGBA  # human joints
     squat_rgba: RGBA  # the marker shown while the squat gate ρ > 0
     text_rgb: RGB8  # frame index / time label, 0–255
-    font_size: int = Field(ge=6)  # px of the label
+    font_size: int = Field(ge=6)  # px of the label at [view] height (scaled with the rendered height)
 
 
 class RolloutConfig(Section):

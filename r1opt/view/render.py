@@ -51,7 +51,7 @@ class ClipRenderer:
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
         self.camera.distance, self.camera.elevation = cfg.camera_distance, cfg.camera_elevation
         self.camera.azimuth = cfg.camera_azimuth
-        self.font = ImageFont.load_default(size=cfg.font_size)
+        self.font = ImageFont.load_default(size=max(8, round(cfg.font_size * height / cfg.height)))  # font_size is for [view] height
         # with the skeleton beside the robot, look at the middle of the pair
         self.lookat_shift = 0.5 * cfg.human_offset * camera_right(cfg.camera_azimuth) if human is not None else np.zeros(3)
 
@@ -91,7 +91,7 @@ class ClipRenderer:
                  (f"frame {frame}/{clip.num_frames - 1}  t = {frame / clip.fps:.2f} s", cfg.text_rgb)]
         if clip.squat_gate[frame] > 0.0:
             lines.append((f"squat rho = {clip.squat_gate[frame]:.2f}", tuple(int(255 * c) for c in cfg.squat_rgba[:3])))
-        step = int(cfg.font_size * 1.25)
+        step = int(self.font.size * 1.25)
         height = min(pixels.shape[0], 8 + step * len(lines))
         width = min(pixels.shape[1], 12 + int(max(self.font.getlength(text) for text, _ in lines)))
         pixels[:height, :width] = (pixels[:height, :width] * 0.45).astype(np.uint8)

@@ -201,3 +201,23 @@ def test_ray_backend_gives_the_same_manifest(first_run, dataset, cfg, tmp_path):
     strip = lambda rs: [(r.path, r.status, r.first_failure, r.reason, r.frames, r.outputs) for r in rs]  # noqa: E731
     assert strip(ray_records) == strip(records)
     assert _manifest(tmp_path)["backend"] == "ray"
+
+
+def test_a_clip_killed_mid_way_is_redone(dataset, cfg, tmp_path, monkeypatch):
+    import r1opt.batch.worker as worker
+
+    root, _ = dataset
+    clip = Clip(GOOD[0], root / GOOD[0])
+
+    def killed(*args, **kwargs):
+        raise KeyboardInterrupt  # like a SIGINT / kill between the raw and the reference
+
+    monkeypatch.setattr(worker, "plan_reference", killed)
+    with pytest.raises(KeyboardInterrupt):
+        process_clip(ClipJob(clip, tmp_path, cfg))
+    outputs = ClipOutputs.of(clip, tmp_path)
+    assert outputs.raw.is_file() and not outputs.report.exists() and not outputs.reference.exists()
+    assert not any(p.name.endswith(".tmp") for p in tmp_path.rglob("*"))
+    monkeypatch.undo()
+    record = process_clip(ClipJob(clip, tmp_path, cfg))
+    assert not record.resumed and record.status == "passed" and outputs.report.is_file()

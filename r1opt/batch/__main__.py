@@ -30,7 +30,7 @@ def _print_summary(out_dir: Path, records: list[ClipRecord]) -> None:
         table.add_column(name)
     for row in summarize(records):
         table.add_row(*row_cells(row))
-    console = Console()
+    console = Console(width=None if sys.stdout.isatty() else 160)
     console.print(table)
     resumed = sum(r.resumed for r in records)
     console.print(f"{len(records)} inputs ({resumed} resumed); manifest: {out_dir / 'manifest.json'}")
@@ -47,6 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rollout", action="store_true", help="append the MuJoCo rollout layer to the screening")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--config", type=Path, help="config TOML (default: configs/r1pro.toml)")
+    parser.add_argument("--force", action="store_true", help="redo every clip (no resume)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
     try:
@@ -70,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         records = run_batch(clips, args.output_dir, config, workers, args.backend, args.address, args.body_model,
-                            progress=not args.no_progress, run_info=run_info)
+                            progress=not args.no_progress, run_info=run_info, force=args.force)
     except RuntimeError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

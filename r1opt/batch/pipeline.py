@@ -30,11 +30,11 @@ def _collisions(clips: list[Clip]) -> tuple[list[Clip], list[tuple[int, ClipReco
 
 def run_batch(clips: list[Clip], out_dir: Path, config: Config, workers: int, backend: Backend = "local",
               address: str | None = None, body_model: str | None = None, progress: bool = True,
-              run_info: dict | None = None) -> list[ClipRecord]:
+              run_info: dict | None = None, force: bool = False) -> list[ClipRecord]:
     """Run the clips, write the summary and manifest, return every clip's record in input order."""
     start = time.perf_counter()
     runnable, collided = _collisions(clips)
-    jobs = [ClipJob(clip, out_dir, config, body_model) for clip in runnable]
+    jobs = [ClipJob(clip, out_dir, config, body_model, force) for clip in runnable]
     records = run_jobs(jobs, workers, backend, address, progress)
     for k, record in collided:
         records.insert(k, record)

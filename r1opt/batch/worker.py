@@ -38,6 +38,7 @@ class ClipJob:
     out_dir: Path
     config: Config
     body_model: str | None = None
+    force: bool = False  # redo even when the outputs are complete
 
 
 @dataclass(frozen=True)
@@ -123,7 +124,7 @@ def process_clip(job: ClipJob) -> ClipRecord:
         return missing_record(clip)
     screen = _filter(config)
     outputs = ClipOutputs.of(clip, out_dir)
-    if (done := _finished(clip, outputs, out_dir, screen.config_hash)) is not None:
+    if not job.force and (done := _finished(clip, outputs, out_dir, screen.config_hash)) is not None:
         return done
     start = time.perf_counter()
     identity = _input_identity(clip)

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
 
-import pytest
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (r1opt.view): read once, when MuJoCo is first imported
 
-from r1opt.config import load_config
-from r1opt.kinematics import RobotModel
+from pathlib import Path  # noqa: E402
+
+import pytest  # noqa: E402
+
+from r1opt.config import load_config  # noqa: E402
+from r1opt.kinematics import RobotModel  # noqa: E402
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 REFERENCE_URDF = SHARED / "models" / "r1pro" / "r1pro_2025.urdf"

@@ -1,10 +1,9 @@
-"""r1opt.view: headless rendering of raw / reference clips, overlays, sheets, videos and input errors."""
+"""r1opt.view: headless rendering of raw / reference clips, overlays, sheets, videos and input errors.
+
+conftest.py sets ``MUJOCO_GL=egl`` (unless set) before any test imports MuJoCo.
+"""
 
 from __future__ import annotations
-
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported anywhere in this process
 
 import pickle
 from pathlib import Path

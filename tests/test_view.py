@@ -210,3 +210,44 @@ def test_interactive_without_display_is_a_clear_error(monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(NoDisplayError, match="needs a display"):
         require_display()
+
+
+def test_interactive_plays_every_frame_with_the_overlay(model, cfg, raw_file, monkeypatch):
+    """A stand-in for mujoco.viewer's passive handle: the loop poses each frame and fills ``user_scn``."""
+    import contextlib
+
+    import mujoco
+
+    from r1opt.view import interactive
+
+    class FakeViewer:
+        def __init__(self, m, d):
+            self.data, self.user_scn, self.seen = d, mujoco.MjvScene(m, maxgeom=500), []
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def is_running(self):
+            return len(self.seen) < T
+
+        def lock(self):
+            return contextlib.nullcontext()
+
+        def sync(self):
+            self.seen.append((self.data.qpos[:2].copy(), self.user_scn.ngeom))
+
+    viewers = []
+    monkeypatch.setenv("DISPLAY", ":99")
+    monkeypatch.setattr(interactive.mujoco.viewer, "launch_passive", lambda m, d: viewers.append(FakeViewer(m, d)) or viewers[-1])
+    monkeypatch.setattr(interactive.time, "sleep", lambda s: None)
+    clip = load_clip(raw_file, model)
+    interactive.play(model, clip, cfg.view, np.arange(T), None, triads_from_raw(clip.targets, clip.fps))
+    seen = viewers[0].seen
+    assert len(seen) == T
+    np.testing.assert_allclose([q for q, _ in seen], clip.base_pose[:, :2])
+    gate = clip.squat_gate
+    # 2 triads x 3 axes, plus the squat marker on gated frames
+    assert [n for _, n in seen] == [6 + int(g > 0) for g in gate]

@@ -14,7 +14,6 @@ import sys
 import time
 from pathlib import Path
 
-import r1opt.view  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
 from r1opt.config import Config, ConfigError, load_config
 from r1opt.human import HumanInputError, HumanMotion, load_motion, make_demo_motion
 from r1opt.io.raw import ContractError

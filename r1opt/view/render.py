@@ -1,7 +1,8 @@
 """Offscreen rendering of a :class:`ViewClip` with ``mujoco.Renderer``, driven kinematically.
 
 Per frame: ``qpos`` is set and ``mj_kinematics`` places the bodies (no dynamics); the free camera
-looks at ``(x, y, h)`` of the base from a fixed world azimuth, elevation and distance; the overlay
+looks at ``(x, y, h)`` of the base (moved by half the human offset when the skeleton is drawn beside
+the robot, so the pair is centred) from a fixed world azimuth, elevation and distance; the overlay
 geoms are appended to the scene; shadows, reflections and the skybox are off and MSAA is
 ``[view] multisamples`` (the cost of software GL). The frame index, time and squat gate are written on
 the image with Pillow (``mujoco.Renderer`` has no text overlay).
@@ -80,6 +81,11 @@ class ClipRenderer:
                      float(clip.squat_gate[frame]), self.human, self.triads)
         return self.annotate(self.renderer.render(), frame)
 
+    def clip_time_note(self, frame: int) -> str:
+        """`` (clip s)`` where a re-timed reference shows another instant of the original clip than ``t``."""
+        shown = float(self.clip.clip_time[frame])
+        return f" (clip {shown:.2f} s)" if abs(shown - frame / self.clip.fps) > 0.5 / self.clip.fps else ""
+
     def annotate(self, pixels: np.ndarray, frame: int) -> np.ndarray:
         """Write the clip label, ``frame k/T  t s`` and, while the gate is on, ``squat rho`` onto the image.
 
@@ -88,7 +94,7 @@ class ClipRenderer:
         """
         clip, cfg = self.clip, self.cfg
         lines = [(clip.label, cfg.text_rgb),
-                 (f"frame {frame}/{clip.num_frames - 1}  t = {frame / clip.fps:.2f} s", cfg.text_rgb)]
+                 (f"frame {frame}/{clip.num_frames - 1}  t = {frame / clip.fps:.2f} s" + self.clip_time_note(frame), cfg.text_rgb)]
         if clip.squat_gate[frame] > 0.0:
             lines.append((f"squat rho = {clip.squat_gate[frame]:.2f}", tuple(int(255 * c) for c in cfg.squat_rgba[:3])))
         step = int(self.font.size * 1.25)

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from r1opt.config import ConfigError, load_config
-from r1opt.feasibility import FeasibilityFilter
+from r1opt.feasibility import FeasibilityFilter, with_rollout
 from r1opt.io import ContractError, load_reference, save_report
 
 
@@ -25,9 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         config = load_config(args.config)
-        if args.rollout and "rollout" not in config.feasibility.layers:
-            layers = [*config.feasibility.layers, "rollout"]
-            config = config.model_copy(update={"feasibility": config.feasibility.model_copy(update={"layers": layers})})
+        config = with_rollout(config) if args.rollout else config
         screen = FeasibilityFilter(config)
         reports = [(path, screen.screen(load_reference(path))) for path in args.references]
     except (ConfigError, ContractError) as exc:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -12,9 +13,10 @@ from r1opt.feasibility import (
     signed_distance,
 )
 from r1opt.filter import main as filter_main
-from r1opt.io import ContractError, Reference, load_report, save_reference, save_report
+from r1opt.io import ContractError, RawMotion, Reference, load_report, save_reference, save_report
 from r1opt.kinematics import BODY_JOINTS
 from r1opt.kinematics.mujoco_model import load_mujoco_model
+from r1opt.planner import plan_reference
 from r1opt.planner.twist import world_to_base
 
 FPS = 30.0
@@ -204,6 +206,20 @@ def test_rollout_fails_a_base_the_wheels_cannot_follow(mj_model, cfg):
     assert not result.passed and result.failure_indices[0] == 15 and "drifts" in result.reason
 
 
+def test_rollout_drives_the_planned_base_with_the_decoder_wheel_commands(mj_model, cfg, full_robot):
+    """Planner → decoder → MuJoCo wheels: the simulated base follows an eased 0.85 m arc with a 0.6 rad turn."""
+    t = np.arange(90) / FPS
+    s = np.clip(t / 3.0, 0.0, 1.0)
+    ease = 3 * s**2 - 2 * s**3
+    raw = RawMotion(FPS, np.c_[0.8 * ease, 0.3 * ease**2, 0.6 * ease], np.zeros((90, 18)), {"dataset": "test"})
+    reference = plan_reference(raw, cfg, robot=full_robot)
+    layer = RolloutLayer(mj_model, cfg.feasibility.rollout, 0.0)
+    result = layer.check(reference)
+    assert result.passed and result.metrics["max_base_error_m"] < 0.05
+    reversed_wheels = dataclasses.replace(reference, wheel_rate=-reference.wheel_rate)
+    assert layer.check(reversed_wheels).metrics["max_base_error_m"] > 0.3
+
+
 # ----- chain, report, command -------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def screen(cfg, full_robot):
@@ -245,8 +261,10 @@ def test_filter_command_prints_and_writes_reports(tmp_path, capsys):
     good, bad = tmp_path / "good.npz", tmp_path / "lean.npz"
     save_reference(good, still(body_pose()))
     save_reference(bad, still(body_pose(**LEAN)))
-    assert filter_main([str(good), "-o", str(tmp_path / "out")]) == 0
+    assert filter_main([str(good), "-o", str(tmp_path / "out"), "--rollout"]) == 0
     assert '"status": "passed"' in capsys.readouterr().out
+    assert [layer["name"] for layer in load_report(tmp_path / "out" / "good.report.json").layers] == [
+        "com", "zmp", "collision", "rollout"]
     assert filter_main([str(good), str(bad), "-o", str(tmp_path / "out")]) == 1
     assert load_report(tmp_path / "out" / "lean.report.json").first_failure == "com"
     (tmp_path / "broken.npz").write_bytes(b"not a zip")

@@ -21,6 +21,7 @@ from r1opt.batch.pipeline import run_batch
 from r1opt.batch.summary import HEADER, row_cells, summarize
 from r1opt.batch.worker import ClipRecord
 from r1opt.config import ConfigError, load_config
+from r1opt.feasibility import with_rollout
 from r1opt.io import ContractError
 
 
@@ -52,9 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         config = load_config(args.config)
-        if args.rollout and "rollout" not in config.feasibility.layers:
-            layers = [*config.feasibility.layers, "rollout"]
-            config = config.model_copy(update={"feasibility": config.feasibility.model_copy(update={"layers": layers})})
+        config = with_rollout(config) if args.rollout else config
         if args.manifest is not None:
             motion_set = load_motion_set(args.manifest)
             clips = motion_set.clips(args.input_dir.resolve(), config.batch.manifest_suffixes)

@@ -6,7 +6,7 @@ rollout and returns the :class:`~r1opt.io.FeasibilityReport`; each layer is usab
 :class:`RolloutLayer` on the reference) and returns a :class:`LayerResult`.
 """
 
-from r1opt.feasibility.chain import FeasibilityFilter
+from r1opt.feasibility.chain import FeasibilityFilter, with_rollout
 from r1opt.feasibility.collision import CollisionLayer
 from r1opt.feasibility.com import ComLayer
 from r1opt.feasibility.mujoco_state import MujocoStates
@@ -17,6 +17,6 @@ from r1opt.feasibility.trajectory import RobotTrajectory
 from r1opt.feasibility.zmp import ZmpLayer, zero_moment_point
 
 __all__ = [
-    "FeasibilityFilter", "CollisionLayer", "ComLayer", "MujocoStates", "LayerResult", "RolloutLayer",
+    "FeasibilityFilter", "with_rollout", "CollisionLayer", "ComLayer", "MujocoStates", "LayerResult", "RolloutLayer",
     "scale_polygon", "signed_distance", "RobotTrajectory", "ZmpLayer", "zero_moment_point",
 ]

@@ -22,8 +22,12 @@ from r1opt.io import FeasibilityReport, Reference, code_version
 from r1opt.kinematics import RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 
-#: layers that read the Pinocchio trajectory (COM, momentum, support) rather than the reference itself
-_TRAJECTORY_LAYERS = ("com", "zmp")
+def with_rollout(config: Config) -> Config:
+    """``config`` with the MuJoCo rollout appended to ``[feasibility] layers`` (``--rollout`` of filter and batch)."""
+    layers = config.feasibility.layers
+    if "rollout" in layers:
+        return config
+    return config.model_copy(update={"feasibility": config.feasibility.model_copy(update={"layers": [*layers, "rollout"]})})
 
 
 class FeasibilityFilter:
@@ -61,7 +65,7 @@ class FeasibilityFilter:
         trajectory = None
         results = []
         for name, layer in self.layers.items():
-            if name in _TRAJECTORY_LAYERS:
+            if layer.uses_trajectory:
                 trajectory = trajectory or RobotTrajectory.from_reference(self.robot, reference)
                 result = layer.check(trajectory)
             else:

@@ -52,6 +52,7 @@ class CollisionLayer:
     """Self-collision and ground-penetration contacts of the MJCF at each reference frame."""
 
     name = "collision"
+    uses_trajectory = False  # checks the Reference (MuJoCo states), not a RobotTrajectory
 
     def __init__(self, model: mujoco.MjModel, penetration_tolerance: float, tolerance: float):
         self.model = model

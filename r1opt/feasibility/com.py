@@ -17,6 +17,7 @@ class ComLayer:
     """COM projection inside the scaled support triangle."""
 
     name = "com"
+    uses_trajectory = True  # checks a RobotTrajectory
 
     def __init__(self, support_scale: float, tolerance: float):
         self.support_scale = support_scale

@@ -27,6 +27,7 @@ class RolloutLayer:
     """PD tracking of the reference in MuJoCo; fails on a fall or on losing the base trajectory."""
 
     name = "rollout"
+    uses_trajectory = False  # checks the Reference (MuJoCo states), not a RobotTrajectory
 
     def __init__(self, model: mujoco.MjModel, config: RolloutConfig, tolerance: float):
         self.model = model

@@ -35,6 +35,7 @@ class ZmpLayer:
     """ZMP inside the scaled support triangle, with the contact in compression."""
 
     name = "zmp"
+    uses_trajectory = True  # checks a RobotTrajectory
 
     def __init__(self, support_scale: float, tolerance: float, gravity: float):
         self.support_scale = support_scale

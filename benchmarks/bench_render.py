@@ -1,6 +1,6 @@
 """Render benchmark: frames per second of ``r1opt.view`` at 640x480 (target >= 100, shadows and reflections off).
 
-    MUJOCO_GL=egl python benchmarks/bench_render.py [--frames N] [--repeats R] [--width W --height H]
+    MUJOCO_GL=egl python benchmarks/bench_render.py [--frames N] [--repeats R] [--width W --height H] [--mesh-dir D]
 
 The demo clip is retargeted once (``r1opt.retarget``); then, on the same ``ClipRenderer`` setup as
 ``python -m r1opt.view`` (``[view]`` config: shadows, reflections and skybox off):
@@ -10,6 +10,7 @@ The demo clip is retargeted once (``r1opt.retarget``); then, on the same ``ClipR
 * ``MSAA 4``: the bare render again with 4x multisampling, for comparison;
 * ``+ overlay + mp4``: the full frame piped into imageio/ffmpeg (libx264).
 
+``--mesh-dir`` renders with the official ``<link>.STL`` meshes instead of the primitives.
 Rates are the best of ``--repeats`` runs over ``--frames`` frames (wall clock, one process), printed with the
 GL backend and the renderer string so numbers from different machines are not confused.
 """
@@ -62,11 +63,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--width", type=int, default=640)
     parser.add_argument("--height", type=int, default=480)
+    parser.add_argument("--mesh-dir", help="official <link>.STL meshes (default: the MJCF's primitives)")
     args = parser.parse_args()
     cfg = load_config()
     motion = make_demo_motion(config=cfg.human)
     raw = retarget_motion(motion, cfg)
-    model = load_mujoco_model(cfg.robot.mjcf)
+    model = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir)
     clip = clip_from_raw(raw, model, Path("demo.pkl"))
     frames = [k % clip.num_frames for k in range(args.frames)]
     skeleton = human_skeleton(motion, cfg.view.human_offset * camera_right(cfg.view.camera_azimuth))
@@ -92,11 +94,12 @@ def main() -> None:
                 lambda: write_video(Path(folder) / "bench.mp4", (renderer.render(k) for k in frames), cfg.view.fps),
                 len(frames), args.repeats)))
     msaa = cfg.view.model_copy(update={"multisamples": 4})
-    with ClipRenderer(load_mujoco_model(cfg.robot.mjcf), clip, msaa, *size) as renderer:
+    with ClipRenderer(load_mujoco_model(cfg.robot.mjcf, args.mesh_dir), clip, msaa, *size) as renderer:
         bare(renderer)
         rows.append(("scene + render (MSAA 4)", best_rate(lambda: bare(renderer), len(frames), args.repeats)))
 
-    table = Table(title=f"r1opt.view at {args.width}x{args.height}, {len(frames)} frames, best of {args.repeats}")
+    geometry = "official meshes" if args.mesh_dir else "primitives"
+    table = Table(title=f"r1opt.view at {args.width}x{args.height} ({geometry}), {len(frames)} frames, best of {args.repeats}")
     table.add_column("stage")
     table.add_column("frames/s", justify="right")
     for name, rate in rows:

@@ -5,8 +5,9 @@ outputs written) with 1 and 2 local workers, and the projected time for the pape
 
 Inputs: N human ``.npz`` clips of S seconds cut from the demo motion (walk, reach, bend, squat) plus the
 CMU BVH clips of ../shared/motions/cmu_bvh when present. Every run starts from an empty output folder
-(no resume); wall time includes the worker start-up; "ms/frame in worker" is the summed per-clip
-processing time (load to report) over the frames, i.e. the steady-state cost of one frame on one worker. Frames are reference frames (30 Hz, after TOPP-RA).
+(no resume); wall time includes the worker start-up; frames are the retargeted input frames at
+[human] target_fps (the raw files), before any TOPP-RA slowdown; "ms/frame in worker" is the summed per-clip
+processing time (load to report) over the frames, i.e. the steady-state cost of one frame on one worker.
 The projection scales the measured frames/s to 16,268 clips of M seconds each (default 13 s: AMASS has
 > 40 h in > 11,000 motions); it assumes the machine is otherwise idle.
 """
@@ -29,6 +30,7 @@ from rich.table import Table
 from r1opt.batch import discover_clips, run_batch
 from r1opt.config import load_config
 from r1opt.human import make_demo_motion, save_human
+from r1opt.io import load_raw
 
 CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
 PAPER_SEQUENCES = 16_268
@@ -69,7 +71,8 @@ def main() -> None:
             start = time.perf_counter()
             records = run_batch(clips, Path(tmp) / f"out{workers}", cfg, workers, progress=False)
             wall = time.perf_counter() - start
-            frames = sum(r.frames for r in records)
+            out = Path(tmp) / f"out{workers}"
+            frames = sum(load_raw(out / r.outputs["raw"]).num_frames for r in records if "raw" in r.outputs)
             busy = sum(r.processing_time_s for r in records)
             projected_h = PAPER_SEQUENCES * args.mean_seconds * 30.0 / (frames / wall) / 3600
             table.add_row(str(workers), str(len(records)), str(frames), f"{wall:.1f}", f"{len(records) / wall:.2f}",

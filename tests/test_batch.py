@@ -221,3 +221,26 @@ def test_a_clip_killed_mid_way_is_redone(dataset, cfg, tmp_path, monkeypatch):
     monkeypatch.undo()
     record = process_clip(ClipJob(clip, tmp_path, cfg))
     assert not record.resumed and record.status == "passed" and outputs.report.is_file()
+
+
+def die_on_crash_clips(job):
+    """A worker function that kills its process for clips named ``crash*`` (as a segfault would)."""
+    import os
+
+    from r1opt.batch.worker import ClipRecord
+
+    if job.clip.relpath.startswith("crash"):
+        os._exit(1)
+    return ClipRecord(job.clip.relpath, "d", "", "passed", None, None, "", 1, 0.0, False, {})
+
+
+def test_a_dying_worker_loses_only_the_clips_in_flight(cfg, tmp_path):
+    from r1opt.batch.runner import _local
+
+    names = ["a", "b", "crash1", "c", "d", "e"]
+    jobs = [ClipJob(Clip(n, tmp_path / n), tmp_path, cfg) for n in names]
+    records = dict(_local(jobs, 1, die_on_crash_clips))
+    assert sorted(records) == list(range(len(names)))
+    statuses = [records[k].status for k in range(len(names))]
+    assert statuses == ["passed", "passed", "failed", "passed", "passed", "passed"]
+    assert records[2].first_failure == "worker" and "BrokenProcessPool" in records[2].reason

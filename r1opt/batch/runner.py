@@ -1,15 +1,19 @@
 """Running clip jobs: a local process pool (``concurrent.futures``) or Ray, with a progress bar.
 
 Both backends run :func:`~r1opt.batch.worker.process_clip` on the same jobs and return the records in job
-order, so the manifest does not depend on the backend or on completion order. A worker process that dies
-(segfault, OOM kill) fails only the clips it had; a rerun resumes from the reports on disk.
+order, so the manifest does not depend on the backend or on completion order. The local pool is given at
+most one clip per worker at a time, so a worker process that dies (segfault, OOM kill) breaks the pool with
+only the clips in flight: those are recorded as failed (stage ``worker``, no report, so a rerun redoes them)
+and a fresh pool carries on with the rest.
 """
 
 from __future__ import annotations
 
 import multiprocessing
-from collections.abc import Iterator
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from collections import deque
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Literal
 
 from tqdm import tqdm
@@ -24,16 +28,28 @@ def _crashed(job: ClipJob, exc: BaseException) -> ClipRecord:
                       f"worker: {type(exc).__name__}: {exc}", 0, 0.0, False, {})
 
 
-def _local(jobs: list[ClipJob], workers: int) -> Iterator[tuple[int, ClipRecord]]:
-    # spawn: fresh interpreters, no forked MuJoCo / OpenMP state
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures: dict[Future, int] = {pool.submit(process_clip, job): k for k, job in enumerate(jobs)}
-        for future in as_completed(futures):
-            k = futures[future]
-            try:
-                yield k, future.result()
-            except Exception as exc:  # noqa: BLE001 -- BrokenProcessPool and the like: record, go on
-                yield k, _crashed(jobs[k], exc)
+def _local(jobs: list[ClipJob], workers: int, function: Callable[[ClipJob], ClipRecord] = process_clip
+           ) -> Iterator[tuple[int, ClipRecord]]:
+    queue = deque(range(len(jobs)))
+    while queue:
+        # spawn: fresh interpreters, no forked MuJoCo / OpenMP state
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            running: dict[Future, int] = {}
+            broken = False
+            while (queue or running) and not broken:
+                while queue and len(running) < workers:
+                    k = queue.popleft()
+                    running[pool.submit(function, jobs[k])] = k
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in done:
+                    k = running.pop(future)
+                    try:
+                        yield k, future.result()
+                    except Exception as exc:  # noqa: BLE001 -- BrokenProcessPool and the like: record, go on
+                        broken = broken or isinstance(exc, BrokenProcessPool)
+                        yield k, _crashed(jobs[k], exc)
+            for future, k in running.items():  # in flight when the pool broke
+                yield k, _crashed(jobs[k], BrokenProcessPool("a worker process died while this clip was in flight"))
 
 
 def _ray(jobs: list[ClipJob], workers: int, address: str | None) -> Iterator[tuple[int, ClipRecord]]:

@@ -159,17 +159,9 @@ def test_cli_png_sheet_and_video(raw_file, tmp_path, capsys):
     assert main([str(raw_file), "-o", str(sheet), "--sheet", "2x3", *size]) == 0
     assert iio.imread(sheet).shape == (2 * H, 3 * W, 3)
     assert main([str(raw_file), "-o", str(video), "--fps", "15", "--human", "demo", *size]) == 0
-    frames = iio.imread(video, plugin="pyav") if _has_pyav() else np.stack(list(iio.imiter(video)))
+    frames = np.stack(list(iio.imiter(video)))  # imageio picks its ffmpeg reader
     assert frames.shape[0] == 3 and frames.shape[1:3] == (H, W)
     assert "wrote" in capsys.readouterr().out
-
-
-def _has_pyav() -> bool:
-    try:
-        import av  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 @pytest.mark.parametrize("make_bad, message", [

@@ -19,7 +19,7 @@ from r1opt.human import HumanInputError, HumanMotion, load_motion, make_demo_mot
 from r1opt.io.raw import ContractError
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.view.clip import ViewClip, load_clip
-from r1opt.view.interactive import NoDisplayError, play
+from r1opt.view.interactive import NoDisplayError, play, require_display
 from r1opt.view.output import contact_sheet, frame_range, parse_grid, sheet_frames, video_frames, write_png, write_video
 from r1opt.view.overlay import HumanSkeleton, TargetTriads, human_skeleton, triads_from_human, triads_from_raw
 from r1opt.view.render import ClipRenderer, camera_right
@@ -67,11 +67,25 @@ def output_kind(args: argparse.Namespace) -> tuple[Path, str]:
     return output, kind
 
 
+def chosen_frames(args: argparse.Namespace, clip: ViewClip, kind: str, video_fps: float) -> list[int]:
+    """The sheet's equally spaced frames, the one ``.png`` frame (default: middle of the range), or the video's."""
+    if args.sheet:
+        return list(sheet_frames(clip.num_frames, *parse_grid(args.sheet), args.start, args.stop))
+    if kind == ".png":
+        start, stop = frame_range(clip.num_frames, args.start, args.stop)
+        frame = args.frame if args.frame is not None else (start + stop - 1) // 2
+        frame_range(clip.num_frames, frame, frame + 1)
+        return [frame]
+    return list(video_frames(clip.num_frames, clip.fps, video_fps, args.start, args.stop))
+
+
 def render_file(args: argparse.Namespace, cfg: Config) -> str:
     """Render what the arguments ask for; returns the summary line."""
     output, kind = output_kind(args)
     width, height = args.width or cfg.view.width, args.height or cfg.view.height
-    if kind == ".mp4" and (width % 2 or height % 2):
+    if args.interactive:
+        require_display()
+    elif kind == ".mp4" and (width % 2 or height % 2):
         raise ValueError(f"--width/--height: an .mp4 (yuv420p) needs even sizes, got {width}x{height}")
     model = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir or cfg.robot.mesh_dir)
     clip = load_clip(args.file, model)
@@ -79,22 +93,15 @@ def render_file(args: argparse.Namespace, cfg: Config) -> str:
     if args.interactive:
         play(model, clip, cfg.view, video_frames(clip.num_frames, clip.fps, clip.fps, args.start, args.stop), human, triads)
         return f"{args.file}: viewer closed"
-    if args.sheet:
-        rows, cols = parse_grid(args.sheet)
-        frames = sheet_frames(clip.num_frames, rows, cols, args.start, args.stop)
-    elif kind == ".png":
-        start, stop = frame_range(clip.num_frames, args.start, args.stop)
-        frames = [args.frame if args.frame is not None else (start + stop - 1) // 2]
-        frame_range(clip.num_frames, frames[0], frames[0] + 1)
-    else:
-        frames = video_frames(clip.num_frames, clip.fps, args.fps or cfg.view.fps, args.start, args.stop)
+    video_fps = args.fps or cfg.view.fps
+    frames = chosen_frames(args, clip, kind, video_fps)
     tick = time.perf_counter()
     with ClipRenderer(model, clip, cfg.view, width, height, human, triads) as renderer:
         if kind == ".mp4":
-            count = write_video(output, (renderer.render(k) for k in frames), args.fps or cfg.view.fps)
+            count = write_video(output, (renderer.render(k) for k in frames), video_fps)
         else:
             images = [renderer.render(k) for k in frames]
-            write_png(output, contact_sheet(images, rows, cols) if args.sheet else images[0])
+            write_png(output, contact_sheet(images, *parse_grid(args.sheet)) if args.sheet else images[0])
             count = len(images)
     rate = count / (time.perf_counter() - tick)
     return f"wrote {output}: {count} frame(s) at {width}x{height}, {rate:.0f} frames/s rendered and written"

@@ -45,6 +45,7 @@ class HumanSkeleton:
     fps: float
     positions: np.ndarray
     bones: np.ndarray  # (B, 2)
+    offset: np.ndarray  # (3,) the constant shift from the IK frame (0: overlaid on the robot)
 
     def at(self, clip_time: float) -> np.ndarray:
         return self.positions[frame_at(clip_time, self.fps, len(self.positions))]
@@ -53,8 +54,8 @@ class HumanSkeleton:
 def human_skeleton(motion: HumanMotion, offset: np.ndarray) -> HumanSkeleton:
     """The skeleton of ``motion`` on the floor (``source.centering_offset`` height added back), shifted by ``offset``."""
     lift = np.array([0.0, 0.0, float(motion.source.get("centering_offset", (0.0, 0.0, 0.0))[2])])
-    return HumanSkeleton(motion.fps, motion.positions + lift + np.asarray(offset, dtype=float),
-                         skeleton_bones(motion.joint_names))
+    offset = np.asarray(offset, dtype=float)
+    return HumanSkeleton(motion.fps, motion.positions + lift + offset, skeleton_bones(motion.joint_names), offset)
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,10 @@ def camera_right(azimuth_deg: float) -> np.ndarray:
 
 
 class ClipRenderer:
-    """Renders frames of one clip; use as a context manager (it owns a GL context)."""
+    """Renders frames of one clip; use as a context manager (it owns a GL context).
+
+    Sets the model's offscreen MSAA, primitive tessellation, headlight and buffer size from ``[view]``.
+    """
 
     def __init__(self, model: mujoco.MjModel, clip: ViewClip, cfg: ViewConfig, width: int, height: int,
                  human: HumanSkeleton | None = None, triads: TargetTriads | None = None) -> None:
@@ -54,7 +57,7 @@ class ClipRenderer:
         self.camera.azimuth = cfg.camera_azimuth
         self.font = ImageFont.load_default(size=max(8, round(cfg.font_size * height / cfg.height)))  # font_size is for [view] height
         # with the skeleton beside the robot, look at the middle of the pair
-        self.lookat_shift = 0.5 * cfg.human_offset * camera_right(cfg.camera_azimuth) if human is not None else np.zeros(3)
+        self.lookat_shift = 0.5 * human.offset if human is not None else np.zeros(3)
 
     def __enter__(self) -> "ClipRenderer":
         return self

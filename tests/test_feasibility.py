@@ -41,8 +41,10 @@ def make_reference(base_pose: np.ndarray, body: np.ndarray) -> Reference:
     joint_pos = np.zeros((T, 24))
     joint_pos[:, :18] = body
     dt = 1.0 / FPS
-    joint_vel = np.gradient(joint_pos, dt, axis=0)
-    rate = np.gradient(base_pose, dt, axis=0)
+    def gradient(values):
+        return np.gradient(values, dt, axis=0) if T > 1 else np.zeros_like(values)
+
+    joint_vel, rate = gradient(joint_pos), gradient(base_pose)
     twist = np.column_stack([world_to_base(base_pose[:, 2], rate[:, :2]), rate[:, 2]])
     zeros3, unit = np.zeros((T, 1, 3)), np.tile([1.0, 0.0, 0.0, 0.0], (T, 1, 1))
     return Reference(fps=FPS, joint_pos=joint_pos, joint_vel=joint_vel, body_names=("base_link",),
@@ -270,3 +272,32 @@ def test_filter_command_prints_and_writes_reports(tmp_path, capsys):
     (tmp_path / "broken.npz").write_bytes(b"not a zip")
     assert filter_main([str(tmp_path / "broken.npz")]) == 2
     assert "broken.npz" in capsys.readouterr().err
+
+
+def test_a_one_frame_reference_is_screened(screen):
+    report = screen.screen(still(body_pose(), frames=1))
+    assert report.passed and report.num_frames == 1
+
+
+@pytest.mark.parametrize("section, change, field", [
+    ("feasibility", {"layers": ["com", "com"]}, "feasibility.layers"),
+    ("feasibility", {"layers": ["com", "balance"]}, "feasibility.layers"),
+    ("feasibility", {"support_scale": 1.5}, "feasibility.support_scale"),
+    ("feasibility", {"failure_tolerance": -0.1}, "feasibility.failure_tolerance"),
+    ("batch", {"min_frames": 50, "max_frames": 10}, "batch"),
+])
+def test_bad_feasibility_and_batch_config_names_the_field(cfg, tmp_path, section, change, field):
+    import tomli_w
+
+    from r1opt.config import ConfigError, DEFAULT_CONFIG, load_config
+
+    try:
+        import tomllib
+    except ImportError:  # pragma: no cover
+        import tomli as tomllib
+    data = tomllib.loads(DEFAULT_CONFIG.read_text())
+    data[section].update(change)
+    path = tmp_path / "bad.toml"
+    path.write_text(tomli_w.dumps(data))
+    with pytest.raises(ConfigError, match=rf"bad.toml.*{field}"):
+        load_config(path)

@@ -243,3 +243,39 @@ def test_interactive_plays_every_frame_with_the_overlay(model, cfg, raw_file, mo
     gate = clip.squat_gate
     # 2 triads x 3 axes, plus the squat marker on gated frames
     assert [n for _, n in seen] == [6 + int(g > 0) for g in gate]
+
+
+def test_several_files_make_a_lettered_grid_with_blank_cells(raw_file, tmp_path):
+    other = tmp_path / "other.pkl"
+    save_raw(other, _raw())
+    grid = tmp_path / "grid.png"
+    assert main([str(raw_file), str(other), "--sheet", "2x2", "--width", str(W), "--height", str(H), "-o", str(grid)]) == 0
+    image = iio.imread(grid)
+    assert image.shape == (2 * H, 2 * W, 3)
+    assert image[:H, :W].std() > 10.0 and image[:H, W:].std() > 10.0  # two rendered cells
+    assert (image[H:] == 255).all()  # the two cells after the last file are blank
+
+
+def test_several_files_need_a_sheet_that_fits(raw_file, tmp_path, capsys):
+    assert main([str(raw_file), str(raw_file), "-o", str(tmp_path / "v.mp4")]) == 2
+    assert "one --sheet grid" in capsys.readouterr().err
+    assert main([str(raw_file)] * 3 + ["--sheet", "1x2", "-o", str(tmp_path / "g.png")]) == 2
+    assert "do not fit 2 cells" in capsys.readouterr().err
+
+
+def test_human_source_uses_the_clip_recorded_in_the_file(cfg, tmp_path, capsys):
+    from r1opt.human import save_human
+    clip = tmp_path / "human.npz"
+    save_human(clip, make_demo_motion(fps=30.0, seconds=0.3, config=cfg.human))
+    raw = _raw()
+    with_source, without = tmp_path / "with.pkl", tmp_path / "without.pkl"
+    save_raw(with_source, RawMotion(raw.fps, raw.base_pose, raw.joint_pos, source={"format": "human", "path": str(clip)},
+                                    meta=raw.meta, targets=raw.targets))
+    save_raw(without, raw)
+    plain, drawn = tmp_path / "plain.png", tmp_path / "drawn.png"
+    size = ["--width", "160", "--height", "120", "--frame", "0"]
+    assert main([str(with_source), "--human", "source", "-o", str(drawn), *size]) == 0
+    assert main([str(with_source), "-o", str(plain), *size]) == 0
+    assert _green_columns(iio.imread(drawn)).size > _green_columns(iio.imread(plain)).size + 50
+    assert main([str(without), "--human", "source", "-o", str(plain), *size]) == 2
+    assert "source.path" in capsys.readouterr().err

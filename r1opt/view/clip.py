@@ -34,6 +34,7 @@ class ViewClip:
     clip_time: np.ndarray  # (T,) s of the original (human) clip shown at each frame
     targets: RawTargets | None  # the IK targets (raw files only)
     label: str  # the source's identity, for titles
+    source: dict  # the source record of the file (format, path, dataset, ...): where its human clip is
 
     @property
     def num_frames(self) -> int:
@@ -76,7 +77,7 @@ def clip_from_raw(raw: RawMotion, model: mujoco.MjModel, path: Path) -> ViewClip
     return ViewClip(
         fps=raw.fps, qpos=joint_qpos(model, raw.base_pose, raw.joint_names, raw.joint_pos), base_pose=raw.base_pose,
         squat_gate=gate, clip_time=np.arange(raw.num_frames) / raw.fps, targets=raw.targets,
-        label=_label(raw.source, path),
+        label=_label(raw.source, path), source=raw.source,
     )
 
 
@@ -90,6 +91,7 @@ def clip_from_reference(ref: Reference, model: mujoco.MjModel, path: Path) -> Vi
     return ViewClip(
         fps=ref.fps, qpos=joint_qpos(model, ref.base_pose, ref.joint_names, ref.joint_pos), base_pose=ref.base_pose,
         squat_gate=gate, clip_time=clip_time, targets=None, label=_label(ref.meta.get("source", {}), path),
+        source=dict(ref.meta.get("source", {})),
     )
 
 

@@ -70,6 +70,7 @@ class HumanConfig(Section):
     target_fps: float = Field(gt=0.0)  # resampling rate of every clip (paper §5.2: 30 Hz)
     center: bool  # planar centering: subtract the first-frame pelvis position (paper §5.2)
     canonical_beta: list[float]  # β_can of canonical-shape SMPL-X/SMPL-H FK (paper §5.1), zero-padded
+    canonical_shape: bool  # paper §5.1: FK with β_can (BVH: canonical segment lengths); false = the clip's own (ablation)
     # canonical rest offset (m) of every non-root SMPL-X body joint from its parent, in the canonical
     # rest frame (facing +x, z up, left +y); its norm is the canonical segment length used for BVH
     canonical_offsets: dict[str, list[float]]

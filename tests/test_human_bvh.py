@@ -144,6 +144,19 @@ def test_units_are_detected_and_canonical_lengths_make_them_agree(tmp_path):
     assert m.positions[0, 0, 2] == pytest.approx(0.95, abs=1e-6)                        # y of file = z
 
 
+def test_without_canonical_shape_the_measured_lengths_are_kept():
+    path = _cmu("02_01.bvh")
+    measured = load_bvh(path, CFG.model_copy(update={"canonical_shape": False}))
+    canonical = load_bvh(path, CFG)
+    knee, hip = measured.index("left_knee"), measured.index("left_hip")
+    thigh = lambda m: np.linalg.norm(m.positions[0, knee] - m.positions[0, hip])
+    assert thigh(measured) == pytest.approx(measured.source["measured_lengths"]["left_knee"], abs=1e-9)
+    assert thigh(canonical) == pytest.approx(np.linalg.norm(CFG.canonical_offsets["left_knee"]), abs=1e-9)
+    bones = lambda m: np.linalg.norm(m.positions[0, 1:] - m.positions[0, list(SMPLX_BODY_PARENTS[1:])], axis=1)
+    np.testing.assert_allclose(bones(measured), list(measured.source["measured_lengths"].values()), atol=1e-9)
+    assert np.abs(bones(measured) - bones(canonical)).max() > 0.02  # this subject is not the canonical body
+
+
 def test_zero_pose_is_identity_and_matches_the_canonical_rest(tmp_path):
     text = synthetic_bvh(frames=2).split("MOTION")[0] + "MOTION\nFrames: 1\nFrame Time: 0.01\n" + \
         " ".join(["0"] * 69) + "\n"

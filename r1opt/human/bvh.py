@@ -172,14 +172,15 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
     direction = np.where((lengths > _COINCIDENT)[:, None], measured / np.maximum(lengths, _COINCIDENT)[:, None],
                          template / np.maximum(template_len, _COINCIDENT)[:, None])
     root = positions[:, index[0]] @ W.T * metres
-    joints = place_joints(root, canonical[:, owner], direction * template_len[:, None], SMPLX_BODY_PARENTS)
+    segment = template_len if config.canonical_shape else lengths  # canonical lengths, or the measured ones
+    joints = place_joints(root, canonical[:, owner], direction * segment[:, None], SMPLX_BODY_PARENTS)
     require(bool(np.isfinite(joints).all()), clip.path, "MOTION", "channel values giving finite joint positions",
             "NaN or inf after FK")
 
     source = {
         "format": "bvh", "path": str(clip.path), "dataset": clip.path.parent.name, "action": clip.path.stem,
         "joint_map": map_name, "unit": unit, "metres_per_unit": metres, "up_axis": config.bvh_up_axis,
-        "calibration_frame_skipped": skip, "source_frames": clip.num_frames,
+        "canonical_lengths": config.canonical_shape, "calibration_frame_skipped": skip, "source_frames": clip.num_frames,
         "measured_lengths": {n: float(v) for n, v in zip(SMPLX_BODY_JOINTS[1:], lengths[1:])},
         "measured_standing_chain": height * metres,
     }

@@ -153,14 +153,15 @@ def amass_to_motion(clip: AmassClip, model: BodyModel, config: HumanConfig) -> H
     T = clip.trans.shape[0]
     axis_angle = np.concatenate([clip.root_orient, clip.pose_body], axis=1).reshape(T * _NUM_BODY, 3)
     local = Rotation.from_rotvec(axis_angle).as_matrix().reshape(T, _NUM_BODY, 3, 3)
-    rest = model.rest_joints(np.array(config.canonical_beta))[:_NUM_BODY]
+    beta = np.array(config.canonical_beta) if config.canonical_shape else clip.betas
+    rest = model.rest_joints(beta)[:_NUM_BODY]
     offsets = rest - rest[[max(p, 0) for p in SMPLX_BODY_PARENTS]]
     positions, world = chain_fk(local, offsets, rest[0] + clip.trans, SMPLX_BODY_PARENTS)
     kind = "smplx" if clip.model_joints == 55 else "smplh"
     source = {
         "format": f"amass-{kind}", "path": str(clip.path), "dataset": clip.path.parent.parent.name,
         "subject": clip.path.parent.name, "action": clip.path.stem, "gender": clip.gender,
-        "betas": clip.betas.tolist(), "beta_canonical": list(config.canonical_beta),
+        "betas": clip.betas.tolist(), "beta_canonical": list(config.canonical_beta) if config.canonical_shape else None,
         "body_model": str(model.path),
     }
     return HumanMotion(fps=clip.fps, joint_names=SMPLX_BODY_JOINTS, positions=positions,

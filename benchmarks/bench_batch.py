@@ -63,6 +63,7 @@ def main() -> None:
     for name in ("workers", "clips", "frames", "wall s", "clips/s", "frames/s", "ms/frame in worker", "passed",
                  f"{PAPER_SEQUENCES} seqs (h)"):
         table.add_column(name, justify="right")
+    failures = []
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "in"
         write_inputs(root, args.clips, args.seconds)
@@ -74,10 +75,14 @@ def main() -> None:
             out = Path(tmp) / f"out{workers}"
             frames = sum(load_raw(out / r.outputs["raw"]).num_frames for r in records if "raw" in r.outputs)
             busy = sum(r.processing_time_s for r in records)
+            failures += [(workers, r) for r in records if r.status == "failed"]
             projected_h = PAPER_SEQUENCES * args.mean_seconds * 30.0 / (frames / wall) / 3600
             table.add_row(str(workers), str(len(records)), str(frames), f"{wall:.1f}", f"{len(records) / wall:.2f}",
                           f"{frames / wall:.0f}", f"{1000 * busy / frames:.2f}", str(sum(r.status == "passed" for r in records)), f"{projected_h:.1f}")
-    Console(width=None if sys.stdout.isatty() else 160).print(table)
+    console = Console(width=None if sys.stdout.isatty() else 160)
+    console.print(table)
+    for workers, record in failures:
+        console.print(f"{workers} workers: {record.path} failed: {record.reason}")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ BAD = ("broken/nan.npz", "broken/truncated.npz")
 def write_inputs(root: Path, cfg) -> list[str]:
     """Two short demo clips (one standing still), a truncated and a NaN file, an AMASS shape file to ignore,
     and a real CMU BVH clip when ../shared is present. Returns the relative paths that must be processed."""
-    demo = make_demo_motion(config=cfg.human, seconds=2.0)
+    demo = make_demo_motion(config=cfg.human)  # 14 s: its first 40 frames walk at a speed the planner can time
     walk = dataclasses.replace(demo, positions=demo.positions[:40], rotations=demo.rotations[:40])
     static = dataclasses.replace(demo, positions=np.repeat(demo.positions[:1], 30, axis=0),
                                  rotations=np.repeat(demo.rotations[:1], 30, axis=0))
@@ -83,19 +83,44 @@ def test_every_input_appears_in_the_manifest(first_run, dataset):
     assert manifest["config_hash"] and manifest["code_version"].startswith("r1opt")
 
 
+def _complete_outputs(out: Path, path: str, record) -> None:
+    outputs = ClipOutputs.of(Clip(path, None), out)
+    raw, reference, report = load_raw(outputs.raw), load_reference(outputs.reference), load_report(outputs.report)
+    assert raw.num_frames >= 1 and reference.num_frames == report.num_frames == record.frames
+    assert report.batch["relative_path"] == path and set(report.batch["outputs"]) == {"raw", "reference", "report"}
+    assert reference.meta["source"]["relative_path"] == path
+
+
 def test_good_clips_have_complete_outputs(first_run, cfg):
     out, records = first_run
     by_path = {r.path: r for r in records}
-    for path in GOOD + tuple(p for p in by_path if p.startswith("CMU/")):
+    for path in GOOD:
         record = by_path[path]
         assert record.status in ("passed", "rejected"), record.reason
-        outputs = ClipOutputs.of(Clip(path, None), out)
-        raw, reference, report = load_raw(outputs.raw), load_reference(outputs.reference), load_report(outputs.report)
-        assert raw.num_frames >= 1 and reference.num_frames == report.num_frames == record.frames
-        assert report.batch["relative_path"] == path and set(report.batch["outputs"]) == {"raw", "reference", "report"}
-        assert reference.meta["source"]["relative_path"] == path
-        assert {layer["name"] for layer in report.layers} == set(cfg.feasibility.layers)
+        _complete_outputs(out, path, record)
+        assert {layer["name"] for layer in load_report(out / record.outputs["report"]).layers} == set(cfg.feasibility.layers)
     assert by_path[GOOD[0]].status == "passed" and by_path[GOOD[0]].category is None
+
+
+def test_a_real_cmu_clip_goes_through(first_run):
+    """The CMU clip is retargeted and planned; it is screened unless the planner marks its timing infeasible."""
+    out, records = first_run
+    cmu = [r for r in records if r.path.startswith("CMU/")]
+    if not cmu:
+        pytest.skip(f"CMU clip not found at {CMU_CLIP} (../shared is absent)")
+    record = cmu[0]
+    _complete_outputs(out, record.path, record)
+    assert record.status in ("passed", "rejected") or (record.first_failure == "plan" and "slowdown" in record.reason)
+
+
+def test_a_clip_the_planner_cannot_time_is_recorded_unscreened(dataset, cfg, tmp_path):
+    root, _ = dataset
+    tight = cfg.model_copy(update={"planner": cfg.planner.model_copy(
+        update={"toppra": cfg.planner.toppra.model_copy(update={"max_slowdown": 1.0})})})
+    record = process_clip(ClipJob(Clip(GOOD[1], root / GOOD[1]), tmp_path, tight))
+    assert record.status == "failed" and record.first_failure == "plan" and record.category == "skip"
+    assert "max_slowdown" in record.reason and set(record.outputs) == {"raw", "reference", "report"}
+    assert load_report(tmp_path / record.outputs["report"]).layers == []
 
 
 def test_bad_clips_carry_their_reason(first_run):

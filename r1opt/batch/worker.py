@@ -2,7 +2,9 @@
 
 :func:`process_clip` is what the local process pool and Ray both run. It never raises for a bad clip: any
 error is caught and recorded with the stage it happened in (``load``, ``length``, ``retarget``, ``plan``,
-``filter``), the clip's report (status ``failed``) is written, and the batch goes on.
+``filter``), the clip's report (status ``failed``) is written, and the batch goes on. A clip the planner
+marks infeasible (``meta.time_scaling.feasible`` false: beyond ``planner.toppra.max_slowdown``) keeps its
+raw and reference files but fails at ``plan`` without screening.
 
 Resume rule: a clip is skipped when its report exists, was made with the same config hash, for the same
 input (size and modification time) and frame range, and every output it lists exists. The report is
@@ -20,7 +22,7 @@ from r1opt.batch.clips import Clip, ClipOutputs
 from r1opt.config import Config, config_hash
 from r1opt.feasibility import FeasibilityFilter
 from r1opt.human import HumanMotion, load_motion
-from r1opt.io import ContractError, FeasibilityReport, load_report, save_raw, save_reference, save_report
+from r1opt.io import ContractError, FeasibilityReport, Reference, load_report, save_raw, save_reference, save_report
 from r1opt.planner import plan_reference
 from r1opt.retarget import retarget_motion
 
@@ -102,6 +104,18 @@ def _frame_range(motion: HumanMotion, clip: Clip) -> HumanMotion:
                                source={**source, "frames": [start, stop]})
 
 
+class InfeasibleTiming(ValueError):
+    """The planner could not bring the clip within the base / wheel / joint limits (TOPP-RA slowdown too large)."""
+
+
+def _require_feasible_timing(reference: Reference, config: Config) -> None:
+    timing = reference.meta.get("time_scaling", {})
+    if timing.get("feasible") is False:
+        raise InfeasibleTiming(f"{reference.meta.get('source', {}).get('relative_path', 'clip')}: needs slowdown "
+                               f"{timing.get('slowdown', float('nan')):.3f} > planner.toppra.max_slowdown "
+                               f"{config.planner.toppra.max_slowdown} to respect the limits; not screened")
+
+
 def _filter(config: Config) -> FeasibilityFilter:
     digest = config_hash(config)
     if digest not in _FILTERS:
@@ -147,6 +161,7 @@ def process_clip(job: ClipJob) -> ClipRecord:
         save_reference(outputs.reference, reference)
         written["reference"] = outputs.reference.relative_to(out_dir).as_posix()
         frames = reference.num_frames
+        _require_feasible_timing(reference, config)
         stage = "filter"
         report = screen.screen(reference)
     except Exception as exc:  # noqa: BLE001 -- a failing clip is recorded with its reason; the batch goes on

@@ -64,7 +64,7 @@ class FeasibilityFilter:
         """Results of the layers up to and including the first failing one."""
         trajectory = None
         results = []
-        for name, layer in self.layers.items():
+        for layer in self.layers.values():
             if layer.uses_trajectory:
                 trajectory = trajectory or RobotTrajectory.from_reference(self.robot, reference)
                 result = layer.check(trajectory)

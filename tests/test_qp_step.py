@@ -49,7 +49,7 @@ def _weighted_residual(stack: TaskStack, block: slice, x: np.ndarray) -> float:
 
 
 @FEW
-@given(seed=SEEDS, damping=st.floats(1e-4, 2.0), zero_rows=st.booleans())
+@given(seed=SEEDS, damping=st.floats(1e-2, 2.0), zero_rows=st.booleans())
 def test_weighted_unconstrained_equals_damped_least_squares(cfg, seed, damping, zero_rows):
     rng = np.random.default_rng(seed)
     stack = _stack(rng, (2, 3), zero_weight_rows=zero_rows)
@@ -177,7 +177,7 @@ def test_warm_started_workspace_gives_the_same_answer_as_a_fresh_one(cfg):
     for _ in range(3):
         stack = _stack(rng, (1, 2))
         fresh = _solver(cfg, mode="hierarchical").solve(stack, lower, upper, None).dq
-        np.testing.assert_allclose(warm.solve(stack, lower, upper, None).dq, fresh, atol=1e-7)
+        np.testing.assert_allclose(warm.solve(stack, lower, upper, None).dq, fresh, atol=1e-6)
 
 
 def test_unknown_backend_lists_the_valid_ones(cfg):

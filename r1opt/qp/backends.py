@@ -2,7 +2,8 @@
 
 * ``proxsuite``: ProxSuite's dense ProxQP with one workspace per ``(slot, n, n_in)`` kept alive for the
   life of the backend and warm-started from its previous result (``slot`` names the hierarchy level,
-  so each level warm-starts from its own last solution, frame after frame);
+  so each level warm-starts from its own last solution, frame after frame); a workspace whose solve
+  failed is dropped, so a failure never poisons the next warm start;
 * every qpsolvers backend (:data:`QPSOLVERS_BACKENDS`) on the same matrices, ``l ≤ C x ≤ u`` sent as
   ``G = [C; −C]``, ``h = [u; −l]`` (infinite sides dropped).
 """
@@ -73,6 +74,7 @@ class ProxsuiteBackend:
         qp.settings.eps_abs = self.eps
         qp.settings.eps_rel = 0.0
         qp.settings.max_iter = self.max_iter
+        qp.settings.max_iter_in = self.max_iter  # bounds the inner loop too (default 1500 per outer step)
         qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         self._workspaces[key] = qp
         return qp, True
@@ -88,6 +90,8 @@ class ProxsuiteBackend:
         status = qp.results.info.status
         x = qp.results.x
         ok = status == proxqp.QPSolverOutput.PROXQP_SOLVED and bool(np.isfinite(x).all())
+        if not ok:  # its iterates are no warm start for anything: the next call starts afresh
+            del self._workspaces[(slot, problem.n, problem.n_in)]
         return QPSolution(x.copy() if ok else None, ok, status.name)
 
 

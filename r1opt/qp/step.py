@@ -10,12 +10,19 @@
       x_k = argmin_x  Σ_{i∈k} w_i ‖J_i x + e_i‖² + λ_e ‖x‖²
             s.t.  lb ≤ x ≤ ub,   J_j x = J_j x_j  for every level j < k
 
-  solved in the null space of the higher levels: ``x = x_{k−1} + N_k z`` with ``N_k`` an orthonormal
-  basis of ``ker [J_0; …; J_{k−1}]`` (``scipy.linalg.null_space``; singular values below
-  ``qp.hierarchy_tolerance`` × the largest count as zero), so the level-``k`` QP is, in ``z``::
+  solved in the null space of the higher levels: with ``N_k`` an orthonormal basis of
+  ``ker [J_0; …; J_{k−1}]`` (grown level by level from rank-revealing QRs, see :func:`_grow_null_space`; pivots below
+  ``qp.hierarchy_tolerance`` × the largest count as zero) and the projector ``P = N_k N_kᵀ``, the step
+  is ``x = x_{k−1} + P y`` and the level-``k`` QP, in ``y`` (n variables, so one warm-started workspace
+  per level whatever the rank, and a projector that varies continuously from frame to frame, unlike
+  the basis itself), is::
 
-      min_z  ‖A N z + (A x_{k−1} + b)‖² + λ_e ‖x_{k−1} + N z‖²   s.t.  lb − x_{k−1} ≤ N z ≤ ub − x_{k−1}
+      min_y  ½ yᵀ [P (AᵀA + λ_e I) P + (I − P)] y + [P (Aᵀ(A x_{k−1} + b) + λ_e x_{k−1})]ᵀ y
+      s.t.   lb − x_{k−1} ≤ P y ≤ ub − x_{k−1}   (rows of coordinates with ‖P_i‖ ≤ tolerance dropped:
+                                                 the higher levels fixed them; the others normalised)
 
+  (the ``(I − P)`` term makes it strictly convex without touching the solution: the gradient has no
+  component in ``ker P``, so the optimal ``y`` lies in ``range P``).
   Because a least-squares objective has a unique optimal image ``J_j x``, this set is exactly the set of
   level-``j`` optima: a lower level never changes a higher level's residual, and the limits hold at every
   level. The reduction removes the redundant constraints (more higher-level rows than coordinates) that
@@ -33,7 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import null_space
+from scipy.linalg import qr
 
 from r1opt.config import QPConfig
 from r1opt.qp.backends import ProxsuiteBackend, QpsolversBackend
@@ -92,39 +99,61 @@ class StepSolver:
         n = lower.shape[0]
         x = np.zeros(n)
         basis = None  # N_k; None while nothing is fixed (the identity)
+        fixed_rows = None  # rows of the last solved level, not yet folded into the basis
         statuses: list[str] = []
         fallbacks = 0
         for slot, block in enumerate(stack.level_rows):
             rows = stack.rows(block, free)
             if rows.error.shape[0] == 0:
                 continue
-            if basis is not None and basis.shape[1] == 0:
-                break
-            problem = self._level_problem(rows, x, basis, lower, upper)
+            if fixed_rows is not None:
+                basis = _grow_null_space(basis, fixed_rows, self.config.hierarchy_tolerance)
+                if basis.shape[1] == 0:
+                    break
+            projector = None if basis is None else basis @ basis.T
+            problem = self._level_problem(rows, x, projector, lower, upper)
             solution = self.backend.solve(problem, slot=slot)
             statuses.append(solution.status)
             if solution.ok:
-                z = solution.x
-            else:
-                fallbacks += 1
-                z = damped_least_squares(problem) if basis is None else np.zeros(basis.shape[1])
-            x = z if basis is None else x + basis @ z
-            local = null_space(rows.jacobian if basis is None else rows.jacobian @ basis, rcond=self.config.hierarchy_tolerance)
-            basis = local if basis is None else basis @ local
+                x = solution.x if projector is None else x + projector @ solution.x
+            elif projector is None:
+                x = damped_least_squares(problem)
+            fallbacks += not solution.ok
+            fixed_rows = rows.jacobian
         return Step(x, tuple(statuses), fallbacks)
 
-    def _level_problem(self, rows: TaskRows, x: np.ndarray, basis: np.ndarray | None, lower, upper) -> QPProblem:
-        """The level's QP: over ``x`` with the limit box (top level), or over ``z`` in ``x + N z``."""
+    def _level_problem(self, rows: TaskRows, x: np.ndarray, projector: np.ndarray | None, lower, upper) -> QPProblem:
+        """The level's QP: over ``x`` with the limit box (top level), or over ``y`` in ``x + P y``."""
         damping = self._damping(rows)
-        if basis is None:
+        if projector is None:
             H, g = rows.objective(damping)
             return QPProblem(H, g, _NO_ROWS.reshape(0, g.shape[0]), _NO_BOUNDS, _NO_BOUNDS, lower, upper)
         A, b = rows.weighted()
-        AN = A @ basis
-        H = AN.T @ AN
-        H.flat[:: H.shape[0] + 1] += damping
-        g = AN.T @ (A @ x + b) + damping * (basis.T @ x)
-        bounded = np.isfinite(lower) | np.isfinite(upper)
-        d = basis.shape[1]
-        unbounded = np.full(d, np.inf)
-        return QPProblem(H, g, basis[bounded], lower[bounded] - x[bounded], upper[bounded] - x[bounded], -unbounded, unbounded)
+        AP = A @ projector
+        # P(AᵀA + λI)P + (I − P) = (AP)ᵀ(AP) + (λ − 1)P + I, as P = Pᵀ = P²
+        H = AP.T @ AP + (damping - 1.0) * projector
+        H.flat[:: H.shape[0] + 1] += 1.0
+        g = AP.T @ (A @ x + b) + damping * (projector @ x)
+        # a coordinate the higher levels have fixed (projector row ‖P_i‖ = √P_ii ≤ tolerance) cannot
+        # move and keeps no row; the other rows are scaled to unit norm for the backends' sake
+        row_norm = np.sqrt(np.clip(np.diag(projector), 0.0, None))
+        rows_kept = (np.isfinite(lower) | np.isfinite(upper)) & (row_norm > self.config.hierarchy_tolerance)
+        scale = row_norm[rows_kept]
+        # y = 0 is feasible up to the previous level's solver accuracy: widen by that much, never more
+        below = np.minimum(lower[rows_kept] - x[rows_kept], 0.0) / scale
+        above = np.maximum(upper[rows_kept] - x[rows_kept], 0.0) / scale
+        unbounded = np.full(x.shape[0], np.inf)
+        return QPProblem(H, g, projector[rows_kept] / scale[:, None], below, above, -unbounded, unbounded)
+
+
+def _grow_null_space(basis: np.ndarray | None, jacobian: np.ndarray, rcond: float) -> np.ndarray:
+    """Orthonormal basis of ``ker [previous rows; J]`` from the basis ``N`` of the previous rows' kernel:
+    ``N · ker(J N)``. The kernel comes from the rank-revealing QR ``(J N)ᵀ Π = Q R``
+    (``scipy.linalg.qr`` with pivoting, LAPACK geqp3): the columns of ``Q`` past the rank, the rank
+    counting ``|R_ii| > rcond · |R_00|``."""
+    reduced = jacobian if basis is None else jacobian @ basis
+    q, r, _ = qr(reduced.T, pivoting=True, check_finite=False)
+    diagonal = np.abs(np.diagonal(r))
+    rank = int(np.count_nonzero(diagonal > rcond * diagonal[0])) if diagonal.size and diagonal[0] > 0 else 0
+    kernel = q[:, rank:]
+    return kernel if basis is None else basis @ kernel

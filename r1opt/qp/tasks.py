@@ -16,6 +16,8 @@ from r1opt.kinematics import RobotModel
 
 #: rows a frame task contributes: 3 position, then 3 orientation
 TASK_ROWS = 6
+_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_LOCAL = pin.ReferenceFrame.LOCAL
 
 
 class FrameTask:
@@ -39,9 +41,10 @@ class FrameTask:
 
     def __init__(self, frame: str, position_weight: float, orientation_weight: float):
         self.frame = frame
-        self.target = pin.SE3.Identity()
         self.weights = np.zeros(TASK_ROWS)
         self.set_weights(position_weight, orientation_weight)
+        self.set_target(pin.SE3.Identity())
+        self._frame_ids: dict[int, int] = {}  # frame id per robot model (by id), resolved once
 
     def __repr__(self) -> str:
         return f"FrameTask({self.frame!r}, position_weight={self.weights[0]}, orientation_weight={self.weights[3]})"
@@ -65,23 +68,33 @@ class FrameTask:
     def set_target(self, target: pin.SE3) -> None:
         """Target placement of the frame in the world."""
         self.target = pin.SE3(target)
+        self._target_rotation = self.target.rotation.copy()
+        self._target_translation = self.target.translation.copy()
 
     def set_target_pose(self, position: np.ndarray, wxyz: np.ndarray) -> None:
         """Target from a world position (3,) and a wxyz unit quaternion (4,) (the project's convention)."""
         w, x, y, z = np.asarray(wxyz, dtype=float)
         rotation = pin.Quaternion(w, x, y, z).normalized().matrix()
-        self.target = pin.SE3(rotation, np.asarray(position, dtype=float))
+        self.set_target(pin.SE3(rotation, np.asarray(position, dtype=float)))
 
     def evaluate(self, robot: RobotModel, error: np.ndarray, jacobian: np.ndarray) -> None:
-        """Write ``e`` (6,) and ``J`` (6, nv) at the configuration of the last ``robot.update(q)``."""
-        placement = robot.frame_placement(self.frame)
-        rotation, target_rotation = placement.rotation, self.target.rotation
-        relative = target_rotation.T @ rotation
-        frame_jacobian = robot.frame_jacobian(self.frame)
-        error[:3] = placement.translation - self.target.translation
-        error[3:] = target_rotation @ pin.log3(relative)
-        jacobian[:3] = frame_jacobian[:3]
-        jacobian[3:] = (target_rotation @ pin.Jlog3(relative) @ rotation.T) @ frame_jacobian[3:]
+        """Write ``e`` (6,) and ``J`` (6, nv) at the configuration of the last ``robot.update(q)``.
+
+        Uses ``Rᵀ J_ω`` = the angular rows of the ``LOCAL`` frame Jacobian (the body rate), so
+        ``J_rot = (R* Jlog3(E)) J_ω,local``.
+        """
+        model, data = robot.model, robot.data
+        frame_id = self._frame_ids.get(id(model))
+        if frame_id is None:
+            frame_id = self._frame_ids[id(model)] = robot.frame_id(self.frame)
+        placement = data.oMf[frame_id]
+        target_rotation = self._target_rotation
+        relative = target_rotation.T @ placement.rotation
+        error[:3] = placement.translation - self._target_translation
+        np.matmul(target_rotation, pin.log3(relative), out=error[3:])
+        jacobian[:3] = pin.getFrameJacobian(model, data, frame_id, _WORLD_ALIGNED)[:3]
+        body_rate = pin.getFrameJacobian(model, data, frame_id, _LOCAL)[3:]
+        np.matmul(target_rotation @ pin.Jlog3(relative), body_rate, out=jacobian[3:])
 
     def residual(self, robot: RobotModel) -> np.ndarray:
         """``e`` (6,) at the last ``robot.update(q)`` (allocating; for inspection and tests)."""

@@ -46,8 +46,7 @@ def test_frame_task_jacobian_matches_finite_differences(ik_robot, seed, link):
     task = FrameTask(link, 1.0, 1.0)
     task.set_target(pin.SE3(pin.exp3(rng.uniform(-2, 2, 3)), rng.standard_normal(3)))
     ik_robot.update(q)
-    error, jacobian = np.zeros(6), np.zeros((6, ik_robot.nv))
-    task.evaluate(ik_robot, error, jacobian)
+    _, jacobian = task.linearize(ik_robot)
     h = 1e-6
     numeric = np.zeros_like(jacobian)
     for i in range(ik_robot.nv):

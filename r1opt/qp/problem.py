@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from r1opt.kinematics import RobotModel
-from r1opt.qp.tasks import TASK_ROWS, FrameTask
+from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch
 
 
 @dataclass
@@ -83,13 +83,11 @@ class TaskStack:
         self.error = np.zeros(rows)
         self.weights = np.zeros(rows)
         self.all_rows = slice(0, rows)
+        self._batch = FrameTaskBatch(self.tasks, nv)
 
     def evaluate(self, robot: RobotModel) -> None:
         """Residuals, Jacobians and current weights of every task (after ``robot.update(q)``)."""
-        for i, task in enumerate(self.tasks):
-            rows = slice(TASK_ROWS * i, TASK_ROWS * (i + 1))
-            task.evaluate(robot, self.error[rows], self.jacobian[rows])
-            self.weights[rows] = task.weights
+        self._batch.evaluate(robot, self.error, self.jacobian, self.weights)
 
     def rows(self, block: slice, free: np.ndarray | None) -> TaskRows:
         """Positive-weight rows of a block, columns restricted to the ``free`` coordinate indices."""

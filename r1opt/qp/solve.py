@@ -111,7 +111,6 @@ class IKSolver:
         free_index = None if free is None or free.all() else np.flatnonzero(free)
         q = np.array(q, dtype=float)
         errors = self._evaluate(stack, q)
-        task_errors = stack.task_errors()
         statuses: list[str] = []
         fallbacks, iterations, converged = 0, 0, False
         dq = np.zeros(robot.nv)
@@ -129,16 +128,16 @@ class IKSolver:
                 dq[free_index] = step.dq
             q_next, errors_next, verdict = self._backtrack(stack, q, errors, dq)
             if verdict == _WORSE:
-                robot.update(q)
+                self._evaluate(stack, q)  # back to q: robot data and task rows
                 converged = True
                 break
-            q, errors, task_errors = q_next, errors_next, stack.task_errors()
+            q, errors = q_next, errors_next
             if verdict == _STALLED:
                 converged = True
                 break
         return IKResult(
             q=q, iterations=iterations, converged=converged, statuses=tuple(statuses), fallbacks=fallbacks,
-            task_names=tuple(task.frame for task in stack.tasks), task_errors=task_errors, level_errors=errors,
+            task_names=tuple(task.frame for task in stack.tasks), task_errors=stack.task_errors(), level_errors=errors,
         )
 
 

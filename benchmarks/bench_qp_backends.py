@@ -25,11 +25,12 @@ import platform
 import time
 import warnings
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core: BLAS threads only slow 21×21 products down
+import numpy as np  # noqa: E402
 
-from r1opt.config import load_config
-from r1opt.kinematics import RobotModel
-from r1opt.qp import BACKENDS, FrameTask, IKSolver, StepSolver, TaskStack, make_backend
+from r1opt.config import load_config  # noqa: E402
+from r1opt.kinematics import RobotModel  # noqa: E402
+from r1opt.qp import BACKENDS, FrameTask, IKSolver, StepSolver, TaskStack, make_backend  # noqa: E402
 
 NV = 21
 LINKS = (

@@ -3,12 +3,16 @@ poses in both modes, limits, the coordinate mask, runtime weight switches and QP
 
 from __future__ import annotations
 
+import tomllib
+
 import numpy as np
 import pinocchio as pin
 import pytest
+import tomli_w
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
 from r1opt.qp import FrameTask, IKSolver, QPSolution, coordinate_mask, solve_ik
 
@@ -181,3 +185,31 @@ def test_qp_failure_falls_back_and_is_counted(cfg, ik_robot, mode):
     assert result.level_errors.sum() < solve_ik(ik_robot, start, [tasks[:2], tasks[2:]], solver.config, free=None).level_errors.sum() * 10
     lower, upper = ik_robot.position_limits()
     assert np.all(result.q >= lower) and np.all(result.q <= upper)
+
+
+def test_bad_inputs_raise_clear_errors(cfg, ik_robot):
+    task = FrameTask("left_arm_link7", 1.0, 1.0)
+    solver = IKSolver(ik_robot, cfg.qp)
+    with pytest.raises(ValueError, match="q must be 21 finite"):
+        solver.solve(np.full(21, np.nan), [[task]])
+    with pytest.raises(ValueError, match="free must be a boolean mask"):
+        solver.solve(ik_robot.neutral(), [[task]], free=np.ones(20, dtype=bool))
+    with pytest.raises(ValueError, match="no tasks"):
+        solver.solve(ik_robot.neutral(), [[]])
+
+
+def test_an_empty_mask_leaves_q_unchanged(cfg, ik_robot):
+    q = _random_q(ik_robot, np.random.default_rng(8), 0.3)
+    task = FrameTask("left_arm_link7", 1.0, 1.0)
+    result = IKSolver(ik_robot, cfg.qp).solve(q, [[task]], free=np.zeros(ik_robot.nv, dtype=bool))
+    np.testing.assert_array_equal(result.q, q)
+    assert result.iterations == 0
+
+
+def test_qp_config_is_validated(tmp_path):
+    data = tomllib.loads(DEFAULT_CONFIG.read_text())
+    data["qp"]["mode"] = "lexicographic"
+    path = tmp_path / "bad.toml"
+    path.write_text(tomli_w.dumps(data))
+    with pytest.raises(ConfigError, match=r"bad\.toml.*qp\.mode"):
+        load_config(path)

@@ -107,10 +107,16 @@ class IKSolver:
         the others keep their value in ``q``.
         """
         robot, config = self.robot, self.config
+        q = np.array(q, dtype=float)
+        if q.shape != (robot.nq,) or not np.isfinite(q).all():
+            raise ValueError(f"solve_ik: q must be {robot.nq} finite numbers, got shape {q.shape}: {q}")
+        if free is not None and (free.shape != (robot.nv,) or free.dtype != bool):
+            raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), got {free.dtype} {free.shape}")
         stack = self._stack(levels)
         free_index = None if free is None or free.all() else np.flatnonzero(free)
-        q = np.array(q, dtype=float)
         errors = self._evaluate(stack, q)
+        if free_index is not None and free_index.size == 0:  # nothing may move
+            return IKResult(q, 0, True, (), 0, tuple(task.frame for task in stack.tasks), stack.task_errors(), errors)
         statuses: list[str] = []
         fallbacks, iterations, converged = 0, 0, False
         dq = np.zeros(robot.nv)

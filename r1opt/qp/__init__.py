@@ -30,7 +30,9 @@ name in :data:`QPSOLVERS_BACKENDS`; :data:`BACKENDS` lists every valid name. A Q
 raises: its step falls back to damped least squares and :attr:`IKResult.fallbacks` counts it.
 """
 
-from r1opt.qp.backends import BACKENDS, QPSOLVERS_BACKENDS, ProxsuiteBackend, QPSolution, QpsolversBackend, make_backend
+from r1opt.qp.backends import (
+    BACKENDS, QPSOLVERS_BACKENDS, ProxsuiteBackend, QPBackend, QPSolution, QpsolversBackend, make_backend,
+)
 from r1opt.qp.limits import ConfigurationLimit, Limit, VelocityLimit, default_limits, step_bounds
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 from r1opt.qp.solve import IKResult, IKSolver, coordinate_mask, solve_ik
@@ -39,7 +41,7 @@ from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch
 
 __all__ = [
     "BACKENDS", "QPSOLVERS_BACKENDS", "TASK_ROWS",
-    "ConfigurationLimit", "FrameTask", "FrameTaskBatch", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPProblem",
+    "ConfigurationLimit", "FrameTask", "FrameTaskBatch", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPBackend", "QPProblem",
     "QPSolution", "QpsolversBackend", "Step", "StepSolver", "TaskRows", "TaskStack", "VelocityLimit",
     "coordinate_mask", "damped_least_squares", "default_limits", "make_backend", "solve_ik", "step_bounds",
 ]

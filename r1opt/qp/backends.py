@@ -11,7 +11,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Protocol
 
 import numpy as np
 import qpsolvers
@@ -41,6 +41,14 @@ BACKENDS: tuple[str, ...] = (PROXSUITE,) + QPSOLVERS_BACKENDS
 _WARM_STARTABLE = frozenset({"osqp", "proxqp"})
 #: exceptions a backend raises on a problem it cannot solve (turned into a failed QPSolution)
 _SOLVER_FAILURES = (ValueError, ArithmeticError, RuntimeError, qpsolvers.SolverError)
+
+
+class QPBackend(Protocol):
+    """What the step solvers need of a backend."""
+
+    name: str
+
+    def solve(self, problem: QPProblem, slot: int = 0) -> "QPSolution": ...
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@
             s.t.  lb ≤ x ≤ ub,   J_j x = J_j x_j  for every level j < k
 
   solved in the null space of the higher levels: with ``N_k`` an orthonormal basis of
-  ``ker [J_0; …; J_{k−1}]`` (grown level by level from rank-revealing QRs, see :func:`_grow_null_space`; pivots below
-  ``qp.hierarchy_tolerance`` × the largest count as zero) and the projector ``P = N_k N_kᵀ``, the step
+  ``ker [J_0; …; J_{k−1}]`` (grown level by level from rank-revealing QRs, :func:`_grow_null_space`;
+  pivots below ``qp.hierarchy_tolerance`` × the largest count as zero) and the projector ``P = N_k N_kᵀ``, the step
   is ``x = x_{k−1} + P y`` and the level-``k`` QP, in ``y`` (n variables, so one warm-started workspace
   per level whatever the rank, and a projector that varies continuously from frame to frame, unlike
   the basis itself), is::
@@ -43,7 +43,7 @@ import numpy as np
 from scipy.linalg import qr
 
 from r1opt.config import QPConfig
-from r1opt.qp.backends import ProxsuiteBackend, QpsolversBackend
+from r1opt.qp.backends import QPBackend
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 
 _NO_ROWS = np.zeros((0, 0))
@@ -73,7 +73,7 @@ def damped_least_squares(problem: QPProblem) -> np.ndarray:
 class StepSolver:
     """Solves one step in the configured ``qp.mode`` with one backend (whose workspaces it reuses)."""
 
-    def __init__(self, config: QPConfig, backend: ProxsuiteBackend | QpsolversBackend):
+    def __init__(self, config: QPConfig, backend: QPBackend):
         self.config = config
         self.backend = backend
 

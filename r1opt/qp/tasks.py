@@ -65,8 +65,8 @@ class FrameTask:
     def set_target(self, target: pin.SE3) -> None:
         """Target placement of the frame in the world."""
         self.target = pin.SE3(target)
-        self._target_rotation = self.target.rotation.copy()
-        self._target_translation = self.target.translation.copy()
+        self.target_rotation = self.target.rotation.copy()  # (3, 3) R*, as an array
+        self.target_translation = self.target.translation.copy()  # (3,) p*
 
     def set_target_pose(self, position: np.ndarray, wxyz: np.ndarray) -> None:
         """Target from a world position (3,) and a wxyz unit quaternion (4,) (the project's convention)."""
@@ -127,8 +127,8 @@ class FrameTaskBatch:
             placement = placements[frame_id]
             self._rotation[i] = placement.rotation
             self._translation[i] = placement.translation
-            self._target_rotation[i] = task._target_rotation
-            self._target_translation[i] = task._target_translation
+            self._target_rotation[i] = task.target_rotation
+            self._target_translation[i] = task.target_translation
             self._position_rows[i] = pin.getFrameJacobian(model, data, frame_id, _WORLD_ALIGNED)[:3]
             self._body_rate_rows[i] = pin.getFrameJacobian(model, data, frame_id, _LOCAL)[3:]
             if weights is not None:

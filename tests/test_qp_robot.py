@@ -213,3 +213,17 @@ def test_qp_config_is_validated(tmp_path):
     path.write_text(tomli_w.dumps(data))
     with pytest.raises(ConfigError, match=r"bad\.toml.*qp\.mode"):
         load_config(path)
+
+
+def test_weighted_mode_judges_progress_on_the_total_it_minimises(cfg, ik_robot):
+    """Levels only group tasks in weighted mode: a step that trades a little of the first level's error
+    for much of the second's is progress (a lexicographic verdict would refuse it and stop at once)."""
+    q = _random_q(ik_robot, np.random.default_rng(9), 0.3)
+    elbow, wrist = _targets_at(ik_robot, q, ("left_arm_link4", "left_arm_link7"))
+    elbow.set_weights(1.0, 0.0)
+    wrist.set_target(pin.SE3(wrist.target.rotation, wrist.target.translation + np.array([0.0, 0.15, 0.15])))
+    solver = IKSolver(ik_robot, _config(cfg, mode="weighted", damping=1e-3))
+    start = solver.solve(q, [[elbow], [wrist]], free=np.zeros(ik_robot.nv, dtype=bool)).level_errors
+    result = solver.solve(q, [[elbow], [wrist]])
+    assert start[0] == 0.0 and result.level_errors[0] > 1e-4  # the first level gave a little
+    assert np.linalg.norm(result.level_errors) < 0.7 * np.linalg.norm(start)

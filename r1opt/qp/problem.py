@@ -98,9 +98,11 @@ class TaskStack:
             jacobian = jacobian[:, free]
         return TaskRows(jacobian, self.error[block][active], np.sqrt(weights[active]))
 
-    def level_errors(self) -> np.ndarray:
-        """``sqrt(Σ w e²)`` per level (K,)."""
-        weighted_sq = self.weights * self.error**2
+    def level_errors(self, dq: np.ndarray | None = None) -> np.ndarray:
+        """``sqrt(Σ w e²)`` per level (K,); with a step ``dq`` (nv,), the linear model's prediction
+        ``sqrt(Σ w (e + J dq)²)`` after it."""
+        residual = self.error if dq is None else self.error + self.jacobian @ dq
+        weighted_sq = self.weights * residual**2
         return np.sqrt(np.array([weighted_sq[block].sum() for block in self.level_rows]))
 
     def task_errors(self) -> np.ndarray:

@@ -1,14 +1,19 @@
 """Step-and-integrate differential IK: ``q ← q ⊕ Δq`` until the task error stops improving.
 
 Each iteration evaluates every task at ``q`` (one FK pass), solves one step (:mod:`r1opt.qp.step`),
-integrates with ``pinocchio.integrate`` and compares the per-level errors ``ε_k = sqrt(Σ_{i∈k} w_i‖e_i‖²)``
-before and after, lexicographically with tolerance ``δ = qp.convergence_tolerance``: scanning levels
-from the highest priority, the first level whose error changed by more than ``δ`` decides — better:
-keep the step and continue; worse: halve the step and compare again (backtracking, at most
-``qp.backtracking_steps`` halvings; a scaled step stays inside the limit box, which is convex and holds
-``0``), and if still worse undo it and stop; no level changed by more than ``δ``: keep it and stop
-(converged). At most ``qp.max_iterations`` steps. The returned ``q`` is therefore never worse than the
-input in that order.
+integrates with ``pinocchio.integrate`` and compares errors with tolerance ``δ = qp.convergence_tolerance``:
+in weighted mode the total ``sqrt(Σ_i w_i‖e_i‖²)`` the QP minimises; in hierarchical mode the per-level
+errors ``ε_k = sqrt(Σ_{i∈k} w_i‖e_i‖²)`` lexicographically — scanning levels from the highest priority,
+the first level whose error changed by more than ``δ`` decides.
+
+1. The linear model first: if the predicted errors ``sqrt(Σ w‖e + JΔq‖²)`` are not better than the
+   current ones, the step cannot help: stop (converged) without evaluating it.
+2. Then the real errors at ``q ⊕ Δq``: better: keep the step and continue; worse: halve the step and
+   compare again (backtracking, at most ``qp.backtracking_steps`` halvings; a scaled step stays inside
+   the limit box, which is convex and holds ``0``), and if still worse undo it and stop; no level
+   changed by more than ``δ``: keep it and stop (converged).
+
+At most ``qp.max_iterations`` steps. The returned ``q`` is never worse than the input in that order.
 """
 
 from __future__ import annotations
@@ -53,7 +58,11 @@ def coordinate_mask(robot: RobotModel, free: Sequence[str]) -> np.ndarray:
     return np.isin(np.array(names), list(free))
 
 
-def _compare(before: np.ndarray, after: np.ndarray, tolerance: float) -> int:
+def _compare(before: np.ndarray, after: np.ndarray, tolerance: float, lexicographic: bool) -> int:
+    """Verdict on per-level errors: lexicographic (hierarchical mode) or on the total
+    ``sqrt(Σ_k ε_k²)`` that the weighted QP minimises (weighted mode)."""
+    if not lexicographic:
+        before, after = np.linalg.norm(before, keepdims=True), np.linalg.norm(after, keepdims=True)
     change = before - after
     decisive = np.flatnonzero(np.abs(change) > tolerance)
     if decisive.size == 0:
@@ -74,6 +83,7 @@ class IKSolver:
         self.config = config
         self.limits = list(default_limits(robot, config) if limits is None else limits)
         self.step_solver = StepSolver(config, make_backend(config))
+        self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
 
     def _stack(self, levels: Sequence[Sequence[FrameTask]]) -> TaskStack:
@@ -93,7 +103,7 @@ class IKSolver:
         for halving in range(self.config.backtracking_steps + 1):
             q_next = pin.integrate(self.robot.model, q, dq * 0.5**halving)
             errors_next = self._evaluate(stack, q_next)
-            verdict = _compare(errors, errors_next, self.config.convergence_tolerance)
+            verdict = _compare(errors, errors_next, self.config.convergence_tolerance, self._lexicographic)
             if verdict != _WORSE:
                 break
         return q_next, errors_next, verdict
@@ -132,9 +142,14 @@ class IKSolver:
                 dq = step.dq
             else:
                 dq[free_index] = step.dq
+            if _compare(errors, stack.level_errors(dq), config.convergence_tolerance, self._lexicographic) != _BETTER:
+                converged = True
+                break
+            error_at_q = stack.error.copy()
             q_next, errors_next, verdict = self._backtrack(stack, q, errors, dq)
-            if verdict == _WORSE:
-                self._evaluate(stack, q)  # back to q: robot data and task rows
+            if verdict == _WORSE:  # back to q: robot data and residuals (the rows are refilled next call)
+                robot.update(q)
+                stack.error[:] = error_at_q
                 converged = True
                 break
             q, errors = q_next, errors_next

@@ -83,6 +83,7 @@ class TaskStack:
         self.error = np.zeros(rows)
         self.weights = np.zeros(rows)
         self.all_rows = slice(0, rows)
+        self._row_level = np.repeat(np.arange(len(self.level_rows)), [b.stop - b.start for b in self.level_rows])
         self._batch = FrameTaskBatch(self.tasks, nv)
 
     def evaluate(self, robot: RobotModel) -> None:
@@ -103,7 +104,7 @@ class TaskStack:
         ``sqrt(Σ w (e + J dq)²)`` after it."""
         residual = self.error if dq is None else self.error + self.jacobian @ dq
         weighted_sq = self.weights * residual**2
-        return np.sqrt(np.array([weighted_sq[block].sum() for block in self.level_rows]))
+        return np.sqrt(np.bincount(self._row_level, weights=weighted_sq, minlength=len(self.level_rows)))
 
     def task_errors(self) -> np.ndarray:
         """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per task."""

@@ -18,6 +18,7 @@ At most ``qp.max_iterations`` steps. The returned ``q`` is never worse than the 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -60,14 +61,17 @@ def coordinate_mask(robot: RobotModel, free: Sequence[str]) -> np.ndarray:
 
 def _compare(before: np.ndarray, after: np.ndarray, tolerance: float, lexicographic: bool) -> int:
     """Verdict on per-level errors: lexicographic (hierarchical mode) or on the total
-    ``sqrt(Σ_k ε_k²)`` that the weighted QP minimises (weighted mode)."""
-    if not lexicographic:
-        before, after = np.linalg.norm(before, keepdims=True), np.linalg.norm(after, keepdims=True)
-    change = before - after
-    decisive = np.flatnonzero(np.abs(change) > tolerance)
-    if decisive.size == 0:
-        return _STALLED
-    return _BETTER if change[decisive[0]] > 0 else _WORSE
+    ``sqrt(Σ_k ε_k²)`` that the weighted QP minimises (weighted mode). Plain floats: K is tiny."""
+    if lexicographic:
+        pairs = zip(before.tolist(), after.tolist())
+    else:
+        pairs = ((math.hypot(*before.tolist()), math.hypot(*after.tolist())),)
+    for old, new in pairs:
+        if old - new > tolerance:
+            return _BETTER
+        if new - old > tolerance:
+            return _WORSE
+    return _STALLED
 
 
 class IKSolver:

@@ -6,8 +6,9 @@ Per call, the step ``Δq`` solves (paper §3, eq. of the IK objective; DESIGN.md
 
 either in one QP (``qp.mode = "weighted"``) or level by level (``"hierarchical"``: each level is solved
 in the null space of the higher levels' task rows, so it never changes their residual; limits hold at
-every level), then ``q ← q ⊕ Δq`` until the error stops improving (:mod:`r1opt.qp.solve`). Conventions: ``e(q ⊕ Δq) ≈ e + J Δq``, world-frame
-residuals ``e = [p − p*; log3(R R*ᵀ)]`` (see :class:`FrameTask`), ``Δq = v·dt``.
+every level), then ``q ← q ⊕ Δq`` until the error stops improving (:mod:`r1opt.qp.solve`).
+Conventions: ``e(q ⊕ Δq) ≈ e + J Δq``, world-frame residuals ``e = [p − p*; log3(R R*ᵀ)]`` (see
+:class:`FrameTask`), ``Δq = v·dt``.
 
 Use from the retargeter::
 
@@ -19,7 +20,8 @@ Use from the retargeter::
         for link, task in tasks.items():
             task.set_target_pose(position[link], wxyz[link])    # per-frame targets
         result = solver.solve(q, [list(tasks.values())])         # warm start: q of the previous frame
-        tasks["base_link"].set_weights(100.0, 5.0)               # switch to stage-2 weights in place
+        for link, task in tasks.items():
+            task.set_weights(*stage2[link])                      # switch to stage-2 weights in place
         result = solver.solve(result.q, [list(tasks.values())])
         ...
         result = solver.solve(q_blend, [arm_tasks], free=arms)  # arm-only re-IK, base and torso frozen

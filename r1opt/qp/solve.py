@@ -41,7 +41,7 @@ class IKResult:
     """Outcome of one :meth:`IKSolver.solve` call."""
 
     q: np.ndarray  # the new configuration (robot.data are left at this q)
-    iterations: int  # steps taken (an undone step counts)
+    iterations: int  # steps solved (one QP step each; a step undone or not taken counts)
     converged: bool  # stopped because the error stopped improving, not at the iteration cap
     statuses: tuple[str, ...]  # backend status of every QP solved, in order (iteration-major, level-minor)
     fallbacks: int  # QPs that failed and were replaced by a damped least-squares / previous-level step

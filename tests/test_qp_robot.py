@@ -121,7 +121,8 @@ def test_limits_hold_on_targets_beyond_the_joint_limits(cfg, ik_robot, mode):
     assert np.any(np.isclose(q, upper, atol=1e-3))
 
 
-def test_mask_freezes_base_and_torso(cfg, ik_robot):
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+def test_mask_freezes_base_and_torso(cfg, ik_robot, mode):
     rng = np.random.default_rng(4)
     arms = coordinate_mask(ik_robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
     assert arms.sum() == 14 and not arms[:7].any()
@@ -129,7 +130,7 @@ def test_mask_freezes_base_and_torso(cfg, ik_robot):
     start = goal.copy()
     start[arms] = _random_q(ik_robot, rng, 0.0)[arms]
     tasks = _targets_at(ik_robot, goal, ("left_arm_link7", "right_arm_link7"))
-    result = IKSolver(ik_robot, _config(cfg)).solve(start, [tasks], free=arms)
+    result = IKSolver(ik_robot, _config(cfg, mode=mode)).solve(start, [tasks[:1], tasks[1:]], free=arms)
     np.testing.assert_array_equal(result.q[~arms], start[~arms])
     assert result.task_errors[:, 0].max() < 1e-4
 

@@ -54,7 +54,7 @@ class QPConfig(Section):
     mode: Literal["weighted", "hierarchical"]
     damping: float = Field(ge=0.0)  # λ of λ‖Δq‖²
     error_damping: float = Field(ge=0.0)  # μ of the Levenberg–Marquardt term μ·(Σ w‖e‖²)·‖Δq‖²
-    hierarchy_tolerance: float = Field(gt=0.0, lt=1.0)  # relative singular value below which a higher level leaves a direction free
+    hierarchy_tolerance: float = Field(gt=0.0, lt=1.0)  # relative rank cut (QR pivot) below which a higher level leaves a direction free
     limit_gain: float = Field(gt=0.0, le=1.0)  # ConfigurationLimit: fraction of the distance to a bound per step
     dt: float = Field(gt=0.0)  # step duration (s) that turns velocity limits into step bounds
     max_iterations: int = Field(ge=1)  # step-and-integrate iterations per solve_ik call

@@ -79,7 +79,8 @@ class IKSolver:
 
     Keep one instance per sequence: task targets and weights are read at every call, ProxSuite
     workspaces are warm-started from the previous call's step, and the task stack of a given list of
-    levels is allocated once.
+    levels is allocated once. Reuse the same :class:`FrameTask` objects from call to call: stacks are
+    keyed by task identity and kept for the solver's life.
     """
 
     def __init__(self, robot: RobotModel, config: QPConfig, limits: Sequence[Limit] | None = None):

@@ -60,6 +60,7 @@ class QPConfig(Section):
     max_iterations: int = Field(ge=1)  # step-and-integrate iterations per solve_ik call
     convergence_tolerance: float = Field(ge=0.0)  # stop once no level's error improves by more than this
     backtracking_steps: int = Field(ge=0)  # step halvings tried when a full step makes the error worse
+    unconstrained_first: bool  # weighted mode: take −H⁻¹g when it satisfies the box, call the backend otherwise
     solver_eps: float = Field(gt=0.0)  # absolute accuracy asked of every QP backend
     solver_max_iter: int = Field(ge=1)  # iteration cap passed to the backends that have one
 
@@ -226,6 +227,18 @@ class YawSafeguardConfig(Section):
     max_pelvis_tilt: float = Field(ge=0.0)  # rad: beyond this pelvis tilt headings are undefined; no correction
 
 
+class PostureConfig(Section):
+    """``[retarget.posture]``: joint-space regularisation in the lowest priority level (not in the paper).
+
+    ``torso_weight`` pulls torso joints 1–3 toward upright (their null space under the frame tasks is two-
+    dimensional and otherwise drifts), ``smoothness_weight`` pulls every body joint toward the previous
+    frame's solution. QP weights per rad², on the scale of the (squared-cost) task weights.
+    """
+
+    torso_weight: float = Field(ge=0.0)
+    smoothness_weight: float = Field(ge=0.0)
+
+
 class RetargetConfig(Section):
     """``[retarget]``: the per-sequence algorithm (paper Algorithm 1) and its task tables."""
 
@@ -239,6 +252,7 @@ class RetargetConfig(Section):
     tasks: list[TaskConfig] = Field(min_length=1)
     squat: SquatConfig
     yaw: YawSafeguardConfig
+    posture: PostureConfig
 
 
 class EvalConfig(Section):

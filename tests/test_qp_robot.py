@@ -9,12 +9,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import tomli_w
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
-from r1opt.qp import FrameTask, IKSolver, QPSolution, coordinate_mask, solve_ik
+from r1opt.qp import FrameTask, IKSolver, PostureTask, QPSolution, coordinate_mask, solve_ik
 
 LINKS = ("base_link", "torso_link4", "left_arm_link4", "left_arm_link7", "right_arm_link7")
 SEEDS = st.integers(0, 2**32 - 1)
@@ -50,7 +50,8 @@ def test_frame_task_jacobian_matches_finite_differences(ik_robot, seed, link):
     task = FrameTask(link, 1.0, 1.0)
     task.set_target(pin.SE3(pin.exp3(rng.uniform(-2, 2, 3)), rng.standard_normal(3)))
     ik_robot.update(q)
-    _, jacobian = task.linearize(ik_robot)
+    error, jacobian = task.linearize(ik_robot)
+    assume(np.linalg.norm(error[3:]) < 3.0)  # log3 is not differentiable at an angle of π
     h = 1e-6
     numeric = np.zeros_like(jacobian)
     for i in range(ik_robot.nv):
@@ -228,3 +229,29 @@ def test_weighted_mode_judges_progress_on_the_total_it_minimises(cfg, ik_robot):
     result = solver.solve(q, [[elbow], [wrist]])
     assert start[0] == 0.0 and result.level_errors[0] > 1e-4  # the first level gave a little
     assert np.linalg.norm(result.level_errors) < 0.7 * np.linalg.norm(start)
+
+
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+def test_posture_task_holds_the_redundant_torso(cfg, ik_robot, mode):
+    """Only the chest orientation is asked for: the torso's pitch null space follows the posture."""
+    q = ik_robot.neutral()
+    ik_robot.update(q)
+    chest = FrameTask("torso_link4", 0.0, 1.0)
+    chest.set_target(pin.SE3(pin.exp3(np.array([0.0, 0.3, 0.0])), np.zeros(3)))  # pitch the chest 0.3 rad
+    reference = ik_robot.neutral()
+    reference[3:6] = [0.5, -0.4, -0.2]  # a fold that pitches the chest by 0.5 − 0.4 + 0.2 = 0.3 rad
+    weights = np.zeros(ik_robot.nv)
+    weights[3:6] = 1e-3
+    posture = PostureTask(weights, reference)
+    config = _config(cfg, mode=mode)
+    result = solve_ik(ik_robot, q, [[chest, posture]], config)
+    assert result.task_errors[0, 1] < 1e-3
+    np.testing.assert_allclose(result.q[3:6], reference[3:6], atol=0.02)
+    free = solve_ik(ik_robot, q, [[chest]], config)  # without it: the minimum-norm fold, not the reference
+    assert np.abs(free.q[3:6] - reference[3:6]).max() > 0.1
+
+
+def test_posture_task_only_in_the_last_level(cfg, ik_robot):
+    posture = PostureTask(np.ones(ik_robot.nv), ik_robot.neutral())
+    with pytest.raises(ValueError, match="PostureTasks in the last level only"):
+        solve_ik(ik_robot, ik_robot.neutral(), [[posture], [FrameTask("base_link", 1.0, 1.0)]], _config(cfg, mode="hierarchical"))

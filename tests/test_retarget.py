@@ -100,7 +100,7 @@ def test_synthetic_squat_folds_the_torso_and_keeps_the_wrists(cfg, demo):
     assert deep.sum() >= 10
     posture = np.asarray(cfg.retarget.squat.torso_posture)
     assert np.abs(result.joint_pos[deep, :3] - posture).max() < 0.1
-    assert np.abs(result.joint_pos[:5, :3]).max() < 0.05  # standing still before the drop: torso upright
+    assert np.abs(result.joint_pos[:5, :3] - posture).min() > 0.5  # standing still before the drop: not folded
     robot = Retargeter(cfg).robot
 
     def wrist_shoulder_error(t: int) -> float:

@@ -44,6 +44,7 @@ class RobotModel:
         self.urdf = urdf
         self.wheel_radius = wheel_radius
         self._frame_ids: dict[str, int] = {}
+        self.updated_q: np.ndarray | None = None  # the configuration of the last update()
         self._wheel_frames = [self.frame_id(name) for name in WHEEL_LINKS] if self.has_wheels else []
 
     # ----- construction -------------------------------------------------------------------
@@ -161,6 +162,7 @@ class RobotModel:
         """FK, frame placements and joint Jacobians at ``q`` (one pass; Jacobian queries are then cheap)."""
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
+        self.updated_q = np.array(q, dtype=float)
 
     def frame_placement(self, name: str) -> pin.SE3:
         """World placement of a frame (after :meth:`update`)."""

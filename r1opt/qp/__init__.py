@@ -39,11 +39,11 @@ from r1opt.qp.limits import ConfigurationLimit, Limit, VelocityLimit, default_li
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 from r1opt.qp.solve import IKResult, IKSolver, coordinate_mask, solve_ik
 from r1opt.qp.step import Step, StepSolver, damped_least_squares
-from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch
+from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask
 
 __all__ = [
     "BACKENDS", "QPSOLVERS_BACKENDS", "TASK_ROWS",
-    "ConfigurationLimit", "FrameTask", "FrameTaskBatch", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPBackend", "QPProblem",
+    "ConfigurationLimit", "FrameTask", "FrameTaskBatch", "PostureTask", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPBackend", "QPProblem",
     "QPSolution", "QpsolversBackend", "Step", "StepSolver", "TaskRows", "TaskStack", "VelocityLimit",
     "coordinate_mask", "damped_least_squares", "default_limits", "make_backend", "solve_ik", "step_bounds",
 ]

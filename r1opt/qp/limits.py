@@ -62,6 +62,9 @@ def step_bounds(limits: Sequence[Limit], q: np.ndarray, nv: int) -> tuple[np.nda
     """Intersection ``max_i lo_i ≤ Δq ≤ min_i hi_i``. Where it is empty (a ``q`` outside its position
     bounds by more than one velocity-limited step can fix) both bounds become the one nearer zero, so the
     box stays feasible and the step moves back as fast as the velocity limit allows."""
+    if len(limits) == 1:
+        lower, upper = limits[0].bounds(q)
+        return lower, upper
     lower, upper = np.full(nv, -np.inf), np.full(nv, np.inf)
     for limit in limits:
         lo, hi = limit.bounds(q)

@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from r1opt.kinematics import RobotModel
-from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch
+from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask
 
 
 @dataclass
@@ -66,38 +66,84 @@ class TaskRows:
 
 
 class TaskStack:
-    """Every task of every level in one preallocated ``(6T, nv)`` Jacobian and ``(6T,)`` residual.
+    """Every task of every level in one preallocated Jacobian and residual.
 
-    Level ``k`` is the contiguous row block :attr:`level_rows[k] <level_rows>`; tasks keep their order.
-    :meth:`evaluate` refills the buffers in place from the robot's current kinematics.
+    Rows: the frame tasks of every level in order (6 each), then the posture tasks (``nv`` each), which
+    may only sit in the last level, so that level ``k`` is the contiguous row block
+    :attr:`level_rows[k] <level_rows>`. :meth:`evaluate` refills the buffers in place.
     """
 
-    def __init__(self, levels: Sequence[Sequence[FrameTask]], nv: int):
-        self.tasks: tuple[FrameTask, ...] = tuple(task for level in levels for task in level)
+    def __init__(self, levels: Sequence[Sequence[FrameTask | PostureTask]], nv: int):
+        frames = [[t for t in level if isinstance(t, FrameTask)] for level in levels]
+        self.tasks: tuple[FrameTask, ...] = tuple(task for level in frames for task in level)
+        self.postures: tuple[PostureTask, ...] = tuple(t for t in levels[-1] if isinstance(t, PostureTask)) if levels else ()
         if not self.tasks:
             raise ValueError("solve_ik: no tasks given (levels must hold at least one FrameTask)")
-        sizes = np.cumsum([0] + [len(level) for level in levels]) * TASK_ROWS
-        self.level_rows: tuple[slice, ...] = tuple(slice(a, b) for a, b in zip(sizes[:-1], sizes[1:]))
-        rows = TASK_ROWS * len(self.tasks)
+        misplaced = [t for level in levels[:-1] for t in level if not isinstance(t, FrameTask)]
+        unknown = [t for t in levels[-1] if not isinstance(t, (FrameTask, PostureTask))]
+        if misplaced or unknown:
+            raise ValueError(f"solve_ik: levels hold FrameTasks, and PostureTasks in the last level only; got {misplaced + unknown}")
+        sizes = [TASK_ROWS * len(level) for level in frames]
+        sizes[-1] += nv * len(self.postures)
+        bounds = np.cumsum([0] + sizes)
+        self.level_rows: tuple[slice, ...] = tuple(slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]))
+        rows = int(bounds[-1])
         self.jacobian = np.zeros((rows, nv))
         self.error = np.zeros(rows)
         self.weights = np.zeros(rows)
         self.all_rows = slice(0, rows)
-        self._row_level = np.repeat(np.arange(len(self.level_rows)), [b.stop - b.start for b in self.level_rows])
+        self._frame_rows = slice(0, TASK_ROWS * len(self.tasks))
+        self._posture_rows = [slice(self._frame_rows.stop + nv * i, self._frame_rows.stop + nv * (i + 1)) for i in range(len(self.postures))]
+        for block in self._posture_rows:
+            self.jacobian[block] = np.eye(nv)
+        self._row_level = np.repeat(np.arange(len(self.level_rows)), sizes)
         self._batch = FrameTaskBatch(self.tasks, nv)
+        self.evaluated_q: np.ndarray | None = None  # configuration the rows were last evaluated at
+        self._targets_seen: tuple[int, ...] = ()
+        self._active: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+    def refresh(self) -> None:
+        """Read every task's current weights and targets; forget the evaluation if a target moved."""
+        self._active: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        self._batch.read_weights(self.weights[self._frame_rows])
+        for posture, block in zip(self.postures, self._posture_rows):
+            self.weights[block] = posture.weights
+            if self.evaluated_q is not None:  # the reference may have moved: e = q − q*
+                np.subtract(self.evaluated_q, posture.reference, out=self.error[block])
+        versions = tuple(task.target_version for task in self.tasks)
+        if versions != self._targets_seen:
+            self._targets_seen = versions
+            self._batch.read_targets()
+            self.evaluated_q = None
 
-    def evaluate(self, robot: RobotModel) -> None:
-        """Residuals, Jacobians and current weights of every task (after ``robot.update(q)``)."""
-        self._batch.evaluate(robot, self.error, self.jacobian, self.weights)
+    def evaluate(self, robot: RobotModel, q: np.ndarray) -> None:
+        """Residuals and Jacobians of every task at ``q`` (``robot.update(q)`` must have run)."""
+        self._batch.evaluate(robot, self.error[self._frame_rows], self.jacobian[self._frame_rows])
+        for posture, block in zip(self.postures, self._posture_rows):
+            np.subtract(q, posture.reference, out=self.error[block])
+        self.evaluated_q = q
+
+    def is_evaluated_at(self, robot: RobotModel, q: np.ndarray) -> bool:
+        """The rows hold ``q``'s residuals and Jacobians, and the robot's kinematics are at ``q`` too."""
+        return (self.evaluated_q is not None and np.array_equal(self.evaluated_q, q)
+                and robot.updated_q is not None and np.array_equal(robot.updated_q, q))
 
     def rows(self, block: slice, free: np.ndarray | None) -> TaskRows:
         """Positive-weight rows of a block, columns restricted to the ``free`` coordinate indices."""
-        weights = self.weights[block]
-        active = np.flatnonzero(weights > 0.0)
-        jacobian = self.jacobian[block][active]
+        active, sqrt_weight = self._active_rows(block)
+        jacobian = self.jacobian[active]
         if free is not None:
             jacobian = jacobian[:, free]
-        return TaskRows(jacobian, self.error[block][active], np.sqrt(weights[active]))
+        return TaskRows(jacobian, self.error[active], sqrt_weight)
+
+    def _active_rows(self, block: slice) -> tuple[np.ndarray, np.ndarray]:
+        """Indices (into the whole stack) of the block's positive-weight rows and their √w, cached until
+        :meth:`refresh` reads new weights."""
+        cached = self._active.get((block.start, block.stop))
+        if cached is None:
+            weights = self.weights[block]
+            local = np.flatnonzero(weights > 0.0)
+            cached = self._active[(block.start, block.stop)] = (local + block.start, np.sqrt(weights[local]))
+        return cached
 
     def level_errors(self, dq: np.ndarray | None = None) -> np.ndarray:
         """``sqrt(Σ w e²)`` per level (K,); with a step ``dq`` (nv,), the linear model's prediction
@@ -108,5 +154,5 @@ class TaskStack:
 
     def task_errors(self) -> np.ndarray:
         """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per task."""
-        per_task = self.error.reshape(-1, 2, 3)
+        per_task = self.error[self._frame_rows].reshape(-1, 2, 3)
         return np.linalg.norm(per_task, axis=2)

@@ -100,7 +100,7 @@ class IKSolver:
 
     def _evaluate(self, stack: TaskStack, q: np.ndarray) -> np.ndarray:
         self.robot.update(q)
-        stack.evaluate(self.robot)
+        stack.evaluate(self.robot, q)
         return stack.level_errors()
 
     def _backtrack(self, stack: TaskStack, q: np.ndarray, errors: np.ndarray, dq: np.ndarray):
@@ -129,7 +129,9 @@ class IKSolver:
             raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), got {free.dtype} {free.shape}")
         stack = self._stack(levels)
         free_index = None if free is None or free.all() else np.flatnonzero(free)
-        errors = self._evaluate(stack, q)
+        stack.refresh()
+        # the same q with the same targets (e.g. the next task table): reuse the rows, re-weighted
+        errors = stack.level_errors() if stack.is_evaluated_at(robot, q) else self._evaluate(stack, q)
         if free_index is not None and free_index.size == 0:  # nothing may move
             return IKResult(q, 0, True, (), 0, tuple(task.frame for task in stack.tasks), stack.task_errors(), errors)
         statuses: list[str] = []
@@ -155,6 +157,7 @@ class IKSolver:
             if verdict == _WORSE:  # back to q: robot data and residuals (the rows are refilled next call)
                 robot.update(q)
                 stack.error[:] = error_at_q
+                stack.evaluated_q = None
                 converged = True
                 break
             q, errors = q_next, errors_next

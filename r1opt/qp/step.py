@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import qr
+from scipy.linalg.lapack import dposv
 
 from r1opt.config import QPConfig
 from r1opt.qp.backends import QPBackend
@@ -57,6 +58,21 @@ class Step:
     dq: np.ndarray
     statuses: tuple[str, ...]
     fallbacks: int
+
+
+#: status of a step whose unconstrained minimiser already satisfied the box (no backend called)
+UNCONSTRAINED = "unconstrained"
+
+
+def unconstrained_minimizer(H: np.ndarray, g: np.ndarray) -> np.ndarray | None:
+    """``x = −H⁻¹ g`` by Cholesky (LAPACK ``dposv``), or None if ``H`` is not positive definite.
+
+    For ``min ½ xᵀHx + gᵀx`` s.t. a box, with ``H ≻ 0``, this ``x`` *is* the QP's solution whenever it
+    lies in the box (the constraints are then inactive at the unconstrained optimum), so the backend
+    need only be called when it does not.
+    """
+    _, x, info = dposv(H, -g)
+    return x if info == 0 and np.isfinite(x).all() else None
 
 
 def damped_least_squares(problem: QPProblem) -> np.ndarray:
@@ -89,6 +105,10 @@ class StepSolver:
     def _weighted(self, stack: TaskStack, lower, upper, free) -> Step:
         rows = stack.rows(stack.all_rows, free)
         H, g = rows.objective(self._damping(rows))
+        if self.config.unconstrained_first:
+            x = unconstrained_minimizer(H, g)
+            if x is not None and (x >= lower).all() and (x <= upper).all():
+                return Step(x, (UNCONSTRAINED,), 0)
         problem = QPProblem(H, g, _NO_ROWS.reshape(0, g.shape[0]), _NO_BOUNDS, _NO_BOUNDS, lower, upper)
         solution = self.backend.solve(problem, slot=0)
         if solution.ok:

@@ -7,6 +7,7 @@ Convention (the one every task and limit of :mod:`r1opt.qp` uses): the QP variab
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Sequence
 
@@ -17,6 +18,7 @@ from r1opt.kinematics import RobotModel
 
 #: rows a frame task contributes: 3 position, then 3 orientation
 TASK_ROWS = 6
+_TARGET_VERSIONS = itertools.count()
 _WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.ReferenceFrame.LOCAL
 
@@ -64,9 +66,18 @@ class FrameTask:
 
     def set_target(self, target: pin.SE3) -> None:
         """Target placement of the frame in the world."""
-        self.target = pin.SE3(target)
-        self.target_rotation = self.target.rotation.copy()  # (3, 3) R*, as an array
-        self.target_translation = self.target.translation.copy()  # (3,) p*
+        self.set_target_arrays(target.rotation, target.translation)
+
+    def set_target_arrays(self, rotation: np.ndarray, translation: np.ndarray) -> None:
+        """Target from a rotation matrix (3, 3) and a world position (3,), without building an SE3."""
+        self.target_rotation = np.array(rotation, dtype=float)  # (3, 3) R*
+        self.target_translation = np.array(translation, dtype=float)  # (3,) p*
+        self.target_version = next(_TARGET_VERSIONS)  # a new number for every new target
+
+    @property
+    def target(self) -> pin.SE3:
+        """The target placement as an SE3."""
+        return pin.SE3(self.target_rotation, self.target_translation)
 
     def set_target_pose(self, position: np.ndarray, wxyz: np.ndarray) -> None:
         """Target from a world position (3,) and a wxyz unit quaternion (4,) (the project's convention)."""
@@ -77,7 +88,9 @@ class FrameTask:
     def linearize(self, robot: RobotModel) -> tuple[np.ndarray, np.ndarray]:
         """``(e (6,), J (6, nv))`` at the last ``robot.update(q)`` (allocating; for inspection and tests)."""
         error, jacobian = np.zeros(TASK_ROWS), np.zeros((TASK_ROWS, robot.nv))
-        FrameTaskBatch([self], robot.nv).evaluate(robot, error, jacobian)
+        batch = FrameTaskBatch([self], robot.nv)
+        batch.read_targets()
+        batch.evaluate(robot, error, jacobian)
         return error, jacobian
 
     def residual(self, robot: RobotModel) -> np.ndarray:
@@ -85,17 +98,48 @@ class FrameTask:
         return self.linearize(robot)[0]
 
 
+class PostureTask:
+    """Joint-space regularisation toward a reference configuration, per-coordinate weights ``w`` (nv,)::
+
+        Σ_j w_j (q_j + Δq_j − q*_j)²   =   ‖ √W (I Δq + e) ‖²,   e = q − q*   (for nq = nv models)
+
+    It keeps redundant directions (the torso's three pitch joints, say) where they are when no frame
+    task needs them. A zero weight leaves that coordinate free. Allowed in the lowest level only: it
+    is a preference, never a priority.
+    """
+
+    def __init__(self, weights: np.ndarray, reference: np.ndarray):
+        self.set_weights(weights)
+        self.set_reference(reference)
+
+    def __repr__(self) -> str:
+        return f"PostureTask(weights={self.weights.tolist()})"
+
+    def set_weights(self, weights: np.ndarray) -> None:
+        weights = np.array(weights, dtype=float)
+        if weights.ndim != 1 or not (np.isfinite(weights).all() and (weights >= 0).all()):
+            raise ValueError(f"PostureTask: weights must be a finite, non-negative vector, got {weights}")
+        self.weights = weights
+
+    def set_reference(self, reference: np.ndarray) -> None:
+        """The configuration ``q*`` the coordinates are pulled toward."""
+        reference = np.array(reference, dtype=float)
+        if reference.shape != self.weights.shape or not np.isfinite(reference).all():
+            raise ValueError(f"PostureTask: reference must be {self.weights.shape[0]} finite numbers, got {reference}")
+        self.reference = reference
+
+
 class FrameTaskBatch:
     """Residuals and Jacobians of a fixed list of frame tasks, with every buffer allocated once.
 
-    Per task, from the frame placement ``(p, R)``, its ``LOCAL_WORLD_ALIGNED`` Jacobian
-    ``[ṗ; ω] = [J_p; J_ω] v`` and the angular rows of its ``LOCAL`` Jacobian ``J_b = Rᵀ J_ω`` (the body
-    rate): ``Ṙ = [ω]× R`` is a right perturbation of ``E = R*ᵀ R`` by ``Rᵀω``, and Pinocchio's
-    ``Jlog3(E)`` is ``∂ log3(E exp(δ)) / ∂δ``, so::
+    Per task, from the frame placement ``(p, R)`` and its ``LOCAL`` Jacobian ``[Rᵀṗ; Rᵀω] = [J_l; J_b] v``
+    (``J_b`` the body rate): ``J_p = R J_l`` is the world-frame position Jacobian, and ``Ṙ = [ω]× R`` is a
+    right perturbation of ``E = R*ᵀ R`` by the body rate, while Pinocchio's ``Jlog3(E)`` is
+    ``∂ log3(E exp(δ)) / ∂δ``, so::
 
-        e = [ p − p* ;  R* log3(E) ]        J = [ J_p ;  R* Jlog3(E) J_b ]
+        e = [ p − p* ;  R* log3(E) ]        J = [ R J_l ;  R* Jlog3(E) J_b ]
 
-    Pinocchio answers the per-frame queries (placements, Jacobians, ``log3``, ``Jlog3``); the products
+    Pinocchio answers the per-frame queries (placement, one Jacobian, ``log3``, ``Jlog3``); the products
     run batched over the tasks. Targets and weights are read from the tasks at every call.
     """
 
@@ -104,12 +148,7 @@ class FrameTaskBatch:
         count = len(self.tasks)
         self._target_rotation = np.zeros((count, 3, 3))
         self._target_translation = np.zeros((count, 3))
-        self._rotation = np.zeros((count, 3, 3))
-        self._translation = np.zeros((count, 3))
-        self._position_rows = np.zeros((count, 3, nv))
-        self._body_rate_rows = np.zeros((count, 3, nv))
-        self._log = np.zeros((count, 3, 1))
-        self._jlog = np.zeros((count, 3, 3))
+        self._target_rotation_t = np.zeros((count, 3, 3))
         self._frame_ids: dict[int, list[int]] = {}  # per robot model (by id), resolved once
 
     def _ids(self, robot: RobotModel) -> list[int]:
@@ -118,28 +157,32 @@ class FrameTaskBatch:
             ids = self._frame_ids[id(robot.model)] = [robot.frame_id(task.frame) for task in self.tasks]
         return ids
 
-    def evaluate(self, robot: RobotModel, error: np.ndarray, jacobian: np.ndarray, weights: np.ndarray | None = None) -> None:
-        """Write ``e`` (6T,) and ``J`` (6T, nv) (and the row weights (6T,) if given) at the last
-        ``robot.update(q)``, task after task, 3 position rows then 3 orientation rows each."""
-        model, data = robot.model, robot.data
-        placements = data.oMf
-        for i, (task, frame_id) in enumerate(zip(self.tasks, self._ids(robot))):
-            placement = placements[frame_id]
-            self._rotation[i] = placement.rotation
-            self._translation[i] = placement.translation
+    def read_targets(self) -> None:
+        """Copy every task's current target into the batch (call once after targets change)."""
+        for i, task in enumerate(self.tasks):
             self._target_rotation[i] = task.target_rotation
             self._target_translation[i] = task.target_translation
-            self._position_rows[i] = pin.getFrameJacobian(model, data, frame_id, _WORLD_ALIGNED)[:3]
-            self._body_rate_rows[i] = pin.getFrameJacobian(model, data, frame_id, _LOCAL)[3:]
-            if weights is not None:
-                weights[TASK_ROWS * i : TASK_ROWS * (i + 1)] = task.weights
-        relative = np.matmul(self._target_rotation.transpose(0, 2, 1), self._rotation)
-        for i, rotation in enumerate(relative):
-            self._log[i, :, 0] = pin.log3(rotation)
-            self._jlog[i] = pin.Jlog3(rotation)
+        self._target_rotation_t = self._target_rotation.transpose(0, 2, 1).copy()
+
+    def read_weights(self, weights: np.ndarray) -> None:
+        """Every task's current row weights into ``weights`` (6T,)."""
+        for i, task in enumerate(self.tasks):
+            weights[TASK_ROWS * i : TASK_ROWS * (i + 1)] = task.weights
+
+    def evaluate(self, robot: RobotModel, error: np.ndarray, jacobian: np.ndarray) -> None:
+        """Write ``e`` (6T,) and ``J`` (6T, nv) at the last ``robot.update(q)`` (targets as last read by
+        :meth:`read_targets`), task after task, 3 position rows then 3 orientation rows each."""
+        model, data = robot.model, robot.data
+        placements, ids = data.oMf, self._ids(robot)
+        placement = np.array([placements[i].homogeneous for i in ids])  # (T, 4, 4)
+        local = np.array([pin.getFrameJacobian(model, data, i, _LOCAL) for i in ids])  # (T, 6, nv)
+        rotation = placement[:, :3, :3]
+        relative = list(np.matmul(self._target_rotation_t, rotation))
+        log = np.array([pin.log3(E) for E in relative])[:, :, None]  # (T, 3, 1)
+        jlog = np.array([pin.Jlog3(E) for E in relative])  # (T, 3, 3)
         per_task_error = error.reshape(-1, 2, 3)
         per_task_jacobian = jacobian.reshape(-1, 2, 3, jacobian.shape[1])
-        np.subtract(self._translation, self._target_translation, out=per_task_error[:, 0])
-        per_task_error[:, 1] = np.matmul(self._target_rotation, self._log)[:, :, 0]
-        per_task_jacobian[:, 0] = self._position_rows
-        np.matmul(np.matmul(self._target_rotation, self._jlog), self._body_rate_rows, out=per_task_jacobian[:, 1])
+        np.subtract(placement[:, :3, 3], self._target_translation, out=per_task_error[:, 0])
+        per_task_error[:, 1] = np.matmul(self._target_rotation, log)[:, :, 0]
+        np.matmul(rotation, local[:, :3], out=per_task_jacobian[:, 0])
+        np.matmul(np.matmul(self._target_rotation, jlog), local[:, 3:], out=per_task_jacobian[:, 1])

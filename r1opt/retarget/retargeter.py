@@ -34,7 +34,7 @@ from tqdm import tqdm
 from r1opt.config import Config, QPConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
-from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, coordinate_mask
+from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, PostureTask, coordinate_mask
 from r1opt.retarget.squat import SquatGate, blend_torso
 from r1opt.retarget.targets import TargetSequence, build_targets, wxyz_to_xyzw
 
@@ -127,7 +127,9 @@ class Retargeter:
         self.qp = qp or cfg.qp
         self.robot = RobotModel.ik(cfg.robot.urdf)
         self.tasks = {t.link: FrameTask(t.link, *t.stage1) for t in cfg.retarget.tasks}
+        self.posture, self._posture_pull = _posture_task(self.robot, cfg)
         self.levels = _levels(self.tasks, cfg)
+        self.levels[-1].append(self.posture)
         self.arm_level = [[self.tasks[t.link] for t in cfg.retarget.tasks if t.arm]]
         self.arm_mask = coordinate_mask(self.robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
         self.arm_chains = _arm_chains(cfg)
@@ -144,7 +146,7 @@ class Retargeter:
 
     def _set_targets(self, targets: TargetSequence, t: int) -> None:
         for k, link in enumerate(targets.link_names):
-            self.tasks[link].set_target(pin.SE3(targets.rotations[t, k], targets.positions[t, k]))
+            self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
 
     def _set_stage(self, stage: str) -> None:
         """Weights of one task table; with ``weight_semantics = "cost"`` the QP weight is cost²."""
@@ -195,6 +197,7 @@ class Retargeter:
         link_index = {link: k for k, link in enumerate(targets.link_names)}
         for t in tqdm(range(T), disable=not progress, desc="retarget", unit="frame"):
             self._set_targets(targets, t)
+            self.posture.set_reference(self._posture_pull * q)
             start = timer.add("targets_and_gate", start)
             results = []
             for stage in ("stage1", "stage2"):
@@ -214,9 +217,13 @@ class Retargeter:
                 start = timer.add("squat_arm_reik", start)
             q = q.copy()
             yaw_moved[t] = self._yaw_safeguard(q, chest_yaw[t]) if upright[t] else 0.0
-            robot.update(q)
-            for k, link in enumerate(targets.link_names):
-                task_errors[t, k] = _pose_error(robot.frame_placement(link), self.tasks[link].target)
+            if len(results) == 2 and yaw_moved[t] == 0.0:  # q is stage 2's: its errors are final
+                final = dict(zip(results[-1].task_names, results[-1].task_errors))
+                task_errors[t] = [final[link] for link in targets.link_names]
+            else:
+                robot.update(q)
+                for k, link in enumerate(targets.link_names):
+                    task_errors[t, k] = _pose_error(robot.frame_placement(link), self.tasks[link].target)
             iterations[t] = sum(r.iterations for r in results)
             fallbacks[t] = sum(r.fallbacks for r in results)
             if fallbacks[t]:
@@ -230,6 +237,22 @@ class Retargeter:
         solved = TargetSequence(targets.link_names, solved_positions, targets.rotations)
         return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), solved, gate, task_errors,
                               iterations, fallbacks, yaw_moved, timer.seconds)
+
+
+def _posture_task(robot: RobotModel, cfg: Config) -> tuple[PostureTask, np.ndarray]:
+    """Posture regularisation (``[retarget.posture]``): every body joint toward the previous frame with
+    ``smoothness_weight`` w_s, torso joints 1–3 toward upright (0) with ``torso_weight`` w_t too; base free.
+
+    Per coordinate ``w_s (q − q_prev)² + w_t q² = (w_s + w_t)(q − c q_prev)² + const`` with the pull
+    ``c = w_s / (w_s + w_t)``, so one :class:`PostureTask` of weight ``w_s + w_t`` and reference
+    ``c ⊙ q_prev`` carries both. Returns the task and ``c`` (nv,).
+    """
+    posture = cfg.retarget.posture
+    weights = np.zeros(robot.nv)
+    weights[3:] = posture.smoothness_weight
+    weights[TORSO_BLEND] += posture.torso_weight
+    pull = np.divide(np.where(weights > 0, posture.smoothness_weight, 0.0), weights, out=np.zeros(robot.nv), where=weights > 0)
+    return PostureTask(weights, robot.neutral()), pull
 
 
 def _arm_chains(cfg: Config) -> dict[str, list[str]]:

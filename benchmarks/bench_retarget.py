@@ -7,8 +7,9 @@ For each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh
 targets are built once; every solver then runs on exactly those targets from the same start. One table:
 frames/s (wall, one process), per-stage ms per frame, mean task position / rotation error (FK of the
 result against the targets, all task links), max joint-limit violation, QP fallbacks, iterations/frame.
-The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, yaw safeguard); the
-mink row runs GMR's two-table loop only.
+The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, yaw safeguard, posture
+regularisation); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs.
+With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set solve does not settle.
 """
 
 from __future__ import annotations
@@ -71,12 +72,14 @@ def limit_violation(robot: RobotModel, q: np.ndarray) -> float:
     return float(max(0.0, (lower - q).max(), (q - upper).max()))
 
 
-def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str) -> dict:
+def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str, repeat: int) -> dict:
     qp = cfg.qp.model_copy(update={"backend": backend, "mode": mode})
     retargeter = Retargeter(cfg, qp)
-    start = time.perf_counter()
-    result = retargeter.run(motion)
-    seconds = time.perf_counter() - start
+    seconds = float("inf")
+    for _ in range(repeat):  # best of `repeat`: this shared machine's speed varies by up to 2x
+        start = time.perf_counter()
+        result = retargeter.run(motion)
+        seconds = min(seconds, time.perf_counter() - start)
     q = np.c_[result.base_pose, result.joint_pos]
     T = result.num_frames
     return {
@@ -86,10 +89,10 @@ def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str) -> di
     }
 
 
-def bench_mink(cfg: Config, motion: HumanMotion, targets: TargetSequence) -> dict:
-    baseline = MinkRetargeter(cfg)
+def bench_mink(cfg: Config, motion: HumanMotion, targets: TargetSequence, repeat: int) -> dict:
     q0 = Retargeter(cfg).initial_configuration(targets)
-    run = baseline.run(targets, q0)
+    runs = [MinkRetargeter(cfg).run(targets, q0) for _ in range(repeat)]
+    run = min(runs, key=lambda r: r.seconds)
     T = run.q.shape[0]
     return {"solver": "mink + daqp (GMR loop)", "fps": T / run.seconds, "q": run.q, "targets": targets,
             "stages": {"ik (both tables)": 1e3 * run.seconds / T}, "fallbacks": 0, "iterations": float(run.iterations.mean())}
@@ -102,6 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--modes", nargs="+", default=["weighted", "hierarchical"])
     parser.add_argument("--frames", type=int, help="truncate every clip to this many frames")
     parser.add_argument("--no-mink", action="store_true")
+    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs per row")
     parser.add_argument("--markdown", help="also write the table as Markdown here")
     args = parser.parse_args(argv)
     cfg = load_config()
@@ -113,9 +117,9 @@ def main(argv: list[str] | None = None) -> int:
         table.add_column(c)
     rows = []
     for name, motion in clips(args.clips, cfg, args.frames).items():
-        runs = [bench_r1opt(cfg, motion, b, m) for m in args.modes for b in args.backends]
+        runs = [bench_r1opt(cfg, motion, b, m, args.repeat) for m in args.modes for b in args.backends]
         if not args.no_mink:
-            runs.append(bench_mink(cfg, motion, build_targets(motion, cfg.retarget)))
+            runs.append(bench_mink(cfg, motion, build_targets(motion, cfg.retarget), args.repeat))
         for run in runs:
             pos, rot = task_errors(robot, run["q"], run["targets"])
             stages = ", ".join(f"{k} {v:.2f}" for k, v in run["stages"].items())

@@ -60,7 +60,8 @@ class QPConfig(Section):
     max_iterations: int = Field(ge=1)  # step-and-integrate iterations per solve_ik call
     convergence_tolerance: float = Field(ge=0.0)  # stop once no level's error improves by more than this
     backtracking_steps: int = Field(ge=0)  # step halvings tried when a full step makes the error worse
-    unconstrained_first: bool  # weighted mode: take −H⁻¹g when it satisfies the box, call the backend otherwise
+    # weighted mode: rounds of the exact box active-set solve tried before the backend (0 = always the backend)
+    box_active_set_changes: int = Field(ge=0)
     solver_eps: float = Field(gt=0.0)  # absolute accuracy asked of every QP backend
     solver_max_iter: int = Field(ge=1)  # iteration cap passed to the backends that have one
 

@@ -8,6 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from r1opt.qp.step import BOX_ACTIVE_SET, box_active_set
 from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepSolver, TaskStack, make_backend
 
 NV = 21
@@ -28,7 +29,8 @@ def _stack(rng: np.random.Generator, tasks_per_level: tuple[int, ...], zero_weig
 
 
 def _solver(cfg, **changes) -> StepSolver:
-    config = cfg.qp.model_copy(update=changes)
+    """A step solver that always calls its backend (the box active-set shortcut off) unless told otherwise."""
+    config = cfg.qp.model_copy(update={"box_active_set_changes": 0} | changes)
     return StepSolver(config, make_backend(config))
 
 
@@ -170,6 +172,28 @@ def test_every_backend_returns_the_same_solution(cfg, mode):
         np.testing.assert_allclose(dq, reference, atol=1e-6, err_msg=backend)
 
 
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), width=st.floats(0.01, 2.0))
+def test_box_active_set_equals_the_backend(cfg, seed, width):
+    """The exact box active-set step is the QP's solution: ProxSuite's and quadprog's to 1e-7, KKT-optimal."""
+    rng = np.random.default_rng(seed)
+    stack = _stack(rng, (1, 2))
+    lower, upper = _box(rng, width)
+    fast = _solver(cfg, mode="weighted", box_active_set_changes=50).solve(stack, lower, upper, None)
+    assert fast.statuses == (BOX_ACTIVE_SET,)
+    for backend in ("proxsuite", "quadprog"):
+        reference = _solver(cfg, mode="weighted", backend=backend).solve(stack, lower, upper, None).dq
+        np.testing.assert_allclose(fast.dq, reference, atol=1e-7, err_msg=backend)
+    assert (fast.dq >= lower - 1e-12).all() and (fast.dq <= upper + 1e-12).all()
+
+
+def test_box_active_set_gives_up_to_the_backend_when_it_has_not_settled():
+    H, g = np.eye(3), np.array([-5.0, -5.0, -5.0])
+    assert box_active_set(H, g, np.zeros(3), np.ones(3), max_changes=0) is None  # one round is not enough
+    np.testing.assert_allclose(box_active_set(H, g, np.zeros(3), np.ones(3), max_changes=2), np.ones(3))
+    assert box_active_set(-np.eye(3), g, np.zeros(3), np.ones(3), max_changes=5) is None  # not positive definite
+
+
 def test_warm_started_workspace_gives_the_same_answer_as_a_fresh_one(cfg):
     rng = np.random.default_rng(5)
     lower, upper = _box(rng, 0.1)
@@ -197,7 +221,7 @@ def test_failed_qp_falls_back_to_clipped_damped_least_squares(cfg, mode):
     rng = np.random.default_rng(2)
     stack = _stack(rng, (1, 2))
     lower, upper = _box(rng, 0.05)
-    config = cfg.qp.model_copy(update={"mode": mode})
+    config = cfg.qp.model_copy(update={"mode": mode, "box_active_set_changes": 0})  # every QP goes to the backend
     step = StepSolver(config, _FailingBackend()).solve(stack, lower, upper, None)
     assert step.fallbacks == len(step.statuses) >= 1
     assert np.all(step.dq >= lower) and np.all(step.dq <= upper)

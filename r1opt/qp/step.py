@@ -60,19 +60,44 @@ class Step:
     fallbacks: int
 
 
-#: status of a step whose unconstrained minimiser already satisfied the box (no backend called)
-UNCONSTRAINED = "unconstrained"
+#: status of a step solved by :func:`box_active_set` (no backend called)
+BOX_ACTIVE_SET = "box-active-set"
 
 
-def unconstrained_minimizer(H: np.ndarray, g: np.ndarray) -> np.ndarray | None:
-    """``x = −H⁻¹ g`` by Cholesky (LAPACK ``dposv``), or None if ``H`` is not positive definite.
+def box_active_set(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                   max_changes: int) -> np.ndarray | None:
+    """``argmin ½ xᵀHx + gᵀx  s.t.  lower ≤ x ≤ upper`` for ``H ≻ 0`` by a primal active-set method.
 
-    For ``min ½ xᵀHx + gᵀx`` s.t. a box, with ``H ≻ 0``, this ``x`` *is* the QP's solution whenever it
-    lies in the box (the constraints are then inactive at the unconstrained optimum), so the backend
-    need only be called when it does not.
+    Start with every bound free; solve the free block ``H_FF x_F = −(g_F + H_FA x_A)`` (Cholesky, LAPACK
+    ``dposv``) with the active coordinates ``A`` at their bounds; fix the free coordinates that violate a
+    bound, release the active ones whose multiplier has the wrong sign (``λ = −(Hx + g)_i`` must push
+    into the box: ``∇_i ≥ 0`` at a lower bound, ``≤ 0`` at an upper one), and repeat. When no change is
+    needed the KKT conditions hold and ``x`` is the exact solution. Returns None when it has not settled
+    after ``max_changes`` rounds or ``H`` is not positive definite: the caller then asks the backend.
     """
-    _, x, info = dposv(H, -g)
-    return x if info == 0 and np.isfinite(x).all() else None
+    _, x, info = dposv(H, -g)  # round 0: every bound free (most IK steps end here)
+    if info != 0:
+        return None
+    at_lower, at_upper = x < lower, x > upper
+    if not (at_lower.any() or at_upper.any()):
+        return x if np.isfinite(x).all() else None
+    for _ in range(max_changes):
+        active = at_lower | at_upper
+        free = ~active
+        x[at_lower], x[at_upper] = lower[at_lower], upper[at_upper]
+        if free.any():
+            _, x_free, info = dposv(H[np.ix_(free, free)], -(g[free] + H[np.ix_(free, active)] @ x[active]))
+            if info != 0:
+                return None
+            x[free] = x_free
+        gradient = H @ x + g
+        low, high = free & (x < lower), free & (x > upper)
+        release = (at_lower & (gradient < 0)) | (at_upper & (gradient > 0))
+        if not (low.any() or high.any() or release.any()):
+            return x if np.isfinite(x).all() else None
+        at_lower = (at_lower & ~release) | low
+        at_upper = (at_upper & ~release) | high
+    return None
 
 
 def damped_least_squares(problem: QPProblem) -> np.ndarray:
@@ -105,10 +130,10 @@ class StepSolver:
     def _weighted(self, stack: TaskStack, lower, upper, free) -> Step:
         rows = stack.rows(stack.all_rows, free)
         H, g = rows.objective(self._damping(rows))
-        if self.config.unconstrained_first:
-            x = unconstrained_minimizer(H, g)
-            if x is not None and (x >= lower).all() and (x <= upper).all():
-                return Step(x, (UNCONSTRAINED,), 0)
+        if self.config.box_active_set_changes > 0:
+            x = box_active_set(H, g, lower, upper, self.config.box_active_set_changes)
+            if x is not None:
+                return Step(x, (BOX_ACTIVE_SET,), 0)
         problem = QPProblem(H, g, _NO_ROWS.reshape(0, g.shape[0]), _NO_BOUNDS, _NO_BOUNDS, lower, upper)
         solution = self.backend.solve(problem, slot=0)
         if solution.ok:

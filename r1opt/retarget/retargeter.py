@@ -162,6 +162,16 @@ class Retargeter:
             for link in chain:
                 positions[link_index[link]] += shift
 
+    def _errors_against(self, targets: TargetSequence, qs: np.ndarray) -> np.ndarray:
+        """(T, L, 2) position / rotation error of every task link at each frame's ``q`` (FK)."""
+        errors = np.empty((qs.shape[0], len(targets.link_names), 2))
+        for t, q in enumerate(qs):
+            self.robot.update(q)
+            for k, link in enumerate(targets.link_names):
+                errors[t, k] = _pose_error(self.robot.frame_placement(link),
+                                           pin.SE3(targets.rotations[t, k], targets.positions[t, k]))
+        return errors
+
     def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float) -> float:
         """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place)."""
         yaw_cfg = self.cfg.retarget.yaw
@@ -232,9 +242,11 @@ class Retargeter:
             qs[t] = q
             rate_limit.anchor = q if cfg.retarget.frame_velocity_limit else None
             start = timer.add("yaw_and_bookkeeping", start)
-        qs = _output_ema(qs, cfg.retarget.output_ema)
-        timer.add("output_ema", start)
         solved = TargetSequence(targets.link_names, solved_positions, targets.rotations)
+        if cfg.retarget.output_ema < 1.0:  # the saved sequence is the smoothed one: so are its errors
+            qs = _output_ema(qs, cfg.retarget.output_ema)
+            task_errors = self._errors_against(solved, qs)
+        timer.add("output_ema", start)
         return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), solved, gate, task_errors,
                               iterations, fallbacks, yaw_moved, timer.seconds)
 

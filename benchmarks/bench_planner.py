@@ -16,32 +16,24 @@ from __future__ import annotations
 
 import argparse
 import platform
+import sys
 import time
 from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
 
-from r1opt.config import Config, load_config
-from r1opt.human import HumanMotion, load_motion, make_demo_motion
-from r1opt.io import RawMotion, Reference
-from r1opt.kinematics import RobotModel
-from r1opt.planner import plan_reference
-from r1opt.retarget.pipeline import retarget_motion
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from clips import benchmark_clips  # noqa: E402
 
-CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
+from r1opt.config import Config, load_config  # noqa: E402
+from r1opt.io import RawMotion, Reference  # noqa: E402
+from r1opt.kinematics import RobotModel  # noqa: E402
+from r1opt.planner import plan_reference  # noqa: E402
+from r1opt.retarget.pipeline import retarget_motion  # noqa: E402
+
 COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", "decoder µs/frame",
            "TOPP-RA ms", "FK ms", "plan ms", "plan / retarget", "max err m", "rms err m")
-
-
-def clips(names: list[str], cfg: Config) -> dict[str, HumanMotion]:
-    out: dict[str, HumanMotion] = {}
-    if "demo" in names:
-        out["demo"] = make_demo_motion(config=cfg.human)
-    if "cmu" in names and CMU_DIR.is_dir():
-        for path in sorted(CMU_DIR.glob("*.bvh")):
-            out[path.stem] = load_motion(path, cfg.human)
-    return out
 
 
 def with_solver(cfg: Config, solver: str) -> Config:
@@ -83,7 +75,7 @@ def main() -> None:
     robot = RobotModel.full(cfg.robot.urdf)
     solvers = args.solvers or [cfg.planner.mpc.solver]
     rows = []
-    for name, motion in clips(args.clips, cfg).items():
+    for name, motion in benchmark_clips(args.clips, cfg).items():
         start = time.perf_counter()
         raw = retarget_motion(motion, cfg)
         retarget_seconds = time.perf_counter() - start

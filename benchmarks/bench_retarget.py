@@ -27,28 +27,18 @@ from rich.console import Console
 from rich.table import Table
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from clips import benchmark_clips  # noqa: E402
 from mink_baseline import MinkRetargeter  # noqa: E402
 
 from r1opt.config import Config, load_config  # noqa: E402
-from r1opt.human import HumanMotion, make_demo_motion  # noqa: E402
+from r1opt.human import HumanMotion  # noqa: E402
 from r1opt.kinematics import RobotModel  # noqa: E402
 from r1opt.qp import BACKENDS  # noqa: E402
 from r1opt.retarget import Retargeter, TargetSequence, build_targets  # noqa: E402
 
-CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
-
-
 def clips(names: list[str], cfg: Config, frames: int | None) -> dict[str, HumanMotion]:
-    out: dict[str, HumanMotion] = {}
-    if "demo" in names:
-        out["demo"] = make_demo_motion(config=cfg.human)
-    if "cmu" in names and CMU_DIR.is_dir():
-        from r1opt.human import load_motion
-        for path in sorted(CMU_DIR.glob("*.bvh")):
-            out[path.stem] = load_motion(path, cfg.human)
-    if frames:
-        out = {k: _truncate(m, frames) for k, m in out.items()}
-    return out
+    out = benchmark_clips(names, cfg)
+    return {k: _truncate(m, frames) for k, m in out.items()} if frames else out
 
 
 def _truncate(m: HumanMotion, frames: int) -> HumanMotion:

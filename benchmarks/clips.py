@@ -1,0 +1,21 @@
+"""The fixed clips every benchmark runs: the demo clip (our own code) and the CMU BVH clips of ../shared."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from r1opt.config import Config
+from r1opt.human import HumanMotion, load_motion, make_demo_motion
+
+CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
+
+
+def benchmark_clips(names: list[str], cfg: Config) -> dict[str, HumanMotion]:
+    """``"demo"`` and/or ``"cmu"`` (every ``*.bvh`` of ``CMU_DIR``, skipped when it is absent), loaded as the IK sees them."""
+    out: dict[str, HumanMotion] = {}
+    if "demo" in names:
+        out["demo"] = make_demo_motion(config=cfg.human)
+    if "cmu" in names and CMU_DIR.is_dir():
+        for path in sorted(CMU_DIR.glob("*.bvh")):
+            out[path.stem] = load_motion(path, cfg.human)
+    return out

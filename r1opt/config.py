@@ -250,6 +250,7 @@ class RetargetConfig(Section):
     weight_semantics: Literal["cost", "quadratic"]
     frame_velocity_limit: bool  # bound |q_t − q_{t−1}| ≤ v_max / fps inside the IK (else TOPP-RA re-times later)
     output_ema: float = Field(gt=0.0, le=1.0)  # weight of the new frame in the optional EMA of the saved sequence (1 = off)
+    first_frame_rounds: int = Field(ge=1)  # frame 0 (from the neutral pose): solve calls per stage until converged
     tasks: list[TaskConfig] = Field(min_length=1)
     squat: SquatConfig
     yaw: YawSafeguardConfig

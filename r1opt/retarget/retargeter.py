@@ -212,8 +212,12 @@ class Retargeter:
             results = []
             for stage in ("stage1", "stage2"):
                 self._set_stage(stage)
-                results.append(solver.solve(q, self.levels))
-                q = results[-1].q
+                # frame 0 starts from the neutral pose, far from its solution: more rounds until converged
+                for _ in range(cfg.retarget.first_frame_rounds if t == 0 else 1):
+                    results.append(solver.solve(q, self.levels))
+                    q = results[-1].q
+                    if results[-1].converged:
+                        break
                 start = timer.add(f"ik_{stage}", start)
             if gate.override[t] > 0.0:
                 q = q.copy()
@@ -227,7 +231,7 @@ class Retargeter:
                 start = timer.add("squat_arm_reik", start)
             q = q.copy()
             yaw_moved[t] = self._yaw_safeguard(q, chest_yaw[t]) if upright[t] else 0.0
-            if len(results) == 2 and yaw_moved[t] == 0.0:  # q is stage 2's: its errors are final
+            if gate.override[t] == 0.0 and yaw_moved[t] == 0.0:  # q is stage 2's: its errors are final
                 final = dict(zip(results[-1].task_names, results[-1].task_errors))
                 task_errors[t] = [final[link] for link in targets.link_names]
             else:

@@ -175,15 +175,16 @@ def test_every_backend_returns_the_same_solution(cfg, mode):
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), width=st.floats(0.01, 2.0))
 def test_box_active_set_equals_the_backend(cfg, seed, width):
-    """The exact box active-set step is the QP's solution: ProxSuite's and quadprog's to 1e-7, KKT-optimal."""
+    """The exact box active-set step is the QP's solution: quadprog's (an exact active-set method too) to 1e-8,
+    ProxSuite's to its 1e-6 accuracy (it stops on residuals, so ill-conditioned steps differ by ~3e-7)."""
     rng = np.random.default_rng(seed)
     stack = _stack(rng, (1, 2))
     lower, upper = _box(rng, width)
     fast = _solver(cfg, mode="weighted", box_active_set_changes=50).solve(stack, lower, upper, None)
     assert fast.statuses == (BOX_ACTIVE_SET,)
-    for backend in ("proxsuite", "quadprog"):
+    for backend, tolerance in (("quadprog", 1e-8), ("proxsuite", 1e-6)):
         reference = _solver(cfg, mode="weighted", backend=backend).solve(stack, lower, upper, None).dq
-        np.testing.assert_allclose(fast.dq, reference, atol=1e-7, err_msg=backend)
+        np.testing.assert_allclose(fast.dq, reference, atol=tolerance, err_msg=backend)
     assert (fast.dq >= lower - 1e-12).all() and (fast.dq <= upper + 1e-12).all()
 
 

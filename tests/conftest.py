@@ -9,9 +9,16 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (r1opt.view): re
 from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
 from r1opt.config import load_config  # noqa: E402
 from r1opt.kinematics import RobotModel  # noqa: E402
+
+# CI (CI=true) draws the same hypothesis examples every run, so a landing never depends on a lucky draw;
+# local runs keep exploring new examples.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 REFERENCE_URDF = SHARED / "models" / "r1pro" / "r1pro_2025.urdf"

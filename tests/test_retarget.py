@@ -163,6 +163,16 @@ def test_cli_writes_the_raw_contract(tmp_path, capsys):
     assert "frames/s" in capsys.readouterr().out
 
 
+def test_cli_overrides_enter_the_config_hash(tmp_path):
+    paths = {name: tmp_path / f"{name}.pkl" for name in ("default", "no_canonical", "uniform")}
+    flags = {"default": [], "no_canonical": ["--no-canonical-shape"], "uniform": ["--arm-scaling", "uniform"]}
+    for name, path in paths.items():
+        assert retarget_main(["--demo", "-o", str(path), "--no-progress", *flags[name]]) == 0
+    hashes = {name: load_raw(path).meta["config_hash"] for name, path in paths.items()}
+    assert len(set(hashes.values())) == 3
+    assert load_raw(paths["uniform"]).meta["arm_scaling"] == "uniform"
+
+
 def test_cli_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "x.pkl"
     assert retarget_main(["--demo", "--solver", "nosuch", "-o", str(out)]) == 2

@@ -28,6 +28,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--solver", help=f"QP backend, overrides qp.backend: {', '.join(BACKENDS)}")
     parser.add_argument("--mode", choices=("weighted", "hierarchical"), help="overrides qp.mode")
     parser.add_argument("--arm-scaling", choices=("shoulder_rooted", "uniform"), help="overrides retarget.arm_scaling")
+    parser.add_argument("--no-canonical-shape", action="store_true",
+                        help="FK with the clip's own β / measured BVH lengths (sets human.canonical_shape = false; ablation)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--demo", action="store_true", help="retarget the built-in demo clip")
     parser.add_argument("--reference", help="also plan the base and wheels and write this reference .npz (python -m r1opt.plan)")
@@ -46,7 +48,9 @@ def effective_config(args: argparse.Namespace) -> Config:
         raise ConfigError(f"--solver: unknown QP backend {args.solver!r}; valid: {', '.join(BACKENDS)}")
     qp = {k: v for k, v in (("backend", args.solver), ("mode", args.mode)) if v is not None}
     retarget = {"arm_scaling": args.arm_scaling} if args.arm_scaling else {}
-    return cfg.model_copy(update={"qp": cfg.qp.model_copy(update=qp), "retarget": cfg.retarget.model_copy(update=retarget)})
+    human = {"canonical_shape": False} if args.no_canonical_shape else {}
+    return cfg.model_copy(update={"qp": cfg.qp.model_copy(update=qp), "retarget": cfg.retarget.model_copy(update=retarget),
+                                  "human": cfg.human.model_copy(update=human)})
 
 
 def summary_line(raw: RawMotion, path: Path) -> str:

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from r1opt.config import EvalConfig
+from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.io.raw import RawMotion
 from r1opt.kinematics.robot import RobotModel
 
@@ -58,7 +59,7 @@ def link_trajectories(raw: RawMotion, robot: RobotModel) -> LinkTrajectories:
             M = robot.frame_placement(link)
             pos[t, k], rot[t, k] = M.translation, M.rotation
     poses = raw.targets.poses
-    target_rot = Rotation.from_quat(np.roll(poses[..., 3:], -1, axis=-1).reshape(-1, 4)).as_matrix().reshape(T, L, 3, 3)
+    target_rot = wxyz_to_matrices(poses[..., 3:])
     return LinkTrajectories(links, pos, rot, poses[..., :3], target_rot)
 
 

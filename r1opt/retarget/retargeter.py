@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 from scipy.signal import lfilter
-from scipy.spatial.transform import Rotation
 from tqdm import tqdm
 
 from r1opt.config import Config, QPConfig
@@ -36,7 +35,8 @@ from r1opt.human.motion import HumanMotion
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
 from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, PostureTask, coordinate_mask
 from r1opt.retarget.squat import SquatGate, blend_torso
-from r1opt.retarget.targets import TargetSequence, build_targets, wxyz_to_xyzw
+from r1opt.human.skeleton import wxyz_to_matrices
+from r1opt.retarget.targets import TargetSequence, build_targets
 
 LOG = logging.getLogger(__name__)
 TORSO_BLEND = slice(3, 6)  # torso_joint1..3 in the IK configuration
@@ -108,14 +108,14 @@ def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
 def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
     """(T,) yaw of spine3 relative to the pelvis heading, wrapped to (−π, π]."""
     def yaw(joint: str) -> np.ndarray:
-        R = Rotation.from_quat(wxyz_to_xyzw(motion.rotations[:, motion.index(joint)])).as_matrix()
+        R = wxyz_to_matrices(motion.rotations[:, motion.index(joint)])
         return np.arctan2(R[:, 1, 0], R[:, 0, 0])
     return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))
 
 
 def pelvis_tilt(motion: HumanMotion) -> np.ndarray:
     """(T,) angle (rad) between the pelvis z-axis and the world vertical."""
-    R = Rotation.from_quat(wxyz_to_xyzw(motion.rotations[:, motion.index("pelvis")])).as_matrix()
+    R = wxyz_to_matrices(motion.rotations[:, motion.index("pelvis")])
     return np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0))
 
 

@@ -23,14 +23,7 @@ from scipy.spatial.transform import Rotation
 
 from r1opt.config import RetargetConfig, TaskConfig
 from r1opt.human.motion import HumanMotion
-
-
-def wxyz_to_xyzw(q: np.ndarray) -> np.ndarray:
-    return np.roll(q, -1, axis=-1)
-
-
-def xyzw_to_wxyz(q: np.ndarray) -> np.ndarray:
-    return np.roll(q, 1, axis=-1)
+from r1opt.human.skeleton import matrices_to_wxyz, wxyz_to_matrices
 
 
 @dataclass(frozen=True)
@@ -43,14 +36,12 @@ class TargetSequence:
 
     def poses(self) -> np.ndarray:
         """(T, L, 7): position + wxyz quaternion, the ``targets`` array of the raw contract."""
-        T, L = self.positions.shape[:2]
-        quats = xyzw_to_wxyz(Rotation.from_matrix(self.rotations.reshape(-1, 3, 3)).as_quat()).reshape(T, L, 4)
-        return np.concatenate([self.positions, quats], axis=-1)
+        return np.concatenate([self.positions, matrices_to_wxyz(self.rotations)], axis=-1)
 
 
 def heading_rotations(rotations_wxyz: np.ndarray) -> np.ndarray:
     """(T, 3, 3) rotations about z by the yaw of each frame's x-axis projected on the ground."""
-    R = Rotation.from_quat(wxyz_to_xyzw(rotations_wxyz)).as_matrix()
+    R = wxyz_to_matrices(rotations_wxyz)
     yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
     return Rotation.from_euler("z", yaw[:, None]).as_matrix()
 
@@ -77,7 +68,7 @@ def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:
 def build_targets(motion: HumanMotion, cfg: RetargetConfig) -> TargetSequence:
     """Target positions and orientations of every task link, for every frame of ``motion``."""
     P = motion.positions
-    R = Rotation.from_quat(wxyz_to_xyzw(motion.rotations.reshape(-1, 4))).as_matrix().reshape(*P.shape[:2], 3, 3)
+    R = wxyz_to_matrices(motion.rotations)
     root = motion.index(cfg.root_human)
     root_task = next((t for t in cfg.tasks if t.human == cfg.root_human), None)
     p_root = P[:, root] * (root_task.human_scale if root_task else 1.0)
@@ -93,7 +84,7 @@ def build_targets(motion: HumanMotion, cfg: RetargetConfig) -> TargetSequence:
             local = np.einsum("tji,tj->ti", heading, P[:, j] - P[:, root]) * task.local_scale
             p = p_root + np.einsum("tij,tj->ti", heading, local)
         positions[task.human] = p
-    rest = {t.link: Rotation.from_quat(wxyz_to_xyzw(np.asarray(t.rest_rotation))).as_matrix() for t in cfg.tasks}
+    rest = {t.link: wxyz_to_matrices(np.asarray(t.rest_rotation)) for t in cfg.tasks}
     return TargetSequence(
         link_names=tuple(t.link for t in cfg.tasks),
         positions=np.stack([positions[t.human] for t in cfg.tasks], axis=1),

@@ -148,6 +148,20 @@ def test_output_ema_is_a_causal_first_order_filter():
     assert _output_ema(step, 1.0) is step
 
 
+def test_output_ema_smooths_and_reports_the_saved_errors(cfg, demo):
+    smoothed = cfg.model_copy(update={"retarget": cfg.retarget.model_copy(update={"output_ema": 0.5})})
+    short = HumanMotion(demo.fps, demo.joint_names, demo.positions[:60], demo.rotations[:60])
+    raw, ema = Retargeter(cfg).run(short), Retargeter(smoothed).run(short)
+    np.testing.assert_allclose(ema.joint_pos[0], raw.joint_pos[0])
+    assert np.abs(np.diff(ema.joint_pos, axis=0)).max() <= np.abs(np.diff(raw.joint_pos, axis=0)).max() + 1e-12
+    robot = Retargeter(cfg).robot
+    t = 40
+    robot.update(np.r_[ema.base_pose[t], ema.joint_pos[t]])
+    wrist = ema.targets.link_names.index("left_arm_link7")
+    error = np.linalg.norm(robot.frame_placement("left_arm_link7").translation - ema.targets.positions[t, wrist])
+    assert ema.task_errors[t, wrist, 0] == pytest.approx(error, abs=1e-12)  # the errors of the smoothed q
+
+
 def test_cli_writes_the_raw_contract(tmp_path, capsys):
     out = tmp_path / "demo.pkl"
     assert retarget_main(["--demo", "-o", str(out), "--no-progress"]) == 0

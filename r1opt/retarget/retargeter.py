@@ -155,22 +155,53 @@ class Retargeter:
             w_p, w_r = getattr(task_cfg, stage)
             self.tasks[task_cfg.link].set_weights(w_p**power, w_r**power)
 
+    def _solve_tables(self, solver: IKSolver, q: np.ndarray, rounds: int, timer: StageTimer) -> tuple[np.ndarray, list]:
+        """Stage-1 then stage-2 task tables, each up to ``rounds`` solve calls until converged."""
+        results = []
+        for stage in ("stage1", "stage2"):
+            start = time.perf_counter()
+            self._set_stage(stage)
+            for _ in range(rounds):
+                results.append(solver.solve(q, self.levels))
+                q = results[-1].q
+                if results[-1].converged:
+                    break
+            timer.add(f"ik_{stage}", start)
+        return q, results
+
+    def _substitute_torso(self, solver: IKSolver, q: np.ndarray, rho: float, posture: np.ndarray,
+                          rate_limit: FrameVelocityLimit, solved: TargetSequence, t: int):
+        """Blend torso joints 1–3 toward the squat posture, re-root the arm chains (``solved`` frame ``t``
+        in place) and re-solve the arm tasks with only the arm joints free (paper §7.3)."""
+        q = q.copy()
+        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], rho, posture)
+        q = np.clip(rate_limit.clip(q), self.lower, self.upper)
+        self.robot.update(q)
+        link_index = {link: k for k, link in enumerate(solved.link_names)}
+        self._reroot_arm_targets(solved.positions[t], link_index, rho)
+        self._set_targets(solved, t)
+        result = solver.solve(q, self.arm_level, free=self.arm_mask)
+        return result.q, result
+
+    def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
+        """(L, 2) task errors at the saved ``q``: the last solve's own, or by FK when ``q`` changed after it."""
+        if not recompute:
+            final = dict(zip(last.task_names, last.task_errors))
+            return np.array([final[link] for link in solved.link_names])
+        return self._fk_errors(q, solved, t)
+
+    def _fk_errors(self, q: np.ndarray, targets: TargetSequence, t: int) -> np.ndarray:
+        """(L, 2) position / rotation error of every task link at ``q`` against frame ``t`` of ``targets``."""
+        self.robot.update(q)
+        return np.array([_pose_error(self.robot.frame_placement(link), pin.SE3(targets.rotations[t, k], targets.positions[t, k]))
+                         for k, link in enumerate(targets.link_names)])
+
     def _reroot_arm_targets(self, positions: np.ndarray, link_index: dict[str, int], rho: float) -> None:
         """Move each arm chain's targets (in place, one frame) by ρ (p_shoulder(q) − p*_shoulder)."""
         for root, chain in self.arm_chains.items():
             shift = rho * (self.robot.frame_placement(root).translation - positions[link_index[root]])
             for link in chain:
                 positions[link_index[link]] += shift
-
-    def _errors_against(self, targets: TargetSequence, qs: np.ndarray) -> np.ndarray:
-        """(T, L, 2) position / rotation error of every task link at each frame's ``q`` (FK)."""
-        errors = np.empty((qs.shape[0], len(targets.link_names), 2))
-        for t, q in enumerate(qs):
-            self.robot.update(q)
-            for k, link in enumerate(targets.link_names):
-                errors[t, k] = _pose_error(self.robot.frame_placement(link),
-                                           pin.SE3(targets.rotations[t, k], targets.positions[t, k]))
-        return errors
 
     def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float) -> float:
         """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place)."""
@@ -203,41 +234,21 @@ class Retargeter:
         task_errors = np.empty((T, L, 2))
         iterations, fallbacks, yaw_moved = np.zeros(T, int), np.zeros(T, int), np.zeros(T)
         q = self.initial_configuration(targets)
-        solved_positions = targets.positions.copy()
-        link_index = {link: k for k, link in enumerate(targets.link_names)}
+        solved = TargetSequence(targets.link_names, targets.positions.copy(), targets.rotations)  # re-rooted in squats
         for t in tqdm(range(T), disable=not progress, desc="retarget", unit="frame"):
             self._set_targets(targets, t)
             self.posture.set_reference(self._posture_pull * q)
             start = timer.add("targets_and_gate", start)
-            results = []
-            for stage in ("stage1", "stage2"):
-                self._set_stage(stage)
-                # frame 0 starts from the neutral pose, far from its solution: more rounds until converged
-                for _ in range(cfg.retarget.first_frame_rounds if t == 0 else 1):
-                    results.append(solver.solve(q, self.levels))
-                    q = results[-1].q
-                    if results[-1].converged:
-                        break
-                start = timer.add(f"ik_{stage}", start)
+            q, results = self._solve_tables(solver, q, cfg.retarget.first_frame_rounds if t == 0 else 1, timer)
+            start = time.perf_counter()
             if gate.override[t] > 0.0:
-                q = q.copy()
-                q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], gate.override[t], posture)
-                q = np.clip(rate_limit.clip(q), self.lower, self.upper)
-                robot.update(q)
-                self._reroot_arm_targets(solved_positions[t], link_index, gate.override[t])
-                self._set_targets(TargetSequence(targets.link_names, solved_positions, targets.rotations), t)
-                results.append(solver.solve(q, self.arm_level, free=self.arm_mask))
-                q = results[-1].q
+                q, arm_result = self._substitute_torso(solver, q, gate.override[t], posture, rate_limit, solved, t)
+                results.append(arm_result)
                 start = timer.add("squat_arm_reik", start)
             q = q.copy()
             yaw_moved[t] = self._yaw_safeguard(q, chest_yaw[t]) if upright[t] else 0.0
-            if gate.override[t] == 0.0 and yaw_moved[t] == 0.0:  # q is stage 2's: its errors are final
-                final = dict(zip(results[-1].task_names, results[-1].task_errors))
-                task_errors[t] = [final[link] for link in targets.link_names]
-            else:
-                robot.update(q)
-                for k, link in enumerate(targets.link_names):
-                    task_errors[t, k] = _pose_error(robot.frame_placement(link), self.tasks[link].target)
+            changed = gate.override[t] > 0.0 or yaw_moved[t] != 0.0  # q is no longer stage 2's own
+            task_errors[t] = self._frame_errors(results[-1], q, solved, t, recompute=changed)
             iterations[t] = sum(r.iterations for r in results)
             fallbacks[t] = sum(r.fallbacks for r in results)
             if fallbacks[t]:
@@ -246,10 +257,9 @@ class Retargeter:
             qs[t] = q
             rate_limit.anchor = q if cfg.retarget.frame_velocity_limit else None
             start = timer.add("yaw_and_bookkeeping", start)
-        solved = TargetSequence(targets.link_names, solved_positions, targets.rotations)
         if cfg.retarget.output_ema < 1.0:  # the saved sequence is the smoothed one: so are its errors
             qs = _output_ema(qs, cfg.retarget.output_ema)
-            task_errors = self._errors_against(solved, qs)
+            task_errors = np.array([self._fk_errors(q, solved, t) for t, q in enumerate(qs)])
         timer.add("output_ema", start)
         return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), solved, gate, task_errors,
                               iterations, fallbacks, yaw_moved, timer.seconds)

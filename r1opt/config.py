@@ -59,6 +59,8 @@ class QPConfig(Section):
     dt: float = Field(gt=0.0)  # step duration (s) that turns velocity limits into step bounds
     max_iterations: int = Field(ge=1)  # step-and-integrate iterations per solve_ik call
     convergence_tolerance: float = Field(ge=0.0)  # stop once no level's error improves by more than this
+    # what "improves" means: "weighted" = sqrt(Σ w‖e‖²) (the QP objective), "task_norms" = Σ ‖e_i‖ (GMR's loop)
+    progress_metric: Literal["weighted", "task_norms"]
     backtracking_steps: int = Field(ge=0)  # step halvings tried when a full step makes the error worse
     # weighted mode: rounds of the exact box active-set solve tried before the backend (0 = always the backend)
     box_active_set_changes: int = Field(ge=0)

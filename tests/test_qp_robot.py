@@ -224,11 +224,24 @@ def test_weighted_mode_judges_progress_on_the_total_it_minimises(cfg, ik_robot):
     elbow, wrist = _targets_at(ik_robot, q, ("left_arm_link4", "left_arm_link7"))
     elbow.set_weights(1.0, 0.0)
     wrist.set_target(pin.SE3(wrist.target.rotation, wrist.target.translation + np.array([0.0, 0.15, 0.15])))
-    solver = IKSolver(ik_robot, _config(cfg, mode="weighted", damping=1e-3))
+    solver = IKSolver(ik_robot, _config(cfg, mode="weighted", damping=1e-3, progress_metric="weighted"))
     start = solver.solve(q, [[elbow], [wrist]], free=np.zeros(ik_robot.nv, dtype=bool)).level_errors
     result = solver.solve(q, [[elbow], [wrist]])
     assert start[0] == 0.0 and result.level_errors[0] > 1e-4  # the first level gave a little
     assert np.linalg.norm(result.level_errors) < 0.7 * np.linalg.norm(start)
+
+
+def test_task_norm_progress_counts_every_task_alike(cfg, ik_robot):
+    """GMR's measure: a heavily weighted task that is already met does not stop the others converging."""
+    q = _random_q(ik_robot, np.random.default_rng(4), 0.3)
+    base, wrist = _targets_at(ik_robot, q, ("base_link", "left_arm_link7"))
+    base.set_weights(1e4, 1e2)
+    wrist.set_weights(1.0, 1.0)
+    wrist.set_target(pin.SE3(wrist.target.rotation, wrist.target.translation + np.array([0.05, 0.05, 0.0])))
+    config = _config(cfg, mode="weighted", convergence_tolerance=1e-3, progress_metric="task_norms")
+    result = solve_ik(ik_robot, q, [[base, wrist]], config)
+    assert result.converged and result.task_errors[1, 0] < 1e-3
+    assert result.task_errors[0].max() < 1e-4
 
 
 @pytest.mark.parametrize("mode", ["weighted", "hierarchical"])

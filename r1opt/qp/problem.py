@@ -97,6 +97,7 @@ class TaskStack:
         for block in self._posture_rows:
             self.jacobian[block] = np.eye(nv)
         self._row_level = np.repeat(np.arange(len(self.level_rows)), sizes)
+        self._task_level = np.repeat(np.arange(len(self.level_rows)), [len(level) for level in frames])
         self._batch = FrameTaskBatch(self.tasks, nv)
         self.evaluated_q: np.ndarray | None = None  # configuration the rows were last evaluated at
         self._targets_seen: tuple[int, ...] = ()
@@ -151,6 +152,19 @@ class TaskStack:
         residual = self.error if dq is None else self.error + self.jacobian @ dq
         weighted_sq = self.weights * residual**2
         return np.sqrt(np.bincount(self._row_level, weights=weighted_sq, minlength=len(self.level_rows)))
+
+    def progress(self, metric: str, dq: np.ndarray | None = None) -> np.ndarray:
+        """Per-level measure the solver judges steps by (K,), optionally after the linear step ``dq``:
+        ``"weighted"``: ``sqrt(Σ w (e + J dq)²)`` (:meth:`level_errors`); ``"task_norms"``: the sum of the
+        frame tasks' full 6-D residual norms ``Σ_i ‖e_i + J_i dq‖``, weights ignored — zero-weight rows
+        included, as in GMR's loop: a table that ignores a link's position (stage 1) still stops when its
+        steps drive that position away."""
+        if metric == "weighted":
+            return self.level_errors(dq)
+        frames = self._frame_rows
+        residual = self.error[frames] if dq is None else self.error[frames] + self.jacobian[frames] @ dq
+        norms = np.linalg.norm(residual.reshape(-1, TASK_ROWS), axis=1)
+        return np.bincount(self._task_level, weights=norms, minlength=len(self.level_rows))
 
     def task_errors(self) -> np.ndarray:
         """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per task."""

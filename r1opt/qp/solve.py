@@ -1,10 +1,12 @@
 """Step-and-integrate differential IK: ``q ← q ⊕ Δq`` until the task error stops improving.
 
 Each iteration evaluates every task at ``q`` (one FK pass), solves one step (:mod:`r1opt.qp.step`),
-integrates with ``pinocchio.integrate`` and compares errors with tolerance ``δ = qp.convergence_tolerance``:
-in weighted mode the total ``sqrt(Σ_i w_i‖e_i‖²)`` the QP minimises; in hierarchical mode the per-level
-errors ``ε_k = sqrt(Σ_{i∈k} w_i‖e_i‖²)`` lexicographically — scanning levels from the highest priority,
-the first level whose error changed by more than ``δ`` decides.
+integrates with ``pinocchio.integrate`` and compares errors with tolerance ``δ = qp.convergence_tolerance``
+in the measure ``qp.progress_metric``: ``"weighted"``, per level ``ε_k = sqrt(Σ_{i∈k} w_i‖e_i‖²)`` (the QP
+objective), or ``"task_norms"``, per level ``Σ_{i∈k} ‖e_i‖`` (GMR's measure: every task counts alike, so
+the arms are not drowned by the base's large weights). Weighted mode judges the total (``sqrt(Σ_k ε_k²)``
+or ``Σ_k``); hierarchical mode scans levels from the highest priority lexicographically — the first level
+whose measure changed by more than ``δ`` decides.
 
 1. The linear model first: if the predicted errors ``sqrt(Σ w‖e + JΔq‖²)`` are not better than the
    current ones, the step cannot help: stop (converged) without evaluating it.
@@ -59,13 +61,16 @@ def coordinate_mask(robot: RobotModel, free: Sequence[str]) -> np.ndarray:
     return np.isin(np.array(names), list(free))
 
 
-def _compare(before: np.ndarray, after: np.ndarray, tolerance: float, lexicographic: bool) -> int:
-    """Verdict on per-level errors: lexicographic (hierarchical mode) or on the total
-    ``sqrt(Σ_k ε_k²)`` that the weighted QP minimises (weighted mode). Plain floats: K is tiny."""
+def _compare(before: np.ndarray, after: np.ndarray, tolerance: float, lexicographic: bool, metric: str) -> int:
+    """Verdict on per-level measures (:meth:`TaskStack.progress`): lexicographic (hierarchical mode) or on
+    the total (weighted mode): ``sqrt(Σ_k ε_k²)``, the objective the weighted QP minimises, or the plain sum
+    of task norms. Plain floats: K is tiny."""
     if lexicographic:
         pairs = zip(before.tolist(), after.tolist())
-    else:
+    elif metric == "weighted":
         pairs = ((math.hypot(*before.tolist()), math.hypot(*after.tolist())),)
+    else:
+        pairs = ((sum(before.tolist()), sum(after.tolist())),)
     for old, new in pairs:
         if old - new > tolerance:
             return _BETTER
@@ -101,14 +106,14 @@ class IKSolver:
     def _evaluate(self, stack: TaskStack, q: np.ndarray) -> np.ndarray:
         self.robot.update(q)
         stack.evaluate(self.robot, q)
-        return stack.level_errors()
+        return stack.progress(self.config.progress_metric)
 
     def _backtrack(self, stack: TaskStack, q: np.ndarray, errors: np.ndarray, dq: np.ndarray):
         """``q ⊕ α Δq`` for α = 1, ½, ¼, … (``qp.backtracking_steps`` halvings) until it is not worse."""
         for halving in range(self.config.backtracking_steps + 1):
             q_next = pin.integrate(self.robot.model, q, dq * 0.5**halving)
             errors_next = self._evaluate(stack, q_next)
-            verdict = _compare(errors, errors_next, self.config.convergence_tolerance, self._lexicographic)
+            verdict = _compare(errors, errors_next, self.config.convergence_tolerance, self._lexicographic, self.config.progress_metric)
             if verdict != _WORSE:
                 break
         return q_next, errors_next, verdict
@@ -131,7 +136,8 @@ class IKSolver:
         free_index = None if free is None or free.all() else np.flatnonzero(free)
         stack.refresh()
         # the same q with the same targets (e.g. the next task table): reuse the rows, re-weighted
-        errors = stack.level_errors() if stack.is_evaluated_at(robot, q) else self._evaluate(stack, q)
+        metric = config.progress_metric
+        errors = stack.progress(metric) if stack.is_evaluated_at(robot, q) else self._evaluate(stack, q)
         if free_index is not None and free_index.size == 0:  # nothing may move
             return IKResult(q, 0, True, (), 0, tuple(task.frame for task in stack.tasks), stack.task_errors(), errors)
         statuses: list[str] = []
@@ -149,7 +155,7 @@ class IKSolver:
                 dq = step.dq
             else:
                 dq[free_index] = step.dq
-            if _compare(errors, stack.level_errors(dq), config.convergence_tolerance, self._lexicographic) != _BETTER:
+            if _compare(errors, stack.progress(metric, dq), config.convergence_tolerance, self._lexicographic, metric) != _BETTER:
                 converged = True
                 break
             error_at_q = stack.error.copy()
@@ -166,7 +172,7 @@ class IKSolver:
                 break
         return IKResult(
             q=q, iterations=iterations, converged=converged, statuses=tuple(statuses), fallbacks=fallbacks,
-            task_names=tuple(task.frame for task in stack.tasks), task_errors=stack.task_errors(), level_errors=errors,
+            task_names=tuple(task.frame for task in stack.tasks), task_errors=stack.task_errors(), level_errors=stack.level_errors(),
         )
 
 

@@ -163,10 +163,12 @@ class TaskStack:
             return self.level_errors(dq)
         frames = self._frame_rows
         residual = self.error[frames] if dq is None else self.error[frames] + self.jacobian[frames] @ dq
-        norms = np.linalg.norm(residual.reshape(-1, TASK_ROWS), axis=1)
+        norms = np.sqrt(np.square(residual).reshape(-1, TASK_ROWS).sum(axis=1))
+        if len(self.level_rows) == 1:
+            return norms.sum(keepdims=True)
         return np.bincount(self._task_level, weights=norms, minlength=len(self.level_rows))
 
     def task_errors(self) -> np.ndarray:
         """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per task."""
         per_task = self.error[self._frame_rows].reshape(-1, 2, 3)
-        return np.linalg.norm(per_task, axis=2)
+        return np.sqrt(np.square(per_task).sum(axis=2))

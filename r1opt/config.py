@@ -399,16 +399,20 @@ def parse_config(data: dict, source: str | Path) -> Config:
     return _resolve_paths(config, Path(source).resolve().parent)
 
 
+def read_toml(path: Path, what: str, error: type[ValueError]) -> dict:
+    """Parse a TOML file; a missing or malformed file raises ``error`` naming the file (``what`` says which kind)."""
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise error(f"{path}: {what} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: not valid TOML: {exc}") from None
+
+
 def load_config(path: str | Path | None = None) -> Config:
     """Read and validate a config file (default ``configs/r1pro.toml`` of this checkout)."""
     path = Path(path) if path is not None else DEFAULT_CONFIG
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: config file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
-    return parse_config(data, path)
+    return parse_config(read_toml(path, "config file", ConfigError), path)
 
 
 def _portable(value: Any) -> Any:

@@ -17,17 +17,12 @@ missing clip (recorded by the batch, not fatal).
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from r1opt.batch.clips import MOTION_SUFFIXES, Clip
+from r1opt.config import read_toml
 from r1opt.io import ContractError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 _ENTRY_KEYS = {"id", "path", "dataset", "subject", "action", "frames"}
 
@@ -85,12 +80,7 @@ def _entry(raw: object, path: Path, k: int) -> MotionEntry:
 def load_motion_set(path: str | Path) -> MotionSet:
     """Read and check a manifest; errors name the file, the entry and the key."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ContractError(f"{path}: manifest not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ContractError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml(path, "manifest", ContractError)
     motions = data.get("motion")
     if not isinstance(data.get("name"), str) or not isinstance(motions, list) or not motions:
         raise ContractError(f"{path}: expected a string 'name' and at least one [[motion]] table")

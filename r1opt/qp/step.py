@@ -119,7 +119,9 @@ class StepSolver:
         self.backend = backend
 
     def _damping(self, rows: TaskRows) -> float:
-        return self.config.damping + self.config.error_damping * rows.weighted_error_sq
+        """``λ + μ Σ w‖e‖²`` (the error term only computed when μ > 0: this runs every step)."""
+        mu = self.config.error_damping
+        return self.config.damping + (mu * rows.weighted_error_sq if mu > 0.0 else 0.0)
 
     def solve(self, stack: TaskStack, lower: np.ndarray, upper: np.ndarray, free: np.ndarray | None) -> Step:
         """Step at the configuration ``stack`` was last evaluated at, within the box ``[lower, upper]``."""

@@ -16,7 +16,10 @@ from typing import Sequence
 import numpy as np
 
 from r1opt.kinematics import RobotModel
+from r1opt.qp import kernels
 from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask
+
+_NO_STEP = np.zeros(0)  # task_norms without a step
 
 
 @dataclass
@@ -94,6 +97,9 @@ class TaskStack:
         self.all_rows = slice(0, rows)
         self._frame_rows = slice(0, TASK_ROWS * len(self.tasks))
         self._posture_rows = [slice(self._frame_rows.stop + nv * i, self._frame_rows.stop + nv * (i + 1)) for i in range(len(self.postures))]
+        self._posture_block = slice(self._frame_rows.stop, rows)  # every posture block, (P·nv,) rows
+        self._nv = nv
+        self._all_columns = np.arange(nv)
         for block in self._posture_rows:
             self.jacobian[block] = np.eye(nv)
         self._row_level = np.repeat(np.arange(len(self.level_rows)), sizes)
@@ -127,6 +133,19 @@ class TaskStack:
         """The rows hold ``q``'s residuals and Jacobians, and the robot's kinematics are at ``q`` too."""
         return (self.evaluated_q is not None and np.array_equal(self.evaluated_q, q)
                 and robot.updated_q is not None and np.array_equal(robot.updated_q, q))
+
+    def normal_equations(self, damping: float, error_damping: float, free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """``H = Jᵀ W J + λ_e I``, ``g = Jᵀ W e`` of every row of the stack (the weighted QP of paper eq. 3),
+        columns restricted to ``free`` (indices), with ``λ_e = λ + μ Σ w e²``. The same as :meth:`rows` of
+        :attr:`all_rows` then :meth:`TaskRows.objective`, without gathering rows: a zero weight adds
+        nothing, and a posture block ``√w (I Δq + e)`` adds just ``diag(w)`` to ``H`` and ``w e`` to ``g``
+        (:func:`~r1opt.qp.kernels.normal_equations`)."""
+        if error_damping > 0.0:
+            damping += error_damping * float(np.dot(self.weights, self.error**2))
+        frames, postures = self._frame_rows, self._posture_block
+        return kernels.normal_equations(self.jacobian[frames], self.weights[frames], self.error[frames],
+                                        self.weights[postures].reshape(-1, self._nv), self.error[postures].reshape(-1, self._nv),
+                                        damping, self._all_columns if free is None else free)
 
     def rows(self, block: slice, free: np.ndarray | None) -> TaskRows:
         """Positive-weight rows of a block, columns restricted to the ``free`` coordinate indices."""
@@ -162,11 +181,8 @@ class TaskStack:
         if metric == "weighted":
             return self.level_errors(dq)
         frames = self._frame_rows
-        residual = self.error[frames] if dq is None else self.error[frames] + self.jacobian[frames] @ dq
-        norms = np.sqrt(np.square(residual).reshape(-1, TASK_ROWS).sum(axis=1))
-        if len(self.level_rows) == 1:
-            return norms.sum(keepdims=True)
-        return np.bincount(self._task_level, weights=norms, minlength=len(self.level_rows))
+        return kernels.task_norms(self.error[frames], self.jacobian[frames], _NO_STEP if dq is None else dq,
+                                  self._task_level, len(self.level_rows))
 
     def task_errors(self) -> np.ndarray:
         """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per task."""

@@ -41,9 +41,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import qr
-from scipy.linalg.lapack import dposv
 
 from r1opt.config import QPConfig
+from r1opt.qp import kernels
 from r1opt.qp.backends import QPBackend
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 
@@ -68,36 +68,15 @@ def box_active_set(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.nd
                    max_changes: int) -> np.ndarray | None:
     """``argmin ½ xᵀHx + gᵀx  s.t.  lower ≤ x ≤ upper`` for ``H ≻ 0`` by a primal active-set method.
 
-    Start with every bound free; solve the free block ``H_FF x_F = −(g_F + H_FA x_A)`` (Cholesky, LAPACK
-    ``dposv``) with the active coordinates ``A`` at their bounds; fix the free coordinates that violate a
-    bound, release the active ones whose multiplier has the wrong sign (``λ = −(Hx + g)_i`` must push
+    Start with every bound free; solve the free block ``H_FF x_F = −(g_F + H_FA x_A)`` (Cholesky) with the
+    active coordinates ``A`` at their bounds; fix the free coordinates that violate a bound, release the active ones whose multiplier has the wrong sign (``λ = −(Hx + g)_i`` must push
     into the box: ``∇_i ≥ 0`` at a lower bound, ``≤ 0`` at an upper one), and repeat. When no change is
     needed the KKT conditions hold and ``x`` is the exact solution. Returns None when it has not settled
     after ``max_changes`` rounds or ``H`` is not positive definite: the caller then asks the backend.
+    Compiled: :func:`r1opt.qp.kernels.box_active_set`.
     """
-    _, x, info = dposv(H, -g)  # round 0: every bound free (most IK steps end here)
-    if info != 0:
-        return None
-    at_lower, at_upper = x < lower, x > upper
-    if not (at_lower.any() or at_upper.any()):
-        return x if np.isfinite(x).all() else None
-    for _ in range(max_changes):
-        active = at_lower | at_upper
-        free = ~active
-        x[at_lower], x[at_upper] = lower[at_lower], upper[at_upper]
-        if free.any():
-            _, x_free, info = dposv(H[np.ix_(free, free)], -(g[free] + H[np.ix_(free, active)] @ x[active]))
-            if info != 0:
-                return None
-            x[free] = x_free
-        gradient = H @ x + g
-        low, high = free & (x < lower), free & (x > upper)
-        release = (at_lower & (gradient < 0)) | (at_upper & (gradient > 0))
-        if not (low.any() or high.any() or release.any()):
-            return x if np.isfinite(x).all() else None
-        at_lower = (at_lower & ~release) | low
-        at_upper = (at_upper & ~release) | high
-    return None
+    x, settled = kernels.box_active_set(H, g, lower, upper, max_changes)
+    return x if settled else None
 
 
 def damped_least_squares(problem: QPProblem) -> np.ndarray:
@@ -130,8 +109,7 @@ class StepSolver:
         return self._hierarchical(stack, lower, upper, free)
 
     def _weighted(self, stack: TaskStack, lower, upper, free) -> Step:
-        rows = stack.rows(stack.all_rows, free)
-        H, g = rows.objective(self._damping(rows))
+        H, g = stack.normal_equations(self.config.damping, self.config.error_damping, free)
         if self.config.box_active_set_changes > 0:
             x = box_active_set(H, g, lower, upper, self.config.box_active_set_changes)
             if x is not None:

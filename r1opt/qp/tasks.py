@@ -9,18 +9,18 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 import pinocchio as pin
 
 from r1opt.kinematics import RobotModel
+from r1opt.qp import kernels
 
 #: rows a frame task contributes: 3 position, then 3 orientation
 TASK_ROWS = 6
 _TARGET_VERSIONS = itertools.count()
-_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_LOCAL = pin.ReferenceFrame.LOCAL
 
 
 class FrameTask:
@@ -132,15 +132,17 @@ class PostureTask:
 class FrameTaskBatch:
     """Residuals and Jacobians of a fixed list of frame tasks, with every buffer allocated once.
 
-    Per task, from the frame placement ``(p, R)`` and its ``LOCAL`` Jacobian ``[Rᵀṗ; Rᵀω] = [J_l; J_b] v``
-    (``J_b`` the body rate): ``J_p = R J_l`` is the world-frame position Jacobian, and ``Ṙ = [ω]× R`` is a
-    right perturbation of ``E = R*ᵀ R`` by the body rate, while Pinocchio's ``Jlog3(E)`` is
-    ``∂ log3(E exp(δ)) / ∂δ``, so::
+    From Pinocchio's joint Jacobians in the world frame (``data.J``, the columns ``[v_o; ω]`` of every
+    joint's motion at the world origin, filled by ``computeJointJacobians``) and each frame's placement
+    ``(p, R) = oMi[parent] · placement``: the frame's columns are those of the joints that support it
+    (mask ``S``), its point velocity is ``ṗ = v_o + ω × p``, and ``Ṙ = [ω]× R`` is a right perturbation
+    of ``E = R*ᵀ R`` by the body rate ``Rᵀω``, while Pinocchio's ``Jlog3(E)`` is ``∂ log3(E exp(δ)) / ∂δ``,
+    so::
 
-        e = [ p − p* ;  R* log3(E) ]        J = [ R J_l ;  R* Jlog3(E) J_b ]
+        e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
-    Pinocchio answers the per-frame queries (placement, one Jacobian, ``log3``, ``Jlog3``); the products
-    run batched over the tasks. Targets and weights are read from the tasks at every call.
+    Pinocchio answers the kinematic queries (placements in one list, ``log3``, ``Jlog3``); the products
+    are one compiled kernel over the tasks. Targets are read by :meth:`read_targets` when they change.
     """
 
     def __init__(self, tasks: Sequence[FrameTask], nv: int):
@@ -149,13 +151,13 @@ class FrameTaskBatch:
         self._target_rotation = np.zeros((count, 3, 3))
         self._target_translation = np.zeros((count, 3))
         self._target_rotation_t = np.zeros((count, 3, 3))
-        self._frame_ids: dict[int, list[int]] = {}  # per robot model (by id), resolved once
+        self._frames: dict[int, _FrameLayout] = {}  # per robot model (by id), resolved once
 
-    def _ids(self, robot: RobotModel) -> list[int]:
-        ids = self._frame_ids.get(id(robot.model))
-        if ids is None:
-            ids = self._frame_ids[id(robot.model)] = [robot.frame_id(task.frame) for task in self.tasks]
-        return ids
+    def _layout(self, robot: RobotModel) -> _FrameLayout:
+        layout = self._frames.get(id(robot.model))
+        if layout is None:
+            layout = self._frames[id(robot.model)] = _FrameLayout.of(robot, [task.frame for task in self.tasks])
+        return layout
 
     def read_targets(self) -> None:
         """Copy every task's current target into the batch (call once after targets change)."""
@@ -171,18 +173,39 @@ class FrameTaskBatch:
 
     def evaluate(self, robot: RobotModel, error: np.ndarray, jacobian: np.ndarray) -> None:
         """Write ``e`` (6T,) and ``J`` (6T, nv) at the last ``robot.update(q)`` (targets as last read by
-        :meth:`read_targets`), task after task, 3 position rows then 3 orientation rows each."""
-        model, data = robot.model, robot.data
-        placements, ids = data.oMf, self._ids(robot)
-        placement = np.array([placements[i].homogeneous for i in ids])  # (T, 4, 4)
-        local = np.array([pin.getFrameJacobian(model, data, i, _LOCAL) for i in ids])  # (T, 6, nv)
-        rotation = placement[:, :3, :3]
-        relative = list(np.matmul(self._target_rotation_t, rotation))
-        log = np.array([pin.log3(E) for E in relative])[:, :, None]  # (T, 3, 1)
-        jlog = np.array([pin.Jlog3(E) for E in relative])  # (T, 3, 3)
-        per_task_error = error.reshape(-1, 2, 3)
-        per_task_jacobian = jacobian.reshape(-1, 2, 3, jacobian.shape[1])
-        np.subtract(placement[:, :3, 3], self._target_translation, out=per_task_error[:, 0])
-        per_task_error[:, 1] = np.matmul(self._target_rotation, log)[:, :, 0]
-        np.matmul(rotation, local[:, :3], out=per_task_jacobian[:, 0])
-        np.matmul(np.matmul(self._target_rotation, jlog), local[:, 3:], out=per_task_jacobian[:, 1])
+        :meth:`read_targets`), task after task, 3 position rows then 3 orientation rows each
+        (:func:`~r1opt.qp.kernels.frame_task_rows`)."""
+        layout, data = self._layout(robot), robot.data
+        joints = data.oMi.tolist()
+        placement = np.array([joints[j].homogeneous for j in layout.parents])  # (T, 4, 4) oMi[parent]
+        if layout.offsets is not None:
+            placement = placement @ layout.offsets
+        relative = list(np.matmul(self._target_rotation_t, placement[:, :3, :3]))  # E = R*ᵀ R
+        log = np.array([pin.log3(E) for E in relative])
+        jlog = np.array([pin.Jlog3(E) for E in relative])
+        kernels.frame_task_rows(placement, data.J, layout.support, self._target_rotation, self._target_translation,
+                                log, jlog, error, jacobian)
+
+
+@dataclass(frozen=True)
+class _FrameLayout:
+    """Where each task frame sits in the model: its parent joint, its placement on it (None when every
+    one is the identity) and the (T, nv) mask of the coordinates that move each."""
+
+    parents: tuple[int, ...]
+    offsets: np.ndarray | None  # (T, 4, 4) frame placements in their parent joints
+    support: np.ndarray  # (T, nv) bool
+
+    @classmethod
+    def of(cls, robot: RobotModel, frames: Sequence[str]) -> _FrameLayout:
+        model = robot.model
+        placements = [model.frames[robot.frame_id(name)] for name in frames]
+        parents = tuple(int(frame.parentJoint) for frame in placements)
+        offsets = np.array([frame.placement.homogeneous for frame in placements])
+        support = np.zeros((len(frames), model.nv), dtype=bool)
+        for row, parent in zip(support, parents):
+            for joint in model.supports[parent][1:]:  # [0] is the universe
+                start = model.joints[joint].idx_v
+                row[start : start + model.joints[joint].nv] = True
+        identity = np.array_equal(offsets, np.broadcast_to(np.eye(4), offsets.shape))
+        return cls(parents, None if identity else offsets, support)

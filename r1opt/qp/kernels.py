@@ -16,22 +16,23 @@ _COMPILE = {"cache": True, "nogil": True}
 
 
 @njit(**_COMPILE)
-def frame_task_rows(placement, world_jacobian, support, target_rotation, target_translation, log, jlog, error, jacobian):
+def frame_task_rows(placement, world_jacobian, support, target_rotation, target_translation, error, jacobian):
     """Residual and Jacobian rows of every frame task (:class:`~r1opt.qp.tasks.FrameTaskBatch`), in place.
 
-    Task ``k`` at placement ``(R, p)`` with target ``(R*, p*)``, ``log = log3(R*ᵀR)``, ``jlog = Jlog3(R*ᵀR)``,
-    the world joint Jacobian columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
+    Task ``k`` at placement ``(R, p)`` with target ``(R*, p*)``, ``E = R*ᵀR``, the world joint Jacobian
+    columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
 
-        e = [ p − p* ;  R* log ]        J = [ (J_v + J_ω × p) S ;  R* jlog Rᵀ J_ω S ]
+        e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
     """
     nv = world_jacobian.shape[1]
     for k in range(placement.shape[0]):
         R, p, Rs = placement[k, :3, :3], placement[k, :3, 3], target_rotation[k]
-        rate_map = _mul3(_mul3(Rs, jlog[k]), R.T)  # R* Jlog3(E) Rᵀ
+        log = log3(_mul3(Rs.T, R))
+        rate_map = _mul3(_mul3(Rs, jlog3(log)), R.T)  # R* Jlog3(E) Rᵀ
         row = 6 * k
         for i in range(3):
             error[row + i] = p[i] - target_translation[k, i]
-            error[row + 3 + i] = Rs[i, 0] * log[k, 0] + Rs[i, 1] * log[k, 1] + Rs[i, 2] * log[k, 2]
+            error[row + 3 + i] = Rs[i, 0] * log[0] + Rs[i, 1] * log[1] + Rs[i, 2] * log[2]
         for c in range(nv):
             if not support[k, c]:
                 for i in range(6):
@@ -43,6 +44,56 @@ def frame_task_rows(placement, world_jacobian, support, target_rotation, target_
             jacobian[row + 2, c] = world_jacobian[2, c] + wx * p[1] - wy * p[0]
             for i in range(3):
                 jacobian[row + 3 + i, c] = rate_map[i, 0] * wx + rate_map[i, 1] * wy + rate_map[i, 2] * wz
+
+
+#: below this angle (rad) log3 uses θ/sin θ ≈ 1 + θ²/6 (next term θ⁴·7/360: < 1e-17 here)
+_SMALL_ANGLE = 1e-4
+#: below this angle (rad) Jlog3's coefficient is its series 1/12 + θ²/720 + θ⁴/30240 (the closed form
+#: cancels: 1e-16/θ²), accurate to 1e-18 here
+_SMALL_ANGLE_JLOG = 1e-2
+#: within this of π log3 reads the axis from the symmetric part of R (sin θ is too small to divide by)
+_NEAR_PI = 1e-3
+
+
+@njit(**_COMPILE)
+def log3(R):
+    """Rotation vector ``r = θ a`` with ``R = exp([r]×)``, ``θ ∈ [0, π]`` (Pinocchio's ``log3``)::
+
+        θ = atan2(‖vee(R − Rᵀ)‖ / 2, (tr R − 1) / 2),     r = θ / (2 sin θ) · vee(R − Rᵀ)
+
+    ``θ/sin θ ≈ 1 + θ²/6`` near 0; near π the axis comes from ``R + Rᵀ = 2 cos θ I + 2 (1 − cos θ) a aᵀ``
+    (largest diagonal entry first, sign from ``vee(R − Rᵀ) = 2 sin θ a``).
+    """
+    vee = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    cos = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    theta = np.arctan2(0.5 * np.sqrt(vee[0] ** 2 + vee[1] ** 2 + vee[2] ** 2), cos)  # well conditioned at 0 and π
+    if theta < _SMALL_ANGLE:
+        return 0.5 * (1.0 + theta * theta / 6.0) * vee
+    if np.pi - theta > _NEAR_PI:
+        return theta / (2.0 * np.sin(theta)) * vee
+    axis_sq = np.array([(R[i, i] - cos) / (1.0 - cos) for i in range(3)])
+    k = int(np.argmax(axis_sq))
+    axis = np.empty(3)
+    axis[k] = np.sqrt(max(axis_sq[k], 0.0)) * (1.0 if vee[k] >= 0.0 else -1.0)
+    for j in range(3):
+        if j != k:
+            axis[j] = (R[k, j] + R[j, k]) / (2.0 * (1.0 - cos) * axis[k])
+    return theta * axis / np.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
+
+
+@njit(**_COMPILE)
+def jlog3(r):
+    """``Jlog3 = ∂ log3(R exp([δ]×)) / ∂δ`` at ``R = exp([r]×)``, the inverse right Jacobian (Pinocchio's ``Jlog3``)::
+
+        Jlog3 = I + ½ [r]× + (1/θ² − (1 + cos θ) / (2 θ sin θ)) [r]×²        (coefficient → 1/12 at θ → 0)
+    """
+    theta = np.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
+    if theta < _SMALL_ANGLE_JLOG:
+        alpha = 1.0 / 12.0 + theta * theta / 720.0 + theta**4 / 30240.0
+    else:
+        alpha = 1.0 / (theta * theta) - (1.0 + np.cos(theta)) / (2.0 * theta * np.sin(theta))
+    S = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    return np.eye(3) + 0.5 * S + alpha * _mul3(S, S)
 
 
 @njit(**_COMPILE)

@@ -141,8 +141,8 @@ class FrameTaskBatch:
 
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
-    Pinocchio answers the kinematic queries (placements in one list, ``log3``, ``Jlog3``); the products
-    are one compiled kernel over the tasks. Targets are read by :meth:`read_targets` when they change.
+    Pinocchio answers the kinematic queries (placements in one list, joint Jacobians); ``log3``, ``Jlog3``
+    and the products are one compiled kernel over the tasks. Targets are read by :meth:`read_targets` when they change.
     """
 
     def __init__(self, tasks: Sequence[FrameTask], nv: int):
@@ -150,7 +150,6 @@ class FrameTaskBatch:
         count = len(self.tasks)
         self._target_rotation = np.zeros((count, 3, 3))
         self._target_translation = np.zeros((count, 3))
-        self._target_rotation_t = np.zeros((count, 3, 3))
         self._frames: dict[int, _FrameLayout] = {}  # per robot model (by id), resolved once
 
     def _layout(self, robot: RobotModel) -> _FrameLayout:
@@ -164,7 +163,6 @@ class FrameTaskBatch:
         for i, task in enumerate(self.tasks):
             self._target_rotation[i] = task.target_rotation
             self._target_translation[i] = task.target_translation
-        self._target_rotation_t = self._target_rotation.transpose(0, 2, 1).copy()
 
     def read_weights(self, weights: np.ndarray) -> None:
         """Every task's current row weights into ``weights`` (6T,)."""
@@ -180,11 +178,7 @@ class FrameTaskBatch:
         placement = np.array([joints[j].homogeneous for j in layout.parents])  # (T, 4, 4) oMi[parent]
         if layout.offsets is not None:
             placement = placement @ layout.offsets
-        relative = list(np.matmul(self._target_rotation_t, placement[:, :3, :3]))  # E = R*ᵀ R
-        log = np.array([pin.log3(E) for E in relative])
-        jlog = np.array([pin.Jlog3(E) for E in relative])
-        kernels.frame_task_rows(placement, data.J, layout.support, self._target_rotation, self._target_translation,
-                                log, jlog, error, jacobian)
+        kernels.frame_task_rows(placement, data.J, layout.support, self._target_rotation, self._target_translation, error, jacobian)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,51 @@
+"""The compiled log3 / Jlog3 against Pinocchio's and against finite differences over the whole angle range
+(small angles and near π included). The other kernels are held by the QP tests (FD Jacobians of the frame
+tasks, weighted step = damped least squares, box active set = quadprog / ProxSuite)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from r1opt.qp import kernels
+
+SEEDS = st.integers(0, 2**32 - 1)
+
+
+def _rotation(rng: np.random.Generator, angle: float) -> np.ndarray:
+    axis = rng.standard_normal(3)
+    return pin.exp3(angle * axis / np.linalg.norm(axis))
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=SEEDS, angle=st.one_of(st.floats(0.0, 1e-3), st.floats(1e-3, 3.0), st.floats(0.0, 1e-12)))
+def test_log3_and_jlog3_equal_pinocchio(seed, angle):
+    R = _rotation(np.random.default_rng(seed), angle)
+    log = kernels.log3(R)
+    np.testing.assert_allclose(log, pin.log3(R), atol=1e-12)
+    np.testing.assert_allclose(kernels.jlog3(log), pin.Jlog3(R), atol=1e-8)  # Pinocchio's own series is off by ~1e-9 near 2e-4 rad
+
+
+@settings(max_examples=50, deadline=None)
+@given(seed=SEEDS, angle=st.one_of(st.floats(1e-6, 2e-2), st.floats(2e-2, 2.5)))
+def test_jlog3_is_the_derivative_of_log3(seed, angle):
+    """Jlog3 = ∂ log3(R exp(δ)) / ∂δ by central differences (at small angles more precisely than Pinocchio's)."""
+    R = _rotation(np.random.default_rng(seed), angle)
+    h = 1e-7
+    numeric = np.column_stack([(kernels.log3(R @ pin.exp3(h * e)) - kernels.log3(R @ pin.exp3(-h * e))) / (2 * h) for e in np.eye(3)])
+    np.testing.assert_allclose(kernels.jlog3(kernels.log3(R)), numeric, atol=1e-8)
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=SEEDS, gap=st.one_of(st.floats(0.0, 1e-3), st.floats(1e-3, 0.2)))
+def test_log3_near_pi_is_a_rotation_vector_of_r(seed, gap):
+    """Near θ = π the axis comes from the symmetric part: exp3(log3(R)) = R and ‖log3(R)‖ = θ (the sign of the
+    axis at exactly π is a free choice, so Pinocchio's vector may be the opposite one)."""
+    R = _rotation(np.random.default_rng(seed), np.pi - gap)
+    log = kernels.log3(R)
+    np.testing.assert_allclose(pin.exp3(log), R, atol=1e-9)
+    assert abs(np.linalg.norm(log) - (np.pi - gap)) < 1e-9
+    if gap > 1e-6:  # away from the ambiguity the vector is Pinocchio's
+        np.testing.assert_allclose(log, pin.log3(R), atol=1e-7)

@@ -79,6 +79,7 @@ class TaskStack:
     def __init__(self, levels: Sequence[Sequence[FrameTask | PostureTask]], nv: int):
         frames = [[t for t in level if isinstance(t, FrameTask)] for level in levels]
         self.tasks: tuple[FrameTask, ...] = tuple(task for level in frames for task in level)
+        self.task_names: tuple[str, ...] = tuple(task.frame for task in self.tasks)
         self.postures: tuple[PostureTask, ...] = tuple(t for t in levels[-1] if isinstance(t, PostureTask)) if levels else ()
         if not self.tasks:
             raise ValueError("solve_ik: no tasks given (levels must hold at least one FrameTask)")
@@ -98,8 +99,10 @@ class TaskStack:
         self._frame_rows = slice(0, TASK_ROWS * len(self.tasks))
         self._posture_rows = [slice(self._frame_rows.stop + nv * i, self._frame_rows.stop + nv * (i + 1)) for i in range(len(self.postures))]
         self._posture_block = slice(self._frame_rows.stop, rows)  # every posture block, (P·nv,) rows
-        self._nv = nv
         self._all_columns = np.arange(nv)
+        # views the kernels take (the buffers are only ever written in place)
+        self._frame_views = (self.jacobian[self._frame_rows], self.weights[self._frame_rows], self.error[self._frame_rows])
+        self._posture_views = (self.weights[self._posture_block].reshape(-1, nv), self.error[self._posture_block].reshape(-1, nv))
         for block in self._posture_rows:
             self.jacobian[block] = np.eye(nv)
         self._row_level = np.repeat(np.arange(len(self.level_rows)), sizes)
@@ -111,7 +114,7 @@ class TaskStack:
     def refresh(self) -> None:
         """Read every task's current weights and targets; forget the evaluation if a target moved."""
         self._active: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
-        self._batch.read_weights(self.weights[self._frame_rows])
+        self._batch.read_weights(self._frame_views[1])
         for posture, block in zip(self.postures, self._posture_rows):
             self.weights[block] = posture.weights
             if self.evaluated_q is not None:  # the reference may have moved: e = q − q*
@@ -142,10 +145,8 @@ class TaskStack:
         (:func:`~r1opt.qp.kernels.normal_equations`)."""
         if error_damping > 0.0:
             damping += error_damping * float(np.dot(self.weights, self.error**2))
-        frames, postures = self._frame_rows, self._posture_block
-        return kernels.normal_equations(self.jacobian[frames], self.weights[frames], self.error[frames],
-                                        self.weights[postures].reshape(-1, self._nv), self.error[postures].reshape(-1, self._nv),
-                                        damping, self._all_columns if free is None else free)
+        return kernels.normal_equations(*self._frame_views, *self._posture_views, damping,
+                                        self._all_columns if free is None else free)
 
     def rows(self, block: slice, free: np.ndarray | None) -> TaskRows:
         """Positive-weight rows of a block, columns restricted to the ``free`` coordinate indices."""
@@ -169,8 +170,7 @@ class TaskStack:
         """``sqrt(Σ w e²)`` per level (K,); with a step ``dq`` (nv,), the linear model's prediction
         ``sqrt(Σ w (e + J dq)²)`` after it."""
         residual = self.error if dq is None else self.error + self.jacobian @ dq
-        weighted_sq = self.weights * residual**2
-        return np.sqrt(np.bincount(self._row_level, weights=weighted_sq, minlength=len(self.level_rows)))
+        return _level_norms(self.weights, residual, self._row_level, len(self.level_rows))
 
     def progress(self, metric: str, dq: np.ndarray | None = None) -> np.ndarray:
         """Per-level measure the solver judges steps by (K,), optionally after the linear step ``dq``:
@@ -180,11 +180,36 @@ class TaskStack:
         steps drive that position away."""
         if metric == "weighted":
             return self.level_errors(dq)
-        frames = self._frame_rows
-        return kernels.task_norms(self.error[frames], self.jacobian[frames], _NO_STEP if dq is None else dq,
-                                  self._task_level, len(self.level_rows))
+        jacobian, _, error = self._frame_views
+        return kernels.task_norms(error, jacobian, _NO_STEP if dq is None else dq, self._task_level, len(self.level_rows))
 
+    def snapshot(self) -> StackErrors:
+        """The residuals and weights now (copies), for reading task and level errors later."""
+        return StackErrors(self.error.copy(), self.weights.copy(), self._row_level, len(self.level_rows), len(self.tasks))
+
+
+@dataclass(frozen=True)
+class StackErrors:
+    """Residuals and weights of a task stack at one configuration (a copy that later steps do not touch)."""
+
+    residual: np.ndarray  # (rows,) e of every row: the frame tasks' 6 each, then the posture rows
+    weights: np.ndarray  # (rows,) w of every row
+    row_level: np.ndarray  # (rows,) level of each row
+    levels: int
+    frame_tasks: int
+
+    @property
     def task_errors(self) -> np.ndarray:
-        """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per task."""
-        per_task = self.error[self._frame_rows].reshape(-1, 2, 3)
+        """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per frame task."""
+        per_task = self.residual[: TASK_ROWS * self.frame_tasks].reshape(-1, 2, 3)
         return np.sqrt(np.square(per_task).sum(axis=2))
+
+    @property
+    def level_errors(self) -> np.ndarray:
+        """(K,) ``sqrt(Σ w e²)`` per level."""
+        return _level_norms(self.weights, self.residual, self.row_level, self.levels)
+
+
+def _level_norms(weights: np.ndarray, residual: np.ndarray, row_level: np.ndarray, levels: int) -> np.ndarray:
+    """``sqrt(Σ_{rows of k} w e²)`` per level ``k``."""
+    return np.sqrt(np.bincount(row_level, weights=weights * residual**2, minlength=levels))

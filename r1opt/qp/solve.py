@@ -31,7 +31,7 @@ from r1opt.config import QPConfig
 from r1opt.kinematics import RobotModel
 from r1opt.qp.backends import make_backend
 from r1opt.qp.limits import Limit, default_limits, step_bounds
-from r1opt.qp.problem import TaskStack
+from r1opt.qp.problem import StackErrors, TaskStack
 from r1opt.qp.step import StepSolver
 from r1opt.qp.tasks import FrameTask
 
@@ -48,8 +48,17 @@ class IKResult:
     statuses: tuple[str, ...]  # backend status of every QP solved, in order (iteration-major, level-minor)
     fallbacks: int  # QPs that failed and were replaced by a damped least-squares / previous-level step
     task_names: tuple[str, ...]  # frame of each task, levels flattened in order
-    task_errors: np.ndarray  # (T, 2) position error (m) and orientation error (rad) per task at q
-    level_errors: np.ndarray  # (K,) sqrt(Σ w‖e‖²) per level at q
+    errors: StackErrors  # the residuals and weights at q
+
+    @property
+    def task_errors(self) -> np.ndarray:
+        """(T, 2) position error (m) and orientation error (rad) per task at q."""
+        return self.errors.task_errors
+
+    @property
+    def level_errors(self) -> np.ndarray:
+        """(K,) sqrt(Σ w‖e‖²) per level at q."""
+        return self.errors.level_errors
 
 
 def coordinate_mask(robot: RobotModel, free: Sequence[str]) -> np.ndarray:
@@ -111,7 +120,7 @@ class IKSolver:
     def _backtrack(self, stack: TaskStack, q: np.ndarray, errors: np.ndarray, dq: np.ndarray):
         """``q ⊕ α Δq`` for α = 1, ½, ¼, … (``qp.backtracking_steps`` halvings) until it is not worse."""
         for halving in range(self.config.backtracking_steps + 1):
-            q_next = pin.integrate(self.robot.model, q, dq * 0.5**halving)
+            q_next = pin.integrate(self.robot.model, q, dq * 0.5**halving if halving else dq)
             errors_next = self._evaluate(stack, q_next)
             verdict = _compare(errors, errors_next, self.config.convergence_tolerance, self._lexicographic, self.config.progress_metric)
             if verdict != _WORSE:
@@ -139,7 +148,7 @@ class IKSolver:
         metric = config.progress_metric
         errors = stack.progress(metric) if stack.is_evaluated_at(robot, q) else self._evaluate(stack, q)
         if free_index is not None and free_index.size == 0:  # nothing may move
-            return IKResult(q, 0, True, (), 0, tuple(task.frame for task in stack.tasks), stack.task_errors(), errors)
+            return IKResult(q, 0, True, (), 0, stack.task_names, stack.snapshot())
         statuses: list[str] = []
         fallbacks, iterations, converged = 0, 0, False
         dq = np.zeros(robot.nv)
@@ -172,7 +181,7 @@ class IKSolver:
                 break
         return IKResult(
             q=q, iterations=iterations, converged=converged, statuses=tuple(statuses), fallbacks=fallbacks,
-            task_names=tuple(task.frame for task in stack.tasks), task_errors=stack.task_errors(), level_errors=stack.level_errors(),
+            task_names=stack.task_names, errors=stack.snapshot(),
         )
 
 

@@ -160,14 +160,12 @@ class FrameTaskBatch:
 
     def read_targets(self) -> None:
         """Copy every task's current target into the batch (call once after targets change)."""
-        for i, task in enumerate(self.tasks):
-            self._target_rotation[i] = task.target_rotation
-            self._target_translation[i] = task.target_translation
+        np.stack([task.target_rotation for task in self.tasks], out=self._target_rotation)
+        np.stack([task.target_translation for task in self.tasks], out=self._target_translation)
 
     def read_weights(self, weights: np.ndarray) -> None:
         """Every task's current row weights into ``weights`` (6T,)."""
-        for i, task in enumerate(self.tasks):
-            weights[TASK_ROWS * i : TASK_ROWS * (i + 1)] = task.weights
+        np.concatenate([task.weights for task in self.tasks], out=weights)
 
     def evaluate(self, robot: RobotModel, error: np.ndarray, jacobian: np.ndarray) -> None:
         """Write ``e`` (6T,) and ``J`` (6T, nv) at the last ``robot.update(q)`` (targets as last read by

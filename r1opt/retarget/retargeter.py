@@ -26,14 +26,13 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 from scipy.signal import lfilter
 from tqdm import tqdm
 
 from r1opt.config import Config, QPConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
-from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, PostureTask, coordinate_mask
+from r1opt.qp import TASK_ROWS, ConfigurationLimit, FrameTask, FrameTaskBatch, IKSolver, PostureTask, coordinate_mask
 from r1opt.retarget.squat import SquatGate, blend_torso
 from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.retarget.targets import TargetSequence, build_targets
@@ -134,6 +133,10 @@ class Retargeter:
         self.arm_mask = coordinate_mask(self.robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
         self.arm_chains = _arm_chains(cfg)
         self.lower, self.upper = self.robot.position_limits()
+        self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
+        links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
+        self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
+        self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
 
     def initial_configuration(self, targets: TargetSequence) -> np.ndarray:
         """Neutral body, base at the first root target's planar position and heading."""
@@ -186,15 +189,18 @@ class Retargeter:
     def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
         """(L, 2) task errors at the saved ``q``: the last solve's own, or by FK when ``q`` changed after it."""
         if not recompute:
-            final = dict(zip(last.task_names, last.task_errors))
-            return np.array([final[link] for link in solved.link_names])
+            return last.task_errors[[last.task_names.index(link) for link in solved.link_names]]
         return self._fk_errors(q, solved, t)
 
     def _fk_errors(self, q: np.ndarray, targets: TargetSequence, t: int) -> np.ndarray:
-        """(L, 2) position / rotation error of every task link at ``q`` against frame ``t`` of ``targets``."""
+        """(L, 2) position / rotation error of every task link at ``q`` against frame ``t`` of ``targets``
+        (the frame tasks' residual norms, on task objects of its own)."""
+        for k, task in enumerate(self._error_batch.tasks):
+            task.set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
+        self._error_batch.read_targets()
         self.robot.update(q)
-        return np.array([_pose_error(self.robot.frame_placement(link), pin.SE3(targets.rotations[t, k], targets.positions[t, k]))
-                         for k, link in enumerate(targets.link_names)])
+        self._error_batch.evaluate(self.robot, self._error_rows[0], self._error_rows[1])
+        return np.sqrt(np.square(self._error_rows[0].reshape(-1, 2, 3)).sum(axis=2))
 
     def _reroot_arm_targets(self, positions: np.ndarray, link_index: dict[str, int], rho: float) -> None:
         """Move each arm chain's targets (in place, one frame) by ρ (p_shoulder(q) − p*_shoulder)."""
@@ -208,9 +214,10 @@ class Retargeter:
         yaw_cfg = self.cfg.retarget.yaw
         if not yaw_cfg.enabled:
             return 0.0
-        allowed = np.clip(q[TORSO_YAW], chest_yaw - yaw_cfg.max_torso_yaw, chest_yaw + yaw_cfg.max_torso_yaw)
-        allowed = np.clip(allowed, self.lower[TORSO_YAW], self.upper[TORSO_YAW])
-        excess = q[TORSO_YAW] - allowed
+        yaw = float(q[TORSO_YAW])
+        allowed = min(max(yaw, chest_yaw - yaw_cfg.max_torso_yaw), chest_yaw + yaw_cfg.max_torso_yaw)
+        allowed = min(max(allowed, self._torso_yaw_range[0]), self._torso_yaw_range[1])
+        excess = yaw - allowed
         q[TORSO_YAW] = allowed
         q[BASE_YAW] += excess
         return float(excess)
@@ -246,7 +253,7 @@ class Retargeter:
                 results.append(arm_result)
                 start = timer.add("squat_arm_reik", start)
             q = q.copy()
-            yaw_moved[t] = self._yaw_safeguard(q, chest_yaw[t]) if upright[t] else 0.0
+            yaw_moved[t] = self._yaw_safeguard(q, float(chest_yaw[t])) if upright[t] else 0.0
             changed = gate.override[t] > 0.0 or yaw_moved[t] != 0.0  # q is no longer stage 2's own
             task_errors[t] = self._frame_errors(results[-1], q, solved, t, recompute=changed)
             iterations[t] = sum(r.iterations for r in results)
@@ -294,12 +301,6 @@ def _arm_chains(cfg: Config) -> dict[str, list[str]]:
         chains.setdefault(root.link, [])
         chains[root.link].append(task.link)
     return chains
-
-
-def _pose_error(placement: pin.SE3, target: pin.SE3) -> tuple[float, float]:
-    """Position error (m) and rotation angle (rad) between a placement and its target."""
-    return (float(np.linalg.norm(placement.translation - target.translation)),
-            float(np.linalg.norm(pin.log3(target.rotation.T @ placement.rotation))))
 
 
 def _output_ema(qs: np.ndarray, weight: float) -> np.ndarray:

@@ -5,11 +5,12 @@
 
 Each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh when present) is first
 retargeted by ``r1opt.retarget`` (its wall time is the budget: planning should cost < 10 % of it), then
-planned with the ``reactive`` planner and the ``mpc`` planner for each solver. Times are the best of
-``--repeats`` runs (one process, wall clock). Columns: frames in → out, TOPP-RA slowdown, planner,
-mean / max planner step (µs), decoder µs per frame, TOPP-RA ms per clip, body FK ms per clip, whole
-``plan_reference`` ms, its share of the retargeting time, and the max / RMS base distance to the
-(time-scaled) reference.
+planned with the ``reactive`` planner and the ``mpc`` planner for each solver by one
+:class:`~r1opt.planner.ReferencePlanner` per config (models and TOPP-RA constraints built once, as for a
+batch of clips). Times are the best of ``--repeats`` runs (one process, wall clock), retargeting
+included. Columns: frames in → out, TOPP-RA slowdown, planner, mean / max planner step (µs), decoder
+µs per frame, TOPP-RA ms per clip, body FK ms per clip, whole ``plan`` ms and µs per output frame, its
+share of the retargeting time, and the max / RMS base distance to the (time-scaled) reference.
 """
 
 from __future__ import annotations
@@ -29,11 +30,11 @@ from clips import benchmark_clips  # noqa: E402
 from r1opt.config import Config, load_config  # noqa: E402
 from r1opt.io import RawMotion, Reference  # noqa: E402
 from r1opt.kinematics import RobotModel  # noqa: E402
-from r1opt.planner import plan_reference  # noqa: E402
+from r1opt.planner import BodyKinematics, ReferencePlanner  # noqa: E402
 from r1opt.retarget.pipeline import retarget_motion  # noqa: E402
 
 COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", "decoder µs/frame",
-           "TOPP-RA ms", "FK ms", "plan ms", "plan / retarget", "max err m", "rms err m")
+           "TOPP-RA ms", "FK ms", "plan ms", "plan µs/frame", "plan / retarget", "max err m", "rms err m")
 
 
 def with_solver(cfg: Config, solver: str) -> Config:
@@ -41,15 +42,15 @@ def with_solver(cfg: Config, solver: str) -> Config:
     return cfg.model_copy(update={"planner": cfg.planner.model_copy(update={"mpc": mpc})})
 
 
-def best_plan(raw: RawMotion, cfg: Config, kind: str, robot: RobotModel, repeats: int) -> tuple[Reference, float]:
-    """The reference of the fastest of ``repeats`` runs and its wall time; stage timings come from that run."""
+def best_of(repeats: int, function, *args):
+    """The result of the fastest of ``repeats`` calls and its wall time (stage timings come from that run)."""
     best, best_seconds = None, float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
-        reference = plan_reference(raw, cfg, kind, robot=robot)
+        result = function(*args)
         seconds = time.perf_counter() - start
         if seconds < best_seconds:
-            best, best_seconds = reference, seconds
+            best, best_seconds = result, seconds
     return best, best_seconds
 
 
@@ -59,7 +60,8 @@ def row(name: str, raw: RawMotion, reference: Reference, seconds: float, retarge
         name, f"{raw.num_frames} → {reference.num_frames}", f"{reference.meta['time_scaling']['slowdown']:.3f}",
         reference.meta["planner"], f"{timing['planner_step_mean_s'] * 1e6:.0f}", f"{timing['planner_step_max_s'] * 1e6:.0f}",
         f"{timing['decoder_s'] / reference.num_frames * 1e6:.0f}", f"{timing['time_scaling_s'] * 1e3:.1f}",
-        f"{timing['body_fk_s'] * 1e3:.1f}", f"{seconds * 1e3:.0f}", f"{seconds / retarget_seconds:.1%}",
+        f"{timing['body_fk_s'] * 1e3:.1f}", f"{seconds * 1e3:.1f}", f"{seconds / reference.num_frames * 1e6:.0f}",
+        f"{seconds / retarget_seconds:.1%}",
         f"{tracking['max_position_error_m']:.4f}", f"{tracking['rms_position_error_m']:.4f}",
     )
 
@@ -73,16 +75,17 @@ def main() -> None:
     args = parser.parse_args()
     cfg = load_config()
     robot = RobotModel.full(cfg.robot.urdf)
+    bodies = BodyKinematics.from_mjcf(cfg.robot.mjcf, robot.link_names)
     solvers = args.solvers or [cfg.planner.mpc.solver]
+    planners = {"reactive": ReferencePlanner(cfg, robot, bodies)}
+    planners |= {solver: ReferencePlanner(with_solver(cfg, solver), robot, bodies) for solver in solvers}
     rows = []
     for name, motion in benchmark_clips(args.clips, cfg).items():
-        start = time.perf_counter()
-        raw = retarget_motion(motion, cfg)
-        retarget_seconds = time.perf_counter() - start
-        reference, seconds = best_plan(raw, cfg, "reactive", robot, args.repeats)
+        raw, retarget_seconds = best_of(args.repeats, retarget_motion, motion, cfg)
+        reference, seconds = best_of(args.repeats, planners["reactive"].plan, raw, "reactive")
         rows.append(row(name, raw, reference, seconds, retarget_seconds))
         for solver in solvers:
-            reference, seconds = best_plan(raw, with_solver(cfg, solver), "mpc", robot, args.repeats)
+            reference, seconds = best_of(args.repeats, planners[solver].plan, raw, "mpc")
             rows.append(row(name, raw, reference, seconds, retarget_seconds))
     table = Table(title=f"planner benchmark ({platform.processor() or platform.machine()}, best of {args.repeats})")
     for column in COLUMNS:

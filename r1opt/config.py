@@ -163,6 +163,8 @@ class TimeScalingConfig(Section):
     body_acc_max: float = Field(gt=0.0)  # rad/s², every torso/arm joint
     max_slowdown: float = Field(ge=1.0)  # duration ratio beyond which a clip is marked infeasible
     tolerance: float = Field(ge=0.0)  # relative slack of the at-speed feasibility check
+    base_cutoff_hz: float = Field(gt=0.0)  # zero-phase low-pass of the raw base judged against accel / wheel limits
+    base_filter_order: int = Field(ge=1, le=8)  # Butterworth order of that low-pass (applied forwards and backwards)
 
 
 class PlannerConfig(Section):

@@ -95,3 +95,54 @@ def test_beyond_the_maximum_slowdown_the_clip_is_infeasible(scaler, cfg):
     assert not result.feasible and not result.retimed
     assert result.slowdown > cfg.planner.toppra.max_slowdown
     assert result.base_pose is base
+
+
+def _walk(seconds: float = 6.0, seed: int = 0):
+    """A walking base: 0.8 m/s forward, the pelvis's ±0.15 rad step-to-step yaw sway at 0.9 Hz, and ±0.01 rad
+    frame-to-frame jitter of the retargeter: at 30 Hz its yaw accelerations reach ~30 rad/s² (bound 3)."""
+    t = np.arange(int(seconds * FPS)) / FPS
+    jitter = np.random.default_rng(seed).uniform(-0.01, 0.01, len(t))
+    base = np.c_[0.8 * t, np.zeros_like(t), 0.15 * np.sin(2 * np.pi * 0.9 * t) + jitter]
+    return base, np.zeros((len(t), 18))
+
+
+def _scaler_with(cfg, geometry, body_velocity_limit, **toppra):
+    planner = cfg.planner.model_copy(update={"toppra": cfg.planner.toppra.model_copy(update=toppra)})
+    return TimeScaler(planner, geometry, body_velocity_limit)
+
+
+def test_a_walk_is_judged_on_its_filtered_base(scaler, cfg, geometry, body_velocity_limit):
+    base, joints = _walk()
+    accel = np.abs(np.diff(reference_twist(base, 1.0 / FPS)[:-1, 2])) * FPS
+    assert accel.max() > 5 * cfg.planner.accel_max[2]
+    raw_judged = _scaler_with(cfg, geometry, body_velocity_limit, base_cutoff_hz=FPS, max_slowdown=100.0)
+    assert raw_judged.scale(base, joints, FPS).slowdown > 2.5  # the raw base's jitter alone makes it crawl
+    result = scaler.scale(base, joints, FPS)
+    assert result.feasible and result.slowdown < 1.6
+    filtered = scaler.filtered(base, FPS)
+    assert np.abs(filtered - base)[:, 2].max() < 0.05  # the sway itself is kept: only its harmonics and the jitter go
+    assert np.abs(filtered - base)[:, :2].max() < 1e-3
+
+
+def test_limits_hold_on_the_filtered_base_at_every_sample(scaler, cfg, geometry):
+    base, joints = _walk(seed=1)
+    result = scaler.scale(base, joints, FPS)
+    assert result.retimed
+    grid = np.arange(len(base)) / FPS
+    path = toppra.SplineInterpolator(grid, np.hstack([base, scaler.filtered(base, FPS)]))
+    s, sd = result.path_time, result.time_scale
+    assert np.allclose(path(s)[:, 3:], result.filtered_base)
+    for columns, name in ((slice(0, 3), "raw"), (slice(3, 6), "filtered")):
+        twist = base_twist_path_terms(path, s, columns)[0] * sd[:, None]
+        assert (np.abs(twist) <= np.array(cfg.planner.twist_max) * (1 + 1e-3)).all(), name
+    twist = base_twist_path_terms(path, s, slice(3, 6))[0] * sd[:, None]
+    wheel_rate = np.linalg.norm(geometry.contact_velocities(twist), axis=-1) / geometry.radius
+    assert (wheel_rate <= cfg.planner.decoder.wheel_rate_max * (1 + 1e-3)).all()
+    sampled = reference_twist(result.filtered_base, 1.0 / FPS)
+    accel = np.abs(np.diff(sampled[:-1], axis=0)) * FPS
+    assert (accel <= np.array(cfg.planner.accel_max) * 1.05).all(), accel.max(axis=0)
+
+
+def test_too_short_a_clip_is_not_filtered(scaler):
+    base, _ = _walk(seconds=0.3)
+    assert scaler.filtered(base, FPS) is base

@@ -14,7 +14,7 @@ from r1opt.io import ContractError, RawMotion, load_reference, save_raw, save_re
 from r1opt.io.reference import KEYS
 from r1opt.kinematics import ACTIVE_JOINTS, ROLL_JOINTS, STEER_JOINTS
 from r1opt.plan import main as plan_main
-from r1opt.planner import body_states, plan_reference
+from r1opt.planner import BodyKinematics, full_model_state, plan_reference
 
 FPS = 30.0
 
@@ -144,15 +144,20 @@ def test_plan_command_reports_bad_raw_files(tmp_path, capsys, edit, key):
     assert not (tmp_path / "out.npz").exists()
 
 
-def test_body_states_equal_pinocchio_frame_queries(full_robot):
+def test_body_states_equal_pinocchio_frame_queries(cfg, full_robot):
+    """The MuJoCo fast path against the definition: Pinocchio frame placements and LOCAL_WORLD_ALIGNED
+    frame velocities of the full model, at random base poses / rates and random active joints."""
     rng = np.random.default_rng(3)
     lower, upper = full_robot.position_limits()
-    q = np.array([pin.randomConfiguration(full_robot.model, np.nan_to_num(lower, neginf=-2.0),
-                                          np.nan_to_num(upper, posinf=2.0)) for _ in range(4)])
-    v = rng.normal(size=(4, full_robot.nv))
+    index = [full_robot.joint_q_index(name) for name in ACTIVE_JOINTS]
+    lo, hi = np.nan_to_num(lower[index], neginf=-3.0), np.nan_to_num(upper[index], posinf=3.0)
+    T = 6
+    base_pose, base_rate = rng.uniform(-3, 3, (T, 3)), rng.normal(size=(T, 3))
+    joint_pos, joint_vel = rng.uniform(lo, hi, (T, 24)), rng.normal(size=(T, 24))
     names = full_robot.link_names
-    states = body_states(full_robot, q, v, names)
-    for t in range(4):
+    states = BodyKinematics.from_mjcf(cfg.robot.mjcf, names).states(base_pose, base_rate, joint_pos, joint_vel)
+    q, v = full_model_state(full_robot, base_pose, base_rate, joint_pos, joint_vel)
+    for t in range(T):
         pin.forwardKinematics(full_robot.model, full_robot.data, q[t], v[t])
         pin.updateFramePlacements(full_robot.model, full_robot.data)
         for b, name in enumerate(names):
@@ -161,10 +166,10 @@ def test_body_states_equal_pinocchio_frame_queries(full_robot):
             velocity = pin.getFrameVelocity(full_robot.model, full_robot.data, fid, pin.LOCAL_WORLD_ALIGNED)
             x, y, z, w = pin.Quaternion(placement.rotation).coeffs()
             quat = states.quat_w[t, b] * np.sign(states.quat_w[t, b] @ [w, x, y, z])
-            assert np.allclose(states.pos_w[t, b], placement.translation, atol=1e-12)
-            assert np.allclose(quat, [w, x, y, z], atol=1e-9)
-            assert np.allclose(states.lin_vel_w[t, b], velocity.linear, atol=1e-9)
-            assert np.allclose(states.ang_vel_w[t, b], velocity.angular, atol=1e-9)
+            assert np.allclose(states.pos_w[t, b], placement.translation, rtol=0, atol=1e-9)
+            assert np.allclose(quat, [w, x, y, z], rtol=0, atol=1e-9)
+            assert np.allclose(states.lin_vel_w[t, b], velocity.linear, rtol=0, atol=1e-9)
+            assert np.allclose(states.ang_vel_w[t, b], velocity.angular, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("frames", [1, 2, 5])

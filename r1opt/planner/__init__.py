@@ -1,21 +1,21 @@
 """Base planning and the three-wheel decoder (paper §9): raw clip → bounded wheel commands → reference.
 
-``plan_reference(raw, config)`` runs the whole stage; the pieces are usable alone:
+``plan_reference(raw, config)`` runs the whole stage (``ReferencePlanner(config).plan(raw)`` for many clips); the pieces are usable alone:
 :class:`ReactivePlanner` / :class:`MpcPlanner` (base twist), :class:`WheelDecoder` (steer + roll),
-:class:`TimeScaler` (TOPP-RA), :func:`body_states` (FK of the full model).
+:class:`TimeScaler` (TOPP-RA), :class:`BodyKinematics` (FK of the full model).
 """
 
 from r1opt.planner.base_plan import BasePlan, TwistLimits
-from r1opt.planner.bodies import BodyStates, body_states, full_model_state
+from r1opt.planner.bodies import BodyKinematics, BodyStates, full_model_state
 from r1opt.planner.decoder import WheelCommands, WheelDecoder, WheelGeometry
 from r1opt.planner.mpc import MpcPlanner
-from r1opt.planner.pipeline import make_planner, plan_reference
+from r1opt.planner.pipeline import ReferencePlanner, make_planner, plan_reference
 from r1opt.planner.reactive import ReactivePlanner
 from r1opt.planner.timescale import TimeScaler, TimeScaling
 from r1opt.planner.twist import integrate_twist, pose_error, reference_twist, unwrap_pose, wrap_angle
 
 __all__ = [
-    "BasePlan", "TwistLimits", "BodyStates", "body_states", "full_model_state", "WheelCommands", "WheelDecoder",
-    "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReactivePlanner", "TimeScaler", "TimeScaling",
+    "BasePlan", "TwistLimits", "BodyKinematics", "BodyStates", "full_model_state", "WheelCommands", "WheelDecoder",
+    "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner", "ReactivePlanner", "TimeScaler", "TimeScaling",
     "integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle",
 ]

@@ -1,25 +1,35 @@
-"""World-frame body states of the full R1 Pro model along a reference (forward kinematics in Pinocchio).
+"""World-frame body states of the full R1 Pro along a reference (forward kinematics of the project's MJCF).
 
-For each frame, ``q`` and ``v`` of the full model are assembled from the planar base (``x, y, ψ``
-and world rates ``ẋ, ẏ, ψ̇``, which are the base joint's own ``q`` and ``v``) and the 24 active
-joints. Pinocchio's first-order FK gives every joint's placement ``oMi = (R_j, p_j)`` and its spatial
-velocity ``(v_j, ω_j)`` in the joint frame; a link rigidly attached to joint ``j`` at ``(R_f, t_f)``
-then has, vectorised over frames and links,
+The reference's ``body_*_w`` are the states BeyondMimic-style trackers compare the simulated robot with,
+so they are computed on the model the simulation runs: the project's MJCF, whose every body agrees with
+the Pinocchio model of the URDF (``tests/test_model_mujoco.py``; ``tests/test_reference.py`` checks
+these states against Pinocchio's frame queries). Per frame the planar base ``(x, y, ψ)`` and its world
+rates ``(ẋ, ẏ, ψ̇)`` become the free joint's
 
-    R = R_j R_f,   p = p_j + R_j t_f,   ṗ = R_j (v_j + ω_j × t_f),   ω = R_j ω_j,
+    qpos = (x, y, 0, cos ψ/2, 0, 0, sin ψ/2),     qvel = (ẋ, ẏ, 0, 0, 0, ψ̇)
 
-the world-frame (``LOCAL_WORLD_ALIGNED``) quantities BeyondMimic calls ``body_*_w``.
+(wxyz; the free joint's angular velocity is in its body frame, ``(0, 0, ψ̇)`` for a yaw-only base), the
+24 active joints go to their named hinges, grippers stay at ``qpos0``. One ``mj_kinematics`` +
+``mj_comPos`` + ``mj_comVel`` per frame gives every body's position ``p``, orientation (wxyz) and
+``cvel = (ω, v_c)``, the spatial velocity at its tree's centre of mass ``c``; vectorised over the clip,
+the velocity of the body origin (``LOCAL_WORLD_ALIGNED``) is
+
+    ṗ = v_c + ω × (p − c),     ω_w = ω.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
+import mujoco
 import numpy as np
-import pinocchio as pin
-from scipy.spatial.transform import Rotation
 
 from r1opt.kinematics import ACTIVE_JOINTS, ROLL_JOINTS, RobotModel
+from r1opt.kinematics.mujoco_model import load_mujoco_model
+
+#: the MJCF's free joint carrying the planar base
+BASE_JOINT = "floating_base"
 
 
 @dataclass(frozen=True)
@@ -35,7 +45,7 @@ class BodyStates:
 
 def full_model_state(robot: RobotModel, base_pose: np.ndarray, base_rate: np.ndarray,
                      joint_pos: np.ndarray, joint_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(T, nq) and (T, nv) of the full model from base pose/rates (T, 3) and active joints (T, 24) in ``ACTIVE_JOINTS`` order."""
+    """(T, nq) and (T, nv) of the full Pinocchio model from base pose/rates (T, 3) and active joints (T, 24)."""
     T = len(base_pose)
     rolling = np.isin(ACTIVE_JOINTS, ROLL_JOINTS)
     q_index = np.array([robot.joint_q_index(name) for name in ACTIVE_JOINTS])
@@ -51,24 +61,52 @@ def full_model_state(robot: RobotModel, base_pose: np.ndarray, base_rate: np.nda
     return q, v
 
 
-def body_states(robot: RobotModel, q: np.ndarray, v: np.ndarray, names: tuple[str, ...]) -> BodyStates:
-    """FK of the full model at each (q_t, v_t) for the links ``names`` (joint pass per frame, links vectorised)."""
-    model, data = robot.model, robot.data
-    frames = [model.frames[robot.frame_id(name)] for name in names]
-    parent = np.array([frame.parentJoint for frame in frames])
-    local_rot = np.array([frame.placement.rotation for frame in frames])
-    local_pos = np.array([frame.placement.translation for frame in frames])
-    T, J = len(q), model.njoints
-    joint_pose, joint_vel = np.empty((T, J, 4, 4)), np.empty((T, J, 6))
-    for t in range(T):
-        pin.forwardKinematics(model, data, q[t], v[t])
-        joint_pose[t] = [placement.homogeneous for placement in data.oMi]
-        joint_vel[t] = [motion.vector for motion in data.v]
-    pose_j, vel_j = joint_pose[:, parent], joint_vel[:, parent]
-    rot_j = pose_j[..., :3, :3]
-    rot = rot_j @ local_rot
-    pos = pose_j[..., :3, 3] + np.einsum("tbij,bj->tbi", rot_j, local_pos)
-    lin = np.einsum("tbij,tbj->tbi", rot_j, vel_j[..., :3] + np.cross(vel_j[..., 3:], local_pos))
-    ang = np.einsum("tbij,tbj->tbi", rot_j, vel_j[..., 3:])
-    xyzw = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_quat().reshape(T, len(frames), 4)
-    return BodyStates(tuple(names), pos, xyzw[..., [3, 0, 1, 2]], lin, ang)
+class BodyKinematics:
+    """FK of named links of one MJCF, frame by frame in MuJoCo, velocities vectorised over the clip."""
+
+    def __init__(self, model: mujoco.MjModel, names: tuple[str, ...]):
+        self.model, self.data, self.names = model, mujoco.MjData(model), tuple(names)
+        self.body = np.array([model.body(name).id for name in self.names])
+        self.root = model.body_rootid[self.body]
+        base = model.joint(BASE_JOINT)
+        self.base_qpos, self.base_dof = int(base.qposadr[0]), int(base.dofadr[0])
+        self.joint_qpos = np.array([model.joint(name).qposadr[0] for name in ACTIVE_JOINTS])
+        self.joint_dof = np.array([model.joint(name).dofadr[0] for name in ACTIVE_JOINTS])
+
+    @classmethod
+    def from_mjcf(cls, mjcf: str | Path, names: tuple[str, ...]) -> "BodyKinematics":
+        return cls(load_mujoco_model(mjcf), names)
+
+    def qpos_qvel(self, base_pose: np.ndarray, base_rate: np.ndarray, joint_pos: np.ndarray,
+                  joint_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(T, nq) / (T, nv) MuJoCo states of (T, 3) base poses / world rates and (T, 24) active joints."""
+        T, half = len(base_pose), 0.5 * base_pose[:, 2]
+        qpos = np.tile(self.model.qpos0, (T, 1))
+        b = self.base_qpos
+        qpos[:, b : b + 2] = base_pose[:, :2]
+        qpos[:, b + 2] = 0.0
+        qpos[:, b + 3 : b + 7] = np.column_stack([np.cos(half), np.zeros((T, 2)), np.sin(half)])
+        qpos[:, self.joint_qpos] = joint_pos
+        qvel = np.zeros((T, self.model.nv))
+        qvel[:, self.base_dof : self.base_dof + 2] = base_rate[:, :2]
+        qvel[:, self.base_dof + 5] = base_rate[:, 2]
+        qvel[:, self.joint_dof] = joint_vel
+        return qpos, qvel
+
+    def states(self, base_pose: np.ndarray, base_rate: np.ndarray, joint_pos: np.ndarray,
+               joint_vel: np.ndarray) -> BodyStates:
+        """:class:`BodyStates` of the links along (T, 3) base poses / world rates and (T, 24) active joints."""
+        model, data = self.model, self.data
+        qpos, qvel = self.qpos_qvel(base_pose, base_rate, joint_pos, joint_vel)
+        T = len(qpos)
+        pos, quat = np.empty((T, model.nbody, 3)), np.empty((T, model.nbody, 4))
+        cvel, com = np.empty((T, model.nbody, 6)), np.empty((T, model.nbody, 3))
+        for t in range(T):
+            data.qpos[:], data.qvel[:] = qpos[t], qvel[t]
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)
+            mujoco.mj_comVel(model, data)
+            pos[t], quat[t], cvel[t], com[t] = data.xpos, data.xquat, data.cvel, data.subtree_com
+        p, ang = pos[:, self.body], cvel[:, self.body, :3]
+        lin = cvel[:, self.body, 3:] + np.cross(ang, p - com[:, self.root])
+        return BodyStates(self.names, p, quat[:, self.body], lin, ang)

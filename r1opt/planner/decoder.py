@@ -25,6 +25,7 @@ with aligned wheels.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,32 +99,71 @@ class WheelCommands:
         return np.vstack([np.zeros((1, 3)), np.cumsum(self.rate[:-1] * dt, axis=0)])
 
 
+def rate_limited(target: np.ndarray, start: np.ndarray, step: np.ndarray, lower: np.ndarray,
+                 upper: np.ndarray) -> np.ndarray:
+    """(T, n) follower of (T, n) targets: ``y_t = clip(y_{t−1} + clip(u_t − y_{t−1}, ±Δ), lo, hi)``, ``y_{−1} = start``.
+
+    A sequential recurrence, run per column on Python floats (an order of magnitude cheaper per step
+    than on small numpy arrays).
+    """
+    out = np.empty_like(target, dtype=float)
+    for i in range(target.shape[1]):
+        y, d, lo, hi = float(start[i]), float(step[i]), float(lower[i]), float(upper[i])
+        column = []
+        for u in target[:, i].tolist():
+            y = min(max(y + min(max(u - y, -d), d), lo), hi)
+            column.append(y)
+        out[:, i] = column
+    return out
+
+
+def nearest_equivalent(heading: float, previous: float, lower: float, upper: float) -> float:
+    """The angle among ``heading + kπ`` nearest ``previous``, ``k = round((previous − heading)/π)``, moved by
+    ±π back inside ``[lower, upper]`` if it left them."""
+    angle = heading + math.pi * round((previous - heading) / math.pi)
+    if angle > upper:
+        angle -= math.pi
+    if angle < lower:
+        angle += math.pi
+    return angle
+
+
 class WheelDecoder:
-    """Stateful frame-by-frame decoding of base twists into the six wheel commands."""
+    """Decoding of base twists into the six wheel commands: three sequential recurrences per wheel
+    (steering target, rate-limited steering command, rate-limited rolling rate), the rest vectorised."""
 
     def __init__(self, geometry: WheelGeometry, config: DecoderConfig, dt: float):
         self.geometry = geometry
         self.config = config
         self.dt = dt
         self.steer_step = np.minimum(config.steer_rate_max, geometry.steer_rate_limit) * dt
-        self.rate_step = config.wheel_acc_max * dt
-
-    def _nearest_equivalent(self, heading: np.ndarray, previous: np.ndarray) -> np.ndarray:
-        """Per wheel, the angle among ``heading + kπ`` within the steering limits nearest ``previous``."""
-        angle = heading + np.pi * np.round((previous - heading) / np.pi)
-        angle = angle - np.pi * (angle > self.geometry.steer_upper) + np.pi * (angle < self.geometry.steer_lower)
-        return angle
+        self.rate_step = np.full(3, config.wheel_acc_max * dt)
 
     def _initial_target(self, velocity: np.ndarray, speed: np.ndarray) -> np.ndarray:
         """Each wheel's heading at its first frame with ``s_i ≥ s_on`` (0 for a wheel that never moves)."""
         moving = speed >= self.config.s_on
         first = np.argmax(moving, axis=0)
         heading = np.arctan2(velocity[first, np.arange(3), 1], velocity[first, np.arange(3), 0])
-        return self._nearest_equivalent(np.where(moving.any(axis=0), heading, 0.0), np.zeros(3))
+        heading = np.where(moving.any(axis=0), heading, 0.0)
+        lower, upper = self.geometry.steer_lower, self.geometry.steer_upper
+        return np.array([nearest_equivalent(heading[i], 0.0, lower[i], upper[i]) for i in range(3)])
+
+    def _steering_targets(self, heading: np.ndarray, moving: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """(T, 3) targets: the equivalent of ``heading_t`` nearest the previous target where moving, else held."""
+        out = np.empty_like(heading)
+        lower, upper = self.geometry.steer_lower.tolist(), self.geometry.steer_upper.tolist()
+        for i in range(3):
+            target, column = float(start[i]), []
+            for angle, move in zip(heading[:, i].tolist(), moving[:, i].tolist()):
+                if move:
+                    target = nearest_equivalent(angle, target, lower[i], upper[i])
+                column.append(target)
+            out[:, i] = column
+        return out
 
     def _rolling_rate(self, velocity: np.ndarray, steer: np.ndarray) -> np.ndarray:
-        """Contact velocity (3, 2) projected on the wheel heading, over the radius: ``(v_i · [cos φ, sin φ]) / r_w``."""
-        return (velocity[:, 0] * np.cos(steer) + velocity[:, 1] * np.sin(steer)) / self.geometry.radius
+        """Contact velocity (..., 3, 2) projected on the wheel heading, over the radius: ``(v_i · [cos φ, sin φ]) / r_w``."""
+        return (velocity[..., 0] * np.cos(steer) + velocity[..., 1] * np.sin(steer)) / self.geometry.radius
 
     def decode(self, twist: np.ndarray) -> WheelCommands:
         """Decode (T, 3) base-frame twists into :class:`WheelCommands`."""
@@ -132,16 +172,10 @@ class WheelDecoder:
         speed = np.linalg.norm(velocity, axis=-1)
         heading = np.arctan2(velocity[..., 1], velocity[..., 0])
         moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off)
-        T = len(twist)
-        steer, rate = np.empty((T, 3)), np.empty((T, 3))
-        target = command = self._initial_target(velocity, speed)
-        rolling = np.clip(self._rolling_rate(velocity[0], command), -cfg.wheel_rate_max, cfg.wheel_rate_max)
-        for t in range(T):
-            target = np.where(moving[t], self._nearest_equivalent(heading[t], target), target)
-            command = np.clip(command + np.clip(target - command, -self.steer_step, self.steer_step),
-                              geometry.steer_lower, geometry.steer_upper)
-            wanted = self._rolling_rate(velocity[t], command)
-            rolling = np.clip(rolling + np.clip(wanted - rolling, -self.rate_step, self.rate_step),
-                              -cfg.wheel_rate_max, cfg.wheel_rate_max)
-            steer[t], rate[t] = command, rolling
+        start = self._initial_target(velocity, speed)
+        target = self._steering_targets(heading, moving, start)
+        steer = rate_limited(target, start, self.steer_step, geometry.steer_lower, geometry.steer_upper)
+        rate_max = np.full(3, cfg.wheel_rate_max)
+        rolling = np.clip(self._rolling_rate(velocity[0], start), -rate_max, rate_max)
+        rate = rate_limited(self._rolling_rate(velocity, steer), rolling, self.rate_step, -rate_max, rate_max)
         return WheelCommands(steer, rate, moving)

@@ -1,9 +1,11 @@
 """Raw clip → reference: time scaling, base planning, wheel decoding and body FK (``DESIGN.md`` planner stage).
 
-1. TOPP-RA time scaling of base + body joints when the clip breaks a limit at its own speed;
-2. reference twist by forward differences, tracked by the ``reactive`` or ``mpc`` planner;
+1. TOPP-RA time scaling of base + body joints when the clip breaks a limit at its own speed (the base's
+   acceleration and wheel limits judged on its low-passed version, ``timescale.py``);
+2. reference twist of the (re-timed) raw base by forward differences, tracked by the ``reactive`` or
+   ``mpc`` planner;
 3. the planned twists decoded into steering angles and rolling rates;
-4. FK of the full model at the planned base pose with the 24 active joints.
+4. FK of the full model (the MJCF, ``bodies.py``) at the planned base pose with the 24 active joints.
 
 The reference's ``base_pose`` is the *planned* base (the integral of the commanded twists), so the
 wheel commands, the base and the body states are one consistent motion; its distance to the raw
@@ -20,11 +22,11 @@ import numpy as np
 from r1opt.config import Config, config_hash
 from r1opt.io import RawMotion, Reference, code_version
 from r1opt.kinematics import BODY_JOINTS, RobotModel
-from r1opt.planner.bodies import body_states, full_model_state
-from r1opt.planner.decoder import WheelDecoder, WheelGeometry
+from r1opt.planner.bodies import BodyKinematics
+from r1opt.planner.decoder import WheelCommands, WheelDecoder, WheelGeometry
 from r1opt.planner.mpc import MpcPlanner
 from r1opt.planner.reactive import ReactivePlanner
-from r1opt.planner.timescale import TimeScaler
+from r1opt.planner.timescale import TimeScaler, TimeScaling
 from r1opt.planner.twist import reference_twist, unwrap_pose, world_velocity
 
 PlannerKind = Literal["reactive", "mpc"]
@@ -43,39 +45,59 @@ def _timed(seconds: dict, name: str, function, *args):
     return result
 
 
-def plan_reference(raw: RawMotion, config: Config, kind: PlannerKind | None = None,
-                   robot: RobotModel | None = None) -> Reference:
-    """Plan the base of a raw clip, decode its wheels and build the reference (see the module docstring)."""
-    robot = robot or RobotModel.full(config.robot.urdf)
-    geometry = WheelGeometry.from_model(robot)
-    dt = 1.0 / raw.fps
-    seconds: dict[str, float] = {}
-    body_velocity_limit = robot.velocity_limits()[[robot.joint_v_index(name) for name in BODY_JOINTS]]
-    scaler = TimeScaler(config.planner, geometry, body_velocity_limit)
-    scaling = _timed(seconds, "time_scaling_s", scaler.scale, unwrap_pose(raw.base_pose), raw.joint_pos, raw.fps)
-    target_twist = reference_twist(scaling.base_pose, dt)
-    planner = _timed(seconds, "planner_build_s", make_planner, config, dt, kind)
-    plan = _timed(seconds, "planner_s", planner.plan, scaling.base_pose, target_twist)
-    decoder = WheelDecoder(geometry, config.planner.decoder, dt)
-    wheels = _timed(seconds, "decoder_s", decoder.decode, plan.twist)
+def _joint_states(scaling: TimeScaling, wheels: WheelCommands, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(T, 24) joint positions (body, steer, roll angle) and velocities (central differences, rolling rate)."""
     joint_pos = np.hstack([scaling.joint_pos, wheels.steer, wheels.roll_angle(dt)])
-    joint_vel = np.hstack([np.gradient(scaling.joint_pos, dt, axis=0) if len(joint_pos) > 1 else np.zeros((1, 18)),
-                           np.gradient(wheels.steer, dt, axis=0) if len(joint_pos) > 1 else np.zeros((1, 3)),
-                           wheels.rate])
-    start = time.perf_counter()
-    q, v = full_model_state(robot, plan.pose, world_velocity(plan.pose, plan.twist), joint_pos, joint_vel)
-    bodies = body_states(robot, q, v, robot.link_names)
-    seconds["body_fk_s"] = time.perf_counter() - start
-    seconds["planner_step_mean_s"] = float(plan.step_seconds.mean())
-    seconds["planner_step_max_s"] = float(plan.step_seconds.max())
-    meta = {
-        "code_version": code_version(), "config_hash": config_hash(config), "planner": plan.planner,
-        "timings": seconds, "source": raw.source, "raw_meta": raw.meta,
-        "time_scaling": scaling.summary(), "tracking": plan.tracking_error(scaling.base_pose),
-    }
-    return Reference(
-        fps=raw.fps, joint_pos=joint_pos, joint_vel=joint_vel, body_names=bodies.names,
-        body_pos_w=bodies.pos_w, body_quat_w=bodies.quat_w, body_lin_vel_w=bodies.lin_vel_w,
-        body_ang_vel_w=bodies.ang_vel_w, base_pose=plan.pose, base_twist=plan.twist, steer_angle=wheels.steer,
-        wheel_rate=wheels.rate, time_scale=scaling.time_scale, meta=meta,
-    )
+    if len(joint_pos) > 1:
+        moving = np.gradient(np.hstack([scaling.joint_pos, wheels.steer]), dt, axis=0)
+    else:
+        moving = np.zeros((1, joint_pos.shape[1] - 3))
+    return joint_pos, np.hstack([moving, wheels.rate])
+
+
+class ReferencePlanner:
+    """The planner stage for one config and robot: models, decoder geometry and TOPP-RA constraints built
+    once, then :meth:`plan` per clip (see the module docstring)."""
+
+    def __init__(self, config: Config, robot: RobotModel | None = None, bodies: BodyKinematics | None = None):
+        self.config = config
+        self.robot = robot or RobotModel.full(config.robot.urdf)
+        self.bodies = bodies or BodyKinematics.from_mjcf(config.robot.mjcf, self.robot.link_names)
+        self.geometry = WheelGeometry.from_model(self.robot)
+        limit = self.robot.velocity_limits()[[self.robot.joint_v_index(name) for name in BODY_JOINTS]]
+        self.scaler = TimeScaler(config.planner, self.geometry, limit)
+        self.code_version, self.config_hash = code_version(), config_hash(config)
+
+    def plan(self, raw: RawMotion, kind: PlannerKind | None = None) -> Reference:
+        """Plan the base of a raw clip, decode its wheels and build the reference."""
+        config, dt = self.config, 1.0 / raw.fps
+        seconds: dict[str, float] = {}
+        scaling = _timed(seconds, "time_scaling_s", self.scaler.scale, unwrap_pose(raw.base_pose), raw.joint_pos,
+                         raw.fps)
+        planner = _timed(seconds, "planner_build_s", make_planner, config, dt, kind)
+        plan = _timed(seconds, "planner_s", planner.plan, scaling.base_pose, reference_twist(scaling.base_pose, dt))
+        decoder = WheelDecoder(self.geometry, config.planner.decoder, dt)
+        wheels = _timed(seconds, "decoder_s", decoder.decode, plan.twist)
+        joint_pos, joint_vel = _joint_states(scaling, wheels, dt)
+        states = _timed(seconds, "body_fk_s", self.bodies.states, plan.pose, world_velocity(plan.pose, plan.twist),
+                        joint_pos, joint_vel)
+        seconds["planner_step_mean_s"] = float(plan.step_seconds.mean())
+        seconds["planner_step_max_s"] = float(plan.step_seconds.max())
+        meta = {
+            "code_version": self.code_version, "config_hash": self.config_hash, "planner": plan.planner,
+            "timings": seconds, "source": raw.source, "raw_meta": raw.meta,
+            "time_scaling": scaling.summary(), "tracking": plan.tracking_error(scaling.base_pose),
+        }
+        return Reference(
+            fps=raw.fps, joint_pos=joint_pos, joint_vel=joint_vel, body_names=states.names,
+            body_pos_w=states.pos_w, body_quat_w=states.quat_w, body_lin_vel_w=states.lin_vel_w,
+            body_ang_vel_w=states.ang_vel_w, base_pose=plan.pose, base_twist=plan.twist, steer_angle=wheels.steer,
+            wheel_rate=wheels.rate, time_scale=scaling.time_scale, meta=meta,
+        )
+
+
+def plan_reference(raw: RawMotion, config: Config, kind: PlannerKind | None = None,
+                   robot: RobotModel | None = None, bodies: BodyKinematics | None = None) -> Reference:
+    """Plan one raw clip (:class:`ReferencePlanner`; ``robot`` / ``bodies`` are loaded from the config when
+    not given). To plan many clips, build one :class:`ReferencePlanner` and call its ``plan``."""
+    return ReferencePlanner(config, robot, bodies).plan(raw, kind)

@@ -14,17 +14,22 @@ states start at ``Sat_ξ(ξ_ref,0)``, so a clip that starts in motion is not lag
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
 
 from r1opt.config import PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
-from r1opt.planner.twist import integrate_twist, pose_error
 
 
 class ReactivePlanner:
-    """Closed-loop feedback law of paper §9.1 run over a whole clip."""
+    """Closed-loop feedback law of paper §9.1 run over a whole clip.
+
+    The loop is a sequential recurrence (each error is measured from the pose the previous twist
+    produced), so it runs on Python floats: an order of magnitude cheaper per step than on 3-element
+    numpy arrays; :func:`~r1opt.planner.twist.pose_error` and ``integrate_twist`` are its formulas.
+    """
 
     def __init__(self, config: PlannerConfig, dt: float):
         self.limits = TwistLimits.from_config(config)
@@ -32,24 +37,36 @@ class ReactivePlanner:
         self.feedback_max = np.array(config.feedback_max)
         self.alpha = 1.0 - np.exp(-2.0 * np.pi * config.lpf_cutoff_hz * dt)
         self.dt = dt
+        self._kp, self._feedback_max = self.kp.tolist(), self.feedback_max.tolist()
+        self._twist_max, self._step_max = self.limits.twist_max.tolist(), (self.limits.accel_max * dt).tolist()
+
+    def _twist(self, error: tuple[float, float, float], reference: list[float], filtered: list[float],
+               applied: list[float]) -> tuple[list[float], list[float]]:
+        """One step of ``ξ = RateLimit(LPF(Sat_ξ(ξ_ref + clip(K_p e, ±f_max))))`` (``clip(a, ±b) = min(max(a, −b), b)``):
+        the new (filtered, applied)."""
+        alpha, twist_max, step_max = self.alpha, self._twist_max, self._step_max
+        saturated = [min(max(r + min(max(k * e, -f), f), -m), m) for r, k, e, f, m in
+                     zip(reference, self._kp, error, self._feedback_max, twist_max)]
+        filtered = [y + alpha * (u - y) for y, u in zip(filtered, saturated)]
+        applied = [a + min(max(y - a, -d), d) for a, y, d in zip(applied, filtered, step_max)]
+        return filtered, applied
 
     def plan(self, reference_pose: np.ndarray, reference_twist: np.ndarray) -> BasePlan:
         """Track (T, 3) reference poses (continuous yaw) with feed-forward (T, 3) base-frame twists."""
-        T = len(reference_pose)
-        twist_max, step_max = self.limits.twist_max, self.limits.accel_max * self.dt
-        pose = np.empty((T, 3))
-        twist = np.empty((T, 3))
+        T, dt = len(reference_pose), self.dt
+        twist, pose = [], [reference_pose[0].tolist()]
         seconds = np.empty(T)
-        pose[0] = reference_pose[0]
-        filtered = applied = np.clip(reference_twist[0], -twist_max, twist_max)
-        for t in range(T):
+        filtered = applied = np.clip(reference_twist[0], -self.limits.twist_max, self.limits.twist_max).tolist()
+        for t, (reference, feedforward) in enumerate(zip(reference_pose.tolist(), reference_twist.tolist())):
             start = time.perf_counter()
-            feedback = np.clip(self.kp * pose_error(reference_pose[t], pose[t]), -self.feedback_max, self.feedback_max)
-            saturated = np.clip(reference_twist[t] + feedback, -twist_max, twist_max)
-            filtered = filtered + self.alpha * (saturated - filtered)
-            applied = applied + np.clip(filtered - applied, -step_max, step_max)
-            twist[t] = applied
+            x, y, yaw = pose[-1]
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = reference[0] - x, reference[1] - y
+            error = (c * dx + s * dy, -s * dx + c * dy, (reference[2] - yaw + math.pi) % (2.0 * math.pi) - math.pi)
+            filtered, applied = self._twist(error, feedforward, filtered, applied)
+            twist.append(applied)
             if t + 1 < T:
-                pose[t + 1] = integrate_twist(pose[t], applied, self.dt)
+                vx, vy, omega = applied
+                pose.append([x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * omega])
             seconds[t] = time.perf_counter() - start
-        return BasePlan(pose, twist, seconds, "reactive")
+        return BasePlan(np.array(pose), np.array(twist), seconds, "reactive")

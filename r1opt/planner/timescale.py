@@ -1,27 +1,37 @@
 """TOPP-RA time scaling of references the base or the body cannot follow at their own speed.
 
-The clip is a geometric path ``q(s) = [x, y, ψ, body₁…₁₈](s)`` (cubic spline through the frames, the
-path parameter ``s`` is the clip's own time). Along a re-timing ``s(t)`` every velocity is
-``q' ṡ`` and every acceleration ``q' s̈ + q'' ṡ²`` — linear in ``(u, x) = (s̈, ṡ²)``, the canonical
-form TOPP-RA works in (``a u + b x + c ∈ F``, ``x ∈ [x_lo, x_hi]``). The constraints, each an object:
+The clip is a geometric path ``q(s) = [x, y, ψ, body₁…₁₈, x̄, ȳ, ψ̄](s)`` (cubic spline through the
+frames, the path parameter ``s`` is the clip's own time): the raw base of the retargeter, the body
+joints and the *filtered* base ``(x̄, ȳ, ψ̄)``, the raw base low-passed without lag (Butterworth of
+order n at ``f_c``, run forwards and backwards). The base planner does not follow what the raw base
+has above ``f_c`` — a walking pelvis's step-to-step sway harmonics, frame-to-frame jitter of the
+retargeter — beyond its own filter and rate limits, and it need not: the acceleration and wheel limits
+are judged on the filtered base, the base it will actually drive. A raw base faster than ``ξ_max``
+cannot be followed without a growing lag, so the raw base is held to the twist bound too. Along a
+re-timing ``s(t)`` every velocity is ``q' ṡ`` and every acceleration ``q' s̈ + q'' ṡ²`` — linear in
+``(u, x) = (s̈, ṡ²)``, the canonical form TOPP-RA works in (``a u + b x + c ∈ F``,
+``x ∈ [x_lo, x_hi]``). The constraints, each an object:
 
-* :class:`BaseTwistConstraint`: base-frame twist ``ξ = M(ψ) q'_b ṡ`` with ``M = diag(R(ψ)ᵀ, 1)``
-  bounded by ``ξ_max`` (an ``x`` bound), and its rate ``ξ̇ = M q'_b u + (M q''_b + M_ψ ψ' q'_b) x``
-  bounded by ``a_ξ,max``;
-* :class:`WheelConstraint`: contact velocities ``v_i = A_i ξ``: rolling rate ``‖v_i‖/r_w``,
-  rolling acceleration ``v̂_i · A_i ξ̇ / r_w`` and steering rate ``φ_i' ṡ`` with
+* :class:`BaseTwistConstraint` on the filtered base (and its twist part alone,
+  :class:`BaseSpeedConstraint`, on the raw base): base-frame twist ``ξ = M(ψ) q'_b ṡ`` with
+  ``M = diag(R(ψ)ᵀ, 1)`` bounded by ``ξ_max`` (an ``x`` bound), and its rate
+  ``ξ̇ = M q'_b u + (M q''_b + M_ψ ψ' q'_b) x`` bounded by ``a_ξ,max``;
+* :class:`WheelConstraint` on the filtered base: contact velocities ``v_i = A_i ξ``: rolling rate
+  ``‖v_i‖/r_w``, rolling acceleration ``v̂_i · A_i ξ̇ / r_w`` and steering rate ``φ_i' ṡ`` with
   ``φ_i' = (v_i' × v_i'') / ‖v_i'‖²`` (wherever the contact moves faster than ``s_on`` at nominal speed);
 * toppra's joint velocity (URDF) and acceleration (config) constraints on the body joints;
 * :class:`NominalSpeedConstraint`: ``ṡ ≤ 1``, so the result never plays faster than the clip.
 
 If the nominal timing ``(u, x) = (0, 1)`` satisfies everything the clip is left untouched;
 otherwise TOPP-RA gives the fastest re-timing within the limits and the slowdown factor is the
-duration ratio. Beyond ``max_slowdown`` (or when TOPP-RA finds no parameterisation) the clip is
-marked infeasible and kept at its own timing.
+duration ratio. The path's values and derivatives at the gridpoints are computed once
+(:class:`GridPath`): every constraint and the at-speed check read them. Beyond ``max_slowdown`` (or
+when TOPP-RA finds no parameterisation) the clip is marked infeasible and kept at its own timing.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,8 +40,10 @@ from toppra.constraint import (
     DiscretizationType, JointAccelerationConstraint, JointVelocityConstraint, LinearConstraint,
 )
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+from scipy.signal import butter, sosfiltfilt
 
 from r1opt.config import PlannerConfig
+from r1opt.kinematics import BODY_JOINTS
 from r1opt.planner.decoder import WheelGeometry
 
 toppra.setup_logging("WARNING")
@@ -45,13 +57,49 @@ def _rotation_rows(yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return M, dM
 
 
-def base_twist_path_terms(path, gridpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 3) ``ξ_s = M q'_b`` (twist per unit ṡ) and ``ξ_ss = M q''_b + M_ψ ψ' q'_b`` (the ṡ² term of ξ̇)."""
-    q, qs, qss = path(gridpoints)[:, :3], path(gridpoints, 1)[:, :3], path(gridpoints, 2)[:, :3]
+#: path columns: raw base, body joints, filtered base
+RAW_BASE, BODY, FILTERED_BASE = slice(0, 3), slice(3, 3 + len(BODY_JOINTS)), slice(3 + len(BODY_JOINTS), 6 + len(BODY_JOINTS))
+PATH_DOF = 6 + len(BODY_JOINTS)
+
+
+class GridPath(toppra.SplineInterpolator):
+    """toppra's cubic spline through the clip's frames; what is computed from it at the gridpoints (the
+    frames) — its values and first two derivatives, the base twist terms — is computed once and shared,
+    read-only, by every constraint and the at-speed check."""
+
+    def __init__(self, gridpoints: np.ndarray, waypoints: np.ndarray):
+        super().__init__(gridpoints, waypoints)
+        self._at_grid: dict = {}
+
+    def at_grid(self, key, path_positions, compute):
+        """``compute()`` once per ``key`` when ``path_positions`` are the gridpoints, else every time."""
+        s = np.asarray(path_positions)
+        if s.shape != self.ss_waypoints.shape or not np.array_equal(s, self.ss_waypoints):
+            return compute()
+        if key not in self._at_grid:
+            self._at_grid[key] = compute()
+            for value in self._at_grid[key] if isinstance(self._at_grid[key], tuple) else [self._at_grid[key]]:
+                value.setflags(write=False)
+        return self._at_grid[key]
+
+    def __call__(self, path_positions, order=0):
+        return self.at_grid(order, path_positions, lambda: super(GridPath, self).__call__(path_positions, order))
+
+
+def _base_twist_terms(path, gridpoints: np.ndarray, columns: slice) -> tuple[np.ndarray, np.ndarray]:
+    q, qs, qss = path(gridpoints)[:, columns], path(gridpoints, 1)[:, columns], path(gridpoints, 2)[:, columns]
     M, dM = _rotation_rows(q[:, 2])
     twist_s = np.einsum("nij,nj->ni", M, qs)
     twist_ss = np.einsum("nij,nj->ni", M, qss) + qs[:, 2:3] * np.einsum("nij,nj->ni", dM, qs)
     return twist_s, twist_ss
+
+
+def base_twist_path_terms(path, gridpoints: np.ndarray, columns: slice = RAW_BASE) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 3) ``ξ_s = M q'_b`` (twist per unit ṡ) and ``ξ_ss = M q''_b + M_ψ ψ' q'_b`` (the ṡ² term of ξ̇)
+    of the base in path ``columns``."""
+    if isinstance(path, GridPath):
+        return path.at_grid(("twist", columns.start), gridpoints, lambda: _base_twist_terms(path, gridpoints, columns))
+    return _base_twist_terms(path, gridpoints, columns)
 
 
 def _box(limit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -88,30 +136,43 @@ class _CanonicalConstraint(LinearConstraint):
 
 
 class BaseTwistConstraint(_CanonicalConstraint):
-    """``|ξ| ≤ ξ_max`` and ``|ξ̇| ≤ a_ξ,max`` on the base-frame twist of the path's first three coordinates."""
+    """``|ξ| ≤ ξ_max`` and ``|ξ̇| ≤ a_ξ,max`` on the base-frame twist of the base in path ``columns``."""
 
-    def __init__(self, twist_max: np.ndarray, accel_max: np.ndarray, dof: int):
+    def __init__(self, twist_max: np.ndarray, accel_max: np.ndarray, dof: int, columns: slice = FILTERED_BASE):
         super().__init__()
-        self.twist_max, self.dof, self.identical = np.asarray(twist_max), dof, True
+        self.twist_max, self.dof, self.columns, self.identical = np.asarray(twist_max), dof, columns, True
         self.F, self.g = _box(np.asarray(accel_max))
 
     def collocation_terms(self, path, gridpoints):
-        twist_s, twist_ss = base_twist_path_terms(path, gridpoints)
+        twist_s, twist_ss = base_twist_path_terms(path, gridpoints, self.columns)
         return twist_s, twist_ss, self.F, self.g, _speed_bound(twist_s, self.twist_max)
 
 
+class BaseSpeedConstraint(LinearConstraint):
+    """``|ξ| ≤ ξ_max`` alone (an ``x`` bound) on the base-frame twist of the base in path ``columns``."""
+
+    def __init__(self, twist_max: np.ndarray, dof: int, columns: slice = RAW_BASE):
+        super().__init__()
+        self.twist_max, self.dof, self.columns = np.asarray(twist_max), dof, columns
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        twist_s, _ = base_twist_path_terms(path, gridpoints, self.columns)
+        x_hi = _speed_bound(twist_s, self.twist_max)
+        return None, None, None, None, None, None, np.stack([np.zeros_like(x_hi), x_hi], axis=1)
+
+
 class WheelConstraint(_CanonicalConstraint):
-    """Rolling rate, rolling acceleration and steering rate of the three wheels along the path."""
+    """Rolling rate, rolling acceleration and steering rate of the three wheels along the base in ``columns``."""
 
     def __init__(self, geometry: WheelGeometry, rate_max: float, acc_max: float, steer_rate_max: float,
-                 moving_speed: float, dof: int):
+                 moving_speed: float, dof: int, columns: slice = FILTERED_BASE):
         super().__init__()
-        self.geometry, self.dof, self.identical = geometry, dof, True
+        self.geometry, self.dof, self.columns, self.identical = geometry, dof, columns, True
         self.rate_max, self.steer_rate_max, self.moving_speed = rate_max, steer_rate_max, moving_speed
         self.F, self.g = _box(np.full(3, acc_max))
 
     def collocation_terms(self, path, gridpoints):
-        twist_s, twist_ss = base_twist_path_terms(path, gridpoints)
+        twist_s, twist_ss = base_twist_path_terms(path, gridpoints, self.columns)
         v_s = self.geometry.contact_velocities(twist_s)  # (N, 3, 2) contact velocity per unit ṡ
         v_ss = self.geometry.contact_velocities(twist_ss)  # ṡ² term of the contact acceleration
         speed_s = np.linalg.norm(v_s, axis=-1)
@@ -140,10 +201,11 @@ class NominalSpeedConstraint(LinearConstraint):
 
 @dataclass(frozen=True)
 class TimeScaling:
-    """The re-timed clip: base poses and body joints sampled at the clip's fps along ``s(t)``."""
+    """The re-timed clip: raw base, body joints and filtered base sampled at the clip's fps along ``s(t)``."""
 
-    base_pose: np.ndarray  # (T', 3) continuous yaw
+    base_pose: np.ndarray  # (T', 3) raw base, continuous yaw
     joint_pos: np.ndarray  # (T', 18)
+    filtered_base: np.ndarray  # (T', 3) the low-passed raw base the base limits were judged on
     path_time: np.ndarray  # (T',) s(t_k): the original clip time shown at output frame k
     time_scale: np.ndarray  # (T',) ṡ at output frame k (1 = original speed)
     slowdown: float  # output duration / input duration
@@ -158,16 +220,21 @@ class TimeScaler:
     """Checks a clip against the base, wheel and body limits and re-times it with TOPP-RA when needed."""
 
     def __init__(self, config: PlannerConfig, geometry: WheelGeometry, body_velocity_limit: np.ndarray):
-        dof = 3 + len(body_velocity_limit)
-        cfg = config.toppra
-        unbounded = np.full(3, np.inf)
+        if len(body_velocity_limit) != len(BODY_JOINTS):
+            raise ValueError(f"body_velocity_limit: {len(body_velocity_limit)} limits for {len(BODY_JOINTS)} body joints")
+        cfg, dof = config.toppra, PATH_DOF
+        twist_max = np.array(config.twist_max)
+        velocity_limit, acceleration_limit = np.full(dof, np.inf), np.full(dof, np.inf)
+        velocity_limit[BODY], acceleration_limit[BODY] = body_velocity_limit, cfg.body_acc_max
         self.config = cfg
         self.constraints = [
-            BaseTwistConstraint(np.array(config.twist_max), np.array(config.accel_max), dof),
+            BaseSpeedConstraint(twist_max, dof, RAW_BASE),
+            BaseTwistConstraint(twist_max, np.array(config.accel_max), dof, FILTERED_BASE),
             WheelConstraint(geometry, config.decoder.wheel_rate_max, config.decoder.wheel_acc_max,
-                            min(config.decoder.steer_rate_max, geometry.steer_rate_limit.min()), config.decoder.s_on, dof),
-            JointVelocityConstraint(np.r_[unbounded, body_velocity_limit]),
-            JointAccelerationConstraint(np.r_[unbounded, np.full(dof - 3, cfg.body_acc_max)]),
+                            min(config.decoder.steer_rate_max, geometry.steer_rate_limit.min()), config.decoder.s_on,
+                            dof, FILTERED_BASE),
+            JointVelocityConstraint(velocity_limit),
+            JointAccelerationConstraint(acceleration_limit),
             NominalSpeedConstraint(dof),
         ]
 
@@ -186,26 +253,49 @@ class TimeScaler:
             constraint.set_discretization_type(DiscretizationType.Interpolation)
         return max(worst, 0.0)
 
+    @functools.lru_cache(maxsize=8)
+    def _low_pass(self, fps: float) -> np.ndarray:
+        """Second-order sections of the Butterworth low-pass at ``fps`` (designed once per rate)."""
+        return butter(self.config.base_filter_order, self.config.base_cutoff_hz, fs=fps, output="sos")
+
+    def filtered(self, base_pose: np.ndarray, fps: float) -> np.ndarray:
+        """(T, 3) zero-phase Butterworth low-pass of (T, 3) continuous-yaw base poses (``base_cutoff_hz``).
+
+        The ends are extended by point reflection over three cutoff periods (``3 fps / f_c`` frames, at
+        most ``T − 1``), which keeps a constant-velocity end unchanged; a clip no longer than
+        ``sosfiltfilt``'s own minimum ``3 (2 n_sections + 1)`` frames is returned unfiltered.
+        """
+        cutoff = self.config.base_cutoff_hz
+        if cutoff >= 0.5 * fps:
+            return base_pose  # nothing below the Nyquist frequency to remove
+        sos = self._low_pass(fps)
+        if len(base_pose) <= 3 * (2 * len(sos) + 1):
+            return base_pose
+        padding = min(int(np.ceil(3 * fps / cutoff)), len(base_pose) - 1)
+        return sosfiltfilt(sos, base_pose, axis=0, padtype="odd", padlen=padding)
+
     def scale(self, base_pose: np.ndarray, joint_pos: np.ndarray, fps: float) -> TimeScaling:
-        """Re-time (T, 3) continuous-yaw base poses and (T, 18) body joints if the limits require it."""
+        """Re-time (T, 3) continuous-yaw raw base poses and (T, 18) body joints if the limits require it."""
         T = len(base_pose)
-        unchanged = TimeScaling(base_pose, joint_pos, np.arange(T) / fps, np.ones(T), 1.0, True, False)
+        filtered_base = self.filtered(base_pose, fps)
+        gridpoints = np.arange(T) / fps
+        unchanged = TimeScaling(base_pose, joint_pos, filtered_base, gridpoints, np.ones(T), 1.0, True, False)
         if T < 4:
             return unchanged
-        gridpoints = np.arange(T) / fps
-        path = toppra.SplineInterpolator(gridpoints, np.hstack([base_pose, joint_pos]))
+        path = GridPath(gridpoints, np.hstack([base_pose, joint_pos, filtered_base]))
         if self.nominal_violation(path, gridpoints) <= self.config.tolerance:
             return unchanged
         algorithm = toppra.algorithm.TOPPRA(self.constraints, path, gridpoints=gridpoints,
-                                            parametrizer="ParametrizeConstAccel")
+                                            solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
         trajectory = algorithm.compute_trajectory(0.0, 0.0)
         if trajectory is None:
-            return TimeScaling(base_pose, joint_pos, gridpoints, np.ones(T), np.inf, False, False)
+            return TimeScaling(base_pose, joint_pos, filtered_base, gridpoints, np.ones(T), np.inf, False, False)
         duration = float(trajectory.duration)
         slowdown = float(duration / gridpoints[-1])
         if slowdown > self.config.max_slowdown:
-            return TimeScaling(base_pose, joint_pos, gridpoints, np.ones(T), slowdown, False, False)
+            return TimeScaling(base_pose, joint_pos, filtered_base, gridpoints, np.ones(T), slowdown, False, False)
         times = np.arange(int(np.floor(duration * fps + 1e-9)) + 1) / fps
         path_time, path_speed, _ = trajectory._eval_params(times)  # s(t), ṡ(t) of the const-accel parameterisation
         samples = path(path_time)
-        return TimeScaling(samples[:, :3], samples[:, 3:], path_time, path_speed, slowdown, True, True)
+        return TimeScaling(samples[:, RAW_BASE], samples[:, BODY], samples[:, FILTERED_BASE], path_time, path_speed,
+                           slowdown, True, True)

@@ -93,6 +93,19 @@ def test_gate_is_continuous_and_saturates(cfg, demo):
     assert not walking.active[: int(3 * demo.fps)].any()  # no false trigger while walking
 
 
+def test_gate_ignores_a_tilted_pelvis(cfg, demo):
+    """The same folding heights with the pelvis pitched past ``max_pelvis_tilt`` (a cartwheel, a roll) are no squat."""
+    squat = _synthetic_squat(demo)
+    assert SquatGate.from_motion(squat, cfg.retarget.squat).override.max() > 0.99
+    tilt = cfg.retarget.squat.max_pelvis_tilt + 0.1
+    pitched = (Rotation.from_euler("y", tilt) * Rotation.from_quat(np.roll(squat.rotations[:, squat.index("pelvis")], -1, axis=-1))).as_quat()
+    rotations = squat.rotations.copy()
+    rotations[:, squat.index("pelvis")] = np.roll(pitched, 1, axis=-1)
+    tilted = HumanMotion(squat.fps, squat.joint_names, squat.positions, rotations, squat.source)
+    gate = SquatGate.from_motion(tilted, cfg.retarget.squat)
+    assert gate.raw.max() == 0.0 and not gate.active.any()
+
+
 def test_synthetic_squat_folds_the_torso_and_keeps_the_wrists(cfg, demo):
     squat = _synthetic_squat(demo)
     result = Retargeter(cfg).run(squat)
@@ -130,6 +143,16 @@ def test_limits_hold_and_yaw_stays_in_the_base(cfg, demo, demo_result):
     assert np.abs(demo_result.base_pose[:, 2] - heading).mean() < 0.1  # the base carries the global yaw
     assert np.abs(np.diff(demo_result.base_pose[:, 2])).max() < 0.5  # no 2π jumps
     assert demo_result.fallbacks.sum() == 0
+
+
+def test_yaw_band_inside_the_ik_leaves_little_to_correct(cfg, demo, demo_result):
+    """With ``yaw.in_ik`` the band bounds torso_joint4 in the QP, so the base turns inside the IK (the arms
+    follow) instead of after it: the post-IK correction only mops up the limit gain's last 5 %."""
+    after_only = cfg.retarget.model_copy(update={"yaw": cfg.retarget.yaw.model_copy(update={"in_ik": False})})
+    post = Retargeter(cfg.model_copy(update={"retarget": after_only})).run(demo)
+    corrected, corrected_post = np.abs(demo_result.yaw_corrections), np.abs(post.yaw_corrections)
+    assert corrected_post.max() > 0.05  # the demo's chest turns more than the band allows
+    assert corrected.sum() < 0.2 * corrected_post.sum()
 
 
 def test_frame_velocity_limit_bounds_joint_speed(cfg, demo):

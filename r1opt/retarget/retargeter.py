@@ -11,8 +11,10 @@ Per frame t, warm-started from frame t−1:
    chain (shoulder, elbow, wrist) moves by ``d``, so the elbow and wrist keep their shoulder-relative
    targets while the shoulder target follows the synthesized torso; the saved ``targets`` are these;
 4. the yaw safeguard (§6.3): torso_joint4 may differ from the human chest-relative yaw by at most
-   ``max_torso_yaw``; any excess moves into the base yaw. Headings are only defined for an upright
-   body, so frames whose pelvis tilts more than ``max_pelvis_tilt`` from vertical are left alone.
+   ``max_torso_yaw``; any excess moves into the base yaw. With ``yaw.in_ik`` (default) that band is also
+   torso_joint4's position bound in the frame's QPs, so the IK turns the base itself and the arms follow;
+   the correction after the IK then only removes what the limit gain left. Headings are only defined
+   for an upright body, so frames whose pelvis tilts more than ``max_pelvis_tilt`` from vertical are left alone.
 
 Every step is bounded by the joint position limits and, with ``retarget.frame_velocity_limit``, by the
 joint velocity limits over one frame (``|q_t − q_{t−1}| ≤ v_max / fps``, :class:`FrameVelocityLimit`);
@@ -33,7 +35,7 @@ from r1opt.config import Config, QPConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
 from r1opt.qp import TASK_ROWS, ConfigurationLimit, FrameTask, FrameTaskBatch, IKSolver, PostureTask, coordinate_mask
-from r1opt.retarget.squat import SquatGate, blend_torso
+from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
 from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.retarget.targets import TargetSequence, build_targets
 
@@ -110,12 +112,6 @@ def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
         R = wxyz_to_matrices(motion.rotations[:, motion.index(joint)])
         return np.arctan2(R[:, 1, 0], R[:, 0, 0])
     return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))
-
-
-def pelvis_tilt(motion: HumanMotion) -> np.ndarray:
-    """(T,) angle (rad) between the pelvis z-axis and the world vertical."""
-    R = wxyz_to_matrices(motion.rotations[:, motion.index("pelvis")])
-    return np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0))
 
 
 class Retargeter:
@@ -209,16 +205,26 @@ class Retargeter:
             for link in chain:
                 positions[link_index[link]] += shift
 
+    def _torso_yaw_band(self, chest_yaw: float) -> tuple[float, float]:
+        """Allowed torso_joint4: ``chest_yaw ± max_torso_yaw`` within the joint's range (its nearer end
+        when they do not meet)."""
+        half, (lowest, highest) = self.cfg.retarget.yaw.max_torso_yaw, self._torso_yaw_range
+        low, high = max(chest_yaw - half, lowest), min(chest_yaw + half, highest)
+        return (low, high) if low <= high else ((highest,) * 2 if low > highest else (lowest,) * 2)
+
+    def _bound_torso_yaw(self, limit: ConfigurationLimit, chest_yaw: float | None) -> None:
+        """The safeguard inside the IK (``yaw.in_ik``): torso_joint4's position bounds for this frame are the
+        band of :meth:`_torso_yaw_band` (the joint's own on frames without a heading, ``chest_yaw`` None),
+        so the IK itself turns the base for the rest of the heading and the arms follow."""
+        low, high = self._torso_yaw_range if chest_yaw is None else self._torso_yaw_band(chest_yaw)
+        limit.lower[TORSO_YAW], limit.upper[TORSO_YAW] = low, high
+
     def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float) -> float:
         """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place)."""
-        yaw_cfg = self.cfg.retarget.yaw
-        if not yaw_cfg.enabled:
-            return 0.0
+        low, high = self._torso_yaw_band(chest_yaw)
         yaw = float(q[TORSO_YAW])
-        allowed = min(max(yaw, chest_yaw - yaw_cfg.max_torso_yaw), chest_yaw + yaw_cfg.max_torso_yaw)
-        allowed = min(max(allowed, self._torso_yaw_range[0]), self._torso_yaw_range[1])
-        excess = yaw - allowed
-        q[TORSO_YAW] = allowed
+        excess = yaw - min(max(yaw, low), high)
+        q[TORSO_YAW] -= excess
         q[BASE_YAW] += excess
         return float(excess)
 
@@ -233,7 +239,10 @@ class Retargeter:
         upright = pelvis_tilt(motion) <= cfg.retarget.yaw.max_pelvis_tilt
         start = timer.add("targets_and_gate", start)
         rate_limit = FrameVelocityLimit(robot, 1.0 / motion.fps)
-        limits = [ConfigurationLimit(robot, self.qp.limit_gain)] + ([rate_limit] if cfg.retarget.frame_velocity_limit else [])
+        position_limit = ConfigurationLimit(robot, self.qp.limit_gain)
+        limits = [position_limit] + ([rate_limit] if cfg.retarget.frame_velocity_limit else [])
+        yaw_cfg = cfg.retarget.yaw
+        guarded = upright & yaw_cfg.enabled  # frames the safeguard acts on
         solver = IKSolver(robot, self.qp, limits=limits)
         posture = np.asarray(cfg.retarget.squat.torso_posture)
         T, L = motion.num_frames, len(targets.link_names)
@@ -245,6 +254,8 @@ class Retargeter:
         for t in tqdm(range(T), disable=not progress, desc="retarget", unit="frame"):
             self._set_targets(targets, t)
             self.posture.set_reference(self._posture_pull * q)
+            if yaw_cfg.enabled and yaw_cfg.in_ik:
+                self._bound_torso_yaw(position_limit, float(chest_yaw[t]) if guarded[t] else None)
             start = timer.add("targets_and_gate", start)
             q, results = self._solve_tables(solver, q, cfg.retarget.first_frame_rounds if t == 0 else 1, timer)
             start = time.perf_counter()
@@ -253,7 +264,7 @@ class Retargeter:
                 results.append(arm_result)
                 start = timer.add("squat_arm_reik", start)
             q = q.copy()
-            yaw_moved[t] = self._yaw_safeguard(q, float(chest_yaw[t])) if upright[t] else 0.0
+            yaw_moved[t] = self._yaw_safeguard(q, float(chest_yaw[t])) if guarded[t] else 0.0
             changed = gate.override[t] > 0.0 or yaw_moved[t] != 0.0  # q is no longer stage 2's own
             task_errors[t] = self._frame_errors(results[-1], q, solved, t, recompute=changed)
             iterations[t] = sum(r.iterations for r in results)

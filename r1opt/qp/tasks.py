@@ -160,8 +160,8 @@ class FrameTaskBatch:
 
     def read_targets(self) -> None:
         """Copy every task's current target into the batch (call once after targets change)."""
-        np.stack([task.target_rotation for task in self.tasks], out=self._target_rotation)
-        np.stack([task.target_translation for task in self.tasks], out=self._target_translation)
+        self._target_rotation[:] = [task.target_rotation for task in self.tasks]
+        self._target_translation[:] = [task.target_translation for task in self.tasks]
 
     def read_weights(self, weights: np.ndarray) -> None:
         """Every task's current row weights into ``weights`` (6T,)."""

@@ -122,6 +122,7 @@ class Retargeter:
         self.qp = qp or cfg.qp
         self.robot = RobotModel.ik(cfg.robot.urdf)
         self.tasks = {t.link: FrameTask(t.link, *t.stage1) for t in cfg.retarget.tasks}
+        self._stage_weights = {stage: _stage_weights(cfg, stage) for stage in ("stage1", "stage2")}
         self.posture, self._posture_pull = _posture_task(self.robot, cfg)
         self.levels = _levels(self.tasks, cfg)
         self.levels[-1].append(self.posture)
@@ -148,11 +149,9 @@ class Retargeter:
             self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
 
     def _set_stage(self, stage: str) -> None:
-        """Weights of one task table; with ``weight_semantics = "cost"`` the QP weight is cost²."""
-        power = 2 if self.cfg.retarget.weight_semantics == "cost" else 1
-        for task_cfg in self.cfg.retarget.tasks:
-            w_p, w_r = getattr(task_cfg, stage)
-            self.tasks[task_cfg.link].set_weights(w_p**power, w_r**power)
+        """Weights of one task table (:func:`_stage_weights`)."""
+        for task, (w_p, w_r) in zip(self.tasks.values(), self._stage_weights[stage]):
+            task.set_weights(w_p, w_r)
 
     def _solve_tables(self, solver: IKSolver, q: np.ndarray, rounds: int, timer: StageTimer) -> tuple[np.ndarray, list]:
         """Stage-1 then stage-2 task tables, each up to ``rounds`` solve calls until converged."""
@@ -297,6 +296,13 @@ def _posture_task(robot: RobotModel, cfg: Config) -> tuple[PostureTask, np.ndarr
     weights[TORSO_BLEND] += posture.torso_weight
     pull = np.divide(np.where(weights > 0, posture.smoothness_weight, 0.0), weights, out=np.zeros(robot.nv), where=weights > 0)
     return PostureTask(weights, robot.neutral()), pull
+
+
+def _stage_weights(cfg: Config, stage: str) -> list[tuple[float, float]]:
+    """QP weights ``(w_p, w_R)`` of every task of one table, in task order; with ``weight_semantics = "cost"``
+    the table's numbers are mink costs and the QP weight is cost²."""
+    power = 2 if cfg.retarget.weight_semantics == "cost" else 1
+    return [(w_p**power, w_r**power) for w_p, w_r in (getattr(t, stage) for t in cfg.retarget.tasks)]
 
 
 def _arm_chains(cfg: Config) -> dict[str, list[str]]:

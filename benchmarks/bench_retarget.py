@@ -8,7 +8,8 @@ targets are built once; every solver then runs on exactly those targets from the
 frames/s (wall, one process), per-stage ms per frame, mean task position / rotation error (FK of the
 result against the targets, all task links), max joint-limit violation, QP fallbacks, iterations/frame.
 The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, yaw safeguard, posture
-regularisation); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs.
+regularisation); the "IK only" row runs the configured solver on GMR's problem (no posture, yaw or squat
+step); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs.
 With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set solve does not settle.
 """
 
@@ -62,7 +63,17 @@ def limit_violation(robot: RobotModel, q: np.ndarray) -> float:
     return float(max(0.0, (lower - q).max(), (q - upper).max()))
 
 
-def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str, repeat: int) -> dict:
+def ik_only(cfg: Config) -> Config:
+    """The problem GMR solves: Algorithm 1 without its additions to the IK (posture regularisation, yaw
+    safeguard, squat substitution), so that solver speed and task error compare like for like."""
+    rt = cfg.retarget
+    return cfg.model_copy(update={"retarget": rt.model_copy(update={
+        "yaw": rt.yaw.model_copy(update={"enabled": False}),
+        "squat": rt.squat.model_copy(update={"h_mid": -100.0}),  # α ≈ 0 < α_guard: ρ = 0 on every frame
+        "posture": rt.posture.model_copy(update={"torso_weight": 0.0, "smoothness_weight": 0.0})})})
+
+
+def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str, repeat: int, label: str = "") -> dict:
     qp = cfg.qp.model_copy(update={"backend": backend, "mode": mode})
     retargeter = Retargeter(cfg, qp)
     seconds = float("inf")
@@ -73,7 +84,7 @@ def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str, repea
     q = np.c_[result.base_pose, result.joint_pos]
     T = result.num_frames
     return {
-        "solver": f"r1opt {backend}/{mode}", "fps": T / seconds, "q": q, "targets": result.targets,
+        "solver": f"r1opt {backend}/{mode}{label}", "fps": T / seconds, "q": q, "targets": result.targets,
         "stages": {k: 1e3 * v / T for k, v in result.timings.items()}, "fallbacks": int(result.fallbacks.sum()),
         "iterations": float(result.iterations.mean()),
     }
@@ -108,6 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name, motion in clips(args.clips, cfg, args.frames).items():
         runs = [bench_r1opt(cfg, motion, b, m, args.repeat) for m in args.modes for b in args.backends]
+        runs.append(bench_r1opt(ik_only(cfg), motion, cfg.qp.backend, cfg.qp.mode, args.repeat, ", IK only"))
         if not args.no_mink:
             runs.append(bench_mink(cfg, motion, build_targets(motion, cfg.retarget), args.repeat))
         for run in runs:

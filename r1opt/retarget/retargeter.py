@@ -130,6 +130,9 @@ class Retargeter:
         self.arm_mask = coordinate_mask(self.robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
         self.arm_chains = _arm_chains(cfg)
         self.lower, self.upper = self.robot.position_limits()
+        # one throwaway solve loads the compiled QP kernels (once per process, ~0.5 s from numba's disk
+        # cache) here rather than inside the first clip's timings
+        IKSolver(self.robot, self.qp).solve(self.robot.neutral(), self.levels)
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)

@@ -153,8 +153,15 @@ class MpcConfig(Section):
     pose_weight: NonNegative3  # Q on (x, y, yaw) pose error
     twist_weight: NonNegative3  # R on base-frame twist error to the reference twist
     accel_weight: Positive3  # S on the twist change per second (keeps the problem strictly convex)
-    solver: Literal["proxqp", "osqp", "piqp", "daqp", "highs", "ipopt"]  # conic plugin for sqpmethod, or the ipopt NLP solver
-    sqp_iterations: int = Field(ge=1)  # SQP iterations per step when solver is a conic plugin (1 = real-time iteration)
+    solver: Literal["daqp", "proxqp", "osqp", "piqp", "highs"]  # CasADi conic plugin solving each step's QP
+    sqp_iterations: int = Field(ge=1)  # Gauss-Newton SQP iterations per solve (1 = real-time iteration)
+    replan_every: int = Field(ge=1)  # solve every k-th frame; the frames between apply the solution's next twists
+
+    @model_validator(mode="after")
+    def _check(self) -> "MpcConfig":
+        if self.replan_every > self.horizon:
+            raise ValueError(f"replan_every ({self.replan_every}) must not exceed the horizon ({self.horizon})")
+        return self
 
 
 class TimeScalingConfig(Section):

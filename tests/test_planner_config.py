@@ -28,6 +28,8 @@ def test_paper_hysteresis_thresholds(cfg):
 @pytest.mark.parametrize("changes, field", [
     ({"decoder__s_off": 0.1}, "planner.decoder"),
     ({"mpc__solver": "qpoases"}, "planner.mpc.solver"),
+    ({"mpc__solver": "ipopt"}, "planner.mpc.solver"),
+    ({"mpc__replan_every": 16}, "planner.mpc"),
     ({"twist_max": [1.0, 1.0]}, "planner.twist_max"),
     ({"kp": [1.0, -1.0, 1.0]}, "planner.kp"),
     ({"kind": "pid"}, "planner.kind"),

@@ -86,22 +86,41 @@ def test_planner_tracks_synthetic_clips(planners, clip, kind):
     assert error["max_yaw_error_rad"] < MAX_YAW_ERROR, error
 
 
-def _with_solver(cfg, solver):
-    mpc = cfg.planner.mpc.model_copy(update={"solver": solver})
+def _with_mpc(cfg, **changes):
+    mpc = cfg.planner.mpc.model_copy(update=changes)
     return cfg.planner.model_copy(update={"mpc": mpc})
 
 
-@pytest.mark.parametrize("kind", ("reactive", "mpc:proxqp", "mpc:osqp", "mpc:ipopt"))
-def test_planners_respect_every_bound_on_a_reference_beyond_them(cfg, kind):
+@pytest.mark.parametrize("kind, replan_every", [("reactive", 1), ("mpc:proxqp", 1), ("mpc:osqp", 1), ("mpc:daqp", 1),
+                                                ("mpc:daqp", 4)])
+def test_planners_respect_every_bound_on_a_reference_beyond_them(cfg, kind, replan_every):
     t = np.arange(90) * DT
     pose = np.c_[3.0 * t, np.sin(4.0 * t), 3.0 * np.sin(2.0 * t)]  # 3 m/s and 6 rad/s: far past the limits
     pose[45:, 0] -= 2.0  # and a position step
-    planner = ReactivePlanner(cfg.planner, DT) if kind == "reactive" else MpcPlanner(_with_solver(cfg, kind[4:]), DT)
+    planner = ReactivePlanner(cfg.planner, DT) if kind == "reactive" else \
+        MpcPlanner(_with_mpc(cfg, solver=kind[4:], replan_every=replan_every), DT)
     plan = planner.plan(pose, reference_twist(pose, DT))
     assert plan.planner == kind
     twist_max, accel_max = np.array(cfg.planner.twist_max), np.array(cfg.planner.accel_max)
     assert (np.abs(plan.twist) <= twist_max + 1e-9).all()
     assert (np.abs(np.diff(plan.twist, axis=0)) / DT <= accel_max + 1e-9).all()
+
+
+@pytest.mark.parametrize("clip", CLIPS)
+def test_mpc_replanning_every_few_frames_still_tracks(cfg, clip):
+    pose = synthetic_base(clip)
+    plan = MpcPlanner(_with_mpc(cfg, replan_every=3), DT).plan(pose, reference_twist(pose, DT))
+    error = plan.tracking_error(pose)
+    assert error["max_position_error_m"] < MAX_POSITION_ERROR, error
+    assert error["max_yaw_error_rad"] < MAX_YAW_ERROR, error
+
+
+def test_more_sqp_iterations_solve_the_nonlinear_problem(cfg):
+    """Gauss-Newton iterations from the same warm start converge: a third changes the twists less than a second."""
+    pose = synthetic_base("arc")
+    twists = [MpcPlanner(_with_mpc(cfg, sqp_iterations=k), DT).plan(pose, reference_twist(pose, DT)).twist
+              for k in (1, 2, 3)]
+    assert np.abs(twists[2] - twists[1]).max() < np.abs(twists[1] - twists[0]).max()
 
 
 def test_mpc_solves_each_step_fast_enough_to_report(planners):

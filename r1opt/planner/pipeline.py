@@ -67,6 +67,15 @@ class ReferencePlanner:
         limit = self.robot.velocity_limits()[[self.robot.joint_v_index(name) for name in BODY_JOINTS]]
         self.scaler = TimeScaler(config.planner, self.geometry, limit)
         self.code_version, self.config_hash = code_version(), config_hash(config)
+        self._planners: dict[tuple[str, float], ReactivePlanner | MpcPlanner] = {}
+
+    def base_planner(self, dt: float, kind: PlannerKind | None = None) -> ReactivePlanner | MpcPlanner:
+        """The base planner of ``kind`` at step ``dt``, built on first use (the MPC's CasADi functions take
+        ~25 ms to build) and kept: planning a clip leaves no state in it."""
+        key = (kind or self.config.planner.kind, dt)
+        if key not in self._planners:
+            self._planners[key] = make_planner(self.config, dt, key[0])
+        return self._planners[key]
 
     def plan(self, raw: RawMotion, kind: PlannerKind | None = None) -> Reference:
         """Plan the base of a raw clip, decode its wheels and build the reference."""
@@ -74,7 +83,7 @@ class ReferencePlanner:
         seconds: dict[str, float] = {}
         scaling = _timed(seconds, "time_scaling_s", self.scaler.scale, unwrap_pose(raw.base_pose), raw.joint_pos,
                          raw.fps)
-        planner = _timed(seconds, "planner_build_s", make_planner, config, dt, kind)
+        planner = _timed(seconds, "planner_build_s", self.base_planner, dt, kind)
         plan = _timed(seconds, "planner_s", planner.plan, scaling.base_pose, reference_twist(scaling.base_pose, dt))
         decoder = WheelDecoder(self.geometry, config.planner.decoder, dt)
         wheels = _timed(seconds, "decoder_s", decoder.decode, plan.twist)

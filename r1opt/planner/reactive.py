@@ -21,6 +21,7 @@ import numpy as np
 
 from r1opt.config import PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
+from r1opt.planner.twist import euler_step
 
 
 class ReactivePlanner:
@@ -28,7 +29,7 @@ class ReactivePlanner:
 
     The loop is a sequential recurrence (each error is measured from the pose the previous twist
     produced), so it runs on Python floats: an order of magnitude cheaper per step than on 3-element
-    numpy arrays; :func:`~r1opt.planner.twist.pose_error` and ``integrate_twist`` are its formulas.
+    numpy arrays; :func:`~r1opt.planner.twist.pose_error` and :func:`~r1opt.planner.twist.euler_step` are its formulas.
     """
 
     def __init__(self, config: PlannerConfig, dt: float):
@@ -66,7 +67,6 @@ class ReactivePlanner:
             filtered, applied = self._twist(error, feedforward, filtered, applied)
             twist.append(applied)
             if t + 1 < T:
-                vx, vy, omega = applied
-                pose.append([x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * omega])
+                pose.append(euler_step(pose[-1], applied, dt))
             seconds[t] = time.perf_counter() - start
         return BasePlan(np.array(pose), np.array(twist), seconds, "reactive")

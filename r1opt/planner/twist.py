@@ -11,6 +11,8 @@ reference twist from the first reference pose reproduces the reference poses.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -62,6 +64,15 @@ def integrate_twist(pose: np.ndarray, twist: np.ndarray, dt: float) -> np.ndarra
     """One explicit Euler step of the planar base: ``(p + Δt R(ψ) v, ψ + Δt ω)``."""
     step = world_velocity(pose[None], twist[None])[0]
     return pose + dt * step
+
+
+def euler_step(pose, twist, dt: float) -> list[float]:
+    """:func:`integrate_twist` of one (x, y, ψ) pose and one (v_x, v_y, ω) twist on Python floats, for the
+    planners' frame-by-frame loops."""
+    x, y, yaw = pose
+    vx, vy, omega = twist
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * omega]
 
 
 def pose_error(reference: np.ndarray, pose: np.ndarray) -> np.ndarray:

@@ -179,8 +179,8 @@ class _FailingBackend:
 def test_qp_failure_falls_back_and_is_counted(cfg, ik_robot, mode):
     rng = np.random.default_rng(7)
     tasks = _targets_at(ik_robot, _random_q(ik_robot, rng, 0.4), LINKS)
-    solver = IKSolver(ik_robot, _config(cfg, mode=mode, dt=cfg.qp.dt, max_iterations=5))
-    solver.step_solver.backend = _FailingBackend()
+    solver = IKSolver(ik_robot, _config(cfg, mode=mode, dt=cfg.qp.dt, max_iterations=5, box_active_set_changes=0))
+    solver.step_solver.backend = _FailingBackend()  # asked for every QP (no exact solve without it)
     start = _random_q(ik_robot, rng, 0.0)
     result = solver.solve(start, [tasks[:2], tasks[2:]])
     assert result.fallbacks == len(result.statuses) > 0

@@ -188,6 +188,20 @@ def test_box_active_set_equals_the_backend(cfg, seed, width):
     assert (fast.dq >= lower - 1e-12).all() and (fast.dq <= upper + 1e-12).all()
 
 
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), width=st.floats(0.01, 2.0))
+def test_hierarchy_without_the_backend_equals_the_backend(cfg, seed, width):
+    """Hierarchy levels solved without a backend (box active set at the top, the unconstrained minimiser
+    below when it violates nothing) give the backend's step; the others still go to the backend."""
+    rng = np.random.default_rng(seed)
+    stack = _stack(rng, (1, 1, 1))
+    lower, upper = _box(rng, width)
+    fast = _solver(cfg, mode="hierarchical", box_active_set_changes=50).solve(stack, lower, upper, None)
+    reference = _solver(cfg, mode="hierarchical", backend="quadprog").solve(stack, lower, upper, None)
+    np.testing.assert_allclose(fast.dq, reference.dq, atol=1e-6)
+    assert fast.statuses[0] == BOX_ACTIVE_SET
+
+
 def test_box_active_set_gives_up_to_the_backend_when_it_has_not_settled():
     H, g = np.eye(3), np.array([-5.0, -5.0, -5.0])
     assert box_active_set(H, g, np.zeros(3), np.ones(3), max_changes=0) is None  # one round is not enough

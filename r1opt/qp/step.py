@@ -44,7 +44,7 @@ from scipy.linalg import qr
 
 from r1opt.config import QPConfig
 from r1opt.qp import kernels
-from r1opt.qp.backends import QPBackend
+from r1opt.qp.backends import QPBackend, QPSolution
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 
 _NO_ROWS = np.zeros((0, 0))
@@ -62,6 +62,8 @@ class Step:
 
 #: status of a step solved by :func:`box_active_set` (no backend called)
 BOX_ACTIVE_SET = "box-active-set"
+#: status of a hierarchy level whose unconstrained minimiser satisfied every constraint (no backend called)
+UNCONSTRAINED = "unconstrained"
 
 
 def box_active_set(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
@@ -137,7 +139,7 @@ class StepSolver:
                     break
             projector = None if basis is None else basis @ basis.T
             problem = self._level_problem(rows, x, projector, lower, upper)
-            solution = self.backend.solve(problem, slot=slot)
+            solution = self._without_backend(problem) or self.backend.solve(problem, slot=slot)
             statuses.append(solution.status)
             if solution.ok:
                 x = solution.x if projector is None else x + projector @ solution.x
@@ -146,6 +148,24 @@ class StepSolver:
             fallbacks += not solution.ok
             fixed_rows = rows.jacobian
         return Step(x, tuple(statuses), fallbacks)
+
+    def _without_backend(self, problem: QPProblem) -> QPSolution | None:
+        """The exact solution where it needs no backend (``qp.box_active_set_changes > 0``): box-only
+        problems by :func:`box_active_set`; with rows ``C``, the unconstrained minimiser ``−H⁻¹g`` when it
+        satisfies every row and bound (the KKT conditions hold with zero multipliers). None otherwise."""
+        changes = self.config.box_active_set_changes
+        if changes == 0:
+            return None
+        if problem.n_in == 0:
+            x = box_active_set(problem.H, problem.g, problem.lb, problem.ub, changes)
+            return None if x is None else QPSolution(x, True, BOX_ACTIVE_SET)
+        unbounded = np.full(problem.n, np.inf)
+        x = box_active_set(problem.H, problem.g, -unbounded, unbounded, 0)  # the Cholesky solve −H⁻¹g
+        if x is None:
+            return None
+        rows = problem.C @ x
+        inside = (rows >= problem.l).all() and (rows <= problem.u).all() and (x >= problem.lb).all() and (x <= problem.ub).all()
+        return QPSolution(x, True, UNCONSTRAINED) if inside else None
 
     def _level_problem(self, rows: TaskRows, x: np.ndarray, projector: np.ndarray | None, lower, upper) -> QPProblem:
         """The level's QP: over ``x`` with the limit box (top level), or over ``y`` in ``x + P y``."""

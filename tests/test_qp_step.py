@@ -196,9 +196,10 @@ def test_hierarchy_without_the_backend_equals_the_backend(cfg, seed, width):
     rng = np.random.default_rng(seed)
     stack = _stack(rng, (1, 1, 1))
     lower, upper = _box(rng, width)
-    fast = _solver(cfg, mode="hierarchical", box_active_set_changes=50).solve(stack, lower, upper, None)
-    reference = _solver(cfg, mode="hierarchical", backend="quadprog").solve(stack, lower, upper, None)
-    np.testing.assert_allclose(fast.dq, reference.dq, atol=1e-6)
+    exact = {"mode": "hierarchical", "backend": "quadprog"}  # an exact backend for the levels left to it
+    fast = _solver(cfg, **exact, box_active_set_changes=50).solve(stack, lower, upper, None)
+    reference = _solver(cfg, **exact).solve(stack, lower, upper, None)
+    np.testing.assert_allclose(fast.dq, reference.dq, atol=1e-7)
     assert fast.statuses[0] == BOX_ACTIVE_SET
 
 

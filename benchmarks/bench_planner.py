@@ -1,11 +1,12 @@
 """Planner benchmark: per-step time of both base planners and of the decoder, TOPP-RA time per clip.
 
-    python benchmarks/bench_planner.py [--clips demo cmu] [--repeats N] [--solvers proxqp osqp ipopt]
-                                       [--markdown OUT.md]
+    python benchmarks/bench_planner.py [--clips demo cmu] [--repeats N] [--solvers daqp proxqp osqp]
+                                       [--replan-every K ...] [--markdown OUT.md]
 
 Each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh when present) is first
 retargeted by ``r1opt.retarget`` (its wall time is the budget: planning should cost < 10 % of it), then
-planned with the ``reactive`` planner and the ``mpc`` planner for each solver by one
+planned with the ``reactive`` planner and the ``mpc`` planner for each solver (and each
+``--replan-every`` period, default ``planner.mpc.replan_every``) by one
 :class:`~r1opt.planner.ReferencePlanner` per config (models and TOPP-RA constraints built once, as for a
 batch of clips). Times are the best of ``--repeats`` runs (one process, wall clock), retargeting
 included. Columns: frames in → out, TOPP-RA slowdown, planner, mean / max planner step (µs), decoder
@@ -37,8 +38,8 @@ COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", 
            "TOPP-RA ms", "FK ms", "plan ms", "plan µs/frame", "plan / retarget", "max err m", "rms err m")
 
 
-def with_solver(cfg: Config, solver: str) -> Config:
-    mpc = cfg.planner.mpc.model_copy(update={"solver": solver})
+def with_mpc(cfg: Config, solver: str, replan_every: int) -> Config:
+    mpc = cfg.planner.mpc.model_copy(update={"solver": solver, "replan_every": replan_every})
     return cfg.model_copy(update={"planner": cfg.planner.model_copy(update={"mpc": mpc})})
 
 
@@ -54,11 +55,13 @@ def best_of(repeats: int, function, *args):
     return best, best_seconds
 
 
-def row(name: str, raw: RawMotion, reference: Reference, seconds: float, retarget_seconds: float) -> tuple[str, ...]:
+def row(name: str, raw: RawMotion, reference: Reference, seconds: float, retarget_seconds: float,
+        replan_every: int = 1) -> tuple[str, ...]:
     timing, tracking = reference.meta["timings"], reference.meta["tracking"]
+    planner = reference.meta["planner"] + (f" k={replan_every}" if replan_every > 1 else "")
     return (
         name, f"{raw.num_frames} → {reference.num_frames}", f"{reference.meta['time_scaling']['slowdown']:.3f}",
-        reference.meta["planner"], f"{timing['planner_step_mean_s'] * 1e6:.0f}", f"{timing['planner_step_max_s'] * 1e6:.0f}",
+        planner, f"{timing['planner_step_mean_s'] * 1e6:.0f}", f"{timing['planner_step_max_s'] * 1e6:.0f}",
         f"{timing['decoder_s'] / reference.num_frames * 1e6:.0f}", f"{timing['time_scaling_s'] * 1e3:.1f}",
         f"{timing['body_fk_s'] * 1e3:.1f}", f"{seconds * 1e3:.1f}", f"{seconds / reference.num_frames * 1e6:.0f}",
         f"{seconds / retarget_seconds:.1%}",
@@ -71,22 +74,25 @@ def main() -> None:
     parser.add_argument("--clips", nargs="+", default=["demo", "cmu"], choices=("demo", "cmu"))
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--solvers", nargs="+", default=None, help="MPC solvers (default: planner.mpc.solver)")
+    parser.add_argument("--replan-every", nargs="+", type=int, default=None,
+                        help="MPC replanning periods (default: planner.mpc.replan_every)")
     parser.add_argument("--markdown", type=Path, help="also write the table as Markdown")
     args = parser.parse_args()
     cfg = load_config()
     robot = RobotModel.full(cfg.robot.urdf)
     bodies = BodyKinematics.from_mjcf(cfg.robot.mjcf, robot.link_names)
-    solvers = args.solvers or [cfg.planner.mpc.solver]
+    mpcs = [(solver, k) for solver in args.solvers or [cfg.planner.mpc.solver]
+            for k in args.replan_every or [cfg.planner.mpc.replan_every]]
     planners = {"reactive": ReferencePlanner(cfg, robot, bodies)}
-    planners |= {solver: ReferencePlanner(with_solver(cfg, solver), robot, bodies) for solver in solvers}
+    planners |= {mpc: ReferencePlanner(with_mpc(cfg, *mpc), robot, bodies) for mpc in mpcs}
     rows = []
     for name, motion in benchmark_clips(args.clips, cfg).items():
         raw, retarget_seconds = best_of(args.repeats, retarget_motion, motion, cfg)
         reference, seconds = best_of(args.repeats, planners["reactive"].plan, raw, "reactive")
         rows.append(row(name, raw, reference, seconds, retarget_seconds))
-        for solver in solvers:
-            reference, seconds = best_of(args.repeats, planners[solver].plan, raw, "mpc")
-            rows.append(row(name, raw, reference, seconds, retarget_seconds))
+        for mpc in mpcs:
+            reference, seconds = best_of(args.repeats, planners[mpc].plan, raw, "mpc")
+            rows.append(row(name, raw, reference, seconds, retarget_seconds, mpc[1]))
     table = Table(title=f"planner benchmark ({platform.processor() or platform.machine()}, best of {args.repeats})")
     for column in COLUMNS:
         table.add_column(column, justify="left" if column in ("clip", "planner") else "right")

@@ -101,12 +101,18 @@ class BodyKinematics:
         T = len(qpos)
         pos, quat = np.empty((T, model.nbody, 3)), np.empty((T, model.nbody, 4))
         cvel, com = np.empty((T, model.nbody, 6)), np.empty((T, model.nbody, 3))
+        # MjData's arrays are views, fetched once: each attribute access builds a new one
+        data_qpos, data_qvel, xpos, xquat, data_cvel, subtree_com = (
+            data.qpos, data.qvel, data.xpos, data.xquat, data.cvel, data.subtree_com)
         for t in range(T):
-            data.qpos[:], data.qvel[:] = qpos[t], qvel[t]
+            data_qpos[:], data_qvel[:] = qpos[t], qvel[t]
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)
             mujoco.mj_comVel(model, data)
-            pos[t], quat[t], cvel[t], com[t] = data.xpos, data.xquat, data.cvel, data.subtree_com
-        p, ang = pos[:, self.body], cvel[:, self.body, :3]
-        lin = cvel[:, self.body, 3:] + np.cross(ang, p - com[:, self.root])
+            pos[t], quat[t], cvel[t], com[t] = xpos, xquat, data_cvel, subtree_com
+        p, ang, lin = pos[:, self.body], cvel[:, self.body, :3], cvel[:, self.body, 3:]
+        r = p - com[:, self.root]
+        lin = lin + np.stack([ang[..., 1] * r[..., 2] - ang[..., 2] * r[..., 1],
+                              ang[..., 2] * r[..., 0] - ang[..., 0] * r[..., 2],
+                              ang[..., 0] * r[..., 1] - ang[..., 1] * r[..., 0]], axis=-1)  # + ω × (p − c)
         return BodyStates(self.names, p, quat[:, self.body], lin, ang)

@@ -1,6 +1,7 @@
 """The per-sequence retargeting algorithm (paper Algorithm 1) on the hierarchical QP layer.
 
-Per frame t, warm-started from frame t−1:
+Per frame t, warm-started from frame t−1 with the base moved to the root target's planar position (the
+frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame at equal error):
 
 1. targets of every task link (:mod:`r1opt.retarget.targets`, paper §6.2);
 2. stage-1 then stage-2 task tables (Appendix A), each solved to convergence (bounded iterations);
@@ -253,8 +254,11 @@ class Retargeter:
         iterations, fallbacks, yaw_moved = np.zeros(T, int), np.zeros(T, int), np.zeros(T)
         q = self.initial_configuration(targets)
         solved = TargetSequence(targets.link_names, targets.positions.copy(), targets.rotations)  # re-rooted in squats
+        root = targets.link_names.index(cfg.retarget.tasks[0].link)
         for t in tqdm(range(T), disable=not progress, desc="retarget", unit="frame"):
             self._set_targets(targets, t)
+            q = q.copy()
+            q[:2] = targets.positions[t, root, :2]  # warm start: the base at the root target
             self.posture.set_reference(self._posture_pull * q)
             if yaw_cfg.enabled and yaw_cfg.in_ik:
                 self._bound_torso_yaw(position_limit, float(chest_yaw[t]) if guarded[t] else None)

@@ -58,9 +58,9 @@ class FrameTask:
 
     def set_weights(self, position_weight: float, orientation_weight: float) -> None:
         """Set ``(w_p, w_R)``; both must be finite and non-negative."""
-        for name, value in (("position_weight", position_weight), ("orientation_weight", orientation_weight)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"FrameTask {self.frame!r}: {name} must be finite and >= 0, got {value!r}")
+        if not (0.0 <= position_weight < math.inf and 0.0 <= orientation_weight < math.inf):  # NaN fails too
+            raise ValueError(f"FrameTask {self.frame!r}: position_weight and orientation_weight must be finite and >= 0, "
+                             f"got {position_weight!r}, {orientation_weight!r}")
         self.weights[:3] = position_weight
         self.weights[3:] = orientation_weight
 

@@ -136,6 +136,7 @@ class Retargeter:
         IKSolver(self.robot, self.qp).solve(self.robot.neutral(), self.levels)
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
+        self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
 
@@ -188,7 +189,10 @@ class Retargeter:
     def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
         """(L, 2) task errors at the saved ``q``: the last solve's own, or by FK when ``q`` changed after it."""
         if not recompute:
-            return last.task_errors[[last.task_names.index(link) for link in solved.link_names]]
+            order = self._link_order.get(last.task_names)
+            if order is None:
+                order = self._link_order[last.task_names] = [last.task_names.index(link) for link in solved.link_names]
+            return last.task_errors[order]
         return self._fk_errors(q, solved, t)
 
     def _fk_errors(self, q: np.ndarray, targets: TargetSequence, t: int) -> np.ndarray:

@@ -227,30 +227,33 @@ class TimeScaler:
         velocity_limit, acceleration_limit = np.full(dof, np.inf), np.full(dof, np.inf)
         velocity_limit[BODY], acceleration_limit[BODY] = body_velocity_limit, cfg.body_acc_max
         self.config = cfg
-        self.constraints = [
+        self.constraints = [  # the body's limits first: most often the ones a clip breaks (nominal_violation stops there)
+            JointVelocityConstraint(velocity_limit),
+            JointAccelerationConstraint(acceleration_limit),
             BaseSpeedConstraint(twist_max, dof, RAW_BASE),
             BaseTwistConstraint(twist_max, np.array(config.accel_max), dof, FILTERED_BASE),
             WheelConstraint(geometry, config.decoder.wheel_rate_max, config.decoder.wheel_acc_max,
                             min(config.decoder.steer_rate_max, geometry.steer_rate_limit.min()), config.decoder.s_on,
                             dof, FILTERED_BASE),
-            JointVelocityConstraint(velocity_limit),
-            JointAccelerationConstraint(acceleration_limit),
             NominalSpeedConstraint(dof),
         ]
 
-    def nominal_violation(self, path, gridpoints: np.ndarray) -> float:
-        """Largest relative excess over any limit at the clip's own timing ``(u, x) = (0, 1)`` (0 if none)."""
+    def nominal_violation(self, path, gridpoints: np.ndarray, stop_above: float = np.inf) -> float:
+        """Largest relative excess over any limit at the clip's own timing ``(u, x) = (0, 1)`` (0 if none); the
+        constraints are checked in order and the first excess beyond ``stop_above`` is returned at once."""
         worst = 0.0
         for constraint in self.constraints:
             constraint.set_discretization_type(DiscretizationType.Collocation)
             a, b, c, F, g, _, xbound = constraint.compute_constraint_params(path, gridpoints)
+            constraint.set_discretization_type(DiscretizationType.Interpolation)
             if xbound is not None:
                 worst = max(worst, float(np.max(1.0 / np.maximum(xbound[:, 1], 1e-300))) - 1.0)
             if a is not None:
                 value = b + c
                 usage = (F @ value[..., None])[..., 0] if F.ndim == 2 else np.einsum("nkm,nm->nk", F, value)
                 worst = max(worst, float(np.max(usage / g)) - 1.0)
-            constraint.set_discretization_type(DiscretizationType.Interpolation)
+            if worst > stop_above:
+                break
         return max(worst, 0.0)
 
     @functools.lru_cache(maxsize=8)
@@ -283,7 +286,7 @@ class TimeScaler:
         if T < 4:
             return unchanged
         path = GridPath(gridpoints, np.hstack([base_pose, joint_pos, filtered_base]))
-        if self.nominal_violation(path, gridpoints) <= self.config.tolerance:
+        if self.nominal_violation(path, gridpoints, stop_above=self.config.tolerance) <= self.config.tolerance:
             return unchanged
         algorithm = toppra.algorithm.TOPPRA(self.constraints, path, gridpoints=gridpoints,
                                             solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")

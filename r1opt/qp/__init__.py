@@ -29,7 +29,11 @@ Use from the retargeter::
 
 Backends: ``qp.backend`` is ``"proxsuite"`` (dense ProxQP, persistent warm-started workspaces) or any
 name in :data:`QPSOLVERS_BACKENDS`; :data:`BACKENDS` lists every valid name. A QP that fails never
-raises: its step falls back to damped least squares and :attr:`IKResult.fallbacks` counts it.
+raises: its step falls back to damped least squares and :attr:`IKResult.fallbacks` counts it. QPs that
+an exact solve settles without a backend (``qp.box_active_set_changes > 0``: the box active set, or a
+hierarchy level whose unconstrained minimiser violates nothing) never reach it. The per-iteration
+arithmetic (task rows, normal equations, box active set, task norms) runs in compiled kernels
+(:mod:`r1opt.qp.kernels`, numba).
 """
 
 from r1opt.qp.backends import (

@@ -229,6 +229,7 @@ class SquatConfig(Section):
     guard: float = Field(ge=0.0, lt=1.0)  # α_guard
     ramp: float = Field(gt=0.0)  # α_ramp: ρ = clip((α − α_guard) / α_ramp, 0, 1)
     torso_posture: list[float] = Field(min_length=3, max_length=3)  # q_squat_max of torso joints 1–3 (rad)
+    max_pelvis_tilt: float = Field(gt=0.0, le=3.1416)  # rad: a pelvis tilted further is no squat (α_raw = 0)
 
 
 class YawSafeguardConfig(Section):
@@ -236,8 +237,8 @@ class YawSafeguardConfig(Section):
 
     enabled: bool
     max_torso_yaw: float = Field(ge=0.0)  # rad: |torso_joint4 − human chest-relative yaw| tolerated before correction
-    max_pelvis_tilt: float = Field(gt=0.0, le=3.1416)  # rad: a pelvis tilted further is no squat (α_raw = 0)
     max_pelvis_tilt: float = Field(ge=0.0)  # rad: beyond this pelvis tilt headings are undefined; no correction
+    in_ik: bool  # also bound torso_joint4 to the band inside the IK, so the arms follow the turned base
 
 
 class PostureConfig(Section):
@@ -245,7 +246,6 @@ class PostureConfig(Section):
 
     ``torso_weight`` pulls torso joints 1–3 toward upright (their null space under the frame tasks is two-
     dimensional and otherwise drifts), ``smoothness_weight`` pulls every body joint toward the previous
-    in_ik: bool  # also bound torso_joint4 to the band inside the IK, so the arms follow the turned base
     frame's solution. QP weights per rad², on the scale of the (squared-cost) task weights.
     """
 

@@ -18,7 +18,8 @@ one Gauss-Newton SQP iteration (a real-time iteration): linearised at the warm s
 
 solved by a CasADi ``conic`` plugin warm-started with the previous primal and dual solution shifted by
 the stages applied since. ``r`` and ``J`` are one SX Function of the step's parameters; it, ``H``,
-``g`` and the QP are composed into one CasADi Function, so a step is one call; ``sqp_iterations > 1``
+``g`` and the QP are composed into one CasADi Function, called on in-place numpy buffers, so a step
+is one call without conversions; ``sqp_iterations > 1``
 re-linearises at the new solution and solves again inside that call. With ``replan_every = k`` the
 QP is solved every k-th frame and the frames in between apply the solution's next twists
 ``ξ_1 … ξ_{k−1}`` (each projected onto the bounds from the twist applied before it). Of the conic
@@ -135,15 +136,20 @@ class MpcPlanner:
         planned, lam_x, lam_a = np.tile(applied, N), np.zeros(n), np.zeros(n)
         future_pose, future_twist = self._extend(reference_pose, reference_twist)
         future_pose, future_twist = future_pose.ravel(), future_twist.ravel()
+        packed, result = np.zeros(self._step.nnz_in(0)), np.zeros(self._step.nnz_out(0))
+        buffer, evaluate = self._step.buffer()  # in-place numpy arguments: no numpy → DM conversion (~25 µs) per step
+        buffer.set_arg(0, memoryview(packed))
+        buffer.set_res(0, memoryview(result))
         for t in range(T):
             start = time.perf_counter()
             stage = t % k
             if stage == 0:
                 if t > 0:
                     planned, lam_x, lam_a = _shifted(planned, k), _shifted(lam_x, k), _shifted(lam_a, k)
-                packed = np.concatenate([pose[-1], applied, future_pose[3 * t + 3 : 3 * (t + 1 + N)],
-                                         future_twist[3 * t : 3 * (t + N)], planned, lam_x, lam_a])
-                planned, lam_x, lam_a = np.split(self._step(packed).full().ravel(), 3)
+                packed[:] = np.concatenate([pose[-1], applied, future_pose[3 * t + 3 : 3 * (t + 1 + N)],
+                                            future_twist[3 * t : 3 * (t + N)], planned, lam_x, lam_a])
+                evaluate()
+                planned, lam_x, lam_a = np.split(result.copy(), 3)
             applied = self._project(applied, planned[3 * stage : 3 * stage + 3].tolist())
             twist.append(applied)
             if t + 1 < T:

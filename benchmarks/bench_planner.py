@@ -11,7 +11,7 @@ planned with the ``reactive`` planner and the ``mpc`` planner for each solver (a
 batch of clips). Times are the best of ``--repeats`` runs (one process, wall clock), retargeting
 included. Columns: frames in → out, TOPP-RA slowdown, planner, mean / max planner step (µs), decoder
 µs per frame, TOPP-RA ms per clip, body FK ms per clip, whole ``plan`` ms and µs per output frame, its
-share of the retargeting time, and the max / RMS base distance to the (time-scaled) reference.
+share of the retargeting time, and the max / RMS base distance and max yaw error to the (time-scaled) raw base.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from r1opt.planner import BodyKinematics, ReferencePlanner  # noqa: E402
 from r1opt.retarget.pipeline import retarget_motion  # noqa: E402
 
 COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", "decoder µs/frame",
-           "TOPP-RA ms", "FK ms", "plan ms", "plan µs/frame", "plan / retarget", "max err m", "rms err m")
+           "TOPP-RA ms", "FK ms", "plan ms", "plan µs/frame", "plan / retarget", "max err m", "rms err m", "max yaw err rad")
 
 
 def with_mpc(cfg: Config, solver: str, replan_every: int) -> Config:
@@ -66,6 +66,7 @@ def row(name: str, raw: RawMotion, reference: Reference, seconds: float, retarge
         f"{timing['body_fk_s'] * 1e3:.1f}", f"{seconds * 1e3:.1f}", f"{seconds / reference.num_frames * 1e6:.0f}",
         f"{seconds / retarget_seconds:.1%}",
         f"{tracking['max_position_error_m']:.4f}", f"{tracking['rms_position_error_m']:.4f}",
+        f"{tracking['max_yaw_error_rad']:.3f}",
     )
 
 

@@ -1,8 +1,9 @@
 """Base planning and the three-wheel decoder (paper §9): raw clip → bounded wheel commands → reference.
 
-``plan_reference(raw, config)`` runs the whole stage (``ReferencePlanner(config).plan(raw)`` for many clips); the pieces are usable alone:
-:class:`ReactivePlanner` / :class:`MpcPlanner` (base twist), :class:`WheelDecoder` (steer + roll),
-:class:`TimeScaler` (TOPP-RA), :class:`BodyKinematics` (FK of the full model).
+``plan_reference(raw, config)`` runs the whole stage (``ReferencePlanner(config).plan(raw)`` for many
+clips); the pieces are usable alone: :class:`ReactivePlanner` / :class:`MpcPlanner` (base twist),
+:class:`WheelDecoder` (steer + roll), :class:`TimeScaler` (TOPP-RA), :class:`BodyKinematics` (FK of the
+full model).
 """
 
 from r1opt.planner.base_plan import BasePlan, TwistLimits
@@ -16,6 +17,7 @@ from r1opt.planner.twist import integrate_twist, pose_error, reference_twist, un
 
 __all__ = [
     "BasePlan", "TwistLimits", "BodyKinematics", "BodyStates", "full_model_state", "WheelCommands", "WheelDecoder",
-    "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner", "ReactivePlanner", "TimeScaler", "TimeScaling",
+    "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner", "ReactivePlanner",
+    "TimeScaler", "TimeScaling",
     "integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle",
 ]

@@ -58,8 +58,8 @@ def _rotation_rows(yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 #: path columns: raw base, body joints, filtered base
-RAW_BASE, BODY, FILTERED_BASE = slice(0, 3), slice(3, 3 + len(BODY_JOINTS)), slice(3 + len(BODY_JOINTS), 6 + len(BODY_JOINTS))
 PATH_DOF = 6 + len(BODY_JOINTS)
+RAW_BASE, BODY, FILTERED_BASE = slice(0, 3), slice(3, PATH_DOF - 3), slice(PATH_DOF - 3, PATH_DOF)
 
 
 class GridPath(toppra.SplineInterpolator):

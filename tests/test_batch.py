@@ -237,7 +237,7 @@ def test_a_clip_killed_mid_way_is_redone(dataset, cfg, tmp_path, monkeypatch):
     def killed(*args, **kwargs):
         raise KeyboardInterrupt  # like a SIGINT / kill between the raw and the reference
 
-    monkeypatch.setattr(worker, "plan_reference", killed)
+    monkeypatch.setattr(worker.ReferencePlanner, "plan", killed)
     with pytest.raises(KeyboardInterrupt):
         process_clip(ClipJob(clip, tmp_path, cfg))
     outputs = ClipOutputs.of(clip, tmp_path)

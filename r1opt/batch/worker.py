@@ -23,13 +23,23 @@ from r1opt.config import Config, config_hash
 from r1opt.feasibility import FeasibilityFilter
 from r1opt.human import HumanMotion, load_motion
 from r1opt.io import ContractError, FeasibilityReport, Reference, load_report, save_raw, save_reference, save_report
-from r1opt.planner import plan_reference
-from r1opt.retarget import retarget_motion
+from r1opt.planner import ReferencePlanner
+from r1opt.retarget import Retargeter, retarget_motion
 
 #: the first-failure category of a clip that was never screened (paper: "skipped/failed retargeting or length limits")
 SKIP = "skip"
 
-_FILTERS: dict[str, FeasibilityFilter] = {}  # per worker process, by config hash: models built once
+
+@dataclass(frozen=True)
+class _Stages:
+    """The stages of one config, built once per worker process (models, compiled kernels, constraints)."""
+
+    retargeter: Retargeter
+    planner: ReferencePlanner
+    screen: FeasibilityFilter
+
+
+_STAGES: dict[str, _Stages] = {}  # per worker process, by config hash
 
 
 @dataclass(frozen=True)
@@ -116,11 +126,12 @@ def _require_feasible_timing(reference: Reference, config: Config) -> None:
                                f"{config.planner.toppra.max_slowdown} to respect the limits; not screened")
 
 
-def _filter(config: Config) -> FeasibilityFilter:
+def _stages(config: Config) -> _Stages:
     digest = config_hash(config)
-    if digest not in _FILTERS:
-        _FILTERS[digest] = FeasibilityFilter(config)
-    return _FILTERS[digest]
+    if digest not in _STAGES:
+        screen = FeasibilityFilter(config)
+        _STAGES[digest] = _Stages(Retargeter(config), ReferencePlanner(config, robot=screen.robot), screen)
+    return _STAGES[digest]
 
 
 def _failed_report(screen: FeasibilityFilter, stage: str, exc: Exception, frames: int, fps: float) -> FeasibilityReport:
@@ -136,7 +147,8 @@ def process_clip(job: ClipJob) -> ClipRecord:
     clip, config, out_dir = job.clip, job.config, job.out_dir
     if clip.path is None:
         return missing_record(clip)
-    screen = _filter(config)
+    stages = _stages(config)
+    screen = stages.screen
     outputs = ClipOutputs.of(clip, out_dir)
     if not job.force and (done := _finished(clip, outputs, out_dir, screen.config_hash)) is not None:
         return done
@@ -153,11 +165,11 @@ def process_clip(job: ClipJob) -> ClipRecord:
             raise ContractError(f"{clip.path}: {frames} frames, expected [batch] min_frames {limits.min_frames} "
                                 f"to max_frames {limits.max_frames}")
         stage = "retarget"
-        raw = retarget_motion(motion, config)
+        raw = retarget_motion(motion, config, retargeter=stages.retargeter)
         save_raw(outputs.raw, raw)
         written["raw"] = outputs.raw.relative_to(out_dir).as_posix()
         stage = "plan"
-        reference = plan_reference(raw, config, robot=screen.robot)
+        reference = stages.planner.plan(raw)
         save_reference(outputs.reference, reference)
         written["reference"] = outputs.reference.relative_to(out_dir).as_posix()
         frames = reference.num_frames

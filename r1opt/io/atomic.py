@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import subprocess
 import tempfile
@@ -40,8 +41,10 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
         handle.write(data)
 
 
+@functools.lru_cache(maxsize=1)
 def code_version() -> str:
-    """``r1opt <version>`` plus the git commit of this checkout when there is one (``+dirty`` if modified)."""
+    """``r1opt <version>`` plus the git commit of this checkout when there is one (``+dirty`` if modified);
+    read once per process (two git calls, several ms: every output's ``meta`` carries it)."""
     root = Path(r1opt.__file__).resolve().parents[1]
     try:
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"],

@@ -6,7 +6,6 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pinocchio as pin
-import pytest
 
 from r1opt.kinematics import BODY_JOINTS, IK_COORDS, WHEEL_JOINTS
 

@@ -9,7 +9,8 @@ frames/s (wall, one process), per-stage ms per frame, mean task position / rotat
 result against the targets, all task links), max joint-limit violation, QP fallbacks, iterations/frame.
 The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, yaw safeguard, posture
 regularisation); the "IK only" row runs the configured solver on GMR's problem (no posture, yaw or squat
-step); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs.
+step); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs, taken
+round-robin over a clip's rows (:func:`best_of`).
 With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set solve does not settle.
 """
 
@@ -20,7 +21,9 @@ import os
 import platform
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -73,30 +76,61 @@ def ik_only(cfg: Config) -> Config:
         "posture": rt.posture.model_copy(update={"torso_weight": 0.0, "smoothness_weight": 0.0})})})
 
 
-def bench_r1opt(cfg: Config, motion: HumanMotion, backend: str, mode: str, repeat: int, label: str = "") -> dict:
+@dataclass(frozen=True)
+class Row:
+    """One table row: a solver set up on one clip. ``run_once`` returns (seconds, output); ``describe``
+    makes the row's result dict from the fastest run's output and time."""
+
+    solver: str
+    run_once: Callable[[], tuple[float, object]]
+    describe: Callable[[object, float], dict]
+
+
+def r1opt_row(cfg: Config, motion: HumanMotion, backend: str, mode: str, label: str = "") -> Row:
     qp = cfg.qp.model_copy(update={"backend": backend, "mode": mode})
     retargeter = Retargeter(cfg, qp)
-    seconds = float("inf")
-    for _ in range(repeat):  # best of `repeat`: this shared machine's speed varies by up to 2x
+    solver = f"r1opt {backend}/{mode}{label}"
+
+    def run_once() -> tuple[float, object]:
         start = time.perf_counter()
         result = retargeter.run(motion)
-        seconds = min(seconds, time.perf_counter() - start)
-    q = np.c_[result.base_pose, result.joint_pos]
-    T = result.num_frames
-    return {
-        "solver": f"r1opt {backend}/{mode}{label}", "fps": T / seconds, "q": q, "targets": result.targets,
-        "stages": {k: 1e3 * v / T for k, v in result.timings.items()}, "fallbacks": int(result.fallbacks.sum()),
-        "iterations": float(result.iterations.mean()),
-    }
+        return time.perf_counter() - start, result
+
+    def describe(result, seconds: float) -> dict:
+        T = result.num_frames
+        return {"solver": solver, "fps": T / seconds, "q": np.c_[result.base_pose, result.joint_pos],
+                "targets": result.targets, "stages": {k: 1e3 * v / T for k, v in result.timings.items()},
+                "fallbacks": int(result.fallbacks.sum()), "iterations": float(result.iterations.mean())}
+
+    return Row(solver, run_once, describe)
 
 
-def bench_mink(cfg: Config, motion: HumanMotion, targets: TargetSequence, repeat: int) -> dict:
+def mink_row(cfg: Config, targets: TargetSequence) -> Row:
     q0 = Retargeter(cfg).initial_configuration(targets)
-    runs = [MinkRetargeter(cfg).run(targets, q0) for _ in range(repeat)]
-    run = min(runs, key=lambda r: r.seconds)
-    T = run.q.shape[0]
-    return {"solver": "mink + daqp (GMR loop)", "fps": T / run.seconds, "q": run.q, "targets": targets,
-            "stages": {"ik (both tables)": 1e3 * run.seconds / T}, "fallbacks": 0, "iterations": float(run.iterations.mean())}
+    solver = "mink + daqp (GMR loop)"
+
+    def run_once() -> tuple[float, object]:
+        run = MinkRetargeter(cfg).run(targets, q0)
+        return run.seconds, run
+
+    def describe(run, seconds: float) -> dict:
+        T = run.q.shape[0]
+        return {"solver": solver, "fps": T / seconds, "q": run.q, "targets": targets,
+                "stages": {"ik (both tables)": 1e3 * seconds / T}, "fallbacks": 0, "iterations": float(run.iterations.mean())}
+
+    return Row(solver, run_once, describe)
+
+
+def best_of(rows: list[Row], repeat: int) -> list[dict]:
+    """Every row once per round, ``repeat`` rounds; each row keeps its fastest run. Spreading a row's runs
+    over the whole measurement keeps a slow spell of this shared machine from landing on one row."""
+    best: list[tuple[float, object]] = [(float("inf"), None)] * len(rows)
+    for _ in range(repeat):
+        for k, row in enumerate(rows):
+            seconds, output = row.run_once()
+            if seconds < best[k][0]:
+                best[k] = (seconds, output)
+    return [row.describe(output, seconds) for row, (seconds, output) in zip(rows, best)]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -106,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--modes", nargs="+", default=["weighted", "hierarchical"])
     parser.add_argument("--frames", type=int, help="truncate every clip to this many frames")
     parser.add_argument("--no-mink", action="store_true")
-    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs per row")
+    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs per row (round-robin over the rows)")
     parser.add_argument("--markdown", help="also write the table as Markdown here")
     args = parser.parse_args(argv)
     cfg = load_config()
@@ -118,11 +152,11 @@ def main(argv: list[str] | None = None) -> int:
         table.add_column(c)
     rows = []
     for name, motion in clips(args.clips, cfg, args.frames).items():
-        runs = [bench_r1opt(cfg, motion, b, m, args.repeat) for m in args.modes for b in args.backends]
-        runs.append(bench_r1opt(ik_only(cfg), motion, cfg.qp.backend, cfg.qp.mode, args.repeat, ", IK only"))
+        table_rows = [r1opt_row(cfg, motion, b, m) for m in args.modes for b in args.backends]
+        table_rows.append(r1opt_row(ik_only(cfg), motion, cfg.qp.backend, cfg.qp.mode, ", IK only"))
         if not args.no_mink:
-            runs.append(bench_mink(cfg, motion, build_targets(motion, cfg.retarget), args.repeat))
-        for run in runs:
+            table_rows.append(mink_row(cfg, build_targets(motion, cfg.retarget)))
+        for run in best_of(table_rows, args.repeat):
             pos, rot = task_errors(robot, run["q"], run["targets"])
             stages = ", ".join(f"{k} {v:.2f}" for k, v in run["stages"].items())
             row = [f"{name} ({motion.num_frames})", run["solver"], f"{run['fps']:.0f}", stages, f"{pos:.4f}",

@@ -62,6 +62,7 @@ class QPConfig(Section):
     # what "improves" means: "weighted" = sqrt(Σ w‖e‖²) (the QP objective), "task_norms" = Σ ‖e_i‖ (GMR's loop)
     progress_metric: Literal["weighted", "task_norms"]
     backtracking_steps: int = Field(ge=0)  # step halvings tried when a full step makes the error worse
+    stall_factor: float = Field(ge=1.0)  # κ: a step better by no more than κ·δ is kept and ends the solve
     # weighted mode: rounds of the exact box active-set solve tried before the backend (0 = always the backend)
     box_active_set_changes: int = Field(ge=0)
     solver_eps: float = Field(gt=0.0)  # absolute accuracy asked of every QP backend

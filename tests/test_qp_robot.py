@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
 from r1opt.qp import FrameTask, IKSolver, PostureTask, QPSolution, coordinate_mask, solve_ik
+from r1opt.qp.solve import _BETTER, _STALLED, _WORSE, _compare
 
 LINKS = ("base_link", "torso_link4", "left_arm_link4", "left_arm_link7", "right_arm_link7")
 SEEDS = st.integers(0, 2**32 - 1)
@@ -268,3 +269,30 @@ def test_posture_task_only_in_the_last_level(cfg, ik_robot):
     posture = PostureTask(np.ones(ik_robot.nv), ik_robot.neutral())
     with pytest.raises(ValueError, match="PostureTasks in the last level only"):
         solve_ik(ik_robot, ik_robot.neutral(), [[posture], [FrameTask("base_link", 1.0, 1.0)]], _config(cfg, mode="hierarchical"))
+
+
+def test_a_step_better_by_no_more_than_the_stall_factor_ends_the_solve():
+    """κ = qp.stall_factor: a measure better by more than δ but no more than κδ stalls (kept, solve ends);
+    worse by more than δ is worse whatever κ; lexicographically the first level that changed decides."""
+    delta, before = 1e-3, np.array([1.0, 2.0])
+    a_little_better = before - np.array([0.0, 1.5 * delta])
+    assert _compare(before, a_little_better, delta, False, "task_norms", better_by=1.0) == _BETTER
+    assert _compare(before, a_little_better, delta, False, "task_norms", better_by=2.0) == _STALLED
+    assert _compare(before, before + np.array([0.0, 1.5 * delta]), delta, False, "task_norms", better_by=2.0) == _WORSE
+    first_a_little_better_then_worse = before + np.array([-1.5 * delta, 10 * delta])
+    assert _compare(before, first_a_little_better_then_worse, delta, True, "task_norms", better_by=2.0) == _STALLED
+    assert _compare(before, first_a_little_better_then_worse, delta, True, "task_norms", better_by=1.0) == _BETTER
+
+
+@pytest.mark.parametrize("mode", ["weighted", "hierarchical"])
+def test_stall_factor_stops_earlier_near_the_same_pose(cfg, ik_robot, mode):
+    """With the shipped damping and velocity limits the steps shrink linearly: κ = 3 stops sooner than κ = 1
+    and still ends within a centimetre of the targets (reachable: FK of a nearby configuration)."""
+    rng = np.random.default_rng(3)
+    goal = _random_q(ik_robot, rng, 0.3)
+    tasks = _targets_at(ik_robot, goal, LINKS)
+    start = goal + 0.1 * rng.standard_normal(ik_robot.nv)
+    shipped = {"damping": cfg.qp.damping, "dt": cfg.qp.dt, "convergence_tolerance": cfg.qp.convergence_tolerance}
+    runs = {k: solve_ik(ik_robot, start, [tasks], _config(cfg, mode=mode, stall_factor=k, **shipped)) for k in (1.0, 3.0)}
+    assert runs[3.0].iterations < runs[1.0].iterations
+    assert runs[3.0].task_errors[:, 0].max() < 0.01

@@ -10,10 +10,12 @@ whose measure changed by more than ``δ`` decides.
 
 1. The linear model first: if the predicted errors ``sqrt(Σ w‖e + JΔq‖²)`` are not better than the
    current ones, the step cannot help: stop (converged) without evaluating it.
-2. Then the real errors at ``q ⊕ Δq``: better: keep the step and continue; worse: halve the step and
-   compare again (backtracking, at most ``qp.backtracking_steps`` halvings; a scaled step stays inside
-   the limit box, which is convex and holds ``0``), and if still worse undo it and stop; no level
-   changed by more than ``δ``: keep it and stop (converged).
+2. Then the real errors at ``q ⊕ Δq``: better by more than ``κ δ`` (``κ = qp.stall_factor``): keep the
+   step and continue; worse: halve the step and compare again (backtracking, at most
+   ``qp.backtracking_steps`` halvings; a scaled step stays inside the limit box, which is convex and holds
+   ``0``), and if still worse undo it and stop; better by no more than ``κ δ``, or no level changed by more
+   than ``δ``: keep it and stop (converged) — Gauss–Newton steps shrink, so after a step that gained less
+   than ``κ δ`` the next one would most likely gain less than ``δ``, and computing it is the cost saved.
 
 At most ``qp.max_iterations`` steps. The returned ``q`` is never worse than the input in that order.
 """
@@ -70,10 +72,12 @@ def coordinate_mask(robot: RobotModel, free: Sequence[str]) -> np.ndarray:
     return np.isin(np.array(names), list(free))
 
 
-def _compare(before: np.ndarray, after: np.ndarray, tolerance: float, lexicographic: bool, metric: str) -> int:
+def _compare(before: np.ndarray, after: np.ndarray, tolerance: float, lexicographic: bool, metric: str,
+             better_by: float = 1.0) -> int:
     """Verdict on per-level measures (:meth:`TaskStack.progress`): lexicographic (hierarchical mode) or on
     the total (weighted mode): ``sqrt(Σ_k ε_k²)``, the objective the weighted QP minimises, or the plain sum
-    of task norms. Plain floats: K is tiny."""
+    of task norms. The first measure that changed by more than ``tolerance`` decides: worse, or better by
+    more than ``better_by × tolerance`` (else stalled: better by too little to go on). Plain floats: K is tiny."""
     if lexicographic:
         pairs = zip(before.tolist(), after.tolist())
     elif metric == "weighted":
@@ -82,7 +86,7 @@ def _compare(before: np.ndarray, after: np.ndarray, tolerance: float, lexicograp
         pairs = ((sum(before.tolist()), sum(after.tolist())),)
     for old, new in pairs:
         if old - new > tolerance:
-            return _BETTER
+            return _BETTER if old - new > better_by * tolerance else _STALLED
         if new - old > tolerance:
             return _WORSE
     return _STALLED
@@ -122,7 +126,8 @@ class IKSolver:
         for halving in range(self.config.backtracking_steps + 1):
             q_next = pin.integrate(self.robot.model, q, dq * 0.5**halving if halving else dq)
             errors_next = self._evaluate(stack, q_next)
-            verdict = _compare(errors, errors_next, self.config.convergence_tolerance, self._lexicographic, self.config.progress_metric)
+            verdict = _compare(errors, errors_next, self.config.convergence_tolerance, self._lexicographic,
+                               self.config.progress_metric, better_by=self.config.stall_factor)
             if verdict != _WORSE:
                 break
         return q_next, errors_next, verdict

@@ -2,9 +2,10 @@
 task stack, each kernel the formula of the method that calls it.
 
 At 21 coordinates and 8 frame tasks every NumPy call costs more in dispatch than in arithmetic, and one
-iteration needs ~60 of them; these kernels do each formula in one compiled call. Pinocchio still does
-the kinematics (placements, joint Jacobians, ``log3``, ``Jlog3``). Compiled on first use and cached on
-disk (``cache=True``), so only a fresh install pays the few seconds of compilation.
+iteration needs ~60 of them; these kernels do each formula in one compiled call. Pinocchio does the
+kinematics (joint placements and world joint Jacobians); ``log3`` / ``Jlog3`` are compiled here because
+Pinocchio's cannot be called from compiled code (tests hold them to Pinocchio's and to finite differences).
+Compiled on first use and cached on disk (``cache=True``), so only a fresh install pays the few seconds.
 """
 
 from __future__ import annotations

@@ -99,10 +99,11 @@ def test_hierarchy_lower_levels_do_not_change_higher_residuals(cfg, seed, zero_r
     rng = np.random.default_rng(seed)
     stack = _stack(rng, (1, 1, 2), zero_weight_rows=zero_rows)
     lower, upper = _box(rng, 1.0)
-    full = _solver(cfg, mode="hierarchical").solve(stack, lower, upper, None)
+    exact = _solver(cfg, mode="hierarchical", backend="quadprog")  # the hierarchy's property, not a solver's accuracy
+    full = exact.solve(stack, lower, upper, None)
     assert full.fallbacks == 0
     for depth in (1, 2):
-        partial = _solver(cfg, mode="hierarchical").solve(_first_levels(stack, depth), lower, upper, None).dq
+        partial = exact.solve(_first_levels(stack, depth), lower, upper, None).dq
         for block in stack.level_rows[:depth]:
             moved = stack.jacobian[block] @ (full.dq - partial)
             assert np.abs(moved[stack.weights[block] > 0]).max(initial=0.0) <= 1e-6
@@ -200,7 +201,7 @@ def test_hierarchy_without_the_backend_equals_the_backend(cfg, seed, width):
     fast = _solver(cfg, **exact, box_active_set_changes=50).solve(stack, lower, upper, None)
     reference = _solver(cfg, **exact).solve(stack, lower, upper, None)
     np.testing.assert_allclose(fast.dq, reference.dq, atol=1e-7)
-    assert fast.statuses[0] == BOX_ACTIVE_SET
+    assume(fast.statuses[0] == BOX_ACTIVE_SET)  # the top level's active set may cycle (rarely) and hand over
 
 
 def test_box_active_set_gives_up_to_the_backend_when_it_has_not_settled():

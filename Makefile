@@ -1,5 +1,6 @@
 # r1opt: `make demo` runs the main job on the bundled demo, `make test` runs the test suite.
-# Both create the virtual environment .venv on first use (CPU only; never a CUDA build of torch).
+# Both create the virtual environment .venv on first use (CPU only; never a CUDA build of torch: torch==2.13.0,
+# the CPU wheel, is installed first, then the package with its dev and track extras).
 
 PYTHON ?= python3
 VENV ?= .venv
@@ -12,7 +13,8 @@ export MUJOCO_GL ?= egl
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[dev]"
+	$(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -m pip install --quiet -e ".[dev,track]"
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -116,3 +116,17 @@ def test_speed_hysteresis_follows_its_definition(cfg):
         state = np.where(s >= limits.s_on, True, np.where(s <= limits.s_off, False, state))
         expected[t] = state
     assert np.array_equal(speed_hysteresis(speed, limits.s_on, limits.s_off), expected)
+
+
+def test_decoding_continues_from_a_state_as_if_the_clip_were_whole(decoder):
+    t = np.arange(40) / 30.0
+    twists = np.c_[0.5 * np.sin(t), 0.3 * np.cos(2 * t), 0.8 * np.sin(3 * t)]
+    whole = decoder.decode(twists)
+    first = decoder.decode(twists[:15])
+    state = first.state()
+    parts = [decoder.decode(twists[15:25], state)]
+    for twist in twists[25:]:  # one frame at a time, as online tracking does
+        parts.append(decoder.decode(twist[None], parts[-1].state()))
+    for key in ("steer", "rate", "moving", "target"):
+        joined = np.concatenate([getattr(first, key)] + [getattr(p, key) for p in parts])
+        assert np.array_equal(joined, getattr(whole, key)), key

@@ -8,7 +8,7 @@ full model).
 
 from r1opt.planner.base_plan import BasePlan, TwistLimits
 from r1opt.planner.bodies import BodyKinematics, BodyStates, full_model_state
-from r1opt.planner.decoder import WheelCommands, WheelDecoder, WheelGeometry
+from r1opt.planner.decoder import DecoderState, WheelCommands, WheelDecoder, WheelGeometry
 from r1opt.planner.mpc import MpcPlanner
 from r1opt.planner.pipeline import ReferencePlanner, make_planner, plan_reference
 from r1opt.planner.reactive import ReactivePlanner
@@ -16,7 +16,8 @@ from r1opt.planner.timescale import TimeScaler, TimeScaling
 from r1opt.planner.twist import integrate_twist, pose_error, reference_twist, unwrap_pose, wrap_angle
 
 __all__ = [
-    "BasePlan", "TwistLimits", "BodyKinematics", "BodyStates", "full_model_state", "WheelCommands", "WheelDecoder",
+    "BasePlan", "TwistLimits", "BodyKinematics", "BodyStates", "full_model_state", "DecoderState", "WheelCommands",
+    "WheelDecoder",
     "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner", "ReactivePlanner",
     "TimeScaler", "TimeScaling",
     "integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle",

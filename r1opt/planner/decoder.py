@@ -74,8 +74,9 @@ class WheelGeometry:
         return velocity.reshape(*velocity.shape[:-2], 6) @ np.linalg.pinv(rows.reshape(6, 3)).T
 
 
-def speed_hysteresis(speed: np.ndarray, s_on: float, s_off: float) -> np.ndarray:
-    """(T, ...) moving state ``h_t``: 1 where ``s_t ≥ s_on``, 0 where ``s_t ≤ s_off``, else ``h_{t−1}`` (``h_{−1} = 0``).
+def speed_hysteresis(speed: np.ndarray, s_on: float, s_off: float, initial: np.ndarray | None = None) -> np.ndarray:
+    """(T, ...) moving state ``h_t``: 1 where ``s_t ≥ s_on``, 0 where ``s_t ≤ s_off``, else ``h_{t−1}``
+    (``h_{−1}`` = ``initial``, default 0).
 
     Vectorised as a forward fill of the frames where the state is decided.
     """
@@ -83,16 +84,35 @@ def speed_hysteresis(speed: np.ndarray, s_on: float, s_off: float) -> np.ndarray
     frames = np.arange(len(speed)).reshape(-1, *([1] * (speed.ndim - 1)))
     last = np.maximum.accumulate(np.where(decided, frames, -1), axis=0)
     state = np.take_along_axis(speed >= s_on, np.maximum(last, 0), axis=0)
-    return state & (last >= 0)
+    before = np.zeros(speed.shape[1:], dtype=bool) if initial is None else np.asarray(initial, dtype=bool)
+    return np.where(last >= 0, state, before)
+
+
+@dataclass(frozen=True)
+class DecoderState:
+    """What the decoder carries from one frame to the next (each (3,)): steering target, steering command,
+    rolling rate and hysteresis state. A clip split anywhere and decoded in two parts, the second from the
+    first's last state, gets the same commands as decoded whole; online use decodes one frame at a time."""
+
+    target: np.ndarray
+    steer: np.ndarray
+    rate: np.ndarray
+    moving: np.ndarray
 
 
 @dataclass(frozen=True)
 class WheelCommands:
-    """Per-frame steering targets (T, 3) rad, rolling rates (T, 3) rad/s and hysteresis state (T, 3)."""
+    """Per-frame steering commands (T, 3) rad, rolling rates (T, 3) rad/s, hysteresis state (T, 3) and the
+    steering targets (T, 3) the commands move towards."""
 
     steer: np.ndarray
     rate: np.ndarray
     moving: np.ndarray
+    target: np.ndarray
+
+    def state(self, t: int = -1) -> DecoderState:
+        """The decoder state after frame ``t`` (default the last): the start of the next :meth:`WheelDecoder.decode`."""
+        return DecoderState(self.target[t].copy(), self.steer[t].copy(), self.rate[t].copy(), self.moving[t].copy())
 
     def roll_angle(self, dt: float) -> np.ndarray:
         """(T, 3) rolling joint angles: the integral of the rate, zero at the first frame."""
@@ -165,17 +185,25 @@ class WheelDecoder:
         """Contact velocity (..., 3, 2) projected on the wheel heading, over the radius: ``(v_i · [cos φ, sin φ]) / r_w``."""
         return (velocity[..., 0] * np.cos(steer) + velocity[..., 1] * np.sin(steer)) / self.geometry.radius
 
-    def decode(self, twist: np.ndarray) -> WheelCommands:
-        """Decode (T, 3) base-frame twists into :class:`WheelCommands`."""
+    def initial_state(self, velocity: np.ndarray, speed: np.ndarray) -> DecoderState:
+        """Start of a clip: steering target and command on each wheel's first moving heading, rolling rate the
+        first frame's contact velocity along it, hysteresis at rest."""
+        start = self._initial_target(velocity, speed)
+        rate_max = self.config.wheel_rate_max
+        rolling = np.clip(self._rolling_rate(velocity[0], start), -rate_max, rate_max)
+        return DecoderState(start, start, rolling, np.zeros(3, dtype=bool))
+
+    def decode(self, twist: np.ndarray, state: DecoderState | None = None) -> WheelCommands:
+        """Decode (T, 3) base-frame twists into :class:`WheelCommands`, continuing from ``state`` (the previous
+        frame's, see :meth:`WheelCommands.state`) or from :meth:`initial_state` of the clip."""
         cfg, geometry = self.config, self.geometry
         velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
         speed = np.linalg.norm(velocity, axis=-1)
         heading = np.arctan2(velocity[..., 1], velocity[..., 0])
-        moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off)
-        start = self._initial_target(velocity, speed)
-        target = self._steering_targets(heading, moving, start)
-        steer = rate_limited(target, start, self.steer_step, geometry.steer_lower, geometry.steer_upper)
+        state = self.initial_state(velocity, speed) if state is None else state
+        moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off, state.moving)
+        target = self._steering_targets(heading, moving, state.target)
+        steer = rate_limited(target, state.steer, self.steer_step, geometry.steer_lower, geometry.steer_upper)
         rate_max = np.full(3, cfg.wheel_rate_max)
-        rolling = np.clip(self._rolling_rate(velocity[0], start), -rate_max, rate_max)
-        rate = rate_limited(self._rolling_rate(velocity, steer), rolling, self.rate_step, -rate_max, rate_max)
-        return WheelCommands(steer, rate, moving)
+        rate = rate_limited(self._rolling_rate(velocity, steer), state.rate, self.rate_step, -rate_max, rate_max)
+        return WheelCommands(steer, rate, moving, target)

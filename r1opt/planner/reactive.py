@@ -41,7 +41,7 @@ class ReactivePlanner:
         self._kp, self._feedback_max = self.kp.tolist(), self.feedback_max.tolist()
         self._twist_max, self._step_max = self.limits.twist_max.tolist(), (self.limits.accel_max * dt).tolist()
 
-    def _twist(self, error: tuple[float, float, float], reference: list[float], filtered: list[float],
+    def twist_step(self, error: tuple[float, float, float], reference: list[float], filtered: list[float],
                applied: list[float]) -> tuple[list[float], list[float]]:
         """One step of ``ξ = RateLimit(LPF(Sat_ξ(ξ_ref + clip(K_p e, ±f_max))))`` (``clip(a, ±b) = min(max(a, −b), b)``):
         the new (filtered, applied)."""
@@ -64,7 +64,7 @@ class ReactivePlanner:
             c, s = math.cos(yaw), math.sin(yaw)
             dx, dy = reference[0] - x, reference[1] - y
             error = (c * dx + s * dy, -s * dx + c * dy, (reference[2] - yaw + math.pi) % (2.0 * math.pi) - math.pi)
-            filtered, applied = self._twist(error, feedforward, filtered, applied)
+            filtered, applied = self.twist_step(error, feedforward, filtered, applied)
             twist.append(applied)
             if t + 1 < T:
                 pose.append(euler_step(pose[-1], applied, dt))

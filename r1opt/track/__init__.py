@@ -1,0 +1,14 @@
+"""Physics-based tracking (paper §12): MuJoCo environment, 21-D BaseDecode action, rewards, rsl-rl PPO.
+
+``python -m r1opt.track REF.npz -o RUN_DIR`` trains; ``--play CHECKPOINT`` evaluates. The pieces:
+:class:`BaseDecode` / :class:`DirectionalScaling` (action), :class:`TrackingReward` / :class:`ContactCurriculum`
+(reward), :class:`TrackingEnv` (N MuJoCo environments, numpy) and :class:`TrackingVecEnv` (rsl-rl adapter).
+Importing :mod:`r1opt.track.vecenv` or :mod:`r1opt.track.train` needs the ``track`` extra (torch, rsl-rl).
+"""
+
+from r1opt.track.action import BaseDecode, DirectionalScaling
+from r1opt.track.env import NUM_ACTIONS, OBS_SIZE, TrackingEnv
+from r1opt.track.rewards import ContactCurriculum, RewardTerms, TrackingReward
+
+__all__ = ["BaseDecode", "DirectionalScaling", "NUM_ACTIONS", "OBS_SIZE", "TrackingEnv", "ContactCurriculum",
+           "RewardTerms", "TrackingReward"]

@@ -1,0 +1,57 @@
+"""``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training;
+``python -m r1opt.track REF.npz --play CHECKPOINT -o ERRORS.json``: one rollout of a trained policy, its errors as JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from r1opt.config import ConfigError, load_config
+from r1opt.io import ContractError, atomic_write_bytes, load_reference
+from r1opt.track.train import CheckpointError, play, train
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m r1opt.track", description=__doc__)
+    parser.add_argument("reference", type=Path, help="reference .npz written by r1opt.plan")
+    parser.add_argument("-o", "--output", type=Path, required=True,
+                        help="run folder to train into, or (with --play) the errors JSON to write")
+    parser.add_argument("--play", type=Path, metavar="CHECKPOINT", help="evaluate this checkpoint instead of training")
+    parser.add_argument("--iterations", type=int, help="PPO iterations (default: track.ppo.iterations)")
+    parser.add_argument("--envs", type=int, help="environments (default: track.num_envs)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--config", type=Path, help="config TOML (default: configs/r1pro.toml)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    for name in ("iterations", "envs"):
+        if getattr(args, name) is not None and getattr(args, name) < 1:
+            print(f"error: --{name} must be at least 1, got {getattr(args, name)}", file=sys.stderr)
+            return 2
+    try:
+        config = load_config(args.config)
+        reference = load_reference(args.reference)
+        if args.play is not None:
+            errors = play(reference, config, args.play)
+        else:
+            summary = train(reference, config, args.output, args.iterations or config.track.ppo.iterations,
+                            args.envs or config.track.num_envs, args.seed)
+    except (ConfigError, ContractError, CheckpointError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if args.play is not None:
+        atomic_write_bytes(args.output, json.dumps(errors, indent=2).encode())
+        print(f"{args.output}: {errors['steps']} steps, fell {errors['fell']}, base error mean "
+              f"{errors['base_position_error_m']['mean']:.3f} m, joint RMSE {errors['joint_rmse_rad']:.3f} rad")
+    else:
+        print(f"{args.output}: {summary['iterations']} iterations on {summary['num_envs']} envs, "
+              f"{summary['env_steps_per_s_with_updates']:.0f} env steps/s, last checkpoint {summary['checkpoint']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

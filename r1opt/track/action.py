@@ -1,0 +1,104 @@
+"""The 21-D BaseDecode action (paper §9.3, §12): base 3 (virtual local base targets), then body 18.
+
+The actor's output is clipped, ``ā = clip(a, −c, c)`` (``c = track.action_clip``, 1 in the paper), then
+
+* **body** (18): directional joint-limit scaling around the default pose ``q_def`` (the MJCF's ``qpos0``),
+
+      q_cmd,j = q_def,j + ā_j · γ (q_max,j − q_def,j)   if ā_j ≥ 0,
+      q_cmd,j = q_def,j + ā_j · γ (q_def,j − q_min,j)   if ā_j < 0,
+
+  with the simulator's joint limits and ``γ = track.joint_limit_scale``; ``q_cmd`` is the position servos' target.
+* **base** (3): a virtual target offset ``δ = ā_{x,y,ψ} ⊙ δ_max`` in the reference base frame gives the commanded
+  pose ``p_cmd = p_ref + R(ψ_ref) δ_xy``, ``ψ_cmd = ψ_ref + δ_ψ``. The planner's reactive law (paper §9.1,
+  :meth:`~r1opt.planner.ReactivePlanner.twist_step`) turns it into a base-frame twist,
+  ``ξ = RateLimit(LPF(Sat(ξ_ref + clip(K_p e, ±f_max))))`` with ``e`` the pose error of ``p_cmd`` seen from the
+  simulated base, and the three-wheel decoder (:class:`~r1opt.planner.WheelDecoder`, hysteresis, equivalent
+  steering, rate limits) turns ``ξ`` into steering targets and rolling rates for the wheel servos.
+
+The root is never teleported: the simulated base moves only through the wheels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from r1opt.planner import DecoderState, ReactivePlanner, WheelDecoder
+from r1opt.planner.twist import base_to_world, pose_error
+
+
+@dataclass(frozen=True)
+class DirectionalScaling:
+    """``q_cmd = q_def + ā (γ (q_max − q_def) if ā ≥ 0 else γ (q_def − q_min))`` per joint (paper §12)."""
+
+    default: np.ndarray  # (n,) q_def
+    lower: np.ndarray  # (n,) q_min
+    upper: np.ndarray  # (n,) q_max
+    gamma: float
+
+    def __post_init__(self):
+        if np.any(self.default < self.lower) or np.any(self.default > self.upper):
+            raise ValueError("the default pose must lie within the joint limits")
+
+    def __call__(self, action: np.ndarray) -> np.ndarray:
+        span = np.where(action >= 0.0, self.upper - self.default, self.default - self.lower)
+        return self.default + action * self.gamma * span
+
+
+@dataclass
+class BaseState:
+    """Per-environment state of the base decoding: the twist filter's two states and the wheel decoder's."""
+
+    filtered: list[float]  # LPF output (v_x, v_y, ω)
+    applied: list[float]  # rate-limited twist last commanded
+    wheels: DecoderState
+
+
+@dataclass(frozen=True)
+class Command:
+    """One decoded action: body joint targets (18,), base twist (3,), steering targets (3,), rolling rates (3,)."""
+
+    body: np.ndarray
+    twist: np.ndarray
+    steer: np.ndarray
+    rate: np.ndarray
+
+
+class BaseDecode:
+    """Decodes a clipped 21-D action into actuator targets; the planner and decoder run at the policy rate."""
+
+    def __init__(self, scaling: DirectionalScaling, offset_max: np.ndarray, clip: float, planner: ReactivePlanner,
+                 decoder: WheelDecoder):
+        self.scaling = scaling
+        self.offset_max = np.asarray(offset_max, dtype=float)
+        self.clip = clip
+        self.planner = planner
+        self.decoder = decoder
+
+    def initial_state(self, twist: np.ndarray, steer: np.ndarray, rate: np.ndarray) -> BaseState:
+        """State on a reference frame: filters at ``Sat(ξ_ref)``, wheels at the reference commands, hysteresis from
+        the reference contact speeds."""
+        saturated = np.clip(twist, -self.planner.limits.twist_max, self.planner.limits.twist_max).tolist()
+        speed = np.linalg.norm(self.decoder.geometry.contact_velocities(twist), axis=-1)
+        wheels = DecoderState(np.array(steer, dtype=float), np.array(steer, dtype=float), np.array(rate, dtype=float),
+                              speed >= self.decoder.config.s_on)
+        return BaseState(list(saturated), list(saturated), wheels)
+
+    def commanded_pose(self, base_action: np.ndarray, reference_pose: np.ndarray) -> np.ndarray:
+        """``p_cmd = p_ref + R(ψ_ref) (δ_x, δ_y)``, ``ψ_cmd = ψ_ref + δ_ψ`` with ``δ = ā_base ⊙ δ_max``."""
+        offset = base_action * self.offset_max
+        xy = reference_pose[:2] + base_to_world(reference_pose[2], offset[:2])
+        return np.array([xy[0], xy[1], reference_pose[2] + offset[2]])
+
+    def __call__(self, action: np.ndarray, reference_pose: np.ndarray, reference_twist: np.ndarray,
+                 base_pose: np.ndarray, state: BaseState) -> tuple[Command, BaseState]:
+        """Decode ``action`` (21,) for a base at ``base_pose`` tracking ``reference_pose`` / ``reference_twist``."""
+        action = np.clip(action, -self.clip, self.clip)
+        error = pose_error(self.commanded_pose(action[:3], reference_pose), base_pose)
+        filtered, applied = self.planner.twist_step(tuple(error.tolist()), list(reference_twist), state.filtered,
+                                                    state.applied)
+        twist = np.array(applied)
+        wheels = self.decoder.decode(twist[None], state.wheels)
+        command = Command(self.scaling(action[3:]), twist, wheels.steer[0], wheels.rate[0])
+        return command, BaseState(filtered, applied, wheels.state())

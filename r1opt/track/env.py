@@ -1,0 +1,186 @@
+"""``TrackingEnv``: N MuJoCo copies of the R1 Pro tracking one reference with the BaseDecode action (paper §12).
+
+One ``MjModel``, one ``MjData`` per environment, stepped in a Python loop (CPU). Each policy step decodes the
+21-D action (:class:`~r1opt.track.action.BaseDecode`), holds the actuator targets for
+``round(1 / (policy_hz · sim_dt))`` physics steps and advances the reference by ``fps / policy_hz`` frames.
+
+* **reset** (reference-state initialisation): a random frame ``f`` of the reference (``0 ≤ f < T − 1``); the
+  robot takes that frame's MuJoCo state (:class:`~r1opt.feasibility.mujoco_state.MujocoStates`: base on the
+  floor, joints and velocities of the reference), the decoder the frame's wheel commands.
+* **observation** (float32, :data:`OBS_SIZE`): phase ``f / (T − 1)``; body joint positions, their reference,
+  body joint velocities, their reference (18 each); steering angles and rolling rates (3 each); the base-frame
+  pose error to the reference ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]``; the base-frame twist; gravity in the
+  base frame; the previous (clipped) action (21).
+* **termination**: base tilt above ``max_tilt_deg``, base xy error above ``max_base_error`` or a non-finite state;
+  **time-out**: the reference's last frame or ``episode_seconds``. A finished environment is reset at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from r1opt.config import Config
+from r1opt.io import Reference
+from r1opt.kinematics import BODY_JOINTS, RobotModel
+from r1opt.kinematics.mujoco_model import load_mujoco_model
+from r1opt.planner import ReactivePlanner, WheelDecoder, WheelGeometry
+from r1opt.planner.twist import pose_error
+from r1opt.track.action import BaseDecode, BaseState, DirectionalScaling
+from r1opt.track.rewards import RewardTerms, TrackingReward
+from r1opt.track.sim import BaseReading, RobotSensors
+
+NUM_ACTIONS = 21
+OBS_SIZE = 1 + 4 * 18 + 3 + 3 + 3 + 3 + 3 + NUM_ACTIONS
+NB = len(BODY_JOINTS)
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What :meth:`TrackingEnv.step` returns for all N environments (observations after auto-resets)."""
+
+    obs: np.ndarray  # (N, OBS_SIZE) float32
+    reward: np.ndarray  # (N,)
+    terminated: np.ndarray  # (N,) bool: a fall or a lost base
+    timed_out: np.ndarray  # (N,) bool
+    terms: np.ndarray  # (N, 4) r_base, r_joint, r_focus, r_contact
+    position_error: np.ndarray  # (N,) m, base xy
+    yaw_error: np.ndarray  # (N,) rad, |wrapped|
+    joint_rmse: np.ndarray  # (N,) rad, body joints
+
+
+@dataclass
+class _Episode:
+    start: int  # reference frame of the reset
+    steps: int  # policy steps since the reset
+    base: BaseState
+    action: np.ndarray  # (21,) previous clipped action
+
+
+def build_decoder(config: Config, model: mujoco.MjModel, robot: RobotModel, body_qpos: np.ndarray) -> BaseDecode:
+    """The BaseDecode pipeline for ``model``: limits and default pose from the MJCF, planner and decoder from config."""
+    track, dt = config.track, 1.0 / config.track.policy_hz
+    lower, upper = model.jnt_range[[model.joint(n).id for n in BODY_JOINTS]].T
+    scaling = DirectionalScaling(model.qpos0[body_qpos].copy(), lower.copy(), upper.copy(), track.joint_limit_scale)
+    decoder = WheelDecoder(WheelGeometry.from_model(robot), config.planner.decoder, dt)
+    return BaseDecode(scaling, np.array(track.base_offset_max), track.action_clip, ReactivePlanner(config.planner, dt),
+                      decoder)
+
+
+class TrackingEnv:
+    """N environments tracking ``reference``; numpy in, numpy out (see :mod:`r1opt.track.vecenv` for torch)."""
+
+    def __init__(self, reference: Reference, config: Config, num_envs: int, seed: int = 0,
+                 robot: RobotModel | None = None):
+        track = config.track
+        self.reference, self.config, self.num_envs = reference, config, num_envs
+        self.model = load_mujoco_model(config.robot.mjcf)
+        self.model.opt.timestep = track.sim_dt
+        self.data = [mujoco.MjData(self.model) for _ in range(num_envs)]
+        self.sensors = RobotSensors(self.model)
+        self.qpos_ref, self.qvel_ref = self.sensors.states.qpos(reference), self.sensors.states.qvel(reference)
+        robot = robot if robot is not None else RobotModel.full(config.robot.urdf)
+        self.decode = build_decoder(config, self.model, robot, self.sensors.joint_qpos[:NB])
+        self.reward = TrackingReward(track.reward)
+        self.substeps = max(1, round(1.0 / (track.policy_hz * track.sim_dt)))
+        self.frames_per_step = reference.fps / track.policy_hz
+        self.max_steps = max(1, round(track.episode_seconds * track.policy_hz))
+        self.max_tilt = np.radians(track.max_tilt_deg)
+        self.contact_weight = 0.0  # w_c(k), set by the trainer's curriculum
+        self.rng = np.random.default_rng(seed)
+        self.episodes: list[_Episode] = [None] * num_envs  # type: ignore[list-item]
+
+    @property
+    def last_frame(self) -> int:
+        return self.reference.num_frames - 1
+
+    def frame(self, i: int) -> int:
+        episode = self.episodes[i]
+        return min(episode.start + round(episode.steps * self.frames_per_step), self.last_frame)
+
+    # ----- reset -------------------------------------------------------------------------------------------
+    def reset(self, seed: int | None = None, frame: int | None = None) -> np.ndarray:
+        """Reset every environment (at ``frame``, or at random frames drawn from ``seed``); (N, OBS_SIZE) observations."""
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+        for i in range(self.num_envs):
+            self.reset_env(i, frame)
+        return self.observations()
+
+    def reset_env(self, i: int, frame: int | None = None) -> None:
+        """Reference-state initialisation of environment ``i`` at ``frame`` (default: uniform in ``[0, T − 1)``)."""
+        ref = self.reference
+        f = int(self.rng.integers(0, max(1, self.last_frame))) if frame is None else int(frame)
+        self.sensors.set_state(self.data[i], self.qpos_ref[f], self.qvel_ref[f])
+        base = self.decode.initial_state(ref.base_twist[f], ref.steer_angle[f], ref.wheel_rate[f])
+        self.episodes[i] = _Episode(f, 0, base, np.zeros(NUM_ACTIONS))
+
+    # ----- observations and rewards ------------------------------------------------------------------------
+    def read_base(self, i: int) -> BaseReading:
+        return self.sensors.base(self.data[i], float(self.reference.base_pose[self.frame(i), 2]))
+
+    def observation(self, i: int) -> np.ndarray:
+        """The observation vector of environment ``i`` (see the module docstring for its layout)."""
+        data, ref, f, s = self.data[i], self.reference, self.frame(i), self.sensors
+        base = self.read_base(i)
+        phase = f / max(1, self.last_frame)
+        return np.concatenate([
+            [phase], data.qpos[s.joint_qpos[:NB]], ref.joint_pos[f, :NB], data.qvel[s.joint_dof[:NB]],
+            ref.joint_vel[f, :NB], data.qpos[s.joint_qpos[NB : NB + 3]], data.qvel[s.joint_dof[NB + 3 :]],
+            pose_error(ref.base_pose[f], base.pose), base.twist, base.gravity, self.episodes[i].action,
+        ]).astype(np.float32)
+
+    def observations(self) -> np.ndarray:
+        return np.stack([self.observation(i) for i in range(self.num_envs)])
+
+    def errors(self, i: int) -> tuple[np.ndarray, float, np.ndarray, BaseReading]:
+        """World xy position error (2,), wrapped yaw error, body joint error (18,) to the current frame, and the base."""
+        f, base = self.frame(i), self.read_base(i)
+        ref = self.reference
+        error = pose_error(ref.base_pose[f], base.pose)
+        joints = self.data[i].qpos[self.sensors.joint_qpos[:NB]] - ref.joint_pos[f, :NB]
+        return ref.base_pose[f, :2] - base.pose[:2], float(error[2]), joints, base
+
+    def evaluate(self, i: int) -> RewardTerms:
+        """The reward terms of environment ``i``'s current state against its current reference frame."""
+        position, yaw, joints, _ = self.errors(i)
+        forces = self.sensors.wheel_forces(self.data[i])
+        return self.reward(position, yaw, joints, forces, self.contact_weight)
+
+    # ----- step --------------------------------------------------------------------------------------------
+    def apply_action(self, i: int, action: np.ndarray) -> None:
+        """Decode ``action`` for environment ``i``, write the actuator targets and run the physics steps."""
+        episode, ref, data, s = self.episodes[i], self.reference, self.data[i], self.sensors
+        f = self.frame(i)
+        command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f], self.read_base(i).pose,
+                                            episode.base)
+        episode.action = np.clip(action, -self.decode.clip, self.decode.clip)
+        data.ctrl[s.actuator[:NB]] = command.body
+        data.ctrl[s.actuator[NB : NB + 3]] = command.steer
+        data.ctrl[s.actuator[NB + 3 :]] = command.rate
+        mujoco.mj_step(self.model, data, nstep=self.substeps)
+        episode.steps += 1
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        """One policy step of every environment; finished ones are reset (their observation is the new episode's)."""
+        n = self.num_envs
+        reward, terms = np.zeros(n), np.zeros((n, 4))
+        terminated, timed_out = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        position, yaw, rmse = np.zeros(n), np.zeros(n), np.zeros(n)
+        for i in range(n):
+            self.apply_action(i, np.asarray(actions[i], dtype=float))
+            position_error, yaw[i], joints, base = self.errors(i)
+            position[i], yaw[i], rmse[i] = np.linalg.norm(position_error), abs(yaw[i]), np.sqrt(np.mean(joints**2))
+            finite = bool(np.isfinite(self.data[i].qpos).all())
+            terminated[i] = not finite or base.tilt > self.max_tilt or position[i] > self.config.track.max_base_error
+            if finite:
+                r = self.reward(position_error, yaw[i], joints, self.sensors.wheel_forces(self.data[i]),
+                                self.contact_weight)
+                reward[i], terms[i] = r.total, (r.base, r.joint, r.focus, r.contact)
+            timed_out[i] = not terminated[i] and (self.frame(i) >= self.last_frame
+                                                  or self.episodes[i].steps >= self.max_steps)
+            if terminated[i] or timed_out[i]:
+                self.reset_env(i)
+        return StepResult(self.observations(), reward, terminated, timed_out, terms, position, yaw, rmse)

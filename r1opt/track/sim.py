@@ -1,0 +1,76 @@
+"""Reading the R1 Pro's state out of an ``MjData``: planar base pose and twist, tilt, body joints, wheel forces."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from r1opt.feasibility.collision import FLOOR_GEOM
+from r1opt.feasibility.mujoco_state import MujocoStates
+from r1opt.kinematics import ACTIVE_JOINTS, WHEEL_LINKS
+from r1opt.planner.twist import world_to_base, wrap_angle
+
+
+@dataclass(frozen=True)
+class BaseReading:
+    """Planar pose (x, y, ψ) with ψ continuous near a given yaw, base-frame twist (v_x, v_y, ω), tilt (rad) and the
+    gravity direction in the base frame (3,)."""
+
+    pose: np.ndarray
+    twist: np.ndarray
+    tilt: float
+    gravity: np.ndarray
+
+
+class RobotSensors:
+    """Index maps of one MjModel (free base, 24 active joints, actuators, wheel geoms) and the readings built on them."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        states = MujocoStates(model)
+        self.states = states
+        self.base_qpos, self.base_dof = states.base_qpos, states.base_dof
+        self.joint_qpos, self.joint_dof = states.joint_qpos, states.joint_dof  # ACTIVE_JOINTS order
+        self.actuator = np.array([model.actuator(name).id for name in ACTIVE_JOINTS])
+        self.floor = model.geom(FLOOR_GEOM).id
+        wheel_bodies = [model.body(name).id for name in WHEEL_LINKS]
+        self.wheel_of_geom = np.full(model.ngeom, -1)
+        for i, body in enumerate(wheel_bodies):
+            self.wheel_of_geom[model.geom_bodyid == body] = i
+        self._force = np.zeros(6)
+
+    def base(self, data: mujoco.MjData, near_yaw: float) -> BaseReading:
+        """The base reading; ψ is the measured heading unwrapped to within π of ``near_yaw``."""
+        b, d = self.base_qpos, self.base_dof
+        w, x, y, z = data.qpos[b + 3 : b + 7]
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        yaw = near_yaw + float(wrap_angle(yaw - near_yaw))
+        tilt = math.acos(min(max(1.0 - 2.0 * (x * x + y * y), -1.0), 1.0))
+        velocity = world_to_base(np.array(yaw), data.qvel[d : d + 2])
+        rotation = data.xmat[self.model.body("base_link").id].reshape(3, 3)
+        return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]),
+                           np.array([velocity[0], velocity[1], data.qvel[d + 5]]), tilt,
+                           rotation.T @ np.array([0.0, 0.0, -1.0]))
+
+    def wheel_forces(self, data: mujoco.MjData) -> np.ndarray:
+        """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts."""
+        force = np.zeros(3)
+        for i in range(data.ncon):
+            geom = data.contact.geom[i]
+            if self.floor not in geom:
+                continue
+            wheel = self.wheel_of_geom[geom[1] if geom[0] == self.floor else geom[0]]
+            if wheel >= 0:
+                mujoco.mj_contactForce(self.model, data, i, self._force)
+                force[wheel] += np.linalg.norm(self._force[:3])
+        return force
+
+    def set_state(self, data: mujoco.MjData, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Reset ``data`` to a state (e.g. a reference frame's :class:`MujocoStates` row) and run ``mj_forward``."""
+        mujoco.mj_resetData(self.model, data)
+        data.qpos[:] = qpos
+        data.qvel[:] = qvel
+        mujoco.mj_forward(self.model, data)

@@ -1,0 +1,132 @@
+"""PPO training (rsl-rl ``OnPolicyRunner``) of the BaseDecode tracking policy and a one-pass evaluation rollout.
+
+``train`` writes into the run folder the runner's checkpoints ``model_<it>.pt`` (atomically, loadable with
+``torch.load(weights_only=True)``), its TensorBoard events, and ``track.json``: the run's meta (code version,
+config hash, reference source), env steps per second and the mean per-step reward of each iteration.
+``play`` rolls the deterministic policy out once from the reference's first frame and returns the tracking
+errors; ``python -m r1opt.track --play`` writes them as JSON.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import pickle
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from rsl_rl.runners import OnPolicyRunner
+
+from r1opt.config import Config, PPOConfig, config_hash
+from r1opt.io import Reference, atomic_write_bytes, code_version
+from r1opt.track.env import TrackingEnv
+from r1opt.track.rewards import ContactCurriculum
+from r1opt.track.vecenv import OBS_GROUP, TrackingVecEnv
+
+RUN_META = "track.json"
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be loaded into the policy of this config; the message names the file."""
+
+
+def runner_config(ppo: PPOConfig) -> dict:
+    """The ``train_cfg`` dict of rsl-rl 6.1's ``OnPolicyRunner`` (algorithm, actor, critic, obs groups, logging)."""
+    mlp = {"class_name": "MLPModel", "hidden_dims": list(ppo.hidden_dims), "activation": "elu",
+           "obs_normalization": True}
+    return {
+        "num_steps_per_env": ppo.steps_per_env, "save_interval": ppo.save_interval, "logger": "tensorboard",
+        "obs_groups": {"actor": [OBS_GROUP], "critic": [OBS_GROUP]},
+        "algorithm": {"class_name": "PPO", "num_learning_epochs": ppo.num_learning_epochs,
+                      "num_mini_batches": ppo.num_mini_batches, "clip_param": ppo.clip_param, "gamma": ppo.discount,
+                      "lam": ppo.gae_lambda, "value_loss_coef": ppo.value_loss_coef, "entropy_coef": ppo.entropy_coef,
+                      "learning_rate": ppo.learning_rate, "max_grad_norm": ppo.max_grad_norm,
+                      "schedule": "adaptive", "desired_kl": ppo.desired_kl},
+        "actor": {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": ppo.init_noise_std}},
+        "critic": dict(mlp),
+    }
+
+
+class TrackRunner(OnPolicyRunner):
+    """``OnPolicyRunner`` whose checkpoints are written atomically and read back without unpickling code."""
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        saved["infos"] = infos
+        buffer = io.BytesIO()
+        torch.save(saved, buffer)
+        atomic_write_bytes(path, buffer.getvalue())
+        self.logger.save_model(path, self.current_learning_iteration)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None):
+        try:
+            loaded = torch.load(path, weights_only=True, map_location=map_location or "cpu")
+            self.alg.load(loaded, load_cfg, strict)
+        except FileNotFoundError:
+            raise CheckpointError(f"{path}: checkpoint not found") from None
+        except (RuntimeError, KeyError, TypeError, ValueError, OSError, EOFError, pickle.UnpicklingError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise CheckpointError(f"{path}: not an r1opt.track PPO checkpoint for this config "
+                                  f"(expected rsl-rl actor/critic state dicts; {first})") from None
+        if loaded.get("iter") is not None:
+            self.current_learning_iteration = loaded["iter"]
+        return loaded.get("infos")
+
+
+def make_vecenv(reference: Reference, config: Config, num_envs: int, iterations: int, seed: int) -> TrackingVecEnv:
+    reward, ppo = config.track.reward, config.track.ppo
+    curriculum = ContactCurriculum(reward.contact_weight, reward.contact_switch, iterations)
+    return TrackingVecEnv(TrackingEnv(reference, config, num_envs, seed), curriculum, ppo.steps_per_env, seed)
+
+
+def run_meta(reference: Reference, config: Config) -> dict:
+    return {"code_version": code_version(), "config_hash": config_hash(config),
+            "source": reference.meta.get("source", {}), "reference_frames": reference.num_frames}
+
+
+def train(reference: Reference, config: Config, run_dir: Path, iterations: int, num_envs: int,
+          seed: int = 0) -> dict:
+    """Train for ``iterations`` PPO iterations on ``num_envs`` environments; returns (and writes) ``track.json``."""
+    torch.manual_seed(seed)
+    vecenv = make_vecenv(reference, config, num_envs, iterations, seed)
+    runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=str(run_dir))
+    rewards: list[float] = []
+    runner.iteration_callbacks.append(lambda *_: rewards.append(vecenv.pop_mean_reward()))
+    start = time.perf_counter()
+    runner.learn(iterations)
+    seconds = time.perf_counter() - start
+    summary = {**run_meta(reference, config), "iterations": iterations, "num_envs": num_envs, "seed": seed,
+               "env_steps": vecenv.steps * num_envs, "wall_s": seconds,
+               "env_steps_per_s_with_updates": vecenv.steps * num_envs / seconds,
+               "mean_step_reward": rewards, "checkpoint": f"model_{runner.current_learning_iteration}.pt"}
+    atomic_write_bytes(run_dir / RUN_META, json.dumps(summary, indent=2).encode())
+    return summary
+
+
+def play(reference: Reference, config: Config, checkpoint: Path) -> dict:
+    """Roll the deterministic policy out once from frame 0 until the reference ends or the robot fails."""
+    vecenv = make_vecenv(reference, config, 1, config.track.ppo.iterations, 0)
+    vecenv.env.contact_weight = config.track.reward.contact_weight
+    runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=None)
+    runner.load(str(checkpoint))
+    policy = runner.get_inference_policy()
+    env = vecenv.env
+    env.reset_env(0, frame=0)
+    obs, rows = env.observations(), []
+    for _ in range(env.max_steps):
+        with torch.inference_mode():
+            action = policy(vecenv.wrap(obs)).numpy()
+        result = env.step(action)
+        rows.append((result.position_error[0], result.yaw_error[0], result.joint_rmse[0], result.reward[0]))
+        obs = result.obs
+        if result.terminated[0] or result.timed_out[0]:
+            break
+    position, yaw, rmse, reward = np.array(rows).T
+    return {**run_meta(reference, config), "checkpoint": str(checkpoint), "steps": len(rows),
+            "fell": bool(result.terminated[0]), "reached_end": bool(result.timed_out[0]),
+            "base_position_error_m": {"mean": float(position.mean()), "max": float(position.max())},
+            "yaw_error_rad": {"mean": float(yaw.mean()), "max": float(yaw.max())},
+            "joint_rmse_rad": float(np.sqrt(np.mean(rmse**2))), "mean_step_reward": float(reward.mean())}

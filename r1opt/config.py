@@ -385,6 +385,7 @@ class TrackRewardConfig(Section):
     joint_sigma: float = Field(gt=0.0)  # σ_q (rad), every body joint
     contact_force_min: float = Field(gt=0.0)  # f_min (N): a wheel pressing less counts as off the floor
     focus_joints: list[str] = Field(min_length=1)  # J_focus, body joint names
+    dt_scaled: bool  # the step's reward is r · Δt_policy (Isaac Lab's reward manager), else r as written
 
     @field_validator("focus_joints")
     @classmethod
@@ -412,7 +413,9 @@ class PPOConfig(Section):
     num_learning_epochs: int = Field(ge=1)
     num_mini_batches: int = Field(ge=1)
     max_grad_norm: float = Field(gt=0.0)
-    desired_kl: float = Field(gt=0.0)  # adaptive learning-rate schedule target
+    schedule: Literal["adaptive", "fixed"]  # learning rate: adapted to keep the KL near desired_kl, or fixed
+    desired_kl: float = Field(gt=0.0)  # adaptive schedule target
+    obs_normalization: bool  # running mean/std normalisation of the observations (actor and critic)
     hidden_dims: list[int] = Field(min_length=1)  # actor and critic MLP widths
     save_interval: int = Field(ge=1)  # iterations between checkpoints
 
@@ -420,8 +423,8 @@ class PPOConfig(Section):
 class TrackConfig(Section):
     """``[track]``: the MuJoCo tracking environment and BaseDecode action (paper §9.3, §12)."""
 
-    sim_dt: float = Field(gt=0.0)  # s, MuJoCo timestep (overrides the MJCF's)
-    policy_hz: float = Field(gt=0.0)  # action rate; each action holds for round(1 / (policy_hz sim_dt)) physics steps
+    policy_hz: float = Field(gt=0.0)  # action rate; the reference is read at the nearest frame of each step's time
+    substeps: int = Field(ge=1)  # physics steps per action: the MuJoCo timestep is 1 / (policy_hz · substeps)
     num_envs: int = Field(ge=1)  # default environment count (``--envs``)
     episode_seconds: float = Field(gt=0.0)  # time-out; an episode also ends at the reference's last frame
     action_clip: float = Field(gt=0.0)  # ā = clip(a, ±action_clip)

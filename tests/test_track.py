@@ -85,13 +85,14 @@ def test_zero_base_action_on_the_reference_gives_the_reference_twist(env, moving
 
 # ----- rewards -------------------------------------------------------------------------------------------
 def test_reward_terms_are_one_at_the_reference_and_smaller_away(cfg):
-    reward = TrackingReward(cfg.track.reward)
+    dt = 1.0 / cfg.track.policy_hz
+    reward = TrackingReward(cfg.track.reward, dt)
     on = reward(np.zeros(2), 0.0, np.zeros(18), np.full(3, 200.0), 0.2)
     assert (on.base, on.joint, on.focus, on.contact) == (1.0, 1.0, 1.0, 0.0)
-    assert on.total == pytest.approx(2.0 + 2.0 + 6.0)
+    assert cfg.track.reward.dt_scaled and on.total == pytest.approx((2.0 + 2.0 + 6.0) * dt)
     off = reward(np.array([0.1, 0.0]), 0.2, np.full(18, 0.1), np.array([200.0, 5.0, 0.0]), 0.2)
     assert off.base < 1 and off.joint < 1 and off.focus < 1 and off.contact == -2.0
-    assert off.total == pytest.approx(2 * off.base + 2 * off.joint + 6 * off.focus - 0.2 * 2)
+    assert off.total == pytest.approx((2 * off.base + 2 * off.joint + 6 * off.focus - 0.2 * 2) * dt)
     focus_only = np.zeros(18)
     focus_only[BODY_JOINTS.index(cfg.track.reward.focus_joints[0])] = 0.5
     hit = reward(np.zeros(2), 0.0, focus_only, np.full(3, 200.0), 0.2)

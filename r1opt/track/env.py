@@ -2,7 +2,7 @@
 
 One ``MjModel``, one ``MjData`` per environment, stepped in a Python loop (CPU). Each policy step decodes the
 21-D action (:class:`~r1opt.track.action.BaseDecode`), holds the actuator targets for
-``round(1 / (policy_hz · sim_dt))`` physics steps and advances the reference by ``fps / policy_hz`` frames.
+``substeps`` physics steps of ``1 / (policy_hz · substeps)`` s and advances the reference by ``fps / policy_hz`` frames.
 
 * **reset** (reference-state initialisation): a random frame ``f`` of the reference (``0 ≤ f < T − 1``); the
   robot takes that frame's MuJoCo state (:class:`~r1opt.feasibility.mujoco_state.MujocoStates`: base on the
@@ -77,14 +77,14 @@ class TrackingEnv:
         track = config.track
         self.reference, self.config, self.num_envs = reference, config, num_envs
         self.model = load_mujoco_model(config.robot.mjcf)
-        self.model.opt.timestep = track.sim_dt
+        self.model.opt.timestep = 1.0 / (track.policy_hz * track.substeps)
         self.data = [mujoco.MjData(self.model) for _ in range(num_envs)]
         self.sensors = RobotSensors(self.model)
         self.qpos_ref, self.qvel_ref = self.sensors.states.qpos(reference), self.sensors.states.qvel(reference)
         robot = robot if robot is not None else RobotModel.full(config.robot.urdf)
         self.decode = build_decoder(config, self.model, robot, self.sensors.joint_qpos[:NB])
-        self.reward = TrackingReward(track.reward)
-        self.substeps = max(1, round(1.0 / (track.policy_hz * track.sim_dt)))
+        self.reward = TrackingReward(track.reward, 1.0 / track.policy_hz)
+        self.substeps = track.substeps
         self.frames_per_step = reference.fps / track.policy_hz
         self.max_steps = max(1, round(track.episode_seconds * track.policy_hz))
         self.max_tilt = np.radians(track.max_tilt_deg)

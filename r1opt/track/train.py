@@ -35,7 +35,7 @@ class CheckpointError(ValueError):
 def runner_config(ppo: PPOConfig) -> dict:
     """The ``train_cfg`` dict of rsl-rl 6.1's ``OnPolicyRunner`` (algorithm, actor, critic, obs groups, logging)."""
     mlp = {"class_name": "MLPModel", "hidden_dims": list(ppo.hidden_dims), "activation": "elu",
-           "obs_normalization": True}
+           "obs_normalization": ppo.obs_normalization}
     return {
         "num_steps_per_env": ppo.steps_per_env, "save_interval": ppo.save_interval, "logger": "tensorboard",
         "obs_groups": {"actor": [OBS_GROUP], "critic": [OBS_GROUP]},
@@ -43,7 +43,7 @@ def runner_config(ppo: PPOConfig) -> dict:
                       "num_mini_batches": ppo.num_mini_batches, "clip_param": ppo.clip_param, "gamma": ppo.discount,
                       "lam": ppo.gae_lambda, "value_loss_coef": ppo.value_loss_coef, "entropy_coef": ppo.entropy_coef,
                       "learning_rate": ppo.learning_rate, "max_grad_norm": ppo.max_grad_norm,
-                      "schedule": "adaptive", "desired_kl": ppo.desired_kl},
+                      "schedule": ppo.schedule, "desired_kl": ppo.desired_kl},
         "actor": {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": ppo.init_noise_std}},
         "critic": dict(mlp),
     }

@@ -403,7 +403,8 @@ class PPOConfig(Section):
 
     iterations: int = Field(ge=1)  # K: default training iterations (``--iterations``)
     steps_per_env: int = Field(ge=1)  # rollout length per iteration
-    init_noise_std: float = Field(gt=0.0)
+    init_noise_std: float = Field(gt=0.0)  # initial action std of the 18 body dimensions
+    base_init_noise_std: float = Field(gt=0.0)  # ... and of the 3 base dimensions (Table training: base noise std)
     learning_rate: float = Field(gt=0.0)
     entropy_coef: float = Field(ge=0.0)
     discount: float = Field(gt=0.0, le=1.0)  # γ of the return (not the joint-limit scale)

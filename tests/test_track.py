@@ -8,6 +8,7 @@ import tomllib
 import numpy as np
 import pytest
 import tomli_w
+import torch
 
 from r1opt.config import DEFAULT_CONFIG, load_config
 from r1opt.io import RawMotion, save_raw, save_reference
@@ -183,6 +184,8 @@ def test_ppo_smoke_run_writes_a_checkpoint_that_play_loads(reference_file, smoke
     summary = json.loads((run / "track.json").read_text())
     assert summary["iterations"] == 2 and summary["env_steps"] == 2 * 4 * 4
     assert len(summary["mean_step_reward"]) == 2 and (run / summary["checkpoint"]).is_file()
+    std = torch.load(run / "model_0.pt", weights_only=True)["actor_state_dict"]["distribution.std_param"]
+    assert torch.allclose(std[:3], torch.tensor(0.02), atol=0.01) and torch.allclose(std[3:], torch.tensor(0.25), atol=0.01)
     out = tmp_path / "play.json"
     assert track_main([str(reference_file), "--play", str(run / summary["checkpoint"]), "-o", str(out),
                        "--config", str(smoke_config)]) == 0

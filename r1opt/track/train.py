@@ -76,6 +76,13 @@ class TrackRunner(OnPolicyRunner):
         return loaded.get("infos")
 
 
+def set_initial_noise(runner: OnPolicyRunner, ppo: PPOConfig) -> None:
+    """Initial action std: ``base_init_noise_std`` on the 3 base dimensions, ``init_noise_std`` on the 18 body ones
+    (rsl-rl's ``GaussianDistribution`` takes one ``init_std``; its per-dimension ``std_param`` is set here)."""
+    with torch.no_grad():
+        runner.alg.get_policy().distribution.std_param[:3] = ppo.base_init_noise_std
+
+
 def make_vecenv(reference: Reference, config: Config, num_envs: int, iterations: int, seed: int) -> TrackingVecEnv:
     reward, ppo = config.track.reward, config.track.ppo
     curriculum = ContactCurriculum(reward.contact_weight, reward.contact_switch, iterations)
@@ -93,6 +100,7 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
     torch.manual_seed(seed)
     vecenv = make_vecenv(reference, config, num_envs, iterations, seed)
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=str(run_dir))
+    set_initial_noise(runner, config.track.ppo)
     rewards: list[float] = []
     runner.iteration_callbacks.append(lambda *_: rewards.append(vecenv.pop_mean_reward()))
     start = time.perf_counter()

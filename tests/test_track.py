@@ -191,6 +191,7 @@ def test_ppo_smoke_run_writes_a_checkpoint_that_play_loads(reference_file, smoke
                        "--config", str(smoke_config)]) == 0
     errors = json.loads(out.read_text())
     assert 1 <= errors["steps"] <= 44 and errors["fell"] != errors["reached_end"]
+    assert errors["fell"] or errors["steps"] == 44  # over the whole 45-frame reference
     assert errors["base_position_error_m"]["max"] >= errors["base_position_error_m"]["mean"] >= 0
     assert errors["joint_rmse_rad"] >= 0 and errors["config_hash"] == summary["config_hash"]
     assert not list(tmp_path.glob(".*.tmp"))  # atomic writes leave no temp files

@@ -17,8 +17,7 @@ from r1opt.planner.twist import integrate_twist, pose_error, reference_twist, un
 
 __all__ = [
     "BasePlan", "TwistLimits", "BodyKinematics", "BodyStates", "full_model_state", "DecoderState", "WheelCommands",
-    "WheelDecoder",
-    "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner", "ReactivePlanner",
-    "TimeScaler", "TimeScaling",
+    "WheelDecoder", "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner",
+    "ReactivePlanner", "TimeScaler", "TimeScaling",
     "integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle",
 ]

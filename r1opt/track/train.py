@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import pickle
 import time
 from pathlib import Path
@@ -115,13 +116,15 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
 
 
 def play(reference: Reference, config: Config, checkpoint: Path) -> dict:
-    """Roll the deterministic policy out once from frame 0 until the reference ends or the robot fails."""
+    """Roll the deterministic policy out once from frame 0 over the whole reference (no ``episode_seconds``
+    time-out) until its last frame or a termination."""
     vecenv = make_vecenv(reference, config, 1, config.track.ppo.iterations, 0)
-    vecenv.env.contact_weight = config.track.reward.contact_weight
+    env = vecenv.env
+    env.contact_weight = config.track.reward.contact_weight
+    env.max_steps = math.ceil(env.last_frame / env.frames_per_step) + 1
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=None)
     runner.load(str(checkpoint))
     policy = runner.get_inference_policy()
-    env = vecenv.env
     env.reset_env(0, frame=0)
     obs, rows = env.observations(), []
     for _ in range(env.max_steps):

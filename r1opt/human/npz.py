@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import tokenize
 import zipfile
 import zlib
 from pathlib import Path
@@ -10,7 +11,9 @@ import numpy as np
 
 from r1opt.human.errors import HumanInputError, require
 
-_READ_ERRORS = (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error, KeyError)
+# what numpy raises on a damaged archive or member; a corrupt .npy header reaches its literal parser and
+# the tokenizer (SyntaxError, tokenize.TokenError)
+_READ_ERRORS = (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error, KeyError, SyntaxError, tokenize.TokenError)
 
 
 def read_npz(path: Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict[str, np.ndarray]:

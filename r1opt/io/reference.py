@@ -26,6 +26,9 @@ from __future__ import annotations
 
 import io
 import json
+import tokenize
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -142,6 +145,7 @@ def load_reference(path: str | Path) -> Reference:
             arrays = {key: data[key] for key in data.files}
     except FileNotFoundError:
         raise ContractError(f"{path}: file not found") from None
-    except (OSError, ValueError) as exc:  # not a zip / an object array / a truncated file
+    except (OSError, ValueError, SyntaxError, tokenize.TokenError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
+        # not a zip / an object array / a truncated file / a corrupt .npy header
         raise ContractError(f"{path}: not a readable reference npz ({type(exc).__name__}: {exc})") from None
     return validate_reference(arrays, path)

@@ -38,7 +38,7 @@ from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
 from r1opt.qp import TASK_ROWS, ConfigurationLimit, FrameTask, FrameTaskBatch, IKSolver, PostureTask, coordinate_mask
 from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.retarget.targets import TargetSequence, build_targets
+from r1opt.retarget.targets import TargetSequence, build_targets, heading_yaw
 
 LOG = logging.getLogger(__name__)
 TORSO_BLEND = slice(3, 6)  # torso_joint1..3 in the IK configuration
@@ -110,8 +110,7 @@ def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
 def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
     """(T,) yaw of spine3 relative to the pelvis heading, wrapped to (−π, π]."""
     def yaw(joint: str) -> np.ndarray:
-        R = wxyz_to_matrices(motion.rotations[:, motion.index(joint)])
-        return np.arctan2(R[:, 1, 0], R[:, 0, 0])
+        return heading_yaw(wxyz_to_matrices(motion.rotations[:, motion.index(joint)]))
     return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))
 
 
@@ -145,8 +144,7 @@ class Retargeter:
         q = self.robot.neutral()
         root = targets.link_names.index(self.cfg.retarget.tasks[0].link)
         q[:2] = targets.positions[0, root, :2]
-        R = targets.rotations[0, root]
-        q[BASE_YAW] = np.arctan2(R[1, 0], R[0, 0])
+        q[BASE_YAW] = heading_yaw(targets.rotations[0, root])
         return q
 
     def _set_targets(self, targets: TargetSequence, t: int) -> None:

@@ -39,10 +39,14 @@ class TargetSequence:
         return np.concatenate([self.positions, matrices_to_wxyz(self.rotations)], axis=-1)
 
 
+def heading_yaw(R: np.ndarray) -> np.ndarray:
+    """Yaw of the x-axis of rotation matrices (..., 3, 3) projected on the ground: ``atan2(R_10, R_00)``."""
+    return np.arctan2(R[..., 1, 0], R[..., 0, 0])
+
+
 def heading_rotations(rotations_wxyz: np.ndarray) -> np.ndarray:
     """(T, 3, 3) rotations about z by the yaw of each frame's x-axis projected on the ground."""
-    R = wxyz_to_matrices(rotations_wxyz)
-    yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+    yaw = heading_yaw(wxyz_to_matrices(rotations_wxyz))
     return Rotation.from_euler("z", yaw[:, None]).as_matrix()
 
 

@@ -70,7 +70,7 @@ class CollisionLayer:
         return self.robot_contacts.depths(self.data)
 
     def check(self, reference: Reference) -> LayerResult:
-        qpos = self.states.qpos(reference)
+        qpos = self.states.reference_qpos(reference)
         found = [self.contacts(q) for q in qpos]
         self_depth = np.array([f[0] for f in found])
         ground_depth = np.array([f[1] for f in found])

@@ -50,10 +50,7 @@ class RolloutLayer:
         """Per frame after its physics steps: base tilt (rad), base xy error (m) and whether the robot is
         down (fallen over or lying on the floor); frames after a fall are down with inf tilt and error."""
         model, data = self.model, self.data
-        mujoco.mj_resetData(model, data)
-        data.qpos[:] = self.states.qpos(reference)[0]
-        data.qvel[:] = self.states.qvel(reference)[0]
-        mujoco.mj_forward(model, data)
+        self.states.set_state(data, self.states.reference_qpos(reference)[0], self.states.reference_qvel(reference)[0])
         substeps = max(1, round(1.0 / (reference.fps * model.opt.timestep)))
         ctrl = self.commands(reference)
         base = self.states.base_qpos
@@ -63,8 +60,7 @@ class RolloutLayer:
         for t in range(T):
             data.ctrl[:] = ctrl[t]
             mujoco.mj_step(model, data, nstep=substeps)
-            qx, qy = data.qpos[base + 4 : base + 6]
-            tilt[t] = np.arccos(np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0))
+            tilt[t] = self.states.tilt(data.qpos)
             error[t] = np.linalg.norm(data.qpos[base : base + 2] - reference.base_pose[t, :2])
             down[t] = tilt[t] > max_tilt or self.contacts.depths(data)[1] > 0.0 or not np.isfinite(data.qpos).all()
             if down[t]:

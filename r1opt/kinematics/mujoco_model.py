@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
+from typing import Sequence
 
 import mujoco
+import numpy as np
+
+from r1opt.kinematics.joints import ACTIVE_JOINTS
 
 #: geom group of the primitive collision geometry when official meshes are shown instead
 PRIMITIVE_GROUP = 3
 #: geom group of the mesh visuals added by :func:`load_mujoco_model`
 MESH_GROUP = 1
+#: the MJCF's free joint carrying the planar base
+FREE_BASE = "floating_base"
 
 
 def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> mujoco.MjModel:
@@ -41,3 +48,51 @@ def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> m
     if found == 0:
         raise FileNotFoundError(f"{mesh_dir}: no <link>.STL mesh matches a link of {mjcf}")
     return spec.compile()
+
+
+class PlanarBaseStates:
+    """MuJoCo states of a planar base (x, y, ψ) on the floor plus named hinges, vectorised over frames::
+
+        qpos[base] = (x, y, 0, cos ψ/2, 0, 0, sin ψ/2)   (wxyz)      qvel[base] = (ẋ, ẏ, 0, 0, 0, ψ̇)
+
+    (world linear velocity, body-frame angular velocity); every other coordinate keeps ``qpos0`` / 0.
+    """
+
+    def __init__(self, model: mujoco.MjModel, joint_names: Sequence[str] = ACTIVE_JOINTS):
+        self.model = model
+        unknown = [n for n in (FREE_BASE, *joint_names) if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) < 0]
+        if unknown:
+            raise ValueError(f"MJCF model: joints {unknown} are not in the model")
+        base = model.joint(FREE_BASE)
+        self.base_qpos, self.base_dof = int(base.qposadr[0]), int(base.dofadr[0])
+        self.joint_qpos = np.array([model.joint(name).qposadr[0] for name in joint_names], dtype=int)
+        self.joint_dof = np.array([model.joint(name).dofadr[0] for name in joint_names], dtype=int)
+
+    def qpos(self, base_pose: np.ndarray, joint_pos: np.ndarray) -> np.ndarray:
+        """(T, nq) from (T, 3) base poses and (T, J) joint positions."""
+        T, half = len(base_pose), 0.5 * base_pose[:, 2]
+        qpos = np.tile(self.model.qpos0, (T, 1))
+        qpos[:, self.base_qpos : self.base_qpos + 7] = np.column_stack(
+            [base_pose[:, 0], base_pose[:, 1], np.zeros(T), np.cos(half), np.zeros((T, 2)), np.sin(half)])
+        qpos[:, self.joint_qpos] = joint_pos
+        return qpos
+
+    def qvel(self, base_rate: np.ndarray, joint_vel: np.ndarray) -> np.ndarray:
+        """(T, nv) from (T, 3) world base rates (ẋ, ẏ, ψ̇) and (T, J) joint velocities."""
+        qvel = np.zeros((len(base_rate), self.model.nv))
+        qvel[:, self.base_dof : self.base_dof + 2] = base_rate[:, :2]
+        qvel[:, self.base_dof + 5] = base_rate[:, 2]
+        qvel[:, self.joint_dof] = joint_vel
+        return qvel
+
+    def tilt(self, qpos: np.ndarray) -> float:
+        """Angle (rad) between the base's z-axis and the vertical: ``acos(1 − 2(q_x² + q_y²))``."""
+        qx, qy = qpos[self.base_qpos + 4 : self.base_qpos + 6]
+        return math.acos(min(max(1.0 - 2.0 * (qx * qx + qy * qy), -1.0), 1.0))
+
+    def set_state(self, data: mujoco.MjData, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Reset ``data`` to one state (a row of :meth:`qpos` / :meth:`qvel`) and run ``mj_forward``."""
+        mujoco.mj_resetData(self.model, data)
+        data.qpos[:] = qpos
+        data.qvel[:] = qvel
+        mujoco.mj_forward(self.model, data)

@@ -26,11 +26,7 @@ import mujoco
 import numpy as np
 
 from r1opt.kinematics import ACTIVE_JOINTS, ROLL_JOINTS, RobotModel
-from r1opt.kinematics.mujoco_model import load_mujoco_model
-
-#: the MJCF's free joint carrying the planar base
-BASE_JOINT = "floating_base"
-
+from r1opt.kinematics.mujoco_model import PlanarBaseStates, load_mujoco_model
 
 @dataclass(frozen=True)
 class BodyStates:
@@ -68,36 +64,18 @@ class BodyKinematics:
         self.model, self.data, self.names = model, mujoco.MjData(model), tuple(names)
         self.body = np.array([model.body(name).id for name in self.names])
         self.root = model.body_rootid[self.body]
-        base = model.joint(BASE_JOINT)
-        self.base_qpos, self.base_dof = int(base.qposadr[0]), int(base.dofadr[0])
-        self.joint_qpos = np.array([model.joint(name).qposadr[0] for name in ACTIVE_JOINTS])
-        self.joint_dof = np.array([model.joint(name).dofadr[0] for name in ACTIVE_JOINTS])
+        self.mujoco_states = PlanarBaseStates(model)
 
     @classmethod
     def from_mjcf(cls, mjcf: str | Path, names: tuple[str, ...]) -> "BodyKinematics":
         return cls(load_mujoco_model(mjcf), names)
 
-    def qpos_qvel(self, base_pose: np.ndarray, base_rate: np.ndarray, joint_pos: np.ndarray,
-                  joint_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(T, nq) / (T, nv) MuJoCo states of (T, 3) base poses / world rates and (T, 24) active joints."""
-        T, half = len(base_pose), 0.5 * base_pose[:, 2]
-        qpos = np.tile(self.model.qpos0, (T, 1))
-        b = self.base_qpos
-        qpos[:, b : b + 2] = base_pose[:, :2]
-        qpos[:, b + 2] = 0.0
-        qpos[:, b + 3 : b + 7] = np.column_stack([np.cos(half), np.zeros((T, 2)), np.sin(half)])
-        qpos[:, self.joint_qpos] = joint_pos
-        qvel = np.zeros((T, self.model.nv))
-        qvel[:, self.base_dof : self.base_dof + 2] = base_rate[:, :2]
-        qvel[:, self.base_dof + 5] = base_rate[:, 2]
-        qvel[:, self.joint_dof] = joint_vel
-        return qpos, qvel
-
     def states(self, base_pose: np.ndarray, base_rate: np.ndarray, joint_pos: np.ndarray,
                joint_vel: np.ndarray) -> BodyStates:
         """:class:`BodyStates` of the links along (T, 3) base poses / world rates and (T, 24) active joints."""
         model, data = self.model, self.data
-        qpos, qvel = self.qpos_qvel(base_pose, base_rate, joint_pos, joint_vel)
+        qpos = self.mujoco_states.qpos(base_pose, joint_pos)
+        qvel = self.mujoco_states.qvel(base_rate, joint_vel)
         T = len(qpos)
         pos, quat = np.empty((T, model.nbody, 3)), np.empty((T, model.nbody, 4))
         cvel, com = np.empty((T, model.nbody, 6)), np.empty((T, model.nbody, 3))

@@ -80,7 +80,7 @@ class TrackingEnv:
         self.model.opt.timestep = 1.0 / (track.policy_hz * track.substeps)
         self.data = [mujoco.MjData(self.model) for _ in range(num_envs)]
         self.sensors = RobotSensors(self.model)
-        self.qpos_ref, self.qvel_ref = self.sensors.states.qpos(reference), self.sensors.states.qvel(reference)
+        self.qpos_ref, self.qvel_ref = self.sensors.states.reference_qpos(reference), self.sensors.states.reference_qvel(reference)
         robot = robot if robot is not None else RobotModel.full(config.robot.urdf)
         self.decode = build_decoder(config, self.model, robot, self.sensors.joint_qpos[:NB])
         self.reward = TrackingReward(track.reward, 1.0 / track.policy_hz)

@@ -43,17 +43,17 @@ class RobotSensors:
         self._force = np.zeros(6)
 
     def base(self, data: mujoco.MjData, near_yaw: float) -> BaseReading:
-        """The base reading; ψ is the measured heading unwrapped to within π of ``near_yaw``."""
+        """The base reading; ψ is the measured heading unwrapped to within π of ``near_yaw``. Everything comes
+        from the current ``qpos`` / ``qvel`` (``xmat`` still holds the pose before the last ``mj_step``); gravity
+        in the base frame is ``Rᵀ (0, 0, −1)``, the third row of ``R`` negated."""
         b, d = self.base_qpos, self.base_dof
         w, x, y, z = data.qpos[b + 3 : b + 7]
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         yaw = near_yaw + float(wrap_angle(yaw - near_yaw))
-        tilt = math.acos(min(max(1.0 - 2.0 * (x * x + y * y), -1.0), 1.0))
         velocity = world_to_base(np.array(yaw), data.qvel[d : d + 2])
-        rotation = data.xmat[self.model.body("base_link").id].reshape(3, 3)
+        gravity = np.array([-2.0 * (x * z - w * y), -2.0 * (y * z + w * x), -(1.0 - 2.0 * (x * x + y * y))])
         return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]),
-                           np.array([velocity[0], velocity[1], data.qvel[d + 5]]), tilt,
-                           rotation.T @ np.array([0.0, 0.0, -1.0]))
+                           np.array([velocity[0], velocity[1], data.qvel[d + 5]]), self.states.tilt(data.qpos), gravity)
 
     def wheel_forces(self, data: mujoco.MjData) -> np.ndarray:
         """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts."""
@@ -69,8 +69,5 @@ class RobotSensors:
         return force
 
     def set_state(self, data: mujoco.MjData, qpos: np.ndarray, qvel: np.ndarray) -> None:
-        """Reset ``data`` to a state (e.g. a reference frame's :class:`MujocoStates` row) and run ``mj_forward``."""
-        mujoco.mj_resetData(self.model, data)
-        data.qpos[:] = qpos
-        data.qvel[:] = qvel
-        mujoco.mj_forward(self.model, data)
+        """Reset ``data`` to a state (e.g. a reference frame's row) and run ``mj_forward``."""
+        self.states.set_state(data, qpos, qvel)

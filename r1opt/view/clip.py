@@ -18,10 +18,7 @@ from scipy.integrate import cumulative_trapezoid
 
 from r1opt.io.raw import ContractError, RawMotion, RawTargets, load_raw
 from r1opt.io.reference import Reference, load_reference
-
-#: name of the MJCF's free base joint
-FREE_BASE = "floating_base"
-
+from r1opt.kinematics.mujoco_model import PlanarBaseStates
 
 @dataclass(frozen=True)
 class ViewClip:
@@ -41,27 +38,14 @@ class ViewClip:
         return self.qpos.shape[0]
 
 
-def base_qpos(base_pose: np.ndarray) -> np.ndarray:
-    """(T, 7) free-joint coordinates of planar base poses: position (x, y, 0), wxyz yaw quaternion."""
-    half = 0.5 * base_pose[:, 2]
-    zeros = np.zeros(len(base_pose))
-    return np.column_stack([base_pose[:, 0], base_pose[:, 1], zeros, np.cos(half), zeros, zeros, np.sin(half)])
-
-
 def joint_qpos(model: mujoco.MjModel, base_pose: np.ndarray, joint_names: tuple[str, ...],
                joint_pos: np.ndarray) -> np.ndarray:
     """(T, nq): the model's default ``qpos0`` with the free base and the named hinge joints set."""
-    addresses = []
-    for name in (FREE_BASE, *joint_names):
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if jid < 0:
-            raise ContractError(f"MJCF model: joint {name!r} of the clip is not in the model")
-        addresses.append(model.jnt_qposadr[jid])
-    qpos = np.tile(model.qpos0, (len(base_pose), 1))
-    free = addresses[0]
-    qpos[:, free:free + 7] = base_qpos(base_pose)
-    qpos[:, addresses[1:]] = joint_pos
-    return qpos
+    try:
+        states = PlanarBaseStates(model, joint_names)
+    except ValueError as exc:
+        raise ContractError(f"{exc} (the clip's joints)") from None
+    return states.qpos(base_pose, joint_pos)
 
 
 def _label(source: dict, path: Path) -> str:

@@ -2,8 +2,9 @@
 
 The robot starts at frame 0's state on the floor and the MJCF's actuators track the reference: position
 servos (PD) on the torso, arm and steering joints take ``joint_pos``, velocity servos on the rolling joints
-take the decoder's ``wheel_rate``; each reference frame holds its command for ``round(1 / (fps Δt_sim))``
-physics steps. The base moves only through the wheel–floor contacts. Frame ``t`` fails when the robot falls —
+take the decoder's ``wheel_rate``; each reference frame holds its command for ``n = round(1 / (fps Δt_sim))``
+physics steps of ``1 / (fps n)`` s, so simulated and reference time agree (n steps of the MJCF's own Δt_sim
+would drift by up to a half step per frame: 2 % at 30 fps and 2 ms). The base moves only through the wheel–floor contacts. Frame ``t`` fails when the robot falls —
 the base tilt ``θ = arccos(1 − 2 (q_x² + q_y²))`` (angle of the base z axis from world z) exceeds
 ``max_tilt_deg``, or a body other than the wheels touches the floor (a torso the servos cannot hold up) —
 or when the simulated base is farther than ``max_base_error`` (xy) from the reference base. The robot
@@ -11,6 +12,8 @@ cannot get up: after a fall the rollout stops and every later frame fails.
 """
 
 from __future__ import annotations
+
+import copy
 
 import mujoco
 import numpy as np
@@ -30,14 +33,15 @@ class RolloutLayer:
     uses_trajectory = False  # checks the Reference (MuJoCo states), not a RobotTrajectory
 
     def __init__(self, model: mujoco.MjModel, config: RolloutConfig, tolerance: float):
-        self.model = model
-        self.data = mujoco.MjData(model)
-        self.states = MujocoStates(model)
+        self.model = copy.deepcopy(model)  # its own copy: simulate() sets the timestep per reference
+        self.base_timestep = float(model.opt.timestep)
+        self.data = mujoco.MjData(self.model)
+        self.states = MujocoStates(self.model)
         self.config = config
         self.tolerance = tolerance
-        self.actuator = np.array([model.actuator(name).id for name in ACTIVE_JOINTS])
+        self.actuator = np.array([self.model.actuator(name).id for name in ACTIVE_JOINTS])
         self.rolling = np.isin(ACTIVE_JOINTS, ROLL_JOINTS)
-        self.contacts = RobotContacts(model)
+        self.contacts = RobotContacts(self.model)
 
     def commands(self, reference: Reference) -> np.ndarray:
         """(T, nu) actuator commands: joint targets for position servos, rolling rates for the wheel servos."""
@@ -51,7 +55,8 @@ class RolloutLayer:
         down (fallen over or lying on the floor); frames after a fall are down with inf tilt and error."""
         model, data = self.model, self.data
         self.states.set_state(data, self.states.reference_qpos(reference)[0], self.states.reference_qvel(reference)[0])
-        substeps = max(1, round(1.0 / (reference.fps * model.opt.timestep)))
+        substeps = max(1, round(1.0 / (reference.fps * self.base_timestep)))
+        model.opt.timestep = 1.0 / (reference.fps * substeps)  # exactly one frame per `substeps` steps: no drift
         ctrl = self.commands(reference)
         base = self.states.base_qpos
         T = reference.num_frames

@@ -2,18 +2,12 @@
 
 from __future__ import annotations
 
-import tokenize
-import zipfile
-import zlib
 from pathlib import Path
 
 import numpy as np
 
 from r1opt.human.errors import HumanInputError, require
-
-# what numpy raises on a damaged archive or member; a corrupt .npy header reaches its literal parser and
-# the tokenizer (SyntaxError, tokenize.TokenError)
-_READ_ERRORS = (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error, KeyError, SyntaxError, tokenize.TokenError)
+from r1opt.io.npz import NPZ_READ_ERRORS
 
 
 def read_npz(path: Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
@@ -33,5 +27,5 @@ def read_npz(path: Path, required: tuple[str, ...], optional: tuple[str, ...] = 
         raise
     except FileNotFoundError:
         raise HumanInputError(f"{path}: field '<file>': expected an existing file, got no such file") from None
-    except _READ_ERRORS as exc:
+    except NPZ_READ_ERRORS as exc:
         raise HumanInputError(f"{path}: field '<file>': expected a readable .npz archive, got {exc!r}") from None

@@ -26,15 +26,13 @@ from __future__ import annotations
 
 import io
 import json
-import tokenize
-import zipfile
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from r1opt.io.atomic import atomic_write_bytes
+from r1opt.io.npz import NPZ_READ_ERRORS, open_npz
 from r1opt.io.raw import ContractError
 from r1opt.kinematics.joints import ACTIVE_JOINTS
 
@@ -141,11 +139,10 @@ def load_reference(path: str | Path) -> Reference:
     """Read a reference ``.npz`` with ``allow_pickle=False`` and validate it."""
     path = Path(path)
     try:
-        with np.load(path, allow_pickle=False) as data:
+        with open_npz(path) as data:
             arrays = {key: data[key] for key in data.files}
     except FileNotFoundError:
         raise ContractError(f"{path}: file not found") from None
-    except (OSError, ValueError, SyntaxError, tokenize.TokenError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
-        # not a zip / an object array / a truncated file / a corrupt .npy header
+    except NPZ_READ_ERRORS as exc:  # not a zip, a bare .npy, an object array, a truncated file, a corrupt header
         raise ContractError(f"{path}: not a readable reference npz ({type(exc).__name__}: {exc})") from None
     return validate_reference(arrays, path)

@@ -75,12 +75,13 @@ class Reference:
             "fps": np.array([self.fps], dtype=float), "joint_names": np.array(self.joint_names),
             "body_names": np.array(self.body_names), **arrays,
             "meta": np.array(json.dumps({"contract": REFERENCE_VERSION, **self.meta}, sort_keys=True,
-                                        default=_json_value)),
+                                        default=json_value)),
         }
 
 
-def _json_value(value):
-    """numpy arrays and scalars inside ``meta`` (e.g. the raw file's per-frame errors) as JSON lists / numbers."""
+def json_value(value):
+    """``json.dumps`` default: numpy arrays and scalars (e.g. per-frame errors in a ``meta``) as JSON lists / numbers,
+    paths as strings; anything else is an error rather than a silent ``str``."""
     if isinstance(value, (np.ndarray, np.generic)):
         return value.tolist()
     if isinstance(value, Path):

@@ -19,6 +19,7 @@ from typing import Literal
 
 from r1opt.io.atomic import atomic_write_bytes
 from r1opt.io.raw import ContractError
+from r1opt.io.reference import json_value
 
 REPORT_VERSION = "r1opt.feasibility/1"
 ReportStatus = Literal["passed", "rejected", "failed"]
@@ -48,7 +49,7 @@ class FeasibilityReport:
         return self.status == "passed"
 
     def to_json(self) -> str:
-        return json.dumps({"contract": REPORT_VERSION, **asdict(self)}, indent=1, sort_keys=True, default=str)
+        return json.dumps({"contract": REPORT_VERSION, **asdict(self)}, indent=1, sort_keys=True, default=json_value)
 
 
 def save_report(path: str | Path, report: FeasibilityReport) -> None:

@@ -16,11 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from r1opt.config import RetargetConfig
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
-from r1opt.human.skeleton import SMPLX_BODY_PARENTS
+from r1opt.human.skeleton import SMPLX_BODY_PARENTS, wxyz_to_matrices
 from r1opt.io.raw import RawTargets
 from r1opt.retarget.targets import build_targets
 
@@ -75,9 +74,7 @@ class TargetTriads:
 def triads_from_raw(targets: RawTargets, fps: float) -> TargetTriads:
     """The raw file's ``targets`` (position + wxyz) as triads."""
     poses = targets.poses
-    T, L = poses.shape[:2]
-    rot = Rotation.from_quat(poses[..., 3:].reshape(-1, 4), scalar_first=True).as_matrix().reshape(T, L, 3, 3)
-    return TargetTriads(fps, targets.link_names, poses[..., :3], rot)
+    return TargetTriads(fps, targets.link_names, poses[..., :3], wxyz_to_matrices(poses[..., 3:]))
 
 
 def triads_from_human(motion: HumanMotion, cfg: RetargetConfig) -> TargetTriads:

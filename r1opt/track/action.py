@@ -40,10 +40,11 @@ class DirectionalScaling:
     def __post_init__(self):
         if np.any(self.default < self.lower) or np.any(self.default > self.upper):
             raise ValueError("the default pose must lie within the joint limits")
+        object.__setattr__(self, "_up", self.gamma * (self.upper - self.default))  # spans computed once
+        object.__setattr__(self, "_down", self.gamma * (self.default - self.lower))
 
     def __call__(self, action: np.ndarray) -> np.ndarray:
-        span = np.where(action >= 0.0, self.upper - self.default, self.default - self.lower)
-        return self.default + action * self.gamma * span
+        return self.default + action * np.where(action >= 0.0, self._up, self._down)
 
 
 @dataclass

@@ -17,6 +17,8 @@ One ``MjModel``, one ``MjData`` per environment, stepped in a Python loop (CPU).
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import mujoco
@@ -98,7 +100,8 @@ class TrackingEnv:
 
     def frame(self, i: int) -> int:
         episode = self.episodes[i]
-        return min(episode.start + round(episode.steps * self.frames_per_step), self.last_frame)
+        # half up, evenly spaced (Python's round() goes to even: 1.5 frames per step gave 0, 2, 3, 4, 6, ...)
+        return min(episode.start + math.floor(episode.steps * self.frames_per_step + 0.5), self.last_frame)
 
     # ----- reset -------------------------------------------------------------------------------------------
     def reset(self, seed: int | None = None, frame: int | None = None) -> np.ndarray:

@@ -18,7 +18,6 @@ One ``MjModel``, one ``MjData`` per environment, stepped in a Python loop (CPU).
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 
 import mujoco

@@ -269,3 +269,23 @@ def test_a_dying_worker_loses_only_the_clips_in_flight(cfg, tmp_path):
     statuses = [records[k].status for k in range(len(names))]
     assert statuses == ["passed", "passed", "failed", "passed", "passed", "passed"]
     assert records[2].first_failure == "worker" and "BrokenProcessPool" in records[2].reason
+
+
+def test_a_rerun_that_fails_early_leaves_no_stale_outputs(dataset, cfg, tmp_path, monkeypatch):
+    """A clip redone (--force) that now fails at planning keeps its new raw but not the old reference."""
+    import r1opt.batch.worker as worker
+
+    root, _ = dataset
+    clip = Clip(GOOD[0], root / GOOD[0])
+    assert process_clip(ClipJob(clip, tmp_path, cfg)).status == "passed"
+    outputs = ClipOutputs.of(clip, tmp_path)
+    assert outputs.reference.is_file()
+
+    def broken(*args, **kwargs):
+        raise ValueError("planner broke")
+
+    monkeypatch.setattr(worker.ReferencePlanner, "plan", broken)
+    record = process_clip(ClipJob(clip, tmp_path, cfg, force=True))
+    assert record.status == "failed" and record.first_failure == "plan"
+    assert outputs.raw.is_file() and not outputs.reference.exists()
+    assert set(record.outputs) == {"raw", "report"}

@@ -178,6 +178,9 @@ def process_clip(job: ClipJob) -> ClipRecord:
         report = screen.screen(reference)
     except Exception as exc:  # noqa: BLE001 -- a failing clip is recorded with its reason; the batch goes on
         report = _failed_report(screen, stage, exc, frames, fps)
+    for name, path in (("raw", outputs.raw), ("reference", outputs.reference)):
+        if name not in written:  # an earlier run's file, not this config's: the report would not list it
+            path.unlink(missing_ok=True)
     written["report"] = outputs.report.relative_to(out_dir).as_posix()
     batch = {"input": identity, "relative_path": clip.relpath, "label": clip.label, "outputs": written}
     report = dataclasses.replace(report, processing_time_s=time.perf_counter() - start, batch=batch)

@@ -58,8 +58,10 @@ class BaseState:
 
 @dataclass(frozen=True)
 class Command:
-    """One decoded action: body joint targets (18,), base twist (3,), steering targets (3,), rolling rates (3,)."""
+    """One decoded action: the clipped action (21,), body joint targets (18,), base twist (3,), steering targets (3,),
+    rolling rates (3,)."""
 
+    action: np.ndarray
     body: np.ndarray
     twist: np.ndarray
     steer: np.ndarray
@@ -101,5 +103,5 @@ class BaseDecode:
                                                     state.applied)
         twist = np.array(applied)
         wheels = self.decoder.decode(twist[None], state.wheels)
-        command = Command(self.scaling(action[3:]), twist, wheels.steer[0], wheels.rate[0])
+        command = Command(action, self.scaling(action[3:]), twist, wheels.steer[0], wheels.rate[0])
         return command, BaseState(filtered, applied, wheels.state())

@@ -123,10 +123,11 @@ class TrackingEnv:
     def read_base(self, i: int) -> BaseReading:
         return self.sensors.base(self.data[i], float(self.reference.base_pose[self.frame(i), 2]))
 
-    def observation(self, i: int) -> np.ndarray:
-        """The observation vector of environment ``i`` (see the module docstring for its layout)."""
+    def observation(self, i: int, base: BaseReading | None = None) -> np.ndarray:
+        """The observation vector of environment ``i`` (see the module docstring for its layout); ``base``: its
+        base reading when already taken in this state."""
         data, ref, f, s = self.data[i], self.reference, self.frame(i), self.sensors
-        base = self.read_base(i)
+        base = self.read_base(i) if base is None else base
         phase = f / max(1, self.last_frame)
         return np.concatenate([
             [phase], data.qpos[s.joint_qpos[:NB]], ref.joint_pos[f, :NB], data.qvel[s.joint_dof[:NB]],
@@ -148,8 +149,10 @@ class TrackingEnv:
     def evaluate(self, i: int) -> RewardTerms:
         """The reward terms of environment ``i``'s current state against its current reference frame."""
         position, yaw, joints, _ = self.errors(i)
-        forces = self.sensors.wheel_forces(self.data[i])
-        return self.reward(position, yaw, joints, forces, self.contact_weight)
+        return self._reward(i, position, yaw, joints)
+
+    def _reward(self, i: int, position: np.ndarray, yaw: float, joints: np.ndarray) -> RewardTerms:
+        return self.reward(position, yaw, joints, self.sensors.wheel_forces(self.data[i]), self.contact_weight)
 
     # ----- step --------------------------------------------------------------------------------------------
     def apply_action(self, i: int, action: np.ndarray) -> None:
@@ -158,7 +161,7 @@ class TrackingEnv:
         f = self.frame(i)
         command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f], self.read_base(i).pose,
                                             episode.base)
-        episode.action = np.clip(action, -self.decode.clip, self.decode.clip)
+        episode.action = command.action
         data.ctrl[s.actuator[:NB]] = command.body
         data.ctrl[s.actuator[NB : NB + 3]] = command.steer
         data.ctrl[s.actuator[NB + 3 :]] = command.rate
@@ -171,6 +174,7 @@ class TrackingEnv:
         reward, terms = np.zeros(n), np.zeros((n, 4))
         terminated, timed_out = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
         position, yaw, rmse = np.zeros(n), np.zeros(n), np.zeros(n)
+        observations = np.empty((n, OBS_SIZE), dtype=np.float32)
         for i in range(n):
             self.apply_action(i, np.asarray(actions[i], dtype=float))
             position_error, yaw[i], joints, base = self.errors(i)
@@ -178,11 +182,13 @@ class TrackingEnv:
             finite = bool(np.isfinite(self.data[i].qpos).all())
             terminated[i] = not finite or base.tilt > self.max_tilt or position[i] > self.config.track.max_base_error
             if finite:
-                r = self.reward(position_error, yaw[i], joints, self.sensors.wheel_forces(self.data[i]),
-                                self.contact_weight)
+                r = self._reward(i, position_error, yaw[i], joints)
                 reward[i], terms[i] = r.total, (r.base, r.joint, r.focus, r.contact)
             timed_out[i] = not terminated[i] and (self.frame(i) >= self.last_frame
                                                   or self.episodes[i].steps >= self.max_steps)
             if terminated[i] or timed_out[i]:
                 self.reset_env(i)
-        return StepResult(self.observations(), reward, terminated, timed_out, terms, position, yaw, rmse)
+                observations[i] = self.observation(i)
+            else:
+                observations[i] = self.observation(i, base)  # the same state the errors were read in
+        return StepResult(observations, reward, terminated, timed_out, terms, position, yaw, rmse)

@@ -32,7 +32,8 @@ from r1opt.config import load_config
 from r1opt.human import make_demo_motion, save_human
 from r1opt.io import load_raw
 
-CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from clips import CMU_DIR  # noqa: E402
 PAPER_SEQUENCES = 16_268
 
 

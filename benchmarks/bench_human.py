@@ -10,6 +10,7 @@ the real array layout; model loading is timed separately). Wall time of one proc
 from __future__ import annotations
 
 import argparse
+import sys
 import platform
 import tempfile
 import time
@@ -23,7 +24,8 @@ from r1opt.config import load_config
 from r1opt.human import load_body_model, load_motion, make_demo_motion
 from r1opt.human.skeleton import SMPLX_BODY_PARENTS
 
-CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from clips import CMU_DIR  # noqa: E402
 
 
 def best_of(fn, repeats: int = 3) -> tuple[float, object]:

@@ -1,0 +1,198 @@
+"""A sparse QP solver for problems banded in the variable order: OSQP's ADMM with a banded Cholesky.
+
+Problem (:class:`SparseQP`)::
+
+    min_x ½ xᵀPx + qᵀx    s.t.   l ≤ A x ≤ u
+
+ADMM (Stellato et al., "OSQP", 2020, Algorithm 1), on the problem scaled by ``x = D x̂`` with
+``D = diag(P)^(−1/2)`` and rows ``E`` normalised, with step sizes ``σ`` and ``R = diag(ρ_i)`` (``10³ ρ`` on equality rows)::
+
+    (P + σI + AᵀRA) x̃ = σ xᵏ − q + Aᵀ(R zᵏ − yᵏ)                     (1) the only linear system
+    z̃ = A x̃
+    xᵏ⁺¹ = α x̃ + (1 − α) xᵏ
+    zᵏ⁺¹ = Π_[l,u](α z̃ + (1 − α) zᵏ + R⁻¹ yᵏ)
+    yᵏ⁺¹ = yᵏ + R (α z̃ + (1 − α) zᵏ − zᵏ⁺¹)
+
+stopping on ``‖Ax − z‖∞ ≤ ε_prim`` (an absolute bound on every row's violation, which the caller's
+limit margins absorb) and ``‖Px + q + Aᵀy‖∞ ≤ ε_abs + ε_rel max(‖Px‖∞, ‖Aᵀy‖∞, ‖q‖∞)`` (unscaled). ``ρ`` adapts every
+``adaptive_rho_interval`` iterations to the ratio of the normalised residuals (OSQP's rule), and the
+system matrix is refactored only when ρ changes by more than ``adaptive_rho_tolerance``×.
+
+Where the structure pays: when every row of ``P`` and ``A`` only couples variables within ``b`` positions
+of each other (a trajectory in time-major order: ``b ≈ 2–3 × 21``), the matrix of (1) is banded with
+half-bandwidth ``b`` and is factorised by LAPACK's banded Cholesky (``pbtrf``, ``O(n b²)``) and solved in
+``O(n b)`` (``pbtrs``), against ``O(n b²)``-plus-fill for a general sparse LDLᵀ. Warm starts pass the
+previous ``(x, y)`` (a window's overlap, a Gauss–Newton iteration's predecessor).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import lapack
+
+
+@dataclass(frozen=True)
+class SparseQP:
+    """``min ½ xᵀPx + qᵀx  s.t.  l ≤ Ax ≤ u``; ``P`` symmetric (both triangles stored), ±inf bounds allowed."""
+
+    P: sp.csc_matrix
+    q: np.ndarray
+    A: sp.csc_matrix
+    l: np.ndarray
+    u: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.q.shape[0]
+
+    def violation(self, x: np.ndarray) -> float:
+        """``max(l − Ax, Ax − u, 0)`` (∞-norm) at ``x``."""
+        Ax = self.A @ x
+        return float(max(np.max(self.l - Ax, initial=0.0), np.max(Ax - self.u, initial=0.0)))
+
+    def objective(self, x: np.ndarray) -> float:
+        return float(0.5 * x @ (self.P @ x) + self.q @ x)
+
+    def shifted(self, x0: np.ndarray) -> "SparseQP":
+        """The same problem in ``δ = x − x0``: ``q + P x0`` and ``l − A x0 ≤ A δ ≤ u − A x0``."""
+        Ax0 = self.A @ x0
+        return SparseQP(self.P, self.q + self.P @ x0, self.A, self.l - Ax0, self.u - Ax0)
+
+
+@dataclass(frozen=True)
+class ADMMSettings:
+    """OSQP's parameters; ``ρ``, the tolerances and the scaling chosen on the trajectory QP (its Ruiz
+    equilibration needed 1.5–3× the iterations there)."""
+
+    rho: float = 1.0
+    sigma: float = 1e-6
+    alpha: float = 1.6
+    eps_primal: float = 1e-2
+    eps_abs: float = 1e-4
+    eps_rel: float = 1e-3
+    max_iter: int = 4000
+    check_interval: int = 5
+    adaptive_rho_interval: int = 25
+    adaptive_rho_tolerance: float = 5.0
+    scaling: bool = True  # Jacobi scaling of the variables and unit rows (:meth:`_Scaling.jacobi`)
+
+
+@dataclass(frozen=True)
+class ADMMResult:
+    """Primal ``x``, dual ``y`` (of ``l ≤ Ax ≤ u``), iterations, factorisations and whether it converged."""
+
+    x: np.ndarray
+    y: np.ndarray
+    iterations: int
+    factorizations: int
+    converged: bool
+    primal_residual: float
+    dual_residual: float
+
+
+def bandwidth(matrix: sp.spmatrix) -> int:
+    """Half-bandwidth ``max |i − j|`` over the stored entries of a square sparse matrix."""
+    coo = matrix.tocoo()
+    return int(np.max(np.abs(coo.row - coo.col), initial=0))
+
+
+class BandedCholesky:
+    """``K = L Lᵀ`` of a symmetric positive definite sparse ``K`` stored as LAPACK's lower band (``pbtrf``)."""
+
+    def __init__(self, K: sp.spmatrix):
+        lower = sp.tril(K).tocoo()
+        kd = int(np.max(lower.row - lower.col, initial=0))
+        band = np.zeros((kd + 1, K.shape[0]), order="F")
+        band[lower.row - lower.col, lower.col] = lower.data
+        self.factor, info = lapack.dpbtrf(band, lower=1, overwrite_ab=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"banded Cholesky: matrix not positive definite (pbtrf info {info})")
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        x, info = lapack.dpbtrs(self.factor, rhs, lower=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"banded Cholesky solve failed (pbtrs info {info})")
+        return x
+
+
+@dataclass(frozen=True)
+class _Scaling:
+    """Diagonal scaling: ``P̂ = c D P D``, ``q̂ = c D q``, ``Â = E A D``, ``l̂ = E l``, ``û = E u``."""
+
+    D: np.ndarray
+    E: np.ndarray
+    c: float
+
+    @classmethod
+    def jacobi(cls, qp: SparseQP) -> "_Scaling":
+        """``D = diag(P)^(−1/2)``, then every row of ``A D`` to unit ∞-norm; no cost scaling."""
+        D = 1.0 / np.sqrt(np.clip(qp.P.diagonal(), 1e-8, None))
+        row = abs(qp.A @ sp.diags(D)).max(axis=1).toarray().ravel()
+        return cls(D, 1.0 / np.clip(row, 1e-8, None), 1.0)
+
+
+class BandedADMM:
+    """OSQP's ADMM (module docstring) with the linear system factorised as a band (:class:`BandedCholesky`)."""
+
+    def __init__(self, settings: ADMMSettings | None = None):
+        self.settings = settings or ADMMSettings()
+
+    def solve(self, qp: SparseQP, x0: np.ndarray | None = None, y0: np.ndarray | None = None) -> ADMMResult:
+        s = self.settings
+        scale = _Scaling.jacobi(qp) if s.scaling else _Scaling(np.ones(qp.n), np.ones(qp.A.shape[0]), 1.0)
+        D, E, c = scale.D, scale.E, scale.c
+        P = (c * (sp.diags(D) @ qp.P @ sp.diags(D))).tocsc()
+        A = (sp.diags(E) @ qp.A @ sp.diags(D)).tocsc()
+        AT = A.T.tocsc()
+        q, l, u = c * D * qp.q, E * qp.l, E * qp.u
+        equality = (u - l) < 1e-9 * np.maximum(1.0, np.abs(l))
+        x = np.zeros(qp.n) if x0 is None else x0 / D
+        z = np.clip(A @ x, l, u)
+        y = np.zeros(A.shape[0]) if y0 is None else y0 * c / E
+        rho = s.rho
+        rho_vec, factor = self._factor(P, A, rho, equality)
+        factorizations, primal, dual = 1, np.inf, np.inf
+        k = 0
+        for k in range(1, s.max_iter + 1):
+            x_tilde = factor.solve(s.sigma * x - q + AT @ (rho_vec * z - y))
+            z_tilde = A @ x_tilde
+            x = s.alpha * x_tilde + (1.0 - s.alpha) * x
+            z_relaxed = s.alpha * z_tilde + (1.0 - s.alpha) * z
+            z_next = np.clip(z_relaxed + y / rho_vec, l, u)
+            y = y + rho_vec * (z_relaxed - z_next)
+            z = z_next
+            if k % s.check_interval and k != s.max_iter:
+                continue
+            done, primal, dual, ratio = self._residuals(P, A, AT, q, x, y, z, scale)
+            if done:
+                return ADMMResult(D * x, E * y / c, k, factorizations, True, primal, dual)
+            if k % s.adaptive_rho_interval == 0:
+                new_rho = float(np.clip(rho * np.sqrt(ratio), 1e-6, 1e6))
+                if new_rho > rho * s.adaptive_rho_tolerance or new_rho < rho / s.adaptive_rho_tolerance:
+                    rho = new_rho
+                    rho_vec, factor = self._factor(P, A, rho, equality)
+                    factorizations += 1
+        return ADMMResult(D * x, E * y / c, k, factorizations, False, primal, dual)
+
+    def _factor(self, P, A, rho: float, equality: np.ndarray) -> tuple[np.ndarray, BandedCholesky]:
+        rho_vec = np.where(equality, 1e3 * rho, rho)
+        K = P + self.settings.sigma * sp.identity(P.shape[0], format="csc") + A.T @ sp.diags(rho_vec) @ A
+        return rho_vec, BandedCholesky(K)
+
+    def _residuals(self, P, A, AT, q, x, y, z, scale: _Scaling) -> tuple[bool, float, float, float]:
+        """Unscaled residuals, the stopping test and ``ratio`` for OSQP's ρ update."""
+        s, D, E, c = self.settings, scale.D, scale.E, scale.c
+        Ax, Px, ATy = A @ x, P @ x, AT @ y
+        primal = float(np.max(np.abs((Ax - z) / E), initial=0.0))
+        dual = float(np.max(np.abs((Px + q + ATy) / D), initial=0.0)) / c
+        dual_n = max(np.max(np.abs(Px / D), initial=0.0), np.max(np.abs(ATy / D), initial=0.0),
+                     np.max(np.abs(q / D), initial=0.0)) / c
+        done = primal <= s.eps_primal and dual <= s.eps_abs + s.eps_rel * dual_n
+        # scaled quantities for the ρ rule (OSQP computes it on the scaled problem)
+        p_scaled = np.max(np.abs(Ax - z), initial=0.0) / max(np.max(np.abs(Ax), initial=0.0), np.max(np.abs(z), initial=0.0), 1e-30)
+        d_scaled = np.max(np.abs(Px + q + ATy), initial=0.0) / max(np.max(np.abs(Px), initial=0.0), np.max(np.abs(ATy), initial=0.0),
+                                                                   np.max(np.abs(q), initial=0.0), 1e-30)
+        return done, primal, dual, float(p_scaled / max(d_scaled, 1e-30))

@@ -1,0 +1,39 @@
+"""``[retarget.trajectory]``: the trajectory stage after the per-frame IK (:mod:`r1opt.retarget.trajectory`)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from r1opt.config import Section
+
+
+class TrajectoryConfig(Section):
+    """One sparse QP over the clip in overlapping windows: Gauss–Newton on the stage-2 task table with
+    smoothing terms and hard joint / base limits (:mod:`r1opt.retarget.trajectory.problem`)."""
+
+    enabled: bool = True  # false (or ``--no-trajectory``): the per-frame IK's output is saved as it is
+    solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "banded_admm"
+    outer_iterations: int = Field(default=2, ge=1)  # Gauss–Newton linearisations per window
+    window_frames: int = Field(default=150, ge=8)  # frames per QP window
+    window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
+    anchor_weight: float = Field(default=1.0, ge=0.0)  # a: body joints toward the per-frame IK solution (per rad²)
+    gate_weight: float = Field(default=100.0, ge=0.0)  # + ρ_t × this on torso joints 1–3: the squat gate's torso is held
+    levenberg: float = Field(default=1.0, gt=0.0)  # λ: trust region of each linearisation (per rad² or m²)
+    acceleration_weight: float = Field(default=2e-5, ge=0.0)  # w_a of the body joints, per (rad/s²)²
+    jerk_weight: float = Field(default=0.0, ge=0.0)  # w_J of the body joints, per (rad/s³)²
+    # base x, y, yaw acceleration weight: the base task's weight / (2π f_c)⁴ with f_c the planner's
+    # planar cutoff (planner.toppra.base_cutoff_hz), so the base follows the pelvis below f_c only
+    limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
+    speed_excess: float = Field(default=0.1, ge=0.0)  # the smoothed motion may exceed a limit by this before a slowdown
+    eps_primal: float = Field(default=1e-2, gt=0.0)  # largest violation the solver leaves, as a fraction of the limit (< limit_margin)
+    eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
+    max_iter: int = Field(default=4000, ge=1)  # ADMM iteration cap per QP
+
+    @model_validator(mode="after")
+    def _overlap(self) -> "TrajectoryConfig":
+        if self.window_overlap >= self.window_frames // 2:
+            raise ValueError(f"window_overlap ({self.window_overlap}) must be below half of window_frames "
+                             f"({self.window_frames})")
+        return self

@@ -1,0 +1,196 @@
+"""The trajectory QP of one window: task tables linearised per frame, smoothing, and the robot's limits.
+
+Variables: the window's configurations in time-major order, ``x = [q_0; q_1; …; q_{N−1}]`` (21 each: base
+x, y, yaw, 18 body joints), ``h = 1/fps``. The cost is a sum of squares ``Σ ‖C x − d‖²`` (so ``P = 2CᵀC``,
+``q = −2Cᵀd``) of
+
+* the task tables, Gauss–Newton at ``q̄_t``: ``‖√W (J_t (q_t − q̄_t) + e_t)‖²`` with ``(e_t, J_t)`` the frame
+  tasks' residuals and Jacobians at ``q̄_t`` (paper eq. 3, the stage-2 weights);
+* an anchor ``Σ_j a_tj (q_tj − q^ik_tj)²`` to the per-frame IK solution (the null space of the tasks,
+  the squat gate's torso) and a Levenberg term ``λ ‖q_t − q̄_t‖²`` (the linearisation's trust region);
+* acceleration and jerk, per coordinate: ``w_a,j ‖Δ²q_j / h²‖²``, ``w_J,j ‖Δ³q_j / h³‖²``.
+
+Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecutive frames, so ``P`` and
+``AᵀA`` are banded with half-bandwidth ``≤ 3·21`` (``2·21`` without jerk):
+
+* position limits ``q_min ≤ q_t ≤ q_max`` (body joints);
+* joint speed ``|q_{t+1} − q_t| ≤ (1 − m) v_max h`` and acceleration ``|Δ²q_t| ≤ (1 − m) a_max h²``;
+* base-frame twist ``ξ_t h = [R(ψ_t)ᵀ (p_{t+1} − p_t); ψ_{t+1} − ψ_t]``, linearised in yaw at ``ψ̄_t``::
+
+      R(ψ)ᵀ Δp ≈ R(ψ̄)ᵀ Δp + (dRᵀ/dψ)(ψ̄) Δp̄ (ψ − ψ̄)
+
+  with ``|ξ_t| ≤ (1 − m) ξ_max`` and ``|ξ_{t+1} − ξ_t| ≤ (1 − m) a_ξ,max h``;
+* the window's first ``fixed`` frames equal to the previous window's solution (equality rows).
+
+``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
+the yaw linearisation (position limits are inset by ``m`` of one frame's largest step).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from r1opt.retarget.trajectory.admm import SparseQP
+
+NV = 21  # coordinates per frame
+BASE_XY, BASE_YAW = slice(0, 2), 2
+
+
+@dataclass(frozen=True)
+class RobotLimits:
+    """Per-coordinate limits (21,) — ±inf where unbounded — and the base's twist bounds (3,) at the output rate."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray  # |q̇| (inf for the base: its twist is bounded instead)
+    acceleration: np.ndarray  # |q̈|
+    twist: np.ndarray  # |v_x|, |v_y| (m/s), |ω| (rad/s), base frame
+    twist_rate: np.ndarray  # m/s², m/s², rad/s²
+
+
+@dataclass(frozen=True)
+class Smoothing:
+    """Weights of the regularisation terms (module docstring): anchor (N, 21), λ, acceleration and jerk (21,)."""
+
+    anchor: np.ndarray
+    levenberg: float
+    acceleration: np.ndarray
+    jerk: np.ndarray
+
+
+@dataclass(frozen=True)
+class WindowData:
+    """One window: linearisation point ``q̄`` (N, 21), task rows ``e`` (N, R), ``J`` (N, R, 21), row weights
+    ``w`` (R,), the anchor ``q^ik`` (N, 21) and the values of its first ``fixed`` frames."""
+
+    q_lin: np.ndarray
+    error: np.ndarray
+    jacobian: np.ndarray
+    weights: np.ndarray
+    anchor: np.ndarray
+    fixed: np.ndarray  # (F, 21), F = 0 for the first window
+
+    @property
+    def frames(self) -> int:
+        return self.q_lin.shape[0]
+
+
+def difference(frames: int, order: int) -> sp.csr_matrix:
+    """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major)."""
+    coefficients = {1: [-1.0, 1.0], 2: [1.0, -2.0, 1.0], 3: [-1.0, 3.0, -3.0, 1.0]}[order]
+    n = frames * NV
+    rows = max(frames - order, 0) * NV
+    return sp.diags(coefficients, [NV * k for k in range(order + 1)], shape=(rows, n), format="csr")
+
+
+def _select(frames: int, coords: np.ndarray, rows_per_frame: int | None = None) -> np.ndarray:
+    """Row indices of ``coords`` (per-frame indices) in a time-major stack of ``frames`` frames."""
+    return (np.arange(frames)[:, None] * (rows_per_frame or NV) + coords[None, :]).ravel()
+
+
+def _task_rows(data: WindowData) -> tuple[sp.csr_matrix, np.ndarray]:
+    """``√W J_t`` block-diagonal over frames and ``d = √W (J_t q̄_t − e_t)``."""
+    N, R = data.error.shape
+    sqrt_w = np.sqrt(data.weights)
+    blocks = sqrt_w[None, :, None] * data.jacobian  # (N, R, 21)
+    rows = np.broadcast_to((np.arange(N)[:, None] * R + np.arange(R)[None, :])[:, :, None], blocks.shape)
+    cols = np.broadcast_to((np.arange(N)[:, None] * NV + np.arange(NV)[None, :])[:, None, :], blocks.shape)
+    keep = blocks != 0.0
+    C = sp.csr_matrix((blocks[keep], (rows[keep], cols[keep])), shape=(N * R, N * NV))
+    d = sqrt_w[None, :] * (np.einsum("nrc,nc->nr", data.jacobian, data.q_lin) - data.error)
+    return C, d.ravel()
+
+
+def cost(data: WindowData, smoothing: Smoothing, h: float) -> tuple[sp.csc_matrix, np.ndarray]:
+    """``P = 2 CᵀC`` and ``q = −2 Cᵀd`` of every term of the cost (module docstring)."""
+    N = data.frames
+    task, d_task = _task_rows(data)
+    anchor = np.sqrt(smoothing.anchor).ravel()
+    levenberg = np.sqrt(smoothing.levenberg)
+    blocks = [task, sp.diags(anchor), levenberg * sp.identity(N * NV)]
+    targets = [d_task, anchor * data.anchor.ravel(), levenberg * data.q_lin.ravel()]
+    for order, weight in ((2, smoothing.acceleration), (3, smoothing.jerk)):
+        if N > order and np.any(weight > 0):
+            scale = np.tile(np.sqrt(weight) / h**order, N - order)
+            blocks.append(sp.diags(scale) @ difference(N, order))
+            targets.append(np.zeros((N - order) * NV))
+    C = sp.vstack(blocks, format="csr")
+    d = np.concatenate(targets)
+    return (2.0 * (C.T @ C)).tocsc(), -2.0 * (C.T @ d)
+
+
+def _twist_rows(q_lin: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Rows ``B`` (3(N−1), 21N) and offsets ``b`` with ``ξ_t h ≈ (B x − b)_t`` (yaw-linearised, module docstring)."""
+    N = q_lin.shape[0]
+    yaw = q_lin[:-1, BASE_YAW]
+    c, s = np.cos(yaw), np.sin(yaw)
+    dx, dy = np.diff(q_lin[:, 0]), np.diff(q_lin[:, 1])
+    g_x, g_y = -s * dx + c * dy, -c * dx - s * dy  # (dRᵀ/dψ) Δp̄
+    t = np.arange(N - 1)
+    row_x, row_y, row_w = 3 * t, 3 * t + 1, 3 * t + 2
+    now, nxt = NV * t, NV * (t + 1)
+    rows = np.concatenate([row_x, row_x, row_x, row_x, row_x, row_y, row_y, row_y, row_y, row_y, row_w, row_w])
+    cols = np.concatenate([nxt, now, nxt + 1, now + 1, now + 2, nxt, now, nxt + 1, now + 1, now + 2, nxt + 2, now + 2])
+    data = np.concatenate([c, -c, s, -s, g_x, -s, s, c, -c, g_y, np.ones(N - 1), -np.ones(N - 1)])
+    B = sp.csr_matrix((data, (rows, cols)), shape=(3 * (N - 1), NV * N))
+    offset = np.stack([g_x * yaw, g_y * yaw, np.zeros(N - 1)], axis=1).ravel()
+    return B, offset
+
+
+def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
+    """(21,) the largest step of each coordinate in one frame, ``v_max h`` (the base's: its twist bound × h)."""
+    base = np.array([limits.twist[0], limits.twist[0], limits.twist[2]])
+    return np.where(np.isfinite(limits.velocity), limits.velocity, np.r_[base, np.ones(NV - 3)]) * h
+
+
+def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+    """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
+    (difference rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest
+    step in one frame: a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
+    N, keep, step = data.frames, 1.0 - margin, step_scale(limits, h)
+    blocks, lows, highs = [], [], []
+
+    def add(rows: sp.spmatrix, low: np.ndarray, high: np.ndarray, scale: np.ndarray) -> None:
+        blocks.append(sp.diags(1.0 / scale) @ rows), lows.append(low / scale), highs.append(high / scale)
+
+    identity = sp.identity(N * NV, format="csr")
+    F = data.fixed.shape[0]  # rows among the fixed frames alone are left out: the previous window met them
+    if F:
+        add(identity[: F * NV], data.fixed.ravel(), data.fixed.ravel(), np.tile(step, F))
+    bounded = np.flatnonzero(np.isfinite(limits.lower) | np.isfinite(limits.upper))
+    inset = margin * step[bounded]
+    add(identity[_select(N, bounded)[F * len(bounded):]], np.tile(limits.lower[bounded] + inset, N - F),
+        np.tile(limits.upper[bounded] - inset, N - F), np.tile(step[bounded], N - F))
+    for order, limit in ((1, limits.velocity * h), (2, limits.acceleration * h * h)):
+        coords, first = np.flatnonzero(np.isfinite(limit)), max(F - order, 0)
+        if N > order and coords.size:
+            bound = np.tile(limit[coords], N - order - first)
+            add(difference(N, order)[_select(N - order, coords)[first * len(coords):]], -keep * bound, keep * bound, bound)
+    if N > 1:
+        B, offset = _twist_rows(data.q_lin)
+        first = max(F - 1, 0)
+        bound = np.tile(limits.twist * h, N - 1 - first)
+        add(B[3 * first:], offset[3 * first:] - keep * bound, offset[3 * first:] + keep * bound, bound)
+        if N > 2:
+            S = sp.diags([-1.0, 1.0], [0, 3], shape=(3 * (N - 2), 3 * (N - 1)), format="csr")[3 * max(F - 2, 0):]
+            rate = np.tile(limits.twist_rate * h * h, S.shape[0] // 3)
+            add(S @ B, S @ offset - keep * rate, S @ offset + keep * rate, rate)
+    return sp.vstack(blocks, format="csr"), np.concatenate(lows), np.concatenate(highs)
+
+
+def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float) -> SparseQP:
+    """The window's :class:`SparseQP`."""
+    P, q = cost(data, smoothing, h)
+    A, l, u = constraints(data, limits, h, margin)
+    return SparseQP(P, q, A.tocsc(), l, u)
+
+
+def base_twist(q: np.ndarray, h: float) -> np.ndarray:
+    """(N−1, 3) exact base-frame forward-difference twist ``[R(ψ_t)ᵀ (p_{t+1} − p_t); ψ_{t+1} − ψ_t] / h``."""
+    yaw = q[:-1, BASE_YAW]
+    c, s = np.cos(yaw), np.sin(yaw)
+    dx, dy, dpsi = np.diff(q[:, 0]), np.diff(q[:, 1]), np.diff(q[:, BASE_YAW])
+    return np.stack([c * dx + s * dy, -s * dx + c * dy, dpsi], axis=1) / h

@@ -1,0 +1,221 @@
+"""The trajectory stage: the per-frame IK's sequence re-solved as one QP over the clip, within the limits.
+
+1. Linearise the stage-2 task table at the per-frame solution and solve the QP without its hard limits
+   (one banded Cholesky over the clip): the smoothed motion, from which the timing is chosen
+   (:mod:`~r1opt.retarget.trajectory.timescale`);
+2. at that timing (the per-frame solution and the targets resampled when slowed down), in overlapping
+   windows, each warm-started from the previous one and starting at its last frames (held fixed): a few
+   Gauss–Newton iterations, each the window's QP (:mod:`~r1opt.retarget.trajectory.problem`) linearised at
+   the previous iterate and solved by the configured solver (:mod:`~r1opt.retarget.trajectory.backends`);
+3. task errors of the result by FK, and the largest use of each limit (``report.limit_use``: 1 = at the limit).
+
+The base's acceleration weight follows the planner's planar cutoff ``f_c``: for the quadratic
+``w_p e² + w_a ë²`` the base follows a pelvis oscillation of angular frequency ``ω`` with gain
+``1 / (1 + (w_a / w_p) ω⁴)``, so ``w_a = w_p / (2π f_c)⁴`` passes what lies below ``f_c`` and damps the sway and
+jitter above it, which neither the base planner nor the wheels should see.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from r1opt.config import Config
+from r1opt.kinematics import RobotModel
+from r1opt.qp import TASK_ROWS, FrameTask, FrameTaskBatch
+from r1opt.retarget.retargeter import RetargetResult, _stage_weights
+from r1opt.retarget.squat import SquatGate
+from r1opt.retarget.targets import TargetSequence
+from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky
+from r1opt.retarget.trajectory.backends import TrajectorySolver
+from r1opt.retarget.trajectory.config import TrajectoryConfig
+from r1opt.retarget.trajectory.problem import (
+    NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp,
+)
+from r1opt.retarget.trajectory.timescale import (
+    chosen_slowdown, interpolate, interpolate_rotations, nearest, path_times, required_slowdown,
+)
+
+TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
+FIXED_FRAMES = 3  # frames of the previous window a window starts from (speed, acceleration and jerk continuity)
+
+
+@dataclass(frozen=True)
+class TrajectoryReport:
+    """What the stage did to a clip (``meta["trajectory"]`` of the raw file)."""
+
+    seconds: float
+    slowdown: float  # output duration / input duration
+    required_slowdown: float  # k* of the smoothed motion at the human's timing
+    binding: str  # the limit that set k* ("velocity", "acceleration", "twist", "twist_rate") and where
+    feasible: bool  # k* / (1 + excess) within max_slowdown
+    windows: int
+    qp_solves: int
+    solver_iterations: int
+    solver_failures: int
+    limit_use: dict[str, float]  # max |value| / limit over the output per limit kind (≤ 1: within)
+
+    def to_meta(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class TrajectoryResult:
+    """The re-solved sequence (a :class:`RetargetResult` at the output timing) and its report."""
+
+    result: RetargetResult
+    report: TrajectoryReport
+
+
+def robot_limits(robot: RobotModel, cfg: Config) -> RobotLimits:
+    """Position and speed limits of the URDF, ``body_acc_max`` and the planner's twist bounds."""
+    lower, upper = robot.position_limits()
+    acceleration = np.full(NV, np.inf)
+    acceleration[3:] = cfg.planner.toppra.body_acc_max
+    return RobotLimits(lower, upper, robot.velocity_limits(), acceleration, np.array(cfg.planner.twist_max),
+                       np.array(cfg.planner.accel_max))
+
+
+class TrajectoryStage:
+    """The stage for one config; task buffers and the solver are built once and reused per clip."""
+
+    def __init__(self, cfg: Config, settings: TrajectoryConfig, robot: RobotModel | None = None):
+        self.cfg, self.settings = cfg, settings
+        self.robot = robot or RobotModel.ik(cfg.robot.urdf)
+        weights = dict(zip((t.link for t in cfg.retarget.tasks), _stage_weights(cfg, "stage2")))
+        self.links = tuple(t.link for t in cfg.retarget.tasks)
+        self.tasks = [FrameTask(link, *weights[link]) for link in self.links]
+        self.batch = FrameTaskBatch(self.tasks, self.robot.nv)
+        self.row_weights = np.concatenate([task.weights for task in self.tasks])
+        self.limits = robot_limits(self.robot, cfg)
+        self.solver = TrajectorySolver(settings.solver, ADMMSettings(
+            eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual, max_iter=settings.max_iter))
+        self._acceleration = self._acceleration_weights()
+
+    def _acceleration_weights(self) -> np.ndarray:
+        """(21,) w_a: the base's from its task weight and the planner's cutoff (module docstring), the body's from config."""
+        w_position, w_rotation = self.tasks[0].position_weight, self.tasks[0].orientation_weight
+        omega4 = (2.0 * np.pi * self.cfg.planner.toppra.base_cutoff_hz) ** 4
+        weights = np.full(NV, self.settings.acceleration_weight)
+        weights[:3] = [w_position / omega4, w_position / omega4, w_rotation / omega4]
+        return weights
+
+    def _smoothing(self, override: np.ndarray) -> Smoothing:
+        anchor = np.zeros((len(override), NV))
+        anchor[:, 3:] = self.settings.anchor_weight
+        anchor[:, TORSO_BLEND] += self.settings.gate_weight * override[:, None]
+        jerk = np.zeros(NV)
+        jerk[3:] = self.settings.jerk_weight
+        return Smoothing(anchor, self.settings.levenberg, self._acceleration, jerk)
+
+    def linearize(self, q: np.ndarray, targets: TargetSequence) -> tuple[np.ndarray, np.ndarray]:
+        """Stage-2 task residuals (N, 6L) and Jacobians (N, 6L, 21) at (N, 21) configurations (FK per frame)."""
+        N, rows = len(q), TASK_ROWS * len(self.tasks)
+        error, jacobian = np.zeros((N, rows)), np.zeros((N, rows, NV))
+        for t in range(N):
+            for k, task in enumerate(self.tasks):
+                task.set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
+            self.batch.read_targets()
+            self.robot.update(q[t])
+            self.batch.evaluate(self.robot, error[t], jacobian[t])
+        return error, jacobian
+
+    def task_errors(self, q: np.ndarray, targets: TargetSequence) -> np.ndarray:
+        """(N, L, 2) position (m) and orientation (rad) error per task link."""
+        error, _ = self.linearize(q, targets)
+        return np.linalg.norm(error.reshape(len(q), -1, 2, 3), axis=-1)
+
+    def smoothed(self, q: np.ndarray, targets: TargetSequence, override: np.ndarray, h: float) -> np.ndarray:
+        """The QP's minimiser without its hard limits, linearised at ``q`` (one banded solve)."""
+        error, jacobian = self.linearize(q, targets)
+        data = WindowData(q, error, jacobian, self.row_weights, q, np.zeros((0, NV)))
+        P, c = cost(data, self._smoothing(override), h)
+        return BandedCholesky(P).solve(-c).reshape(q.shape)
+
+    def run(self, result: RetargetResult) -> TrajectoryResult:
+        """Re-solve the per-frame IK's sequence (module docstring)."""
+        start = time.perf_counter()
+        if tuple(result.targets.link_names) != self.links:
+            raise ValueError(f"trajectory stage: targets of links {result.targets.link_names}, expected {self.links}")
+        h, settings = 1.0 / result.fps, self.settings
+        q_ik = np.hstack([result.base_pose, result.joint_pos])
+        q_ik[:, 2] = np.unwrap(q_ik[:, 2])
+        override = result.gate.override
+        need = required_slowdown(self.smoothed(q_ik, result.targets, override, h), h, self.limits)
+        toppra = self.cfg.planner.toppra
+        slowdown = chosen_slowdown(need.ratio, settings.speed_excess, toppra.max_slowdown)
+        s = path_times(len(q_ik), slowdown)
+        if slowdown > 1.0:
+            targets = TargetSequence(result.targets.link_names, interpolate(result.targets.positions, s),
+                                     interpolate_rotations(result.targets.rotations, s))
+            q_ik, override = interpolate(q_ik, s), interpolate(override, s)
+        else:
+            targets = result.targets
+        q, counts = self._solve_windows(q_ik, targets, override, h)
+        errors = self.task_errors(q, targets)
+        seconds = time.perf_counter() - start
+        report = TrajectoryReport(
+            seconds, slowdown, need.ratio,
+            f"{need.binding} (coordinate {need.coordinate}, frame {need.frame})",
+            need.ratio / (1.0 + settings.speed_excess) <= toppra.max_slowdown, *counts, self.limit_use(q, h))
+        return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
+
+    def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray,
+                       h: float) -> tuple[np.ndarray, tuple[int, int, int, int]]:
+        """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations, failures)."""
+        settings, M = self.settings, len(q_ik)
+        q = q_ik.copy()  # solved frames are overwritten; the rest warm-start from the per-frame solution
+        windows = solves = iterations = failures = 0
+        begin = 0
+        while True:
+            end = min(begin + settings.window_frames, M)
+            first = max(begin - FIXED_FRAMES, 0)
+            frames = slice(first, end)
+            fixed = q[first:begin]
+            window_targets = TargetSequence(targets.link_names, targets.positions[frames], targets.rotations[frames])
+            smoothing = self._smoothing(override[frames])
+            q_lin, dual = q[frames].copy(), None
+            for _ in range(settings.outer_iterations):
+                error, jacobian = self.linearize(q_lin, window_targets)
+                data = WindowData(q_lin, error, jacobian, self.row_weights, q_ik[frames], fixed)
+                qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin)
+                solution = self.solver.solve(qp, q_lin.ravel(), dual)
+                solves, iterations, failures = solves + 1, iterations + solution.iterations, failures + (not solution.ok)
+                if not solution.ok:
+                    break
+                q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
+            keep = end if end == M else end - settings.window_overlap
+            q[begin:end] = q_lin[begin - first:]  # kept frames, and the overlap as the next window's warm start
+            windows += 1
+            if end == M:
+                return q, (windows, solves, iterations, failures)
+            begin = keep
+
+    def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
+        """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""
+        lim, body = self.limits, slice(3, None)
+        use = {"position_excess": float(np.max(np.maximum(lim.lower[body] - q[:, body], q[:, body] - lim.upper[body]),
+                                               initial=0.0))}
+        if len(q) > 1:
+            twist = base_twist(q, h)
+            use["velocity"] = float(np.max(np.abs(np.diff(q[:, body], axis=0)) / (h * lim.velocity[body])))
+            use["twist"] = float(np.max(np.abs(twist) / lim.twist))
+        if len(q) > 2:
+            use["acceleration"] = float(np.max(np.abs(np.diff(q[:, body], 2, axis=0)) / (h * h * lim.acceleration[body])))
+            use["twist_rate"] = float(np.max(np.abs(np.diff(twist, axis=0)) / (h * lim.twist_rate)))
+        return use
+
+
+def _resampled(result: RetargetResult, q: np.ndarray, targets: TargetSequence, errors: np.ndarray, s: np.ndarray,
+               seconds: float) -> RetargetResult:
+    """``result`` with the stage's sequence; per-frame diagnostics of the IK read at the nearest source frame."""
+    gate = result.gate
+    gate = SquatGate(*(nearest(np.asarray(getattr(gate, f.name)), s) for f in dataclasses.fields(SquatGate)))
+    timings = dict(result.timings, trajectory=seconds)
+    return dataclasses.replace(
+        result, base_pose=q[:, :3].copy(), joint_pos=q[:, 3:].copy(), targets=targets, gate=gate, task_errors=errors,
+        iterations=nearest(result.iterations, s), fallbacks=nearest(result.fallbacks, s),
+        yaw_corrections=nearest(result.yaw_corrections, s), timings=timings)

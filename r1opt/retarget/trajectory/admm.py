@@ -78,6 +78,14 @@ class ADMMSettings:
     adaptive_rho_interval: int = 25
     adaptive_rho_tolerance: float = 5.0
     scaling: bool = True  # Jacobi scaling of the variables and unit rows (:meth:`_Scaling.jacobi`)
+    polish: bool = True  # try the exact solution on the active set (:meth:`BandedADMM._polish`) ...
+    polish_primal: float = 0.1  # ... once the primal residual is below this
+    polish_interval: int = 50  # iterations between attempts
+    polish_rho: float = 1e6
+    polish_delta: float = 1e-9
+    polish_refinements: int = 4
+    polish_rounds: int = 8  # active-set corrections per attempt
+    polish_tolerance: float = 1e-6  # scaled rows
 
 
 @dataclass(frozen=True)
@@ -155,7 +163,7 @@ class BandedADMM:
         rho = s.rho
         rho_vec, factor = self._factor(P, A, rho, equality)
         factorizations, primal, dual = 1, np.inf, np.inf
-        k = 0
+        k, next_polish, A_rows = 0, 0, A.tocsr()
         for k in range(1, s.max_iter + 1):
             x_tilde = factor.solve(s.sigma * x - q + AT @ (rho_vec * z - y))
             z_tilde = A @ x_tilde
@@ -167,6 +175,12 @@ class BandedADMM:
             if k % s.check_interval and k != s.max_iter:
                 continue
             done, primal, dual, ratio = self._residuals(P, A, AT, q, x, y, z, scale)
+            if s.polish and (done or (primal <= s.polish_primal and k >= next_polish)):
+                polished = self._polish(P, A_rows, q, l, u, x, y, z)
+                factorizations += s.polish_rounds
+                if polished is not None:
+                    return ADMMResult(D * polished[0], E * polished[1] / c, k, factorizations, True, 0.0, 0.0)
+                next_polish = k + s.polish_interval
             if done:
                 return ADMMResult(D * x, E * y / c, k, factorizations, True, primal, dual)
             if k % s.adaptive_rho_interval == 0:
@@ -176,6 +190,43 @@ class BandedADMM:
                     rho_vec, factor = self._factor(P, A, rho, equality)
                     factorizations += 1
         return ADMMResult(D * x, E * y / c, k, factorizations, False, primal, dual)
+
+    def _polish(self, P, A, q, l, u, x, y, z) -> tuple[np.ndarray, np.ndarray] | None:
+        """The exact solution on ADMM's active set, corrected by a few primal–dual active-set rounds, or
+        None where they do not settle (OSQP's polishing, with rounds).
+
+        Rows at their lower bound (``z − l < −y``) or upper bound (``u − z < y``) become equalities
+        ``A_a x = b``, solved by the method of multipliers on the banded ``P + δI + ρ_p A_aᵀA_a``::
+
+            x = (P + δI + ρ_p A_aᵀA_a)⁻¹ (−q − A_aᵀλ + ρ_p A_aᵀ b),    λ ← λ + ρ_p (A_a x − b)
+
+        Then rows that ``x`` violates join the set at the bound they cross and rows whose multiplier has
+        the wrong sign leave it; when no row moves, every row holds and every multiplier has its bound's
+        sign (``polish_tolerance``): the KKT conditions hold and ``x`` is optimal."""
+        s, tol = self.settings, self.settings.polish_tolerance
+        lower, upper = z - l < -y, u - z < y
+        multiplier = y.copy()
+        for _ in range(s.polish_rounds):
+            active = lower | upper
+            rows, b = A[active], np.where(lower, l, u)[active]
+            K = P + s.polish_delta * sp.identity(P.shape[0], format="csc") + s.polish_rho * (rows.T @ rows)
+            try:
+                factor = BandedCholesky(K)
+            except np.linalg.LinAlgError:
+                return None
+            lam, x = multiplier[active], x
+            for _ in range(s.polish_refinements):
+                x = factor.solve(-q - rows.T @ lam + s.polish_rho * (rows.T @ b))
+                lam = lam + s.polish_rho * (rows @ x - b)
+            multiplier = np.zeros_like(y)
+            multiplier[active] = lam
+            Ax = A @ x
+            wrong = (lower & ~upper & (multiplier > tol)) | (upper & ~lower & (multiplier < -tol))
+            below, above = ~active & (Ax < l - tol), ~active & (Ax > u + tol)
+            if not (wrong.any() or below.any() or above.any()):
+                return (x, multiplier) if np.isfinite(x).all() else None
+            lower, upper = (lower & ~wrong) | below, (upper & ~wrong) | above
+        return None
 
     def _factor(self, P, A, rho: float, equality: np.ndarray) -> tuple[np.ndarray, BandedCholesky]:
         rho_vec = np.where(equality, 1e3 * rho, rho)

@@ -2,7 +2,7 @@
 qpsolvers backend (osqp, clarabel, piqp, highs), the references it is compared against and tested with.
 
 A qpsolvers backend gets ``l ≤ Ax ≤ u`` as ``G x ≤ h`` (the finite sides of the inequality rows) and
-``A_eq x = b`` (the rows with ``l = u``), with ``P`` and the rows as CSC matrices.
+``A_eq x = b`` (the rows with ``l = u``), with ``P`` and the rows as canonical CSC matrices.
 """
 
 from __future__ import annotations
@@ -23,12 +23,22 @@ TRAJECTORY_SOLVERS = ("banded_admm",) + SPARSE_BACKENDS
 
 @dataclass(frozen=True)
 class TrajectorySolution:
-    """A solver's answer: ``x``, the duals for warm starts (ours only), iterations (ours only) and success."""
+    """A solver's answer: ``x``, the duals for warm starts (ours only), iterations (ours only), success, and
+    whether ours failed and the fallback backend answered."""
 
     x: np.ndarray
     y: np.ndarray | None
     iterations: int
     ok: bool
+    fell_back: bool = False
+
+
+def _canonical(matrix: sp.spmatrix) -> sp.csc_matrix:
+    """CSC with summed duplicates and sorted indices (PIQP reads an unsorted ``P`` wrongly, without an error)."""
+    matrix = sp.csc_matrix(matrix, copy=True)
+    matrix.sum_duplicates()
+    matrix.sort_indices()
+    return matrix
 
 
 def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix | None, np.ndarray | None, sp.csc_matrix | None, np.ndarray | None]:
@@ -37,10 +47,10 @@ def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix | None, np.ndarray | None, 
     equality = qp.u - qp.l <= 1e-12 * np.maximum(1.0, np.abs(qp.l))
     upper = ~equality & np.isfinite(qp.u)
     lower = ~equality & np.isfinite(qp.l)
-    G = sp.vstack([A[upper], -A[lower]]).tocsc()
+    G = _canonical(sp.vstack([A[upper], -A[lower]]))
     h = np.concatenate([qp.u[upper], -qp.l[lower]])
     if equality.any():
-        return G, h, A[equality].tocsc(), qp.l[equality]
+        return G, h, _canonical(A[equality]), qp.l[equality]
     return G, h, None, None
 
 
@@ -49,20 +59,23 @@ def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySol
     if solver not in SPARSE_BACKENDS:
         raise ValueError(f"unknown sparse QP backend {solver!r}; valid: {', '.join(SPARSE_BACKENDS)}")
     G, h, A_eq, b = _split_rows(qp)
-    options = {"osqp": {"eps_abs": eps, "eps_rel": eps, "max_iter": 100000, "polish": True},
+    options = {"osqp": {"eps_abs": eps, "eps_rel": eps, "max_iter": 100000, "polishing": True},
                "clarabel": {"tol_gap_abs": eps, "tol_feas": eps}, "piqp": {"eps_abs": eps}, "highs": {}}[solver]
-    solution = qpsolvers.solve_problem(qpsolvers.Problem(qp.P.tocsc(), qp.q, G, h, A_eq, b), solver=solver, **options)
+    solution = qpsolvers.solve_problem(qpsolvers.Problem(_canonical(qp.P), qp.q, G, h, A_eq, b), solver=solver, **options)
     ok = solution.found and solution.x is not None and np.isfinite(solution.x).all()
     return TrajectorySolution(solution.x if ok else np.zeros(qp.n), None, 0, bool(ok))
 
 
 class TrajectorySolver:
-    """One configured solver for every window of a clip: ``banded_admm`` (warm-started) or a qpsolvers name."""
+    """One configured solver for every window of a clip: ``banded_admm`` (warm-started) or a qpsolvers name.
+    A QP ours does not settle within its iteration cap goes to the ``fallback`` backend (an interior-point
+    method: clarabel), which the solution records."""
 
-    def __init__(self, name: str, settings: ADMMSettings):
-        if name not in TRAJECTORY_SOLVERS:
-            raise ValueError(f"unknown trajectory solver {name!r}; valid: {', '.join(TRAJECTORY_SOLVERS)}")
-        self.name = name
+    def __init__(self, name: str, settings: ADMMSettings, fallback: str = "clarabel"):
+        for value in (name, fallback):
+            if value not in TRAJECTORY_SOLVERS:
+                raise ValueError(f"unknown trajectory solver {value!r}; valid: {', '.join(TRAJECTORY_SOLVERS)}")
+        self.name, self.fallback = name, fallback
         self.settings = settings
         self._admm = BandedADMM(settings)
 
@@ -72,4 +85,7 @@ class TrajectorySolver:
         if self.name != "banded_admm":
             return solve_with_qpsolvers(qp, self.name, self.settings.eps_abs)
         result: ADMMResult = self._admm.solve(qp.shifted(x0), None, y0)
-        return TrajectorySolution(x0 + result.x, result.y, result.iterations, result.converged)
+        if result.converged or self.fallback == "banded_admm":
+            return TrajectorySolution(x0 + result.x, result.y, result.iterations, result.converged)
+        answer = solve_with_qpsolvers(qp, self.fallback, self.settings.eps_abs)
+        return TrajectorySolution(answer.x, None, result.iterations, answer.ok, True)

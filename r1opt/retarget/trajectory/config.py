@@ -15,6 +15,8 @@ class TrajectoryConfig(Section):
 
     enabled: bool = True  # false (or ``--no-trajectory``): the per-frame IK's output is saved as it is
     solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "banded_admm"
+    # where banded_admm does not settle within max_iter, the window's QP goes to this backend
+    fallback_solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "clarabel"
     outer_iterations: int = Field(default=2, ge=1)  # Gauss–Newton linearisations per window
     window_frames: int = Field(default=150, ge=8)  # frames per QP window
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
@@ -26,10 +28,12 @@ class TrajectoryConfig(Section):
     # base x, y, yaw acceleration weight: the base task's weight / (2π f_c)⁴ with f_c the planner's
     # planar cutoff (planner.toppra.base_cutoff_hz), so the base follows the pelvis below f_c only
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
+    retiming: Literal["piecewise", "uniform"] = "piecewise"  # where the motion is too fast: slow down there, or all of it
+    retiming_window_s: float = Field(default=0.5, gt=0.0)  # s: a piecewise slowdown spreads and ramps over this
     speed_excess: float = Field(default=0.1, ge=0.0)  # the smoothed motion may exceed a limit by this before a slowdown
     eps_primal: float = Field(default=1e-2, gt=0.0)  # largest violation the solver leaves, as a fraction of the limit (< limit_margin)
     eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
-    max_iter: int = Field(default=4000, ge=1)  # ADMM iteration cap per QP
+    max_iter: int = Field(default=1000, ge=1)  # ADMM iteration cap per QP
 
     @model_validator(mode="after")
     def _overlap(self) -> "TrajectoryConfig":

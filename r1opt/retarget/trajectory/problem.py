@@ -19,7 +19,9 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
 
       R(ψ)ᵀ Δp ≈ R(ψ̄)ᵀ Δp + (dRᵀ/dψ)(ψ̄) Δp̄ (ψ − ψ̄)
 
-  with ``|ξ_t| ≤ (1 − m) ξ_max`` and ``|ξ_{t+1} − ξ_t| ≤ (1 − m) a_ξ,max h``;
+  with ``|ξ_t| ≤ (1 − m) ξ_max`` and ``|ξ_{t+1} − ξ_t| ≤ (1 − m) a_ξ,max h``. A first linearisation far
+  from a feasible yaw (the per-frame IK's, jittery) can make this set empty, so there the rotation is
+  frozen, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp`` (``x`` at rest is always feasible), and the next iterations add the yaw term;
 * the window's first ``fixed`` frames equal to the previous window's solution (equality rows).
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
@@ -122,13 +124,16 @@ def cost(data: WindowData, smoothing: Smoothing, h: float) -> tuple[sp.csc_matri
     return (2.0 * (C.T @ C)).tocsc(), -2.0 * (C.T @ d)
 
 
-def _twist_rows(q_lin: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
-    """Rows ``B`` (3(N−1), 21N) and offsets ``b`` with ``ξ_t h ≈ (B x − b)_t`` (yaw-linearised, module docstring)."""
+def _twist_rows(q_lin: np.ndarray, first_order: bool) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Rows ``B`` (3(N−1), 21N) and offsets ``b`` with ``ξ_t h ≈ (B x − b)_t`` (yaw-linearised, module
+    docstring; without ``first_order`` the rotation is frozen at ``ψ̄``, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp``)."""
     N = q_lin.shape[0]
     yaw = q_lin[:-1, BASE_YAW]
     c, s = np.cos(yaw), np.sin(yaw)
     dx, dy = np.diff(q_lin[:, 0]), np.diff(q_lin[:, 1])
     g_x, g_y = -s * dx + c * dy, -c * dx - s * dy  # (dRᵀ/dψ) Δp̄
+    if not first_order:
+        g_x, g_y = np.zeros_like(g_x), np.zeros_like(g_y)
     t = np.arange(N - 1)
     row_x, row_y, row_w = 3 * t, 3 * t + 1, 3 * t + 2
     now, nxt = NV * t, NV * (t + 1)
@@ -146,7 +151,8 @@ def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
     return np.where(np.isfinite(limits.velocity), limits.velocity, np.r_[base, np.ones(NV - 3)]) * h
 
 
-def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
+                first_order: bool = True) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
     """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
     (difference rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest
     step in one frame: a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
@@ -170,7 +176,7 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float) 
             bound = np.tile(limit[coords], N - order - first)
             add(difference(N, order)[_select(N - order, coords)[first * len(coords):]], -keep * bound, keep * bound, bound)
     if N > 1:
-        B, offset = _twist_rows(data.q_lin)
+        B, offset = _twist_rows(data.q_lin, first_order)
         first = max(F - 1, 0)
         bound = np.tile(limits.twist * h, N - 1 - first)
         add(B[3 * first:], offset[3 * first:] - keep * bound, offset[3 * first:] + keep * bound, bound)
@@ -181,10 +187,11 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float) 
     return sp.vstack(blocks, format="csr"), np.concatenate(lows), np.concatenate(highs)
 
 
-def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float) -> SparseQP:
-    """The window's :class:`SparseQP`."""
+def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float,
+              first_order: bool = True) -> SparseQP:
+    """The window's :class:`SparseQP` (``first_order``: the twist rows' yaw term, see :func:`_twist_rows`)."""
     P, q = cost(data, smoothing, h)
-    A, l, u = constraints(data, limits, h, margin)
+    A, l, u = constraints(data, limits, h, margin, first_order)
     return SparseQP(P, q, A.tocsc(), l, u)
 
 

@@ -36,7 +36,7 @@ from r1opt.retarget.trajectory.problem import (
     NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp,
 )
 from r1opt.retarget.trajectory.timescale import (
-    chosen_slowdown, interpolate, interpolate_rotations, nearest, path_times, required_slowdown,
+    interpolate, interpolate_rotations, limit_ratios, local_slowdown, nearest, path_times,
 )
 
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
@@ -49,13 +49,15 @@ class TrajectoryReport:
 
     seconds: float
     slowdown: float  # output duration / input duration
-    required_slowdown: float  # k* of the smoothed motion at the human's timing
+    max_local_slowdown: float  # the largest k_t (the piecewise slowdown's peak)
+    required_slowdown: float  # max k*_t of the smoothed motion at the human's timing
     binding: str  # the limit that set k* ("velocity", "acceleration", "twist", "twist_rate") and where
     feasible: bool  # k* / (1 + excess) within max_slowdown
     windows: int
     qp_solves: int
     solver_iterations: int
-    solver_failures: int
+    solver_fallbacks: int  # QPs ours left to the fallback backend
+    solver_failures: int  # QPs no solver settled (the window keeps its previous iterate)
     limit_use: dict[str, float]  # max |value| / limit over the output per limit kind (≤ 1: within)
 
     def to_meta(self) -> dict:
@@ -92,7 +94,7 @@ class TrajectoryStage:
         self.row_weights = np.concatenate([task.weights for task in self.tasks])
         self.limits = robot_limits(self.robot, cfg)
         self.solver = TrajectorySolver(settings.solver, ADMMSettings(
-            eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual, max_iter=settings.max_iter))
+            eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual, max_iter=settings.max_iter), settings.fallback_solver)
         self._acceleration = self._acceleration_weights()
 
     def _acceleration_weights(self) -> np.ndarray:
@@ -144,11 +146,13 @@ class TrajectoryStage:
         q_ik = np.hstack([result.base_pose, result.joint_pos])
         q_ik[:, 2] = np.unwrap(q_ik[:, 2])
         override = result.gate.override
-        need = required_slowdown(self.smoothed(q_ik, result.targets, override, h), h, self.limits)
+        need = limit_ratios(self.smoothed(q_ik, result.targets, override, h), h, self.limits)
         toppra = self.cfg.planner.toppra
-        slowdown = chosen_slowdown(need.ratio, settings.speed_excess, toppra.max_slowdown)
-        s = path_times(len(q_ik), slowdown)
-        if slowdown > 1.0:
+        slowdown = local_slowdown(need.per_frame, settings.speed_excess, toppra.max_slowdown, settings.retiming,
+                                  max(int(round(settings.retiming_window_s * result.fps)), 1))
+        s = path_times(slowdown)
+        retimed = len(s) != len(q_ik) or not np.array_equal(s, np.arange(len(q_ik)))
+        if retimed:
             targets = TargetSequence(result.targets.link_names, interpolate(result.targets.positions, s),
                                      interpolate_rotations(result.targets.rotations, s))
             q_ik, override = interpolate(q_ik, s), interpolate(override, s)
@@ -158,17 +162,18 @@ class TrajectoryStage:
         errors = self.task_errors(q, targets)
         seconds = time.perf_counter() - start
         report = TrajectoryReport(
-            seconds, slowdown, need.ratio,
+            seconds, (len(s) - 1) / max(len(result.base_pose) - 1, 1), float(slowdown.max(initial=1.0)), need.ratio,
             f"{need.binding} (coordinate {need.coordinate}, frame {need.frame})",
             need.ratio / (1.0 + settings.speed_excess) <= toppra.max_slowdown, *counts, self.limit_use(q, h))
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
     def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray,
-                       h: float) -> tuple[np.ndarray, tuple[int, int, int, int]]:
-        """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations, failures)."""
+                       h: float) -> tuple[np.ndarray, tuple[int, ...]]:
+        """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations,
+        fallbacks, failures)."""
         settings, M = self.settings, len(q_ik)
         q = q_ik.copy()  # solved frames are overwritten; the rest warm-start from the per-frame solution
-        windows = solves = iterations = failures = 0
+        windows = solves = iterations = fallbacks = failures = 0
         begin = 0
         while True:
             end = min(begin + settings.window_frames, M)
@@ -177,22 +182,43 @@ class TrajectoryStage:
             fixed = q[first:begin]
             window_targets = TargetSequence(targets.link_names, targets.positions[frames], targets.rotations[frames])
             smoothing = self._smoothing(override[frames])
-            q_lin, dual = q[frames].copy(), None
-            for _ in range(settings.outer_iterations):
-                error, jacobian = self.linearize(q_lin, window_targets)
-                data = WindowData(q_lin, error, jacobian, self.row_weights, q_ik[frames], fixed)
-                qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin)
-                solution = self.solver.solve(qp, q_lin.ravel(), dual)
-                solves, iterations, failures = solves + 1, iterations + solution.iterations, failures + (not solution.ok)
-                if not solution.ok:
-                    break
-                q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
+            q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h)
+            solves, iterations, fallbacks, failures = (a + b for a, b in zip((solves, iterations, fallbacks, failures), counts))
             keep = end if end == M else end - settings.window_overlap
             q[begin:end] = q_lin[begin - first:]  # kept frames, and the overlap as the next window's warm start
             windows += 1
             if end == M:
-                return q, (windows, solves, iterations, failures)
+                return q, (windows, solves, iterations, fallbacks, failures)
             begin = keep
+
+    def _gauss_newton(self, q_lin: np.ndarray, anchor: np.ndarray, fixed: np.ndarray, targets: TargetSequence,
+                      smoothing: Smoothing, h: float) -> tuple[np.ndarray, tuple[int, ...]]:
+        """``outer_iterations`` linearisations of one window — the first with the base rotation frozen
+        (:func:`~r1opt.retarget.trajectory.problem.window_qp`) — and up to two more while the exact base
+        twist breaks its bounds. Returns the window's sequence and (QPs, solver iterations, fallbacks, failures)."""
+        settings, dual = self.settings, None
+        solves = iterations = fallbacks = failures = 0
+        for iteration in range(settings.outer_iterations + 2):
+            if iteration >= settings.outer_iterations and self._twist_within(q_lin, h):
+                break
+            error, jacobian = self.linearize(q_lin, targets)
+            data = WindowData(q_lin, error, jacobian, self.row_weights, anchor, fixed)
+            qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin, first_order=iteration > 0)
+            solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 else None)
+            solves, iterations = solves + 1, iterations + solution.iterations
+            fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
+            if not solution.ok:
+                break
+            q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
+        return q_lin, (solves, iterations, fallbacks, failures)
+
+    def _twist_within(self, q: np.ndarray, h: float) -> bool:
+        """The exact base twist and twist rate of (N, 21) configurations within their bounds."""
+        if len(q) < 3:
+            return True
+        twist = base_twist(q, h)
+        return bool(np.all(np.abs(twist) <= self.limits.twist) and
+                    np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
 
     def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
         """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""

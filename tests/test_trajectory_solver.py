@@ -1,0 +1,101 @@
+"""The trajectory QP's own solver: the banded Cholesky against a dense solve, and the banded ADMM against
+the sparse qpsolvers backends (osqp, clarabel, piqp, highs) on a small trajectory QP of the stage's shape."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from r1opt.retarget.trajectory import SPARSE_BACKENDS, ADMMSettings, BandedADMM, BandedCholesky, solve_with_qpsolvers
+from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, window_qp
+
+SEEDS = st.integers(0, 2**32 - 1)
+H = 1.0 / 30.0
+
+
+def _limits() -> RobotLimits:
+    lower, upper = np.full(NV, -np.inf), np.full(NV, np.inf)
+    lower[3:], upper[3:] = -1.0, 1.0
+    velocity, acceleration = np.full(NV, np.inf), np.full(NV, np.inf)
+    velocity[3:], acceleration[3:] = 2.0, 30.0
+    return RobotLimits(lower, upper, velocity, acceleration, np.array([1.0, 0.8, 1.5]), np.array([1.5, 1.5, 3.0]))
+
+
+def _window(rng: np.random.Generator, frames: int, fixed: int = 0, jumps: int = 3) -> WindowData:
+    """A window whose tasks are random rows around a reference too fast for the limits, with ``jumps``
+    one-frame jumps of up to 1 rad (a branch switch of the per-frame IK)."""
+    rows = 12
+    steps = rng.normal(0.0, 0.06, (frames, NV))
+    steps[rng.integers(0, frames, jumps), rng.integers(0, NV, jumps)] += rng.uniform(-1.0, 1.0, jumps)
+    reference = np.cumsum(steps, axis=0)
+    reference[:, 3:] = np.clip(reference[:, 3:], -1.2, 1.2)
+    jacobian = rng.normal(size=(frames, rows, NV))
+    error = rng.normal(0.0, 0.05, (frames, rows))
+    start = np.clip(reference[0], -0.9, 0.9)  # at rest within the limits, as a previous window leaves it
+    return WindowData(reference, error, jacobian, rng.uniform(1.0, 100.0, rows), reference, np.tile(start, (fixed, 1)))
+
+
+def _smoothing(frames: int) -> Smoothing:
+    return Smoothing(np.full((frames, NV), 0.5), 1.0, np.full(NV, 1e-4), np.full(NV, 1e-8))
+
+
+@settings(max_examples=20, deadline=None)
+@given(SEEDS, st.integers(20, 200), st.integers(1, 30))
+def test_banded_cholesky_solves_like_dense(seed, n, band):
+    rng = np.random.default_rng(seed)
+    M = sp.random(n, n, density=0.3, random_state=rng, format="csr")
+    M = sp.triu(sp.tril(M, band), -band)
+    K = (M @ M.T + sp.identity(n)).toarray()
+    b = rng.normal(size=n)
+    np.testing.assert_allclose(BandedCholesky(sp.csr_matrix(K)).solve(b), np.linalg.solve(K, b), rtol=1e-8, atol=1e-10)
+
+
+def test_banded_cholesky_refuses_an_indefinite_matrix():
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
+        BandedCholesky(sp.diags([1.0, -1.0, 1.0]).tocsr())
+
+
+@pytest.mark.parametrize("backend", SPARSE_BACKENDS)
+def test_sparse_backends_agree_with_ours(backend):
+    """Same small window QP (12 frames, limits binding): the same minimiser up to the solvers' tolerances."""
+    rng = np.random.default_rng(3)
+    data = _window(rng, 12, fixed=3)
+    qp = window_qp(data, _smoothing(12), _limits(), H, 0.05)
+    ours = BandedADMM(ADMMSettings(eps_primal=1e-7, eps_abs=1e-7, eps_rel=1e-7, max_iter=200000)).solve(qp)
+    theirs = solve_with_qpsolvers(qp, backend, 1e-9)
+    assert ours.converged and theirs.ok
+    assert qp.violation(ours.x) < 1e-5 and qp.violation(theirs.x) < 1e-5
+    assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-5 * max(1.0, abs(qp.objective(theirs.x)))
+    np.testing.assert_allclose(ours.x, theirs.x, atol=1e-3)
+    active = (np.abs(qp.A @ theirs.x - qp.u) < 1e-6) | (np.abs(qp.A @ theirs.x - qp.l) < 1e-6)
+    assert active.sum() > 3 * NV  # the fixed frames and some limits bind: a test of the constrained solve
+
+
+@settings(max_examples=15, deadline=None)
+@given(SEEDS, st.integers(8, 60), st.integers(0, 4))
+def test_admm_output_meets_the_limits(seed, frames, jumps):
+    """At the stage's tolerances, relinearised as the stage's Gauss–Newton does (two linearisations, more
+    while the exact twist breaks its bounds, at most four) the output is within every limit: the margin
+    (5 %) covers the solver's tolerance (1 %) and the yaw linearisation."""
+    rng = np.random.default_rng(seed)
+    data, limits = _window(rng, frames, jumps=jumps), _limits()
+    q = data.q_lin
+    for iteration in range(4):
+        data = WindowData(q, data.error, data.jacobian, data.weights, data.anchor, data.fixed)
+        qp = window_qp(data, _smoothing(frames), limits, H, 0.05, first_order=iteration > 0)
+        result = BandedADMM().solve(qp.shifted(q.ravel()))
+        assert result.converged
+        q = q + result.x.reshape(frames, NV)
+        twist = base_twist(q, H)
+        if iteration >= 1 and np.all(np.abs(np.diff(twist, axis=0)) <= limits.twist_rate * H):
+            break
+    body = slice(3, None)
+    assert np.all(q[:, body] >= limits.lower[body]) and np.all(q[:, body] <= limits.upper[body])
+    assert np.all(np.abs(np.diff(q[:, body], axis=0)) <= limits.velocity[body] * H)
+    assert np.all(np.abs(np.diff(q[:, body], 2, axis=0)) <= limits.acceleration[body] * H * H)
+    twist = base_twist(q, H)
+    assert np.all(np.abs(twist) <= limits.twist)  # exact twist: the yaw linearisation stays within the margin
+    assert np.all(np.abs(np.diff(twist, axis=0)) <= limits.twist_rate * H)

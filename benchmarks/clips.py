@@ -6,16 +6,21 @@ from pathlib import Path
 
 from r1opt.config import Config
 from r1opt.human import HumanMotion, load_motion, make_demo_motion
+from r1opt.human.synthetic import SYNTHETIC_CLIPS, make_synthetic_motion
 
 CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
 
 
 def benchmark_clips(names: list[str], cfg: Config) -> dict[str, HumanMotion]:
-    """``"demo"`` and/or ``"cmu"`` (every ``*.bvh`` of ``CMU_DIR``, skipped when it is absent), loaded as the IK sees them."""
+    """``"demo"``, ``"cmu"`` (every ``*.bvh`` of ``CMU_DIR``, skipped when it is absent) and/or ``"synthetic"`` (the
+    bend / overhead / squat clips of :mod:`r1opt.human.synthetic`), loaded as the IK sees them."""
     out: dict[str, HumanMotion] = {}
     if "demo" in names:
         out["demo"] = make_demo_motion(config=cfg.human)
     if "cmu" in names and CMU_DIR.is_dir():
         for path in sorted(CMU_DIR.glob("*.bvh")):
             out[path.stem] = load_motion(path, cfg.human)
+    if "synthetic" in names:
+        for name in SYNTHETIC_CLIPS:
+            out[name] = make_synthetic_motion(name, config=cfg.human)
     return out

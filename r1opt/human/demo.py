@@ -110,43 +110,53 @@ def make_demo_motion(fps: float = 30.0, seconds: float = 14.0, config: HumanConf
 
     Uncentred, the rest pelvis stands at ``config.rest_pelvis_height`` above the floor (z = 0).
     """
-    if not (fps > 0 and seconds * fps >= 2):
-        raise ValueError(f"make_demo_motion: expected fps > 0 and at least 2 frames, got {fps=}, {seconds=}")
-    config = config or load_config().human
-    offsets = np.array([[0.0, 0.0, 0.0]] + [config.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]])
-    t = np.arange(int(round(seconds * fps))) / fps
+    t = clip_times(fps, seconds)
     fraction = t / t[-1]
     walking = fraction < _WALK_END
     path, heading, phase, gait = _walk(t[walking])
+    local = key_pose_rotations(fraction, _key_poses())
+    for name, rot in _gait_rotations(phase, gait).items():
+        local[walking, _J[name]] = rot.as_matrix()
+    yaw = np.concatenate([heading, np.full((~walking).sum(), heading[-1])])
+    xy = np.concatenate([path, np.repeat(path[-1:], (~walking).sum(), axis=0)])
+    source = {"format": "demo", "dataset": "r1opt-demo", "subject": "synthetic",
+              "action": "walk-arc_reach_bend_squat_stand", "path": "", "seconds": float(seconds), "rest_pose": "T-pose"}
+    return standing_motion(local, xy, yaw, fps, source, config, center)
 
-    T = len(t)
-    local = np.tile(np.eye(3), (T, len(SMPLX_BODY_JOINTS), 1, 1))
-    keys = _key_poses()
+
+def clip_times(fps: float, seconds: float) -> np.ndarray:
+    """Frame times ``k / fps`` of a clip of ``seconds``; at least two frames."""
+    if not (fps > 0 and seconds * fps >= 2):
+        raise ValueError(f"synthetic clip: expected fps > 0 and at least 2 frames, got {fps=}, {seconds=}")
+    return np.arange(int(round(seconds * fps))) / fps
+
+
+def key_pose_rotations(fraction: np.ndarray, keys: list[tuple[float, dict[str, Rotation]]]) -> np.ndarray:
+    """(T, 22, 3, 3) local rotations eased between key poses at clip fractions; before the first key the
+    first pose is held (:func:`_eased_slerp`)."""
+    local = np.tile(np.eye(3), (len(fraction), len(SMPLX_BODY_JOINTS), 1, 1))
     key_times = np.array([k for k, _ in keys])
-    later = ~walking
+    later = fraction >= key_times[0]
     for name, j in _J.items():
         key_rot = Rotation.concatenate([pose.get(name, Rotation.identity()) for _, pose in keys])
         local[later, j] = _eased_slerp(fraction[later], key_times, key_rot).as_matrix()
-    for name, rot in _gait_rotations(phase, gait).items():
-        local[walking, _J[name]] = rot.as_matrix()
+    return local
 
-    yaw = np.concatenate([heading, np.full(later.sum(), heading[-1])])
-    pelvis_pitch = local[:, 0].copy()
-    local[:, 0] = Rotation.from_euler("z", yaw[:, None]).as_matrix() @ pelvis_pitch
-    xy = np.concatenate([path, np.repeat(path[-1:], later.sum(), axis=0)])
 
-    root = np.zeros((T, 3))
+def standing_motion(local: np.ndarray, xy: np.ndarray, yaw: np.ndarray, fps: float, source: dict,
+                    config: HumanConfig | None = None, center: bool = True) -> HumanMotion:
+    """Chain FK of local rotations (T, 22, 3, 3) with the pelvis turned by ``yaw`` (T,) about z and placed at
+    ``xy`` (T, 2), lifted so that the lower ankle stays at its rest height (the supporting foot on the floor)."""
+    config = config or load_config().human
+    offsets = np.array([[0.0, 0.0, 0.0]] + [config.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]])
+    local = local.copy()
+    local[:, 0] = Rotation.from_euler("z", yaw[:, None]).as_matrix() @ local[:, 0]
+    root = np.zeros((len(local), 3))
     root[:, :2] = xy
     positions, world = chain_fk(local, offsets, root, SMPLX_BODY_PARENTS)
     rest_ankle = config.rest_pelvis_height + offsets[[1, 4, 7], 2].sum()
     lowest_ankle = positions[:, [_J["left_ankle"], _J["right_ankle"]], 2].min(axis=1)
     positions[:, :, 2] += (rest_ankle - lowest_ankle)[:, None]
-
-    motion = HumanMotion(
-        fps=float(fps), joint_names=SMPLX_BODY_JOINTS, positions=positions,
-        rotations=matrices_to_wxyz(world),
-        source={"format": "demo", "dataset": "r1opt-demo", "subject": "synthetic", "action":
-                "walk-arc_reach_bend_squat_stand", "path": "", "seconds": float(seconds),
-                "rest_pose": "T-pose"},
-    )
+    motion = HumanMotion(fps=float(fps), joint_names=SMPLX_BODY_JOINTS, positions=positions,
+                         rotations=matrices_to_wxyz(world), source=source)
     return center_planar(motion) if center else motion

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from r1opt.config import Config, ConfigError, load_config
-from r1opt.human import make_demo_motion
+from r1opt.human.synthetic import BUILTIN_CLIPS, builtin_motion
 from r1opt.io.raw import ContractError, RawMotion, save_raw
 from r1opt.qp import BACKENDS
 from r1opt.retarget.pipeline import retarget_motion
@@ -31,12 +31,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--no-canonical-shape", action="store_true",
                         help="FK with the clip's own β / measured BVH lengths (sets human.canonical_shape = false; ablation)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
-    parser.add_argument("--demo", action="store_true", help="retarget the built-in demo clip")
+    parser.add_argument("--demo", nargs="?", const="demo", choices=BUILTIN_CLIPS,
+                        help="retarget a built-in clip: the demo (default) or a synthetic bend / overhead / squat")
     parser.add_argument("--reference", help="also plan the base and wheels and write this reference .npz (python -m r1opt.plan)")
     parser.add_argument("--planner", choices=("reactive", "mpc"), help="with --reference: overrides planner.kind")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
-    if (args.clip is None) == (not args.demo):
+    if (args.clip is None) == (args.demo is None):
         parser.error("give a CLIP or --demo (not both)")
     return args
 
@@ -67,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         cfg = effective_config(args)
         if args.demo:
-            motion, output = make_demo_motion(config=cfg.human), Path(args.output or "demo_r1pro.pkl")
+            motion = builtin_motion(args.demo, fps=cfg.human.target_fps, config=cfg.human)
+            output = Path(args.output or f"{args.demo}_r1pro.pkl")
         else:
             from r1opt.human import load_motion
             motion = load_motion(args.clip, cfg.human, body_model=args.body_model)

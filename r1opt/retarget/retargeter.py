@@ -38,7 +38,8 @@ from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
 from r1opt.qp import TASK_ROWS, ConfigurationLimit, FrameTask, FrameTaskBatch, IKSolver, PostureTask, coordinate_mask
 from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.retarget.targets import TargetSequence, build_targets, heading_yaw
+from r1opt.retarget.heading import heading_yaw
+from r1opt.retarget.targets import TargetSequence, build_targets
 
 LOG = logging.getLogger(__name__)
 TORSO_BLEND = slice(3, 6)  # torso_joint1..3 in the IK configuration
@@ -108,7 +109,7 @@ def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
 
 
 def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
-    """(T,) yaw of spine3 relative to the pelvis heading, wrapped to (−π, π]."""
+    """(T,) heading of spine3 relative to the pelvis's (:func:`r1opt.retarget.heading.heading_yaw`), in (−π, π]."""
     def yaw(joint: str) -> np.ndarray:
         return heading_yaw(wxyz_to_matrices(motion.rotations[:, motion.index(joint)]))
     return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))

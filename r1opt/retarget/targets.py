@@ -5,13 +5,15 @@ For every task row of the config, per frame (vectorised over all frames):
 * root: ``p*_root = s_root · p^h_root`` (the pelvis, scale 1.0 in Appendix A);
 * pelvis-rooted (the default transform, and every target in the ``uniform`` ablation):
   ``p*_j = p*_root + s_j (p^h_j − p^h_root)``;
-* three-axis shoulder scale (``local_scale`` triple), in the pelvis heading frame ``H`` (its yaw):
+* three-axis shoulder scale (``local_scale`` triple), in the person's heading frame ``H = R_z(h_t)``
+  (:func:`motion_heading`: defined whatever the pelvis pitch and roll):
   ``p*_j = p*_root + H diag(s) Hᵀ (p^h_j − p^h_root)``;
 * arm chain (``parent`` set): ``p*_j = p*_π(j) + s_j (p^h_j − p^h_π(j))``, π(elbow) = shoulder,
   π(wrist) = elbow.
 
 Orientations: ``R*_j = R^h_j · R_rest,j`` where ``R_rest`` is the link's orientation when the human is
-in the canonical rest pose (every human global rotation is then the identity).
+in the canonical rest pose (every human global rotation is then the identity); the root (the planar base,
+which can only turn about z) gets ``R*_root = H · R_rest``: the person's heading, not the pelvis's pitch and roll.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from scipy.spatial.transform import Rotation
 from r1opt.config import RetargetConfig, TaskConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import matrices_to_wxyz, wxyz_to_matrices
+from r1opt.retarget.heading import sequence_heading
 
 
 @dataclass(frozen=True)
@@ -39,15 +42,11 @@ class TargetSequence:
         return np.concatenate([self.positions, matrices_to_wxyz(self.rotations)], axis=-1)
 
 
-def heading_yaw(R: np.ndarray) -> np.ndarray:
-    """Yaw of the x-axis of rotation matrices (..., 3, 3) projected on the ground: ``atan2(R_10, R_00)``."""
-    return np.arctan2(R[..., 1, 0], R[..., 0, 0])
-
-
-def heading_rotations(rotations_wxyz: np.ndarray) -> np.ndarray:
-    """(T, 3, 3) rotations about z by the yaw of each frame's x-axis projected on the ground."""
-    yaw = heading_yaw(wxyz_to_matrices(rotations_wxyz))
-    return Rotation.from_euler("z", yaw[:, None]).as_matrix()
+def motion_heading(motion: HumanMotion, R: np.ndarray | None = None) -> np.ndarray:
+    """(T,) the person's continuous heading: :func:`r1opt.retarget.heading.sequence_heading` of pelvis and chest
+    (``R``: the clip's global rotation matrices (T, J, 3, 3), when already converted)."""
+    R = wxyz_to_matrices(motion.rotations) if R is None else R
+    return sequence_heading(R[:, motion.index("pelvis")], R[:, motion.index("spine3")])
 
 
 def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:
@@ -76,7 +75,7 @@ def build_targets(motion: HumanMotion, cfg: RetargetConfig) -> TargetSequence:
     root = motion.index(cfg.root_human)
     root_task = next((t for t in cfg.tasks if t.human == cfg.root_human), None)
     p_root = P[:, root] * (root_task.human_scale if root_task else 1.0)
-    heading = heading_rotations(motion.rotations[:, root])
+    heading = Rotation.from_euler("z", motion_heading(motion, R)[:, None]).as_matrix()  # H_t
     positions: dict[str, np.ndarray] = {}
     for task in _ordered(cfg.tasks):
         j = motion.index(task.human)
@@ -89,8 +88,10 @@ def build_targets(motion: HumanMotion, cfg: RetargetConfig) -> TargetSequence:
             p = p_root + np.einsum("tij,tj->ti", heading, local)
         positions[task.human] = p
     rest = {t.link: wxyz_to_matrices(np.asarray(t.rest_rotation)) for t in cfg.tasks}
+    def orientation(task: TaskConfig) -> np.ndarray:  # the planar base's: the heading alone
+        return (heading if task.human == cfg.root_human else R[:, motion.index(task.human)]) @ rest[task.link]
     return TargetSequence(
         link_names=tuple(t.link for t in cfg.tasks),
         positions=np.stack([positions[t.human] for t in cfg.tasks], axis=1),
-        rotations=np.stack([R[:, motion.index(t.human)] @ rest[t.link] for t in cfg.tasks], axis=1),
+        rotations=np.stack([orientation(t) for t in cfg.tasks], axis=1),
     )

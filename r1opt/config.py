@@ -254,6 +254,29 @@ class PostureConfig(Section):
     smoothness_weight: float = Field(ge=0.0)
 
 
+class RerootConfig(Section):
+    """``[retarget.reroot]``: re-root the arm chains at a shoulder that misses its target (paper §7.3 beyond squats)."""
+
+    enabled: bool = True
+    start: float = Field(default=0.10, ge=0.0)  # m: shoulder miss at which re-rooting begins
+    ramp: float = Field(default=0.05, gt=0.0)  # m: further miss over which its weight rises to 1
+
+
+class SeedingConfig(Section):
+    """``[retarget.seeding]``: global seeding of an arm that a local IK left far off or pinned at its limits."""
+
+    enabled: bool = True
+    error_threshold: float = Field(default=0.12, gt=0.0)  # m: worst shoulder-relative elbow/wrist error that triggers
+    pinned_joints: int = Field(default=2, ge=1)  # or this many arm joints within limit_margin of a bound
+    limit_margin: float = Field(default=0.02, ge=0.0)  # rad
+    library_size: int = Field(default=2048, ge=1)  # samples of the arm's joint box (drawn once), ranked by their FK
+    candidates: int = Field(default=3, ge=1)  # best-ranked samples refined by an arm-only IK per search
+    refine_rounds: int = Field(default=3, ge=1)  # solve calls (qp.max_iterations steps each) per refinement
+    min_gain: float = Field(default=0.03, ge=0.0)  # m: a seed must beat the current error by this much
+    continuity: float = Field(default=0.05, ge=0.0)  # m per rad: cost of a seed's distance from the previous frame
+    cooldown: int = Field(default=10, ge=0)  # frames without a search after a fruitless search or a reached goal
+
+
 class RetargetConfig(Section):
     """``[retarget]``: the per-sequence algorithm (paper Algorithm 1) and its task tables."""
 
@@ -262,13 +285,17 @@ class RetargetConfig(Section):
     # "cost": the Appendix A numbers are mink/GMR task costs, which multiply the residual, so the QP
     # weight of ‖J v + e‖² is cost²; "quadratic": the numbers are the w_i of paper eq. 3 as written
     weight_semantics: Literal["cost", "quadratic"]
-    frame_velocity_limit: bool  # bound |q_t − q_{t−1}| ≤ v_max / fps inside the IK (else TOPP-RA re-times later)
+    frame_velocity_limit: bool  # bound |q_t − q_{t−1}| ≤ s·v_max / fps inside the IK (else TOPP-RA re-times later)
+    # s: the fraction of the URDF speed limits the per-frame bound allows (headroom for a tracking controller)
+    frame_velocity_scale: float = Field(default=0.85, gt=0.0, le=1.0)
     output_ema: float = Field(gt=0.0, le=1.0)  # weight of the new frame in the optional EMA of the saved sequence (1 = off)
     first_frame_rounds: int = Field(ge=1)  # frame 0 (from the neutral pose): solve calls per stage until converged
     tasks: list[TaskConfig] = Field(min_length=1)
     squat: SquatConfig
     yaw: YawSafeguardConfig
     posture: PostureConfig
+    reroot: RerootConfig = RerootConfig()
+    seeding: SeedingConfig = SeedingConfig()
 
 
 class EvalConfig(Section):

@@ -107,12 +107,18 @@ def test_gate_ignores_a_tilted_pelvis(cfg, demo):
 
 
 def test_synthetic_squat_folds_the_torso_and_keeps_the_wrists(cfg, demo):
-    squat = _synthetic_squat(demo)
-    result = Retargeter(cfg).run(squat)
-    deep = result.gate.override > 0.95
-    assert deep.sum() >= 10
+    """The torso folds into the squat posture no faster than its joint speed limits allow, then holds it."""
+    squat = _synthetic_squat(demo, frames=90)
+    retargeter = Retargeter(cfg)
+    result = retargeter.run(squat)
     posture = np.asarray(cfg.retarget.squat.torso_posture)
-    assert np.abs(result.joint_pos[deep, :3] - posture).max() < 0.1
+    torso_speed = retargeter.robot.velocity_limits()[3:6]
+    fold_frames = int(np.ceil((np.abs(posture) / (torso_speed / squat.fps)).max()))
+    assert (np.abs(np.diff(result.joint_pos[:, :3], axis=0)) <= torso_speed / squat.fps + 1e-9).all()
+    deep = result.gate.override > 0.95
+    settled = deep & (np.arange(len(deep)) >= np.argmax(deep) + fold_frames)
+    assert settled.sum() >= 10
+    assert np.abs(result.joint_pos[settled, :3] - posture).max() < 0.1
     assert np.abs(result.joint_pos[:5, :3] - posture).min() > 0.5  # standing still before the drop: not folded
     robot = Retargeter(cfg).robot
 
@@ -128,7 +134,7 @@ def test_synthetic_squat_folds_the_torso_and_keeps_the_wrists(cfg, demo):
 
     standing = wrist_shoulder_error(0)  # the arm is a little shorter than its scaled target even standing
     assert standing < 0.06
-    assert max(wrist_shoulder_error(t) for t in np.flatnonzero(deep)) < standing + 0.01
+    assert max(wrist_shoulder_error(t) for t in np.flatnonzero(settled)) < standing + 0.01
 
 
 def test_limits_hold_and_yaw_stays_in_the_base(cfg, demo, demo_result):

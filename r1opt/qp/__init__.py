@@ -39,7 +39,7 @@ arithmetic (task rows, normal equations, box active set, task norms) runs in com
 from r1opt.qp.backends import (
     BACKENDS, QPSOLVERS_BACKENDS, ProxsuiteBackend, QPBackend, QPSolution, QpsolversBackend, make_backend,
 )
-from r1opt.qp.limits import ConfigurationLimit, Limit, VelocityLimit, default_limits, step_bounds
+from r1opt.qp.limits import ConfigurationLimit, CoordinateBand, Limit, VelocityLimit, default_limits, step_bounds
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 from r1opt.qp.solve import IKResult, IKSolver, coordinate_mask, solve_ik
 from r1opt.qp.step import Step, StepSolver, damped_least_squares
@@ -47,7 +47,7 @@ from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask
 
 __all__ = [
     "BACKENDS", "QPSOLVERS_BACKENDS", "TASK_ROWS",
-    "ConfigurationLimit", "FrameTask", "FrameTaskBatch", "PostureTask", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPBackend", "QPProblem",
+    "ConfigurationLimit", "CoordinateBand", "FrameTask", "FrameTaskBatch", "PostureTask", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPBackend", "QPProblem",
     "QPSolution", "QpsolversBackend", "Step", "StepSolver", "TaskRows", "TaskStack", "VelocityLimit",
     "coordinate_mask", "damped_least_squares", "default_limits", "make_backend", "solve_ik", "step_bounds",
 ]

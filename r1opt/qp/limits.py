@@ -42,15 +42,64 @@ class ConfigurationLimit:
 
 
 class VelocityLimit:
-    """``|v| ≤ v_max`` from the URDF, i.e. ``|Δq| ≤ v_max·dt`` (inf for the base)."""
+    """``|v| ≤ v_max`` from the URDF over a step of ``dt``: ``|Δq| ≤ v_max·dt`` (inf for the base).
+
+    With an :attr:`anchor` (the previous frame's solution, when ``dt`` is one frame of a clip) the bound holds
+    for the frame's total motion however many IK iterations it takes, ``|q ⊕ Δq − q_anchor| ≤ v_max·dt``::
+
+        q_anchor − q − v_max·dt  ≤  Δq  ≤  q_anchor − q + v_max·dt
+    """
 
     def __init__(self, robot: RobotModel, dt: float):
         if not dt > 0.0:
             raise ValueError(f"VelocityLimit: dt must be > 0, got {dt!r}")
         self.max_step = robot.velocity_limits() * dt
+        self.anchor: np.ndarray | None = None
 
     def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return -self.max_step, self.max_step
+        if self.anchor is None:
+            return -self.max_step, self.max_step
+        return self.anchor - q - self.max_step, self.anchor - q + self.max_step
+
+    def clip(self, q: np.ndarray) -> np.ndarray:
+        """``q`` clipped into the anchor's box (for values set directly rather than by a step)."""
+        if self.anchor is None:
+            return q
+        return np.clip(q, self.anchor - self.max_step, self.anchor + self.max_step)
+
+
+class CoordinateBand:
+    """A per-call position band on one coordinate ``i``, approached like :class:`ConfigurationLimit`::
+
+        gain·(low − q_i) ≤ Δq_i ≤ gain·(high − q_i)
+
+    (the other coordinates unbounded). :meth:`set` moves the band, :meth:`clear` lifts it. The retargeter's
+    yaw safeguard is one: torso_joint4 within ``chest_yaw ± max_torso_yaw`` (paper §6.3).
+    """
+
+    def __init__(self, nv: int, index: int, gain: float):
+        if not 0.0 < gain <= 1.0:
+            raise ValueError(f"CoordinateBand: gain must be in (0, 1], got {gain!r}")
+        self.index, self.gain = index, gain
+        self._lower, self._upper = np.full(nv, -np.inf), np.full(nv, np.inf)
+        self.band: tuple[float, float] | None = None
+
+    def set(self, low: float, high: float) -> None:
+        if not low <= high:
+            raise ValueError(f"CoordinateBand: expected low <= high, got {low!r}, {high!r}")
+        self.band = (low, high)
+
+    def clear(self) -> None:
+        self.band = None
+
+    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        i = self.index
+        if self.band is None:
+            self._lower[i], self._upper[i] = -np.inf, np.inf
+        else:
+            self._lower[i] = self.gain * (self.band[0] - q[i])
+            self._upper[i] = self.gain * (self.band[1] - q[i])
+        return self._lower, self._upper
 
 
 def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:

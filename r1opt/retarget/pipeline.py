@@ -35,8 +35,9 @@ def to_raw(result: RetargetResult, motion: HumanMotion, cfg: Config, seconds: fl
             "gate_height": result.gate.height, "gate_activation": result.gate.activation,
             "gate_override": result.gate.override, "task_errors": result.task_errors,
             "iterations": result.iterations, "fallbacks": result.fallbacks,
-            "yaw_corrections": result.yaw_corrections,
+            "yaw_corrections": result.yaw_corrections, "seeded_arms": result.seeded_arms,
         },
+        "seeded_frames": int(np.count_nonzero(result.seeded_arms)),
         "task_links": list(result.targets.link_names),
     }
     targets = RawTargets(result.targets.link_names, result.targets.poses())

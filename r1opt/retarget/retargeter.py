@@ -15,17 +15,23 @@ frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame
    ``max_torso_yaw``; any excess moves into the base yaw. With ``yaw.in_ik`` (default) that band is also
    torso_joint4's position bound in the frame's QPs, so the IK turns the base itself and the arms follow;
    the correction after the IK then only removes what the limit gain left. Headings are only defined
-   for an upright body, so frames whose pelvis tilts more than ``max_pelvis_tilt`` from vertical are left alone.
+   for an upright body, so frames whose pelvis tilts more than ``max_pelvis_tilt`` from vertical are left alone;
+   the band is a :class:`~r1opt.qp.CoordinateBand` limit of the frame's QPs.
 
-Every step is bounded by the joint position limits and, with ``retarget.frame_velocity_limit``, by the
-joint velocity limits over one frame (``|q_t − q_{t−1}| ≤ v_max / fps``, :class:`FrameVelocityLimit`);
-without it the planner's TOPP-RA stage re-times a reference that moves too fast.
+Between 3 and 4 (ours, issue #11): global seeding of an arm that the local IK left far off or pinned at its limits
+(:mod:`r1opt.retarget.seeding`), moving to the better branch no faster than the frame velocity bound.
+
+Every step is bounded by the joint position limits and, with ``retarget.frame_velocity_limit`` (default), by the
+joint velocity limits over one frame (``|q_t − q_{t−1}| ≤ s v_max / fps``, ``s = frame_velocity_scale``: a
+:class:`~r1opt.qp.VelocityLimit`
+anchored at the previous frame), the torso blend and the seeded arms included: no one-frame branch switch.
 """
 
 from __future__ import annotations
 
 import logging
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,52 +40,36 @@ from tqdm import tqdm
 
 from r1opt.config import Config, QPConfig
 from r1opt.human.motion import HumanMotion
-from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
-from r1opt.qp import TASK_ROWS, ConfigurationLimit, FrameTask, FrameTaskBatch, IKSolver, PostureTask, coordinate_mask
-from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
 from r1opt.human.skeleton import wxyz_to_matrices
+from r1opt.kinematics import IK_COORDS, LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, TORSO_JOINTS, RobotModel
+from r1opt.qp import (
+    TASK_ROWS, ConfigurationLimit, CoordinateBand, FrameTask, FrameTaskBatch, IKSolver, PostureTask, VelocityLimit,
+    coordinate_mask,
+)
 from r1opt.retarget.heading import heading_yaw
+from r1opt.retarget.seeding import ArmChain, ArmSeeder
+from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
 from r1opt.retarget.targets import TargetSequence, build_targets
 
 LOG = logging.getLogger(__name__)
-TORSO_BLEND = slice(3, 6)  # torso_joint1..3 in the IK configuration
-TORSO_YAW = 6  # torso_joint4
-BASE_YAW = 2
-
-
-class FrameVelocityLimit:
-    """``|q ⊕ Δq − q_anchor| ≤ v_max·Δt``: joint speed bound over one frame of the clip.
-
-    The anchor is the previous frame's solution, so the bound holds for the frame's total motion
-    however many IK iterations it takes: ``q_anchor − q − v_max Δt ≤ Δq ≤ q_anchor − q + v_max Δt``.
-    """
-
-    def __init__(self, robot: RobotModel, frame_dt: float):
-        self.max_step = robot.velocity_limits() * frame_dt
-        self.anchor: np.ndarray | None = None
-
-    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if self.anchor is None:
-            return np.full_like(q, -np.inf), np.full_like(q, np.inf)
-        return self.anchor - q - self.max_step, self.anchor - q + self.max_step
-
-    def clip(self, q: np.ndarray) -> np.ndarray:
-        """``q`` clipped into the frame's box (for values set directly, like the torso blend)."""
-        if self.anchor is None:
-            return q
-        return np.clip(q, self.anchor - self.max_step, self.anchor + self.max_step)
+TORSO_BLEND = [IK_COORDS.index(j) for j in TORSO_JOINTS[:3]]  # torso_joint1..3 in the IK configuration
+TORSO_YAW = IK_COORDS.index(TORSO_JOINTS[3])  # torso_joint4
+BASE_YAW = IK_COORDS.index("yaw")
 
 
 @dataclass
 class StageTimer:
-    """Accumulated wall time per named stage (seconds)."""
+    """Accumulated wall time per named stage (seconds): ``with timer("stage"): ...``."""
 
     seconds: dict[str, float] = field(default_factory=dict)
 
-    def add(self, stage: str, start: float) -> float:
-        now = time.perf_counter()
-        self.seconds[stage] = self.seconds.get(stage, 0.0) + now - start
-        return now
+    @contextmanager
+    def __call__(self, stage: str):
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[stage] = self.seconds.get(stage, 0.0) + time.perf_counter() - start
 
 
 @dataclass(frozen=True)
@@ -95,11 +85,37 @@ class RetargetResult:
     iterations: np.ndarray  # (T,) IK iterations over all passes of the frame
     fallbacks: np.ndarray  # (T,) QPs that failed and fell back to a damped step
     yaw_corrections: np.ndarray  # (T,) rad moved from torso_joint4 into the base yaw
+    seeded_arms: np.ndarray  # (T,) arms whose global seed won on the frame (:mod:`r1opt.retarget.seeding`)
     timings: dict[str, float]  # seconds per stage
 
     @property
     def num_frames(self) -> int:
         return self.base_pose.shape[0]
+
+
+@dataclass
+class _Clip:
+    """What one run of :meth:`Retargeter.run` works on: the clip's targets, gate and yaw, the frame's limits and
+    solver, and the per-frame outputs it fills."""
+
+    targets: TargetSequence
+    solved: TargetSequence  # the targets as solved: arm chains re-rooted in squats
+    gate: SquatGate
+    chest_yaw: np.ndarray  # (T,)
+    guarded: np.ndarray  # (T,) bool: frames the yaw safeguard acts on
+    rate_limit: VelocityLimit  # anchored at the previous frame when retarget.frame_velocity_limit
+    yaw_band: CoordinateBand
+    solver: IKSolver
+    qs: np.ndarray  # (T, nq)
+    task_errors: np.ndarray
+    iterations: np.ndarray
+    fallbacks: np.ndarray
+    yaw_moved: np.ndarray
+    seeded: np.ndarray
+
+    @property
+    def num_frames(self) -> int:
+        return len(self.qs)
 
 
 def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
@@ -139,6 +155,10 @@ class Retargeter:
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
+        stage2 = dict(zip(links, self._stage_weights["stage2"]))
+        self.seeder = ArmSeeder(self.robot, _seeded_arms(cfg, links), stage2, cfg.retarget.seeding, self.qp) \
+            if cfg.retarget.seeding.enabled else None
+        self.timer = StageTimer()
 
     def initial_configuration(self, targets: TargetSequence) -> np.ndarray:
         """Neutral body, base at the first root target's planar position and heading."""
@@ -152,37 +172,57 @@ class Retargeter:
         for k, link in enumerate(targets.link_names):
             self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
 
-    def _set_stage(self, stage: str) -> None:
-        """Weights of one task table (:func:`_stage_weights`)."""
+    def _set_stage(self, stage: str, muted: frozenset[str] = frozenset()) -> None:
+        """Weights of one task table (:func:`_stage_weights`); the ``muted`` links' tasks get weight 0."""
         for task, (w_p, w_r) in zip(self.tasks.values(), self._stage_weights[stage]):
-            task.set_weights(w_p, w_r)
+            task.set_weights(*((0.0, 0.0) if task.frame in muted else (w_p, w_r)))
 
-    def _solve_tables(self, solver: IKSolver, q: np.ndarray, rounds: int, timer: StageTimer) -> tuple[np.ndarray, list]:
-        """Stage-1 then stage-2 task tables, each up to ``rounds`` solve calls until converged."""
+    def _solve_tables(self, solver: IKSolver, q: np.ndarray, rounds: int,
+                      muted: frozenset[str] = frozenset()) -> tuple[np.ndarray, list]:
+        """Stage-1 then stage-2 task tables, each up to ``rounds`` solve calls until converged; the tasks of an arm
+        on its way to a seeded branch are ``muted`` (the base and torso must not chase its transition)."""
         results = []
         for stage in ("stage1", "stage2"):
-            start = time.perf_counter()
-            self._set_stage(stage)
-            for _ in range(rounds):
-                results.append(solver.solve(q, self.levels))
-                q = results[-1].q
-                if results[-1].converged:
-                    break
-            timer.add(f"ik_{stage}", start)
+            with self.timer(f"ik_{stage}"):
+                self._set_stage(stage, muted)
+                for _ in range(rounds):
+                    results.append(solver.solve(q, self.levels))
+                    q = results[-1].q
+                    if results[-1].converged:
+                        break
         return q, results
 
-    def _substitute_torso(self, solver: IKSolver, q: np.ndarray, rho: float, posture: np.ndarray,
-                          rate_limit: FrameVelocityLimit, solved: TargetSequence, t: int):
-        """Blend torso joints 1–3 toward the squat posture, re-root the arm chains (``solved`` frame ``t``
-        in place) and re-solve the arm tasks with only the arm joints free (paper §7.3)."""
+    def _substitute_torso(self, clip: _Clip, q: np.ndarray, t: int) -> np.ndarray:
+        """Blend torso joints 1–3 toward the squat posture by the gate's ρ_t (paper §7.3), within the frame's
+        velocity bound."""
         q = q.copy()
-        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], rho, posture)
-        q = np.clip(rate_limit.clip(q), self.lower, self.upper)
-        self.robot.update(q)
-        link_index = {link: k for k, link in enumerate(solved.link_names)}
-        self._reroot_arm_targets(solved.positions[t], link_index, rho)
-        self._set_targets(solved, t)
-        result = solver.solve(q, self.arm_level, free=self.arm_mask)
+        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], np.asarray(self.cfg.retarget.squat.torso_posture))
+        return np.clip(clip.rate_limit.clip(q), self.lower, self.upper)
+
+    def _reroot_weights(self, clip: _Clip, t: int) -> dict[str, float]:
+        """Per arm chain root, the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))``:
+        the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring
+        to its target); at the last ``robot.update``."""
+        cfg = self.cfg.retarget.reroot
+        columns = {link: k for k, link in enumerate(clip.solved.link_names)}
+        weights = {}
+        for root in self.arm_chains:
+            miss = float(np.linalg.norm(self.robot.frame_placement(root).translation - clip.solved.positions[t, columns[root]]))
+            own = min(max((miss - cfg.start) / cfg.ramp, 0.0), 1.0) if cfg.enabled else 0.0
+            weights[root] = max(float(clip.gate.override[t]), own)
+        return weights
+
+    def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float]):
+        """Move each arm chain's targets (``clip.solved`` frame ``t``, in place) by ``ρ_c (p_s(q) − p*_s)`` and
+        re-solve the arm tasks with only the arm joints free (paper §7.3, every frame a shoulder misses)."""
+        positions = clip.solved.positions[t]
+        columns = {link: k for k, link in enumerate(clip.solved.link_names)}
+        for root, chain in self.arm_chains.items():
+            shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
+            for link in chain:
+                positions[columns[link]] += shift
+        self._set_targets(clip.solved, t)
+        result = clip.solver.solve(q, self.arm_level, free=self.arm_mask)
         return result.q, result
 
     def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
@@ -204,26 +244,12 @@ class Retargeter:
         self._error_batch.evaluate(self.robot, self._error_rows[0], self._error_rows[1])
         return np.sqrt(np.square(self._error_rows[0].reshape(-1, 2, 3)).sum(axis=2))
 
-    def _reroot_arm_targets(self, positions: np.ndarray, link_index: dict[str, int], rho: float) -> None:
-        """Move each arm chain's targets (in place, one frame) by ρ (p_shoulder(q) − p*_shoulder)."""
-        for root, chain in self.arm_chains.items():
-            shift = rho * (self.robot.frame_placement(root).translation - positions[link_index[root]])
-            for link in chain:
-                positions[link_index[link]] += shift
-
     def _torso_yaw_band(self, chest_yaw: float) -> tuple[float, float]:
         """Allowed torso_joint4: ``chest_yaw ± max_torso_yaw`` within the joint's range (its nearer end
         when they do not meet)."""
         half, (lowest, highest) = self.cfg.retarget.yaw.max_torso_yaw, self._torso_yaw_range
         low, high = max(chest_yaw - half, lowest), min(chest_yaw + half, highest)
         return (low, high) if low <= high else ((highest,) * 2 if low > highest else (lowest,) * 2)
-
-    def _bound_torso_yaw(self, limit: ConfigurationLimit, chest_yaw: float | None) -> None:
-        """The safeguard inside the IK (``yaw.in_ik``): torso_joint4's position bounds for this frame are the
-        band of :meth:`_torso_yaw_band` (the joint's own on frames without a heading, ``chest_yaw`` None),
-        so the IK itself turns the base for the rest of the heading and the arms follow."""
-        low, high = self._torso_yaw_range if chest_yaw is None else self._torso_yaw_band(chest_yaw)
-        limit.lower[TORSO_YAW], limit.upper[TORSO_YAW] = low, high
 
     def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float) -> float:
         """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place)."""
@@ -234,62 +260,85 @@ class Retargeter:
         q[BASE_YAW] += excess
         return float(excess)
 
+    def _prepare(self, motion: HumanMotion) -> _Clip:
+        """Targets, squat gate and chest yaw of the clip (paper §6.2, §7, §6.3), the frame's limits and solver."""
+        cfg, robot = self.cfg, self.robot
+        targets = build_targets(motion, cfg.retarget)
+        rate_limit = VelocityLimit(robot, cfg.retarget.frame_velocity_scale / motion.fps)
+        yaw_band = CoordinateBand(robot.nv, TORSO_YAW, self.qp.limit_gain)
+        limits = [ConfigurationLimit(robot, self.qp.limit_gain), yaw_band]
+        limits += [rate_limit] if cfg.retarget.frame_velocity_limit else []
+        T, L = motion.num_frames, len(targets.link_names)
+        if self.seeder is not None:
+            self.seeder.reset()
+        return _Clip(
+            targets=targets, solved=TargetSequence(targets.link_names, targets.positions.copy(), targets.rotations),
+            gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
+            guarded=(pelvis_tilt(motion) <= cfg.retarget.yaw.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
+            rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
+            qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
+            fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
+
+    def _frame(self, clip: _Clip, t: int, q: np.ndarray) -> np.ndarray:
+        """Algorithm 1 on frame ``t`` from the previous frame's ``q``; fills row ``t`` of the clip's outputs."""
+        cfg = self.cfg.retarget
+        with self.timer("targets_and_gate"):
+            self._set_targets(clip.targets, t)
+            q = q.copy()
+            q[:2] = clip.targets.positions[t, 0, :2]  # warm start: the base at the root target
+            self.posture.set_reference(self._posture_pull * q)
+            if cfg.yaw.enabled and cfg.yaw.in_ik and clip.guarded[t]:
+                clip.yaw_band.set(*self._torso_yaw_band(float(clip.chest_yaw[t])))
+            else:
+                clip.yaw_band.clear()
+        muted = self.seeder.moving_links() if self.seeder is not None else frozenset()
+        q, results = self._solve_tables(clip.solver, q, cfg.first_frame_rounds if t == 0 else 1, muted)
+        with self.timer("squat_arm_reik"):
+            if clip.gate.override[t] > 0.0:
+                q = self._substitute_torso(clip, q, t)
+                self.robot.update(q)
+            reroot = self._reroot_weights(clip, t)
+            rerooted = max(reroot.values()) > 0.0
+            if rerooted:
+                q, arm_result = self._reroot_arms(clip, q, t, reroot)
+                results.append(arm_result)
+        q = q.copy()
+        if self.seeder is not None:
+            with self.timer("arm_seeding"):
+                before = q.copy()
+                clip.seeded[t] = self.seeder.apply(q, clip.solved.positions[t], clip.solved.rotations[t], clip.rate_limit)
+                seeded = not np.array_equal(before, q)
+        else:
+            seeded = False
+        with self.timer("yaw_and_bookkeeping"):
+            clip.yaw_moved[t] = self._yaw_safeguard(q, float(clip.chest_yaw[t])) if clip.guarded[t] else 0.0
+            changed = rerooted or clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # not stage 2's q
+            clip.task_errors[t] = self._frame_errors(results[-1], q, clip.solved, t, recompute=changed)
+            clip.iterations[t] = sum(r.iterations for r in results)
+            clip.fallbacks[t] = sum(r.fallbacks for r in results)
+            if clip.fallbacks[t]:
+                statuses = ", ".join(sorted({status for r in results for status in r.statuses}))
+                LOG.warning("frame %d: %d QP(s) failed (%s); used the damped least-squares fallback step",
+                            t, clip.fallbacks[t], statuses)
+            clip.qs[t] = q
+            clip.rate_limit.anchor = q if cfg.frame_velocity_limit else None
+        return q
+
     def run(self, motion: HumanMotion, progress: bool = False) -> RetargetResult:
         """Algorithm 1 over every frame of ``motion`` (already canonical, resampled and centred)."""
-        cfg, robot = self.cfg, self.robot
-        timer = StageTimer()
-        start = time.perf_counter()
-        targets = build_targets(motion, cfg.retarget)
-        gate = SquatGate.from_motion(motion, cfg.retarget.squat)
-        chest_yaw = chest_relative_yaw(motion)
-        upright = pelvis_tilt(motion) <= cfg.retarget.yaw.max_pelvis_tilt
-        start = timer.add("targets_and_gate", start)
-        rate_limit = FrameVelocityLimit(robot, 1.0 / motion.fps)
-        position_limit = ConfigurationLimit(robot, self.qp.limit_gain)
-        limits = [position_limit] + ([rate_limit] if cfg.retarget.frame_velocity_limit else [])
-        yaw_cfg = cfg.retarget.yaw
-        guarded = upright & yaw_cfg.enabled  # frames the safeguard acts on
-        solver = IKSolver(robot, self.qp, limits=limits)
-        posture = np.asarray(cfg.retarget.squat.torso_posture)
-        T, L = motion.num_frames, len(targets.link_names)
-        qs = np.empty((T, robot.nq))
-        task_errors = np.empty((T, L, 2))
-        iterations, fallbacks, yaw_moved = np.zeros(T, int), np.zeros(T, int), np.zeros(T)
-        q = self.initial_configuration(targets)
-        solved = TargetSequence(targets.link_names, targets.positions.copy(), targets.rotations)  # re-rooted in squats
-        root = targets.link_names.index(cfg.retarget.tasks[0].link)
-        for t in tqdm(range(T), disable=not progress, desc="retarget", unit="frame"):
-            self._set_targets(targets, t)
-            q = q.copy()
-            q[:2] = targets.positions[t, root, :2]  # warm start: the base at the root target
-            self.posture.set_reference(self._posture_pull * q)
-            if yaw_cfg.enabled and yaw_cfg.in_ik:
-                self._bound_torso_yaw(position_limit, float(chest_yaw[t]) if guarded[t] else None)
-            start = timer.add("targets_and_gate", start)
-            q, results = self._solve_tables(solver, q, cfg.retarget.first_frame_rounds if t == 0 else 1, timer)
-            start = time.perf_counter()
-            if gate.override[t] > 0.0:
-                q, arm_result = self._substitute_torso(solver, q, gate.override[t], posture, rate_limit, solved, t)
-                results.append(arm_result)
-                start = timer.add("squat_arm_reik", start)
-            q = q.copy()
-            yaw_moved[t] = self._yaw_safeguard(q, float(chest_yaw[t])) if guarded[t] else 0.0
-            changed = gate.override[t] > 0.0 or yaw_moved[t] != 0.0  # q is no longer stage 2's own
-            task_errors[t] = self._frame_errors(results[-1], q, solved, t, recompute=changed)
-            iterations[t] = sum(r.iterations for r in results)
-            fallbacks[t] = sum(r.fallbacks for r in results)
-            if fallbacks[t]:
-                statuses = sorted({status for r in results for status in r.statuses})
-                LOG.warning("frame %d: %d QP(s) failed (%s); used the damped least-squares fallback step", t, fallbacks[t], ", ".join(statuses))
-            qs[t] = q
-            rate_limit.anchor = q if cfg.retarget.frame_velocity_limit else None
-            start = timer.add("yaw_and_bookkeeping", start)
-        if cfg.retarget.output_ema < 1.0:  # the saved sequence is the smoothed one: so are its errors
-            qs = _output_ema(qs, cfg.retarget.output_ema)
-            task_errors = np.array([self._fk_errors(q, solved, t) for t, q in enumerate(qs)])
-        timer.add("output_ema", start)
-        return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), solved, gate, task_errors,
-                              iterations, fallbacks, yaw_moved, timer.seconds)
+        self.timer = StageTimer()
+        with self.timer("targets_and_gate"):
+            clip = self._prepare(motion)
+        q = self.initial_configuration(clip.targets)
+        for t in tqdm(range(clip.num_frames), disable=not progress, desc="retarget", unit="frame"):
+            q = self._frame(clip, t, q)
+        qs, task_errors = clip.qs, clip.task_errors
+        with self.timer("output_ema"):
+            if self.cfg.retarget.output_ema < 1.0:  # the saved sequence is the smoothed one: so are its errors
+                qs = _output_ema(qs, self.cfg.retarget.output_ema)
+                task_errors = np.array([self._fk_errors(q, clip.solved, t) for t, q in enumerate(qs)])
+        return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), clip.solved, clip.gate, task_errors,
+                              clip.iterations, clip.fallbacks, clip.yaw_moved, clip.seeded, dict(self.timer.seconds))
 
 
 def _posture_task(robot: RobotModel, cfg: Config) -> tuple[PostureTask, np.ndarray]:
@@ -327,6 +376,18 @@ def _arm_chains(cfg: Config) -> dict[str, list[str]]:
             root = by_human[root.parent]
         chains.setdefault(root.link, [])
         chains[root.link].append(task.link)
+    return chains
+
+
+def _seeded_arms(cfg: Config, links: list[str]) -> list[ArmChain]:
+    """The two arms of :mod:`r1opt.retarget.seeding`: each arm chain's shoulder, elbow and wrist task links
+    (root first, as :func:`_arm_chains` orders them) and their columns in the targets."""
+    joints = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
+    chains = []
+    for chain in _arm_chains(cfg).values():
+        side = next(name for name in joints if chain[0].startswith(name))
+        shoulder, elbow, wrist = chain
+        chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(l) for l in chain)))
     return chains
 
 

@@ -39,8 +39,7 @@ COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", 
 
 
 def with_mpc(cfg: Config, solver: str, replan_every: int) -> Config:
-    mpc = cfg.planner.mpc.model_copy(update={"solver": solver, "replan_every": replan_every})
-    return cfg.model_copy(update={"planner": cfg.planner.model_copy(update={"mpc": mpc})})
+    return cfg.override("planner.mpc", cfg.planner.mpc.replace(solver=solver, replan_every=replan_every))
 
 
 def best_of(repeats: int, function, *args):

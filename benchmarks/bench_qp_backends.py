@@ -90,7 +90,7 @@ def bench_steps(config, backends: list[str], frames: int, repeats: int) -> list[
         rows = np.concatenate([np.arange(6 * i, 6 * i + 6) for i in order])
         stack.weights[:] = weights[rows]
         for name in backends:
-            qp = config.model_copy(update={"mode": mode, "backend": name})
+            qp = config.replace(mode=mode, backend=name)
 
             def run():
                 solver = StepSolver(qp, make_backend(qp))
@@ -131,7 +131,7 @@ def bench_robot(config, backends: list[str], frames: int, repeats: int) -> list[
     for mode in ("weighted", "hierarchical"):
         levels = [[tasks[i] for i in level] for level in LEVELS] if mode == "hierarchical" else [tasks]
         for name in backends:
-            qp = config.model_copy(update={"mode": mode, "backend": name})
+            qp = config.replace(mode=mode, backend=name)
 
             def run():
                 solver = IKSolver(robot, qp)

@@ -93,7 +93,7 @@ def main() -> None:
             rows.append(("+ overlay + mp4 (libx264)", best_rate(
                 lambda: write_video(Path(folder) / "bench.mp4", (renderer.render(k) for k in frames), cfg.view.fps),
                 len(frames), args.repeats)))
-    msaa = cfg.view.model_copy(update={"multisamples": 4})
+    msaa = cfg.view.replace(multisamples=4)
     with ClipRenderer(load_mujoco_model(cfg.robot.mjcf, args.mesh_dir), clip, msaa, *size) as renderer:
         bare(renderer)
         rows.append(("scene + render (MSAA 4)", best_rate(lambda: bare(renderer), len(frames), args.repeats)))

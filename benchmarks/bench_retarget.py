@@ -70,10 +70,10 @@ def ik_only(cfg: Config) -> Config:
     """The problem GMR solves: Algorithm 1 without its additions to the IK (posture regularisation, yaw
     safeguard, squat substitution), so that solver speed and task error compare like for like."""
     rt = cfg.retarget
-    return cfg.model_copy(update={"retarget": rt.model_copy(update={
-        "yaw": rt.yaw.model_copy(update={"enabled": False}),
-        "squat": rt.squat.model_copy(update={"h_mid": -100.0}),  # α ≈ 0 < α_guard: ρ = 0 on every frame
-        "posture": rt.posture.model_copy(update={"torso_weight": 0.0, "smoothness_weight": 0.0})})})
+    return cfg.replace(retarget=rt.replace(
+        yaw=rt.yaw.replace(enabled=False),
+        squat=rt.squat.replace(h_mid=-100.0),  # α ≈ 0 < α_guard: ρ = 0 on every frame
+        posture=rt.posture.replace(torso_weight=0.0, smoothness_weight=0.0)))
 
 
 @dataclass(frozen=True)
@@ -87,7 +87,7 @@ class Row:
 
 
 def r1opt_row(cfg: Config, motion: HumanMotion, backend: str, mode: str, label: str = "") -> Row:
-    qp = cfg.qp.model_copy(update={"backend": backend, "mode": mode})
+    qp = cfg.qp.replace(backend=backend, mode=mode)
     retargeter = Retargeter(cfg, qp)
     solver = f"r1opt {backend}/{mode}{label}"
 

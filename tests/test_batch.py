@@ -115,8 +115,7 @@ def test_a_real_cmu_clip_goes_through(first_run):
 
 def test_a_clip_the_planner_cannot_time_is_recorded_unscreened(dataset, cfg, tmp_path):
     root, _ = dataset
-    tight = cfg.model_copy(update={"planner": cfg.planner.model_copy(
-        update={"toppra": cfg.planner.toppra.model_copy(update={"max_slowdown": 1.0})})})
+    tight = cfg.override("planner.toppra.max_slowdown", 1.0)
     record = process_clip(ClipJob(Clip(GOOD[1], root / GOOD[1]), tmp_path, tight))
     assert record.status == "failed" and record.first_failure == "plan" and record.category == "skip"
     assert "max_slowdown" in record.reason and set(record.outputs) == {"raw", "reference", "report"}
@@ -166,7 +165,7 @@ def test_a_changed_input_config_or_lost_output_is_redone(dataset, cfg, tmp_path)
     run = lambda config: process_clip(ClipJob(clip, out, config)).resumed  # noqa: E731 -- in-process, no pool
     assert process_clip(ClipJob(clip, out, cfg)).status == "passed"
     assert run(cfg)
-    other = cfg.model_copy(update={"feasibility": cfg.feasibility.model_copy(update={"support_scale": 0.5})})
+    other = cfg.override("feasibility.support_scale", 0.5)
     assert not run(other) and run(other)
     (out / "demo" / "clip.ref.npz").unlink()
     assert not run(other)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -54,5 +56,35 @@ def test_unreadable_files(tmp_path):
 
 def test_config_hash_is_portable_and_sensitive(tmp_path, cfg):
     assert config_hash(cfg) == config_hash(load_config())
-    changed = cfg.model_copy(update={"robot": cfg.robot.model_copy(update={"mesh_dir": tmp_path})})
+    changed = cfg.override("robot.mesh_dir", tmp_path)
     assert config_hash(changed) != config_hash(cfg)
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"mode": "bogus"}, r"QPConfig override: field 'mode': Input should be 'weighted' or 'hierarchical'"),
+    ({"damping": -1.0}, r"field 'damping': Input should be greater than or equal to 0"),
+    ({"dampng": 1.0}, r"unknown field 'dampng'"),
+    ({"max_iterations": "3"}, r"field 'max_iterations'"),  # strict: no string-to-int coercion
+])
+def test_bad_override_is_refused_naming_the_field(cfg, fields, message):
+    with pytest.raises(ConfigError, match=message):
+        cfg.qp.replace(**fields)
+
+
+def test_dotted_override_revalidates_the_whole_section(cfg):
+    changed = cfg.override("planner.mpc.horizon", 30)
+    assert changed.planner.mpc.horizon == 30 and cfg.planner.mpc.horizon != 30  # the original is untouched
+    assert changed.planner.mpc.solver == cfg.planner.mpc.solver
+    with pytest.raises(ConfigError, match=r"replan_every .* must not exceed the horizon"):  # a cross-field rule
+        cfg.override("planner.mpc.replan_every", cfg.planner.mpc.horizon + 1)
+    with pytest.raises(ConfigError, match=r"unknown section 'plannr'"):
+        cfg.override("plannr.kind", "mpc")
+
+
+def test_load_config_imports_no_numerical_library():
+    code = ("import sys; from r1opt.config import load_config; load_config(); "
+            "print(' '.join(m for m in ('pinocchio', 'numba', 'scipy', 'mujoco', 'torch', 'casadi', 'proxsuite') "
+            "if m in sys.modules))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                            cwd=Path(__file__).resolve().parents[1]).stdout.split()
+    assert loaded == []

@@ -146,7 +146,7 @@ def test_units_are_detected_and_canonical_lengths_make_them_agree(tmp_path):
 
 def test_without_canonical_shape_the_measured_lengths_are_kept():
     path = _cmu("02_01.bvh")
-    measured = load_bvh(path, CFG.model_copy(update={"canonical_shape": False}))
+    measured = load_bvh(path, CFG.replace(canonical_shape=False))
     canonical = load_bvh(path, CFG)
     knee, hip = measured.index("left_knee"), measured.index("left_hip")
     thigh = lambda m: np.linalg.norm(m.positions[0, knee] - m.positions[0, hip])

@@ -107,7 +107,7 @@ def _walk(seconds: float = 6.0, seed: int = 0):
 
 
 def _scaler_with(cfg, geometry, body_velocity_limit, **toppra):
-    planner = cfg.planner.model_copy(update={"toppra": cfg.planner.toppra.model_copy(update=toppra)})
+    planner = cfg.planner.replace(toppra=cfg.planner.toppra.replace(**toppra))
     return TimeScaler(planner, geometry, body_velocity_limit)
 
 

@@ -87,8 +87,7 @@ def test_planner_tracks_synthetic_clips(planners, clip, kind):
 
 
 def _with_mpc(cfg, **changes):
-    mpc = cfg.planner.mpc.model_copy(update=changes)
-    return cfg.planner.model_copy(update={"mpc": mpc})
+    return cfg.planner.replace(mpc=cfg.planner.mpc.replace(**changes))
 
 
 @pytest.mark.parametrize("kind, replan_every", [("reactive", 1), ("mpc:proxqp", 1), ("mpc:osqp", 1), ("mpc:daqp", 1),

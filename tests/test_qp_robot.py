@@ -40,7 +40,7 @@ def _targets_at(robot, q, links) -> list[FrameTask]:
 
 def _config(cfg, **changes):
     precise = {"damping": 1e-6, "dt": 1.0, "max_iterations": 60, "convergence_tolerance": 1e-10}
-    return cfg.qp.model_copy(update=precise | changes)
+    return cfg.qp.replace(**precise | changes)
 
 
 @settings(max_examples=15, deadline=None)

@@ -30,7 +30,7 @@ def _stack(rng: np.random.Generator, tasks_per_level: tuple[int, ...], zero_weig
 
 def _solver(cfg, **changes) -> StepSolver:
     """A step solver that always calls its backend (the box active-set shortcut off) unless told otherwise."""
-    config = cfg.qp.model_copy(update={"box_active_set_changes": 0} | changes)
+    config = cfg.qp.replace(**{"box_active_set_changes": 0} | changes)
     return StepSolver(config, make_backend(config))
 
 
@@ -223,7 +223,7 @@ def test_warm_started_workspace_gives_the_same_answer_as_a_fresh_one(cfg):
 
 def test_unknown_backend_lists_the_valid_ones(cfg):
     with pytest.raises(ValueError, match="unknown backend 'gurobi'.*proxsuite.*daqp.*quadprog.*osqp"):
-        make_backend(cfg.qp.model_copy(update={"backend": "gurobi"}))
+        make_backend(cfg.qp.replace(backend="gurobi"))
 
 
 class _FailingBackend:
@@ -238,7 +238,7 @@ def test_failed_qp_falls_back_to_clipped_damped_least_squares(cfg, mode):
     rng = np.random.default_rng(2)
     stack = _stack(rng, (1, 2))
     lower, upper = _box(rng, 0.05)
-    config = cfg.qp.model_copy(update={"mode": mode, "box_active_set_changes": 0})  # every QP goes to the backend
+    config = cfg.qp.replace(mode=mode, box_active_set_changes=0)  # every QP goes to the backend
     step = StepSolver(config, _FailingBackend()).solve(stack, lower, upper, None)
     assert step.fallbacks == len(step.statuses) >= 1
     assert np.all(step.dq >= lower) and np.all(step.dq <= upper)

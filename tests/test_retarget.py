@@ -62,7 +62,7 @@ def test_targets_follow_the_shoulder_rooted_chain(cfg, demo):
 
 
 def test_uniform_variant_scales_every_target_from_the_pelvis(cfg, demo):
-    uniform = cfg.retarget.model_copy(update={"arm_scaling": "uniform"})
+    uniform = cfg.retarget.replace(arm_scaling="uniform")
     targets = build_targets(demo, uniform)
     pelvis = demo.positions[:, demo.index("pelvis")]
     wrist = demo.positions[:, demo.index("left_wrist")]
@@ -148,15 +148,14 @@ def test_limits_hold_and_yaw_stays_in_the_base(cfg, demo, demo_result):
 def test_yaw_band_inside_the_ik_leaves_little_to_correct(cfg, demo, demo_result):
     """With ``yaw.in_ik`` the band bounds torso_joint4 in the QP, so the base turns inside the IK (the arms
     follow) instead of after it: the post-IK correction only mops up the limit gain's last 5 %."""
-    after_only = cfg.retarget.model_copy(update={"yaw": cfg.retarget.yaw.model_copy(update={"in_ik": False})})
-    post = Retargeter(cfg.model_copy(update={"retarget": after_only})).run(demo)
+    post = Retargeter(cfg.override("retarget.yaw.in_ik", False)).run(demo)
     corrected, corrected_post = np.abs(demo_result.yaw_corrections), np.abs(post.yaw_corrections)
     assert corrected_post.max() > 0.05  # the demo's chest turns more than the band allows
     assert corrected.sum() < 0.2 * corrected_post.sum()
 
 
 def test_frame_velocity_limit_bounds_joint_speed(cfg, demo):
-    limited = cfg.model_copy(update={"retarget": cfg.retarget.model_copy(update={"frame_velocity_limit": True})})
+    limited = cfg.override("retarget.frame_velocity_limit", True)
     short = HumanMotion(demo.fps, demo.joint_names, demo.positions[150:260], demo.rotations[150:260])
     result = Retargeter(limited).run(short)
     vmax = Retargeter(limited).robot.velocity_limits()[3:]
@@ -172,7 +171,7 @@ def test_output_ema_is_a_causal_first_order_filter():
 
 
 def test_output_ema_smooths_and_reports_the_saved_errors(cfg, demo):
-    smoothed = cfg.model_copy(update={"retarget": cfg.retarget.model_copy(update={"output_ema": 0.5})})
+    smoothed = cfg.override("retarget.output_ema", 0.5)
     short = HumanMotion(demo.fps, demo.joint_names, demo.positions[:60], demo.rotations[:60])
     raw, ema = Retargeter(cfg).run(short), Retargeter(smoothed).run(short)
     np.testing.assert_allclose(ema.joint_pos[0], raw.joint_pos[0])

@@ -154,7 +154,7 @@ def test_episode_times_out_at_the_last_reference_frame(moving, cfg, full_robot):
 def test_leaving_the_reference_base_terminates(moving, cfg, full_robot):
     env = TrackingEnv(moving, cfg, 1, robot=full_robot)
     env.reset(frame=0)
-    env.data[0].qpos[env.sensors.base_qpos] += cfg.track.max_base_error + 0.1  # a base far from its reference
+    env.data[0].qpos[env.sensors.base_qpos] += cfg.feasibility.rollout.max_base_error + 0.1  # a base far from its reference
     assert env.step(np.zeros((1, NUM_ACTIONS))).terminated[0]
 
 

@@ -4,15 +4,15 @@
 ``python -m r1opt.batch INPUT_DIR -o OUT_DIR [--workers N] [--backend local|ray] [--manifest SET.toml]``.
 """
 
-from r1opt.batch.clips import Clip, ClipOutputs, discover_clips
-from r1opt.batch.manifest import MotionEntry, MotionSet, load_motion_set, resolve_entry
-from r1opt.batch.pipeline import run_batch
-from r1opt.batch.runner import run_jobs
-from r1opt.batch.summary import SummaryRow, row_cells, summarize, to_csv, to_markdown, write_outputs
-from r1opt.batch.worker import ClipJob, ClipRecord, process_clip
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "Clip", "ClipOutputs", "discover_clips", "MotionEntry", "MotionSet", "load_motion_set", "resolve_entry",
-    "run_jobs", "SummaryRow", "row_cells", "summarize", "to_csv", "to_markdown", "write_outputs", "ClipJob", "ClipRecord",
-    "process_clip", "run_batch",
-]
+_EXPORTS = {
+    "clips": ["Clip", "ClipOutputs", "discover_clips"],
+    "manifest": ["MotionEntry", "MotionSet", "load_motion_set", "resolve_entry"],
+    "pipeline": ["run_batch"],
+    "runner": ["run_jobs"],
+    "summary": ["SummaryRow", "row_cells", "summarize", "to_csv", "to_markdown", "write_outputs"],
+    "worker": ["ClipJob", "ClipRecord", "process_clip"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

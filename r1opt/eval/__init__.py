@@ -1,5 +1,9 @@
 """Retargeting metrics (paper §10.2), their tables and plots."""
 
-from r1opt.eval.metrics import METRICS, LinkTrajectories, MetricSummary, link_trajectories, macro_average, motion_metrics
+from r1opt._lazy import lazy_exports
 
-__all__ = ["METRICS", "LinkTrajectories", "MetricSummary", "link_trajectories", "macro_average", "motion_metrics"]
+_EXPORTS = {
+    "metrics": ["METRICS", "LinkTrajectories", "MetricSummary", "link_trajectories", "macro_average", "motion_metrics"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

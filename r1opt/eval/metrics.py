@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.config import EvalConfig
+from r1opt.eval.config import EvalConfig
 from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.io.raw import RawMotion
 from r1opt.kinematics.robot import RobotModel

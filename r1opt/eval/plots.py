@@ -27,7 +27,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from r1opt.config import EvalConfig  # noqa: E402
+from r1opt.eval.config import EvalConfig  # noqa: E402
 from r1opt.eval.metrics import METRICS, LinkTrajectories, rotation_error_deg  # noqa: E402
 from r1opt.io.atomic import atomic_write_bytes  # noqa: E402
 

@@ -6,17 +6,18 @@ rollout and returns the :class:`~r1opt.io.FeasibilityReport`; each layer is usab
 :class:`RolloutLayer` on the reference) and returns a :class:`LayerResult`.
 """
 
-from r1opt.feasibility.chain import FeasibilityFilter, with_rollout
-from r1opt.feasibility.collision import CollisionLayer
-from r1opt.feasibility.com import ComLayer
-from r1opt.feasibility.mujoco_state import MujocoStates
-from r1opt.feasibility.result import LayerResult
-from r1opt.feasibility.rollout import RolloutLayer
-from r1opt.feasibility.support import scale_polygon, signed_distance
-from r1opt.feasibility.trajectory import RobotTrajectory
-from r1opt.feasibility.zmp import ZmpLayer, zero_moment_point
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "FeasibilityFilter", "with_rollout", "CollisionLayer", "ComLayer", "MujocoStates", "LayerResult", "RolloutLayer",
-    "scale_polygon", "signed_distance", "RobotTrajectory", "ZmpLayer", "zero_moment_point",
-]
+_EXPORTS = {
+    "chain": ["FeasibilityFilter", "with_rollout"],
+    "collision": ["CollisionLayer"],
+    "com": ["ComLayer"],
+    "mujoco_state": ["MujocoStates"],
+    "result": ["LayerResult"],
+    "rollout": ["RolloutLayer"],
+    "support": ["scale_polygon", "signed_distance"],
+    "trajectory": ["RobotTrajectory"],
+    "zmp": ["ZmpLayer", "zero_moment_point"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

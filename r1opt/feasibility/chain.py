@@ -27,7 +27,7 @@ def with_rollout(config: Config) -> Config:
     layers = config.feasibility.layers
     if "rollout" in layers:
         return config
-    return config.model_copy(update={"feasibility": config.feasibility.model_copy(update={"layers": [*layers, "rollout"]})})
+    return config.override("feasibility.layers", [*layers, "rollout"])
 
 
 class FeasibilityFilter:

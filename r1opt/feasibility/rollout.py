@@ -18,7 +18,7 @@ import copy
 import mujoco
 import numpy as np
 
-from r1opt.config import RolloutConfig
+from r1opt.feasibility.config import RolloutConfig
 from r1opt.feasibility.collision import RobotContacts
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.feasibility.result import LayerResult

@@ -5,17 +5,17 @@ SMPL-X or SMPL-H stage-II ``.npz`` (with the user's body model) or our own human
 resamples to ``[human] target_fps`` and applies planar centering.
 """
 
-from r1opt.human.bvh import load_bvh
-from r1opt.human.demo import make_demo_motion
-from r1opt.human.errors import HumanInputError
-from r1opt.human.human_file import HUMAN_VERSION, load_human, save_human
-from r1opt.human.load import load_motion
-from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
-from r1opt.human.preprocess import center_planar, resample
-from r1opt.human.smplx import BODY_MODEL_ENV, load_amass, load_body_model
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "HumanMotion", "SMPLX_BODY_JOINTS", "HumanInputError", "load_motion", "make_demo_motion", "save_human",
-    "load_human", "HUMAN_VERSION", "resample", "center_planar", "load_bvh", "load_amass", "load_body_model",
-    "BODY_MODEL_ENV",
-]
+_EXPORTS = {
+    "bvh": ["load_bvh"],
+    "demo": ["make_demo_motion"],
+    "errors": ["HumanInputError"],
+    "human_file": ["HUMAN_VERSION", "load_human", "save_human"],
+    "load": ["load_motion"],
+    "motion": ["SMPLX_BODY_JOINTS", "HumanMotion"],
+    "preprocess": ["center_planar", "resample"],
+    "smplx": ["BODY_MODEL_ENV", "load_amass", "load_body_model"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -33,7 +33,7 @@ import numpy as np
 
 from scipy.spatial.transform import Rotation
 
-from r1opt.config import HumanConfig
+from r1opt.human.config import HumanConfig
 from r1opt.human.bvh_parser import BvhClip, read_bvh
 from r1opt.human.errors import HumanInputError, require
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion

@@ -18,7 +18,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from r1opt.config import HumanConfig, load_config
+from r1opt.config import load_config
+from r1opt.human.config import HumanConfig
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.preprocess import center_planar
 from r1opt.human.skeleton import SMPLX_BODY_PARENTS, chain_fk, matrices_to_wxyz

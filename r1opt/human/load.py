@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from r1opt.config import Config, HumanConfig
+from r1opt.config import Config
+from r1opt.human.config import HumanConfig
 from r1opt.human.bvh import load_bvh
 from r1opt.human.errors import HumanInputError
 from r1opt.human.human_file import load_human

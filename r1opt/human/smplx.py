@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.config import HumanConfig
+from r1opt.human.config import HumanConfig
 from r1opt.human.errors import HumanInputError, require, require_frame_rate
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.npz import read_npz

@@ -1,13 +1,12 @@
 """Pinocchio kinematics of the R1 Pro and the joint orders every stage uses."""
 
-from r1opt.kinematics.joints import (
-    ACTIVE_JOINTS, BASE_COORDS, BASE_DECODE_ACTION, BODY_JOINTS, GRIPPER_JOINTS, IK_COORDS,
-    LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, ROLL_JOINTS, STEER_JOINTS, TORSO_JOINTS, WHEEL_JOINTS, WHEEL_LINKS,
-)
-from r1opt.kinematics.robot import RobotModel
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "ACTIVE_JOINTS", "BASE_COORDS", "BASE_DECODE_ACTION", "BODY_JOINTS", "GRIPPER_JOINTS", "IK_COORDS",
-    "LEFT_ARM_JOINTS", "RIGHT_ARM_JOINTS", "ROLL_JOINTS", "STEER_JOINTS", "TORSO_JOINTS", "WHEEL_JOINTS",
-    "WHEEL_LINKS", "RobotModel",
-]
+_EXPORTS = {
+    "joints": ["ACTIVE_JOINTS", "BASE_COORDS", "BASE_DECODE_ACTION", "BODY_JOINTS", "GRIPPER_JOINTS", "IK_COORDS",
+        "LEFT_ARM_JOINTS", "RIGHT_ARM_JOINTS", "ROLL_JOINTS", "STEER_JOINTS", "TORSO_JOINTS", "WHEEL_JOINTS",
+        "WHEEL_LINKS"],
+    "robot": ["RobotModel"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -6,18 +6,17 @@ clips); the pieces are usable alone: :class:`ReactivePlanner` / :class:`MpcPlann
 full model).
 """
 
-from r1opt.planner.base_plan import BasePlan, TwistLimits
-from r1opt.planner.bodies import BodyKinematics, BodyStates, full_model_state
-from r1opt.planner.decoder import DecoderState, WheelCommands, WheelDecoder, WheelGeometry
-from r1opt.planner.mpc import MpcPlanner
-from r1opt.planner.pipeline import ReferencePlanner, make_planner, plan_reference
-from r1opt.planner.reactive import ReactivePlanner
-from r1opt.planner.timescale import TimeScaler, TimeScaling
-from r1opt.planner.twist import integrate_twist, pose_error, reference_twist, unwrap_pose, wrap_angle
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "BasePlan", "TwistLimits", "BodyKinematics", "BodyStates", "full_model_state", "DecoderState", "WheelCommands",
-    "WheelDecoder", "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner",
-    "ReactivePlanner", "TimeScaler", "TimeScaling",
-    "integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle",
-]
+_EXPORTS = {
+    "base_plan": ["BasePlan", "TwistLimits"],
+    "bodies": ["BodyKinematics", "BodyStates", "full_model_state"],
+    "decoder": ["DecoderState", "WheelCommands", "WheelDecoder", "WheelGeometry"],
+    "mpc": ["MpcPlanner"],
+    "pipeline": ["ReferencePlanner", "make_planner", "plan_reference"],
+    "reactive": ["ReactivePlanner"],
+    "timescale": ["TimeScaler", "TimeScaling"],
+    "twist": ["integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

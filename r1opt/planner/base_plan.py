@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.config import PlannerConfig
+from r1opt.planner.config import PlannerConfig
 from r1opt.planner.twist import pose_error
 
 

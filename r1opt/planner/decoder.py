@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.config import DecoderConfig
+from r1opt.planner.config import DecoderConfig
 from r1opt.kinematics import STEER_JOINTS, RobotModel
 
 @dataclass(frozen=True)

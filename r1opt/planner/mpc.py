@@ -34,7 +34,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from r1opt.config import MpcConfig, PlannerConfig
+from r1opt.planner.config import MpcConfig, PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
 from r1opt.planner.twist import euler_step, integrate_twist
 

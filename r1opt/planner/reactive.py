@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from r1opt.config import PlannerConfig
+from r1opt.planner.config import PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
 from r1opt.planner.twist import euler_step
 

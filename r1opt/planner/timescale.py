@@ -42,7 +42,7 @@ from toppra.constraint import (
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 from scipy.signal import butter, sosfiltfilt
 
-from r1opt.config import PlannerConfig
+from r1opt.planner.config import PlannerConfig
 from r1opt.kinematics import BODY_JOINTS
 from r1opt.planner.decoder import WheelGeometry
 

@@ -36,18 +36,16 @@ arithmetic (task rows, normal equations, box active set, task norms) runs in com
 (:mod:`r1opt.qp.kernels`, numba).
 """
 
-from r1opt.qp.backends import (
-    BACKENDS, QPSOLVERS_BACKENDS, ProxsuiteBackend, QPBackend, QPSolution, QpsolversBackend, make_backend,
-)
-from r1opt.qp.limits import ConfigurationLimit, Limit, VelocityLimit, default_limits, step_bounds
-from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
-from r1opt.qp.solve import IKResult, IKSolver, coordinate_mask, solve_ik
-from r1opt.qp.step import Step, StepSolver, damped_least_squares
-from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "BACKENDS", "QPSOLVERS_BACKENDS", "TASK_ROWS",
-    "ConfigurationLimit", "FrameTask", "FrameTaskBatch", "PostureTask", "IKResult", "IKSolver", "Limit", "ProxsuiteBackend", "QPBackend", "QPProblem",
-    "QPSolution", "QpsolversBackend", "Step", "StepSolver", "TaskRows", "TaskStack", "VelocityLimit",
-    "coordinate_mask", "damped_least_squares", "default_limits", "make_backend", "solve_ik", "step_bounds",
-]
+_EXPORTS = {
+    "backends": ["BACKENDS", "QPSOLVERS_BACKENDS", "ProxsuiteBackend", "QPBackend", "QPSolution", "QpsolversBackend",
+        "make_backend"],
+    "limits": ["ConfigurationLimit", "Limit", "VelocityLimit", "default_limits", "step_bounds"],
+    "problem": ["QPProblem", "TaskRows", "TaskStack"],
+    "solve": ["IKResult", "IKSolver", "coordinate_mask", "solve_ik"],
+    "step": ["Step", "StepSolver", "damped_least_squares"],
+    "tasks": ["TASK_ROWS", "FrameTask", "FrameTaskBatch", "PostureTask"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

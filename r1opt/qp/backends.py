@@ -18,7 +18,7 @@ import qpsolvers
 import scipy.sparse as sp
 from proxsuite import proxqp
 
-from r1opt.config import QPConfig
+from r1opt.qp.config import QPConfig
 from r1opt.qp.problem import QPProblem
 
 PROXSUITE = "proxsuite"

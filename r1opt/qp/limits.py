@@ -10,7 +10,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from r1opt.config import QPConfig
+from r1opt.qp.config import QPConfig
 from r1opt.kinematics import RobotModel
 
 

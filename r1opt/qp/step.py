@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import qr
 
-from r1opt.config import QPConfig
+from r1opt.qp.config import QPConfig
 from r1opt.qp import kernels
 from r1opt.qp.backends import QPBackend, QPSolution
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack

@@ -1,11 +1,12 @@
 """Morphology-aware retargeting (paper §6–§7, Algorithm 1) on the hierarchical QP layer."""
 
-from r1opt.retarget.pipeline import retarget_motion, to_raw
-from r1opt.retarget.retargeter import FrameVelocityLimit, RetargetResult, Retargeter
-from r1opt.retarget.squat import SquatGate, blend_torso
-from r1opt.retarget.targets import TargetSequence, build_targets
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "FrameVelocityLimit", "RetargetResult", "Retargeter", "SquatGate", "TargetSequence", "blend_torso",
-    "build_targets", "retarget_motion", "to_raw",
-]
+_EXPORTS = {
+    "pipeline": ["retarget_motion", "to_raw"],
+    "retargeter": ["FrameVelocityLimit", "RetargetResult", "Retargeter"],
+    "squat": ["SquatGate", "blend_torso"],
+    "targets": ["TargetSequence", "build_targets"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

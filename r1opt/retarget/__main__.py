@@ -46,11 +46,12 @@ def effective_config(args: argparse.Namespace) -> Config:
     cfg = load_config(args.config)
     if args.solver is not None and args.solver not in BACKENDS:
         raise ConfigError(f"--solver: unknown QP backend {args.solver!r}; valid: {', '.join(BACKENDS)}")
-    qp = {k: v for k, v in (("backend", args.solver), ("mode", args.mode)) if v is not None}
-    retarget = {"arm_scaling": args.arm_scaling} if args.arm_scaling else {}
-    human = {"canonical_shape": False} if args.no_canonical_shape else {}
-    return cfg.model_copy(update={"qp": cfg.qp.model_copy(update=qp), "retarget": cfg.retarget.model_copy(update=retarget),
-                                  "human": cfg.human.model_copy(update=human)})
+    overrides = {"qp.backend": args.solver, "qp.mode": args.mode, "retarget.arm_scaling": args.arm_scaling,
+                 "human.canonical_shape": False if args.no_canonical_shape else None}
+    for field, value in overrides.items():
+        if value is not None:
+            cfg = cfg.override(field, value)
+    return cfg
 
 
 def summary_line(raw: RawMotion, path: Path) -> str:

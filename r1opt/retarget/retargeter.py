@@ -32,7 +32,8 @@ import numpy as np
 from scipy.signal import lfilter
 from tqdm import tqdm
 
-from r1opt.config import Config, QPConfig
+from r1opt.config import Config
+from r1opt.qp.config import QPConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, RobotModel
 from r1opt.qp import TASK_ROWS, ConfigurationLimit, FrameTask, FrameTaskBatch, IKSolver, PostureTask, coordinate_mask
@@ -241,7 +242,7 @@ class Retargeter:
         targets = build_targets(motion, cfg.retarget)
         gate = SquatGate.from_motion(motion, cfg.retarget.squat)
         chest_yaw = chest_relative_yaw(motion)
-        upright = pelvis_tilt(motion) <= cfg.retarget.yaw.max_pelvis_tilt
+        upright = pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt
         start = timer.add("targets_and_gate", start)
         rate_limit = FrameVelocityLimit(robot, 1.0 / motion.fps)
         position_limit = ConfigurationLimit(robot, self.qp.limit_gain)

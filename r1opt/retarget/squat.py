@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import lfilter
 
-from r1opt.config import SquatConfig
+from r1opt.retarget.config import SquatConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import wxyz_to_matrices
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.config import RetargetConfig, TaskConfig
+from r1opt.retarget.config import RetargetConfig, TaskConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import matrices_to_wxyz, wxyz_to_matrices
 

@@ -6,9 +6,12 @@
 Importing :mod:`r1opt.track.vecenv` or :mod:`r1opt.track.train` needs the ``track`` extra (torch, rsl-rl).
 """
 
-from r1opt.track.action import BaseDecode, DirectionalScaling
-from r1opt.track.env import NUM_ACTIONS, OBS_SIZE, TrackingEnv
-from r1opt.track.rewards import ContactCurriculum, RewardTerms, TrackingReward
+from r1opt._lazy import lazy_exports
 
-__all__ = ["BaseDecode", "DirectionalScaling", "NUM_ACTIONS", "OBS_SIZE", "TrackingEnv", "ContactCurriculum",
-           "RewardTerms", "TrackingReward"]
+_EXPORTS = {
+    "action": ["BaseDecode", "DirectionalScaling"],
+    "env": ["NUM_ACTIONS", "OBS_SIZE", "TrackingEnv"],
+    "rewards": ["ContactCurriculum", "RewardTerms", "TrackingReward"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -11,7 +11,8 @@ One ``MjModel``, one ``MjData`` per environment, stepped in a Python loop (CPU).
   body joint velocities, their reference (18 each); steering angles and rolling rates (3 each); the base-frame
   pose error to the reference ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]``; the base-frame twist; gravity in the
   base frame; the previous (clipped) action (21).
-* **termination**: base tilt above ``max_tilt_deg``, base xy error above ``max_base_error`` or a non-finite state;
+* **termination**: a fall as the rollout layer defines it (``[feasibility.rollout]``: base tilt above
+  ``max_tilt_deg``, base xy error above ``max_base_error``) or a non-finite state;
   **time-out**: the reference's last frame or ``episode_seconds``. A finished environment is reset at once.
 """
 
@@ -88,7 +89,8 @@ class TrackingEnv:
         self.substeps = track.substeps
         self.frames_per_step = reference.fps / track.policy_hz
         self.max_steps = max(1, round(track.episode_seconds * track.policy_hz))
-        self.max_tilt = np.radians(track.max_tilt_deg)
+        self.fall = config.feasibility.rollout  # termination bounds: a fall as the rollout layer defines it
+        self.max_tilt = np.radians(self.fall.max_tilt_deg)
         self.contact_weight = 0.0  # w_c(k), set by the trainer's curriculum
         self.rng = np.random.default_rng(seed)
         self.episodes: list[_Episode] = [None] * num_envs  # type: ignore[list-item]
@@ -180,7 +182,7 @@ class TrackingEnv:
             position_error, yaw[i], joints, base = self.errors(i)
             position[i], yaw[i], rmse[i] = np.linalg.norm(position_error), abs(yaw[i]), np.sqrt(np.mean(joints**2))
             finite = bool(np.isfinite(self.data[i].qpos).all())
-            terminated[i] = not finite or base.tilt > self.max_tilt or position[i] > self.config.track.max_base_error
+            terminated[i] = not finite or base.tilt > self.max_tilt or position[i] > self.fall.max_base_error
             if finite:
                 r = self._reward(i, position_error, yaw[i], joints)
                 reward[i], terms[i] = r.total, (r.base, r.joint, r.focus, r.contact)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.config import TrackRewardConfig
+from r1opt.track.config import TrackRewardConfig
 from r1opt.kinematics import BODY_JOINTS
 
 

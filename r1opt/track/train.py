@@ -20,7 +20,8 @@ import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
-from r1opt.config import Config, PPOConfig, config_hash
+from r1opt.config import Config, config_hash
+from r1opt.track.config import PPOConfig
 from r1opt.io import Reference, atomic_write_bytes, code_version
 from r1opt.track.env import TrackingEnv
 from r1opt.track.rewards import ContactCurriculum

@@ -12,7 +12,7 @@ import mujoco
 import mujoco.viewer
 import numpy as np
 
-from r1opt.config import ViewConfig
+from r1opt.view.config import ViewConfig
 from r1opt.view.clip import ViewClip
 from r1opt.view.overlay import HumanSkeleton, TargetTriads
 from r1opt.view.scene import draw_overlay

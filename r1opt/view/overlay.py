@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.config import RetargetConfig
+from r1opt.retarget.config import RetargetConfig
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.skeleton import SMPLX_BODY_PARENTS, wxyz_to_matrices
 from r1opt.io.raw import RawTargets

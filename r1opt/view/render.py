@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from r1opt.config import ViewConfig
+from r1opt.view.config import ViewConfig
 from r1opt.view.clip import ViewClip
 from r1opt.view.overlay import HumanSkeleton, TargetTriads
 from r1opt.view.scene import draw_overlay

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
-from r1opt.config import ViewConfig
+from r1opt.view.config import ViewConfig
 from r1opt.view.overlay import HumanSkeleton, TargetTriads
 
 _IDENTITY = np.eye(3).ravel()

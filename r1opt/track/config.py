@@ -1,0 +1,81 @@
+"""The ``[track]`` sections: tracking environment, reward and PPO (paper §12)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, field_validator
+
+from r1opt.section import Positive3, Section
+
+
+class TrackRewardConfig(Section):
+    """``[track.reward]``: the tracking reward of paper §12,
+    ``r = w_b r_base + w_j r_joint + w_f r_focus + w_c(k) r_contact``.
+
+    The exponential terms use ``λ = 1/σ²``: ``r_base = exp(−‖p − p_ref‖²/σ_p² − e_ψ²/σ_ψ²)``, ``r_joint`` and
+    ``r_focus`` average ``exp(−(q_j − q_ref,j)²/σ_q²)`` over the body joints and over ``focus_joints``.
+    """
+
+    base_weight: float = Field(ge=0.0)  # w_b
+    joint_weight: float = Field(ge=0.0)  # w_j
+    focus_weight: float = Field(ge=0.0)  # w_f
+    contact_weight: float = Field(ge=0.0)  # w_c in the curriculum's second stage
+    contact_switch: float = Field(ge=0.0, le=1.0)  # fraction of the iterations after which w_c(k) = contact_weight
+    base_position_sigma: float = Field(gt=0.0)  # σ_p (m)
+    yaw_sigma: float = Field(gt=0.0)  # σ_ψ (rad)
+    joint_sigma: float = Field(gt=0.0)  # σ_q (rad), every body joint
+    contact_force_min: float = Field(gt=0.0)  # f_min (N): a wheel pressing less counts as off the floor
+    focus_joints: list[str] = Field(min_length=1)  # J_focus, body joint names
+    dt_scaled: bool  # the step's reward is r · Δt_policy (Isaac Lab's reward manager), else r as written
+
+    @field_validator("focus_joints")
+    @classmethod
+    def _body_joints(cls, value: list[str]) -> list[str]:
+        from r1opt.kinematics.joints import BODY_JOINTS
+
+        unknown = sorted(set(value) - set(BODY_JOINTS))
+        if unknown or len(set(value)) != len(value):
+            raise ValueError(f"expected distinct body joints of {BODY_JOINTS}; unknown {unknown}")
+        return value
+
+
+class PPOConfig(Section):
+    """``[track.ppo]``: rsl-rl PPO and actor-critic (paper Table training), passed to ``OnPolicyRunner``."""
+
+    iterations: int = Field(ge=1)  # K: default training iterations (``--iterations``)
+    steps_per_env: int = Field(ge=1)  # rollout length per iteration
+    init_noise_std: float = Field(gt=0.0)  # initial action std of the 18 body dimensions
+    base_init_noise_std: float = Field(gt=0.0)  # ... and of the 3 base dimensions (Table training: base noise std)
+    learning_rate: float = Field(gt=0.0)
+    entropy_coef: float = Field(ge=0.0)
+    discount: float = Field(gt=0.0, le=1.0)  # γ of the return (not the joint-limit scale)
+    gae_lambda: float = Field(ge=0.0, le=1.0)
+    clip_param: float = Field(gt=0.0)
+    value_loss_coef: float = Field(ge=0.0)
+    num_learning_epochs: int = Field(ge=1)
+    num_mini_batches: int = Field(ge=1)
+    max_grad_norm: float = Field(gt=0.0)
+    schedule: Literal["adaptive", "fixed"]  # learning rate: adapted to keep the KL near desired_kl, or fixed
+    desired_kl: float = Field(gt=0.0)  # adaptive schedule target
+    obs_normalization: bool  # running mean/std normalisation of the observations (actor and critic)
+    hidden_dims: list[int] = Field(min_length=1)  # actor and critic MLP widths
+    save_interval: int = Field(ge=1)  # iterations between checkpoints
+
+
+class TrackConfig(Section):
+    """``[track]``: the MuJoCo tracking environment and BaseDecode action (paper §9.3, §12).
+
+    An episode terminates on a fall as the rollout layer defines one: ``[feasibility.rollout] max_tilt_deg``
+    and ``max_base_error``.
+    """
+
+    policy_hz: float = Field(gt=0.0)  # action rate; the reference is read at the nearest frame of each step's time
+    substeps: int = Field(ge=1)  # physics steps per action: the MuJoCo timestep is 1 / (policy_hz · substeps)
+    num_envs: int = Field(ge=1)  # default environment count (``--envs``)
+    episode_seconds: float = Field(gt=0.0)  # time-out; an episode also ends at the reference's last frame
+    action_clip: float = Field(gt=0.0)  # ā = clip(a, ±action_clip)
+    joint_limit_scale: float = Field(gt=0.0, le=1.0)  # γ of the directional joint-limit scaling
+    base_offset_max: Positive3  # virtual base target offset (m, m, rad) at ā = ±1, in the reference base frame
+    reward: TrackRewardConfig
+    ppo: PPOConfig

@@ -17,7 +17,7 @@ from r1opt.io import ContractError, RawMotion, Reference, load_report, save_refe
 from r1opt.kinematics import BODY_JOINTS
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.planner import plan_reference
-from r1opt.planner.twist import world_to_base
+from r1opt.kinematics.planar import world_to_base
 
 FPS = 30.0
 #: torso folded forward (joint 1) and leaning (joint 2): COM ≈ 6 cm in front of the wheel triangle, nothing touches

@@ -13,11 +13,11 @@ from r1opt.planner.mpc import MpcPlanner
 from r1opt.planner.pipeline import ReferencePlanner, make_planner, plan_reference
 from r1opt.planner.reactive import ReactivePlanner
 from r1opt.planner.timescale import TimeScaler, TimeScaling
-from r1opt.planner.twist import integrate_twist, pose_error, reference_twist, unwrap_pose, wrap_angle
+from r1opt.planner.twist import integrate_twist, reference_twist, unwrap_pose
 
 __all__ = [
     "BasePlan", "TwistLimits", "BodyKinematics", "BodyStates", "full_model_state", "DecoderState", "WheelCommands",
     "WheelDecoder", "WheelGeometry", "MpcPlanner", "make_planner", "plan_reference", "ReferencePlanner",
     "ReactivePlanner", "TimeScaler", "TimeScaling",
-    "integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle",
+    "integrate_twist", "reference_twist", "unwrap_pose",
 ]

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from r1opt.config import PlannerConfig
-from r1opt.planner.twist import pose_error
+from r1opt.kinematics.planar import pose_error
 
 
 @dataclass(frozen=True)

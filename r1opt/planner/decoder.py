@@ -32,6 +32,7 @@ import numpy as np
 
 from r1opt.config import DecoderConfig
 from r1opt.kinematics import STEER_JOINTS, RobotModel
+from r1opt.kinematics.planar import clamp, rate_limit, saturate
 
 @dataclass(frozen=True)
 class WheelGeometry:
@@ -121,7 +122,8 @@ class WheelCommands:
 
 def rate_limited(target: np.ndarray, start: np.ndarray, step: np.ndarray, lower: np.ndarray,
                  upper: np.ndarray) -> np.ndarray:
-    """(T, n) follower of (T, n) targets: ``y_t = clip(y_{t−1} + clip(u_t − y_{t−1}, ±Δ), lo, hi)``, ``y_{−1} = start``.
+    """(T, n) follower of (T, n) targets: ``y_t = clip(RateLimit(u_t; y_{t−1}, Δ), lo, hi)``, ``y_{−1} = start``
+    (:func:`~r1opt.kinematics.planar.rate_limit`).
 
     A sequential recurrence, run per column on Python floats (an order of magnitude cheaper per step
     than on small numpy arrays).
@@ -131,7 +133,7 @@ def rate_limited(target: np.ndarray, start: np.ndarray, step: np.ndarray, lower:
         y, d, lo, hi = float(start[i]), float(step[i]), float(lower[i]), float(upper[i])
         column = []
         for u in target[:, i].tolist():
-            y = min(max(y + min(max(u - y, -d), d), lo), hi)
+            y = clamp(rate_limit(y, u, d), lo, hi)
             column.append(y)
         out[:, i] = column
     return out
@@ -190,7 +192,7 @@ class WheelDecoder:
         first frame's contact velocity along it, hysteresis at rest."""
         start = self._initial_target(velocity, speed)
         rate_max = self.config.wheel_rate_max
-        rolling = np.clip(self._rolling_rate(velocity[0], start), -rate_max, rate_max)
+        rolling = saturate(self._rolling_rate(velocity[0], start), rate_max)
         return DecoderState(start, start, rolling, np.zeros(3, dtype=bool))
 
     def decode(self, twist: np.ndarray, state: DecoderState | None = None) -> WheelCommands:

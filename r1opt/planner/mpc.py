@@ -7,7 +7,9 @@ the horizon k = 0 … N−1 is
     s.t. p_{k+1} = p_k + Δt [R(ψ_k) v_k; ω_k]           (the Euler base model of ``twist.py``)
          |ξ_k| ≤ ξ_max,   |ξ_k − ξ_{k−1}| / Δt ≤ a_ξ,max,
 
-with ``e`` the base-frame pose error in the reference's heading; ``ξ_0`` is applied. The poses are
+with ``e`` the pose error in the *reference's* heading frame, yaw unwrapped
+(:func:`~r1opt.kinematics.planar.reference_heading_error`, not the reactive law's robot-frame error); ``ξ_0``
+is applied. The poses are
 rolled out from ``p_0`` (condensed onto ``ξ = [ξ_0 … ξ_{N−1}]``), so the cost is ``½‖r(ξ)‖²`` with the
 stacked weighted residuals ``r = [√Q e_k; √R (ξ_k − ξ_ref,k); √S (ξ_k − ξ_{k−1})/Δt]``. Each step is
 one Gauss-Newton SQP iteration (a real-time iteration): linearised at the warm start ``ξ̄``,
@@ -35,6 +37,7 @@ import casadi as ca
 import numpy as np
 
 from r1opt.config import MpcConfig, PlannerConfig
+from r1opt.kinematics.planar import rate_limit, reference_heading_error, saturate, to_heading_frame
 from r1opt.planner.base_plan import BasePlan, TwistLimits
 from r1opt.planner.twist import euler_step, integrate_twist
 
@@ -57,11 +60,8 @@ def _residuals(config: MpcConfig, horizon: int, dt: float) -> ca.Function:
     pose, previous, residuals = start, applied, []
     for k in range(horizon):
         twist, reference = xi[3 * k : 3 * k + 3], pose_ref[3 * k : 3 * k + 3]
-        c, si = ca.cos(pose[2]), ca.sin(pose[2])
-        pose = pose + dt * ca.vertcat(c * twist[0] - si * twist[1], si * twist[0] + c * twist[1], twist[2])
-        d = reference - pose
-        cr, sr = ca.cos(reference[2]), ca.sin(reference[2])
-        error = ca.vertcat(cr * d[0] + sr * d[1], -sr * d[0] + cr * d[1], d[2])
+        pose = pose + dt * ca.vertcat(*to_heading_frame(-pose[2], twist[0], twist[1], ca), twist[2])  # R(ψ) v
+        error = ca.vertcat(*reference_heading_error(reference, pose, ca))
         residuals += [q * error, r * (twist - twist_ref[3 * k : 3 * k + 3]), s * (twist - previous) / dt]
         previous = twist
     residual = ca.vertcat(*residuals)
@@ -124,15 +124,14 @@ class MpcPlanner:
         """A planned twist projected onto ``|ξ − ξ_{−1}| ≤ a Δt`` then ``|ξ| ≤ ξ_max``, in that order (the
         second clip only moves towards ``ξ_{−1}``, so both hold): removes the ~1e-5 excursions of
         first-order solvers such as OSQP, so every applied twist meets the bounds exactly."""
-        return [min(max(p + min(max(w - p, -d), d), -m), m)
-                for p, w, d, m in zip(previous, twist, self._step_max, self._twist_max)]
+        return [saturate(rate_limit(p, w, d), m) for p, w, d, m in zip(previous, twist, self._step_max, self._twist_max)]
 
     def plan(self, reference_pose: np.ndarray, reference_twist: np.ndarray) -> BasePlan:
         """Track (T, 3) reference poses (continuous yaw) and (T, 3) base-frame twists, one QP per ``replan_every`` frames."""
         T, N, n, k = len(reference_pose), self.horizon, 3 * self.horizon, self.replan_every
         twist, seconds = [], np.empty(T)
         pose = [reference_pose[0].tolist()]
-        applied = np.clip(reference_twist[0], -self.limits.twist_max, self.limits.twist_max).tolist()
+        applied = saturate(reference_twist[0], self.limits.twist_max).tolist()
         planned, lam_x, lam_a = np.tile(applied, N), np.zeros(n), np.zeros(n)
         future_pose, future_twist = self._extend(reference_pose, reference_twist)
         future_pose, future_twist = future_pose.ravel(), future_twist.ravel()

@@ -1,13 +1,13 @@
 """The paper's reactive base planner: feed-forward twist plus bounded pose feedback (paper §9.1).
 
-Per frame, with the base-frame pose error ``e_t`` of :func:`~r1opt.planner.twist.pose_error`,
+Per frame, with the base-frame pose error ``e_t`` of :func:`~r1opt.kinematics.planar.pose_error`,
 
-    ξ*_t = ξ_ref,t + clip(K_p e_t, ±f_max),
-    ξ_t  = RateLimit(LPF(Sat_ξ(ξ*_t))),
+    ξ*_t = ξ_ref,t + Sat(K_p e_t, f_max),
+    ξ_t  = RateLimit(LPF(Sat(ξ*_t, ξ_max)), a_ξ,max Δt),
 
-where ``Sat_ξ`` clips each component to ``±ξ_max``, ``LPF`` is the first-order low-pass
-``y_t = y_{t−1} + α (u_t − y_{t−1})`` with ``α = 1 − exp(−2π f_c Δt)``, and ``RateLimit`` moves the
-output by at most ``a_ξ,max Δt`` per frame. The base then moves by ``ξ_t`` (Euler step) and the next
+with ``Sat``, ``RateLimit`` and the first-order low-pass ``LPF`` (``y_t = y_{t−1} + α (u_t − y_{t−1})``,
+``α = 1 − exp(−2π f_c Δt)``) of :mod:`r1opt.kinematics.planar`: ``Sat`` clips each component, ``RateLimit``
+moves the output by at most ``a_ξ,max Δt`` per frame. The base then moves by ``ξ_t`` (Euler step) and the next
 frame's error is measured from there. The base starts on the first reference pose and both filter
 states start at ``Sat_ξ(ξ_ref,0)``, so a clip that starts in motion is not lagged.
 """
@@ -20,6 +20,7 @@ import time
 import numpy as np
 
 from r1opt.config import PlannerConfig
+from r1opt.kinematics.planar import low_pass_gain, low_pass_step, pose_error, rate_limit, saturate
 from r1opt.planner.base_plan import BasePlan, TwistLimits
 from r1opt.planner.twist import euler_step
 
@@ -29,27 +30,27 @@ class ReactivePlanner:
 
     The loop is a sequential recurrence (each error is measured from the pose the previous twist
     produced), so it runs on Python floats: an order of magnitude cheaper per step than on 3-element
-    numpy arrays; :func:`~r1opt.planner.twist.pose_error` and :func:`~r1opt.planner.twist.euler_step` are its formulas.
+    numpy arrays) with the float forms of :mod:`r1opt.kinematics.planar` and :func:`~r1opt.planner.twist.euler_step`.
     """
 
     def __init__(self, config: PlannerConfig, dt: float):
         self.limits = TwistLimits.from_config(config)
         self.kp = np.array(config.kp)
         self.feedback_max = np.array(config.feedback_max)
-        self.alpha = 1.0 - np.exp(-2.0 * np.pi * config.lpf_cutoff_hz * dt)
+        self.alpha = low_pass_gain(config.lpf_cutoff_hz, dt)
         self.dt = dt
         self._kp, self._feedback_max = self.kp.tolist(), self.feedback_max.tolist()
         self._twist_max, self._step_max = self.limits.twist_max.tolist(), (self.limits.accel_max * dt).tolist()
 
     def twist_step(self, error: tuple[float, float, float], reference: list[float], filtered: list[float],
                applied: list[float]) -> tuple[list[float], list[float]]:
-        """One step of ``ξ = RateLimit(LPF(Sat_ξ(ξ_ref + clip(K_p e, ±f_max))))`` (``clip(a, ±b) = min(max(a, −b), b)``):
-        the new (filtered, applied)."""
-        alpha, twist_max, step_max = self.alpha, self._twist_max, self._step_max
-        saturated = [min(max(r + min(max(k * e, -f), f), -m), m) for r, k, e, f, m in
-                     zip(reference, self._kp, error, self._feedback_max, twist_max)]
-        filtered = [y + alpha * (u - y) for y, u in zip(filtered, saturated)]
-        applied = [a + min(max(y - a, -d), d) for a, y, d in zip(applied, filtered, step_max)]
+        """One step of ``ξ = RateLimit(LPF(Sat(ξ_ref + Sat(K_p e, f_max), ξ_max)), a_ξ,max Δt)``: the new
+        (filtered, applied)."""
+        alpha = self.alpha
+        saturated = [saturate(r + saturate(k * e, f), m) for r, k, e, f, m in
+                     zip(reference, self._kp, error, self._feedback_max, self._twist_max)]
+        filtered = [low_pass_step(y, u, alpha) for y, u in zip(filtered, saturated)]
+        applied = [rate_limit(a, y, d) for a, y, d in zip(applied, filtered, self._step_max)]
         return filtered, applied
 
     def plan(self, reference_pose: np.ndarray, reference_twist: np.ndarray) -> BasePlan:
@@ -57,13 +58,10 @@ class ReactivePlanner:
         T, dt = len(reference_pose), self.dt
         twist, pose = [], [reference_pose[0].tolist()]
         seconds = np.empty(T)
-        filtered = applied = np.clip(reference_twist[0], -self.limits.twist_max, self.limits.twist_max).tolist()
+        filtered = applied = saturate(reference_twist[0], self.limits.twist_max).tolist()
         for t, (reference, feedforward) in enumerate(zip(reference_pose.tolist(), reference_twist.tolist())):
             start = time.perf_counter()
-            x, y, yaw = pose[-1]
-            c, s = math.cos(yaw), math.sin(yaw)
-            dx, dy = reference[0] - x, reference[1] - y
-            error = (c * dx + s * dy, -s * dx + c * dy, (reference[2] - yaw + math.pi) % (2.0 * math.pi) - math.pi)
+            error = pose_error(reference, pose[-1], math)
             filtered, applied = self.twist_step(error, feedforward, filtered, applied)
             twist.append(applied)
             if t + 1 < T:

@@ -15,10 +15,7 @@ import math
 
 import numpy as np
 
-
-def wrap_angle(angle: np.ndarray) -> np.ndarray:
-    """``wrap(a)`` into [-π, π)."""
-    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+from r1opt.kinematics.planar import base_to_world, to_heading_frame, world_to_base
 
 
 def unwrap_pose(base_pose: np.ndarray) -> np.ndarray:
@@ -26,17 +23,6 @@ def unwrap_pose(base_pose: np.ndarray) -> np.ndarray:
     pose = np.array(base_pose, dtype=float)
     pose[:, 2] = np.unwrap(pose[:, 2])
     return pose
-
-
-def world_to_base(yaw: np.ndarray, vec_xy: np.ndarray) -> np.ndarray:
-    """``R(ψ)ᵀ v`` for (..., 2) world vectors and (...) yaws."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.stack([c * vec_xy[..., 0] + s * vec_xy[..., 1], -s * vec_xy[..., 0] + c * vec_xy[..., 1]], axis=-1)
-
-
-def base_to_world(yaw: np.ndarray, vec_xy: np.ndarray) -> np.ndarray:
-    """``R(ψ) v`` for (..., 2) base-frame vectors and (...) yaws."""
-    return world_to_base(-np.asarray(yaw), vec_xy)
 
 
 def reference_twist(base_pose: np.ndarray, dt: float) -> np.ndarray:
@@ -71,11 +57,5 @@ def euler_step(pose, twist, dt: float) -> list[float]:
     planners' frame-by-frame loops."""
     x, y, yaw = pose
     vx, vy, omega = twist
-    c, s = math.cos(yaw), math.sin(yaw)
-    return [x + dt * (c * vx - s * vy), y + dt * (s * vx + c * vy), yaw + dt * omega]
-
-
-def pose_error(reference: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """Base-frame pose error ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]`` (paper §9.1, first equation)."""
-    position = world_to_base(pose[..., 2], reference[..., :2] - pose[..., :2])
-    return np.concatenate([position, wrap_angle(reference[..., 2:] - pose[..., 2:])], axis=-1)
+    dx, dy = to_heading_frame(-yaw, vx, vy, math)  # R(ψ) v
+    return [x + dt * dx, y + dt * dy, yaw + dt * omega]

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from r1opt.kinematics.planar import base_to_world, pose_error, saturate
 from r1opt.planner import DecoderState, ReactivePlanner, WheelDecoder
-from r1opt.planner.twist import base_to_world, pose_error
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ class BaseDecode:
     def initial_state(self, twist: np.ndarray, steer: np.ndarray, rate: np.ndarray) -> BaseState:
         """State on a reference frame: filters at ``Sat(ξ_ref)``, wheels at the reference commands, hysteresis from
         the reference contact speeds."""
-        saturated = np.clip(twist, -self.planner.limits.twist_max, self.planner.limits.twist_max).tolist()
+        saturated = saturate(np.asarray(twist, dtype=float), self.planner.limits.twist_max).tolist()
         speed = np.linalg.norm(self.decoder.geometry.contact_velocities(twist), axis=-1)
         wheels = DecoderState(np.array(steer, dtype=float), np.array(steer, dtype=float), np.array(rate, dtype=float),
                               speed >= self.decoder.config.s_on)
@@ -97,7 +97,7 @@ class BaseDecode:
     def __call__(self, action: np.ndarray, reference_pose: np.ndarray, reference_twist: np.ndarray,
                  base_pose: np.ndarray, state: BaseState) -> tuple[Command, BaseState]:
         """Decode ``action`` (21,) for a base at ``base_pose`` tracking ``reference_pose`` / ``reference_twist``."""
-        action = np.clip(action, -self.clip, self.clip)
+        action = saturate(action, self.clip)
         error = pose_error(self.commanded_pose(action[:3], reference_pose), base_pose)
         filtered, applied = self.planner.twist_step(tuple(error.tolist()), list(reference_twist), state.filtered,
                                                     state.applied)

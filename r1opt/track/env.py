@@ -27,8 +27,8 @@ from r1opt.config import Config
 from r1opt.io import Reference
 from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
+from r1opt.kinematics.planar import pose_error
 from r1opt.planner import ReactivePlanner, WheelDecoder, WheelGeometry
-from r1opt.planner.twist import pose_error
 from r1opt.track.action import BaseDecode, BaseState, DirectionalScaling
 from r1opt.track.rewards import RewardTerms, TrackingReward
 from r1opt.track.sim import BaseReading, RobotSensors

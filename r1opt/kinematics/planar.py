@@ -1,0 +1,115 @@
+"""Planar maths of the wheeled base, written once: angle wrapping, rotation into a heading frame, the base pose
+error, saturation, rate limiting and the first-order low-pass (paper §9.1).
+
+Poses are world-frame ``(x, y, ψ)``; ``R(ψ)`` is the planar rotation by ψ. Each formula works on Python floats
+(the planners' frame-by-frame recurrences run on floats: an order of magnitude cheaper per step than on small
+numpy arrays) and, where it says so, on numpy arrays or CasADi expressions (``trig``: the module whose ``cos`` /
+``sin`` to use: ``numpy``, ``math`` or ``casadi``).
+"""
+
+from __future__ import annotations
+
+import math
+from types import ModuleType
+
+import numpy as np
+from scipy.signal import lfilter
+
+TWO_PI = 2.0 * math.pi
+
+
+def wrap_angle(angle):
+    """``wrap(a) = ((a + π) mod 2π) − π`` ∈ [−π, π), elementwise (floats or arrays)."""
+    return (angle + math.pi) % TWO_PI - math.pi
+
+
+def to_heading_frame(yaw, dx, dy, trig: ModuleType = np):
+    """``R(ψ)ᵀ (dx, dy) = (cos ψ dx + sin ψ dy, −sin ψ dx + cos ψ dy)``: a world vector seen in the frame of heading ψ
+    (``R(ψ) v`` is ``to_heading_frame(−ψ, …)``). Returns the two components."""
+    c, s = trig.cos(yaw), trig.sin(yaw)
+    return c * dx + s * dy, -s * dx + c * dy
+
+
+def world_to_base(yaw: np.ndarray, vec_xy: np.ndarray) -> np.ndarray:
+    """``R(ψ)ᵀ v`` for (..., 2) world vectors and (...) yaws."""
+    return np.stack(to_heading_frame(yaw, vec_xy[..., 0], vec_xy[..., 1]), axis=-1)
+
+
+def base_to_world(yaw: np.ndarray, vec_xy: np.ndarray) -> np.ndarray:
+    """``R(ψ) v`` for (..., 2) base-frame vectors and (...) yaws."""
+    return world_to_base(-np.asarray(yaw), vec_xy)
+
+
+def _components(pose):
+    """``(x, y, ψ)`` of a (..., 3) array (last axis) or of a 3-sequence / CasADi 3-vector."""
+    if isinstance(pose, np.ndarray):
+        return pose[..., 0], pose[..., 1], pose[..., 2]
+    return pose[0], pose[1], pose[2]
+
+
+def pose_error(reference, pose, trig: ModuleType = np):
+    """Base pose error in the robot's heading frame, ``e = [R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]`` (paper §9.1, first
+    equation): what the reactive planner, the tracking env and the plan reports measure.
+
+    Numpy (..., 3) arrays give a (..., 3) array; 3-sequences of floats (``trig=math``) a 3-tuple.
+    """
+    (xr, yr, yaw_r), (x, y, yaw) = _components(reference), _components(pose)
+    ex, ey = to_heading_frame(yaw, xr - x, yr - y, trig)
+    error = (ex, ey, wrap_angle(yaw_r - yaw))
+    arrays = isinstance(reference, np.ndarray) or isinstance(pose, np.ndarray)
+    return np.stack(error, axis=-1) if arrays else error
+
+
+def reference_heading_error(reference, pose, trig: ModuleType = np):
+    """The MPC's convention: the pose error in the *reference's* heading frame, yaw not wrapped,
+    ``e_ref = [R(ψ_ref)ᵀ (p_ref − p); ψ_ref − ψ]``.
+
+    Its rotation depends only on the (given) reference, so in the MPC's condensed least squares it is smooth in the
+    decision variables and the Gauss-Newton Jacobian has no ``∂R(ψ)/∂ψ`` term; continuous yaws keep ``ψ_ref − ψ``
+    small without the discontinuous wrap. It equals :func:`pose_error` rotated by ``ψ − ψ_ref`` (the position part)
+    wherever ``|ψ_ref − ψ| < π``. Returns the three components (CasADi expressions with ``trig=casadi``).
+    """
+    (xr, yr, yaw_r), (x, y, yaw) = _components(reference), _components(pose)
+    ex, ey = to_heading_frame(yaw_r, xr - x, yr - y, trig)
+    return ex, ey, yaw_r - yaw
+
+
+def clamp(value, lower, upper):
+    """``min(max(u, lo), hi)``: floats with Python's min / max, arrays with ``np.clip``."""
+    if isinstance(value, np.ndarray):
+        return np.clip(value, lower, upper)
+    return min(max(value, lower), upper)
+
+
+def saturate(value, bound):
+    """``Sat(u, b) = clip(u, −b, b)`` (b ≥ 0), elementwise."""
+    return clamp(value, -bound, bound)
+
+
+def rate_limit(previous, target, step):
+    """``RateLimit(u; y⁻, Δ) = y⁻ + Sat(u − y⁻, Δ)``: moves from ``previous`` towards ``target`` by at most ``step``
+    (= rate bound × Δt), elementwise."""
+    return previous + saturate(target - previous, step)
+
+
+def low_pass_gain(cutoff_hz: float, dt: float) -> float:
+    """``α = 1 − exp(−2π f_c Δt)``: the gain of the first-order low-pass with cutoff ``f_c`` sampled every ``Δt``
+    (the exact discretisation of ``ẏ = 2π f_c (u − y)`` for a piecewise-constant input)."""
+    return 1.0 - math.exp(-TWO_PI * cutoff_hz * dt)
+
+
+def low_pass_step(previous, target, alpha: float):
+    """One step of the first-order low-pass ``y_t = y_{t−1} + α (u_t − y_{t−1})``, elementwise."""
+    return previous + alpha * (target - previous)
+
+
+def low_pass(signal: np.ndarray, alpha: float, initial=None, axis: int = 0) -> np.ndarray:
+    """The first-order low-pass over a whole signal along ``axis``: ``y_t = y_{t−1} + α (u_t − y_{t−1})`` with
+    ``y_{−1} = initial`` (default the first sample, so a constant signal passes unchanged), i.e. the IIR filter
+    ``b = [α]``, ``a = [1, α − 1]`` run by :func:`scipy.signal.lfilter`."""
+    signal = np.asarray(signal, dtype=float)
+    start = np.take(signal, 0, axis=axis) if initial is None else np.broadcast_to(initial, np.take(signal, 0,
+                                                                                                   axis=axis).shape)
+    zi = np.expand_dims((1.0 - alpha) * np.asarray(start, dtype=float), axis)
+    out, _ = lfilter([alpha], [1.0, alpha - 1.0], signal, axis=axis, zi=zi)
+    return out

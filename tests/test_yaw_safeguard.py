@@ -1,0 +1,75 @@
+"""The yaw safeguard (paper §6.3) judged on the robot it produces: the chest's world heading, by forward kinematics.
+
+Moving the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw must leave the chest where
+it points (the base turns by what the torso gives back); a safeguard that moved the excess the wrong way would turn
+the chest by twice the excess while its own return value looked the same.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from r1opt.human import make_demo_motion
+from r1opt.retarget import Retargeter
+from r1opt.retarget.retargeter import TORSO_YAW, chest_relative_yaw
+
+CHEST = "torso_link4"
+
+
+def _heading(robot, q: np.ndarray, frame: str = CHEST) -> float:
+    """World yaw of ``frame``'s x axis projected on the floor."""
+    robot.update(q)
+    R = robot.frame_placement(frame).rotation
+    return float(np.arctan2(R[1, 0], R[0, 0]))
+
+
+def _wrapped(a: float) -> float:
+    return float(np.angle(np.exp(1j * a)))
+
+
+@pytest.fixture(scope="module")
+def retargeter(cfg):
+    return Retargeter(cfg)
+
+
+@pytest.mark.parametrize("chest_yaw, torso_yaw, base_yaw", [(0.0, 0.8, 0.3), (0.2, -0.6, -1.0), (-0.4, 0.3, 2.5)])
+def test_the_excess_moves_into_the_base_and_the_chest_keeps_its_heading(retargeter, cfg, chest_yaw, torso_yaw,
+                                                                        base_yaw):
+    robot, band = retargeter.robot, cfg.retarget.yaw.max_torso_yaw
+    q = robot.neutral()
+    q[2], q[TORSO_YAW] = base_yaw, torso_yaw
+    assert abs(torso_yaw - chest_yaw) > band + 0.1  # outside the band: the safeguard acts
+    before = _heading(robot, q)
+    guarded = q.copy()
+    retargeter._yaw_safeguard(guarded, chest_yaw)
+    assert abs(guarded[TORSO_YAW] - chest_yaw) == pytest.approx(band)  # torso back on the band's edge
+    assert _wrapped(_heading(robot, guarded) - before) == pytest.approx(0.0, abs=1e-9)  # the chest did not turn
+    # the base turned towards where the chest points, by the torso's excess
+    assert _wrapped(_heading(robot, guarded, "base_link") - _heading(robot, q, "base_link")) == pytest.approx(
+        (torso_yaw - chest_yaw) - np.sign(torso_yaw - chest_yaw) * band, abs=1e-9)
+    np.testing.assert_array_equal(np.delete(guarded, [2, TORSO_YAW]), np.delete(q, [2, TORSO_YAW]))
+
+
+def test_after_the_ik_the_safeguard_keeps_the_chest_on_the_ik_heading(cfg):
+    """With the band only after the IK (``yaw.in_ik = false``) the demo's chest turns beyond the band; the saved
+    frames keep the heading of the chest the IK solved for (to the heading of the unguarded run's chest), while
+    torso_joint4 stays in the band."""
+    motion = make_demo_motion(config=cfg.human)
+    short = type(motion)(motion.fps, motion.joint_names, motion.positions[:240], motion.rotations[:240], motion.source)
+
+    def run(enabled: bool):
+        yaw = cfg.retarget.yaw.model_copy(update={"in_ik": False, "enabled": enabled})
+        retargeter = Retargeter(cfg.model_copy(update={"retarget": cfg.retarget.model_copy(update={"yaw": yaw})}))
+        result = retargeter.run(short)
+        q = np.c_[result.base_pose, result.joint_pos]
+        return retargeter.robot, q, result
+
+    robot, guarded, result = run(True)
+    _, free, _ = run(False)
+    moved = np.abs(result.yaw_corrections) > 0.05
+    assert moved.sum() >= 5  # the clip does exercise the safeguard
+    chest = chest_relative_yaw(short)
+    assert np.abs(guarded[:, TORSO_YAW] - chest).max() <= cfg.retarget.yaw.max_torso_yaw + 1e-9
+    difference = np.array([_wrapped(_heading(robot, g) - _heading(robot, f)) for g, f in zip(guarded, free)])
+    assert np.abs(difference[moved]).max() < 0.05

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import tomllib
 
+import mujoco
 import numpy as np
 import pytest
 import tomli_w
@@ -238,3 +239,39 @@ def test_track_config_is_validated(tmp_path):
     path.write_text(tomli_w.dumps(data))
     with pytest.raises(ValueError, match=r"track\.reward\.focus_joints.*knee"):
         load_config(path)
+
+
+def _with_track(cfg, **track):
+    return cfg.model_copy(update={"track": cfg.track.model_copy(update=track)})
+
+
+@pytest.mark.parametrize("tilt_deg, falls", [(25.0, True), (5.0, False)])
+def test_a_tilted_base_on_the_reference_terminates_beyond_the_tilt_limit(moving, cfg, full_robot, tilt_deg, falls):
+    env = TrackingEnv(moving, cfg, 1, robot=full_robot)
+    env.reset(frame=0)
+    data, b = env.data[0], env.sensors.base_qpos
+    roll = np.radians(tilt_deg)
+    quat = np.empty(4)
+    mujoco.mju_mulQuat(quat, data.qpos[b + 3 : b + 7].copy(), np.array([np.cos(roll / 2), np.sin(roll / 2), 0, 0]))
+    data.qpos[b + 3 : b + 7] = quat
+    data.qpos[b + 2] += 0.2  # in the air: the wheels cannot right it within one step
+    mujoco.mj_forward(env.model, data)
+    result = env.step(np.zeros((1, NUM_ACTIONS)))
+    assert result.position_error[0] < 0.05  # on the reference base: only the tilt can end the episode
+    assert result.terminated[0] == falls and (tilt_deg > cfg.track.max_tilt_deg) == falls
+
+
+def test_reference_frames_at_another_policy_rate_are_the_nearest_ones(moving, cfg, full_robot):
+    """At 20 Hz actions on a 30 fps reference (1.5 frames per action) step k reads the frame nearest its time
+    k / 20 s (ties to the later frame): 2, 3, 5, 6, 8, ... — not truncated (1, 3, 4, 6, ...), not rounded to even."""
+    env = TrackingEnv(moving, _with_track(cfg, policy_hz=20.0, substeps=22), 1, robot=full_robot)
+    env.reset(frame=0)
+    frame_times = np.arange(moving.num_frames) / moving.fps
+    for k in range(1, 9):
+        result = env.step(np.zeros((1, NUM_ACTIONS)))
+        assert not (result.terminated[0] or result.timed_out[0])
+        distance = np.abs(frame_times - k / 20.0)
+        nearest = int(np.flatnonzero(distance <= distance.min() + 1e-9).max())
+        obs = result.obs[0]
+        assert round(float(obs[0]) * (moving.num_frames - 1)) == nearest == env.frame(0)
+        assert np.allclose(obs[19:37], moving.joint_pos[nearest, :18])  # the observation's reference is that frame

@@ -146,3 +146,66 @@ def test_limits_hold_on_the_filtered_base_at_every_sample(scaler, cfg, geometry)
 def test_too_short_a_clip_is_not_filtered(scaler):
     base, _ = _walk(seconds=0.3)
     assert scaler.filtered(base, FPS) is base
+
+
+# ----- the wheel constraint binding (twist and acceleration bounds lifted, so only the wheels limit the base) -------
+def _wheel_only_scaler(cfg, geometry, body_velocity_limit):
+    planner = cfg.planner.model_copy(update={"twist_max": (100.0, 100.0, 100.0), "accel_max": (1e4, 1e4, 1e4)})
+    return TimeScaler(planner, geometry, body_velocity_limit)
+
+
+def _sampled_wheels(geometry, base_pose: np.ndarray):
+    """Per-frame rolling rates, rolling accelerations and steering rates of a sampled base, by finite differences of
+    its frames (independent of the constraint's path derivatives)."""
+    twist = reference_twist(base_pose, 1.0 / FPS)[:-1]
+    velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
+    speed = np.linalg.norm(velocity, axis=-1)
+    rate = speed / geometry.radius
+    heading = np.unwrap(np.arctan2(velocity[..., 1], velocity[..., 0]), axis=0)
+    moving = (speed[1:] > 0.1) & (speed[:-1] > 0.1)
+    steer_rate = np.where(moving, np.abs(np.diff(heading, axis=0)) * FPS, 0.0)
+    return rate, np.abs(np.diff(rate, axis=0)) * FPS, steer_rate
+
+
+def test_a_base_too_fast_for_the_wheels_rolls_at_their_rate_and_acceleration(cfg, geometry, body_velocity_limit):
+    decoder = cfg.planner.decoder
+    speed = 1.5 * decoder.wheel_rate_max * geometry.radius  # 1.5x what the wheels can roll
+    t = np.arange(int(3.0 * FPS)) / FPS
+    base, joints = np.c_[speed * t, np.zeros_like(t), np.zeros_like(t)], np.zeros((len(t), 18))
+    result = _wheel_only_scaler(cfg, geometry, body_velocity_limit).scale(base, joints, FPS)
+    assert result.retimed and result.feasible and result.slowdown > 1.4
+    rate, acceleration, _ = _sampled_wheels(geometry, result.filtered_base)
+    assert rate.max() <= decoder.wheel_rate_max * 1.02
+    assert rate.max() >= decoder.wheel_rate_max * 0.95  # the bound binds: the re-timing is not needlessly slow
+    assert acceleration.max() <= decoder.wheel_acc_max * 1.1  # from rest up to speed within the rolling acceleration
+
+
+def test_a_base_turning_its_wheels_too_fast_is_slowed_to_the_steering_rate(cfg, geometry, body_velocity_limit):
+    """A base circling at 0.4 m/s without turning: every contact's direction turns at 9 rad/s, 1.5x the steering
+    rate bound (config 6 rad/s, URDF 20), while its rolling rate (5.7 rad/s) is far inside the bound."""
+    steer_max = min(cfg.planner.decoder.steer_rate_max, geometry.steer_rate_limit.min())
+    omega, speed = 1.5 * steer_max, 0.4
+    t = np.arange(int(4.0 * FPS)) / FPS
+    radius = speed / omega
+    base = np.c_[radius * np.sin(omega * t), radius * (1 - np.cos(omega * t)), np.zeros_like(t)]
+    result = _wheel_only_scaler(cfg, geometry, body_velocity_limit).scale(base, np.zeros((len(t), 18)), FPS)
+    assert result.retimed and result.feasible and result.slowdown > 1.3
+    rate, _, steer_rate = _sampled_wheels(geometry, result.filtered_base)
+    inner = slice(int(FPS), len(steer_rate) - int(FPS))  # away from the start and stop at rest
+    assert steer_rate[inner].max() <= steer_max * 1.05
+    assert steer_rate[inner].max() >= steer_max * 0.9
+    assert rate.max() < 0.5 * cfg.planner.decoder.wheel_rate_max
+
+
+def test_fast_body_accelerations_are_slowed_to_the_acceleration_bound(scaler, cfg, body_velocity_limit):
+    """An arm joint oscillating within its velocity limit but at 1.5x the body acceleration bound."""
+    t = np.arange(int(3.0 * FPS)) / FPS
+    joints = np.zeros((len(t), 18))
+    omega = 1.5 * cfg.planner.toppra.body_acc_max / (0.8 * body_velocity_limit[5])  # A ω = 0.8 v_max, A ω² = 1.5 a_max
+    joints[:, 5] = 0.8 * body_velocity_limit[5] / omega * np.sin(omega * t)
+    base = np.c_[0.2 * t, np.zeros_like(t), np.zeros_like(t)]
+    result = scaler.scale(base, joints, FPS)
+    assert result.retimed and result.slowdown > 1.1
+    acceleration = np.abs(np.diff(result.joint_pos[:, 5], 2)) * FPS**2
+    assert acceleration.max() <= cfg.planner.toppra.body_acc_max * 1.1
+    assert np.abs(np.diff(result.joint_pos[:, 5])).max() * FPS <= body_velocity_limit[5] * 1.02

@@ -118,7 +118,7 @@ def test_standing_still_is_stable(sim):
 def test_official_meshes_are_visual_only(cfg, sim):
     mesh_dir = SHARED / "models" / "r1pro" / "meshes"
     if not mesh_dir.is_dir():
-        pytest.skip(f"official meshes not found at {mesh_dir}")
+        pytest.skip(f"official meshes not found at {mesh_dir} (../shared is absent)")
     dressed = load_mujoco_model(cfg.robot.mjcf, mesh_dir)
     assert dressed.nmesh >= 30
     mesh_geoms = [i for i in range(dressed.ngeom) if dressed.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH]

@@ -16,7 +16,7 @@ _EXPORTS = {
     "pipeline": ["ReferencePlanner", "make_planner", "plan_reference"],
     "reactive": ["ReactivePlanner"],
     "timescale": ["TimeScaler", "TimeScaling"],
-    "twist": ["integrate_twist", "pose_error", "reference_twist", "unwrap_pose", "wrap_angle"],
+    "twist": ["integrate_twist", "reference_twist", "unwrap_pose"],
 }
 __all__ = [name for names in _EXPORTS.values() for name in names]
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -15,7 +15,7 @@ frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame
    ``max_torso_yaw``; any excess moves into the base yaw. With ``yaw.in_ik`` (default) that band is also
    torso_joint4's position bound in the frame's QPs, so the IK turns the base itself and the arms follow;
    the correction after the IK then only removes what the limit gain left. Headings are only defined
-   for an upright body, so frames whose pelvis tilts more than ``max_pelvis_tilt`` from vertical are left alone;
+   for an upright body, so frames whose pelvis tilts more than ``squat.max_pelvis_tilt`` from vertical are left alone;
    the band is a :class:`~r1opt.qp.CoordinateBand` limit of the frame's QPs.
 
 Between 3 and 4 (ours, issue #11): global seeding of an arm that the local IK left far off or pinned at its limits
@@ -38,7 +38,8 @@ import numpy as np
 from scipy.signal import lfilter
 from tqdm import tqdm
 
-from r1opt.config import Config, QPConfig
+from r1opt.config import Config
+from r1opt.qp.config import QPConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.kinematics import IK_COORDS, LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, TORSO_JOINTS, RobotModel
@@ -274,7 +275,7 @@ class Retargeter:
         return _Clip(
             targets=targets, solved=TargetSequence(targets.link_names, targets.positions.copy(), targets.rotations),
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
-            guarded=(pelvis_tilt(motion) <= cfg.retarget.yaw.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
+            guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
             rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))

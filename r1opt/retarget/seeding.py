@@ -26,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.config import QPConfig, SeedingConfig
+from r1opt.qp.config import QPConfig
+from r1opt.retarget.config import SeedingConfig
 from r1opt.kinematics import RobotModel
 from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, VelocityLimit, coordinate_mask
 

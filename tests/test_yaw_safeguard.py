@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from r1opt.human import make_demo_motion
+from r1opt.qp import VelocityLimit
 from r1opt.retarget import Retargeter
 from r1opt.retarget.heading import heading_yaw
 from r1opt.retarget.retargeter import TORSO_YAW, chest_relative_yaw
@@ -44,7 +45,7 @@ def test_the_excess_moves_into_the_base_and_the_chest_keeps_its_heading(retarget
     assert abs(torso_yaw - chest_yaw) > band + 0.1  # outside the band: the safeguard acts
     before = _heading(robot, q)
     guarded = q.copy()
-    retargeter._yaw_safeguard(guarded, chest_yaw)
+    retargeter._yaw_safeguard(guarded, chest_yaw, VelocityLimit(robot, 1.0))
     assert abs(guarded[TORSO_YAW] - chest_yaw) == pytest.approx(band)  # torso back on the band's edge
     assert _wrapped(_heading(robot, guarded) - before) == pytest.approx(0.0, abs=1e-9)  # the chest did not turn
     # the base turned towards where the chest points, by the torso's excess

@@ -92,7 +92,7 @@ class SeedingConfig(Section):
 
     enabled: bool = True
     error_threshold: float = Field(default=0.12, gt=0.0)  # m: worst shoulder-relative elbow/wrist error that triggers
-    pinned_joints: int = Field(default=2, ge=1)  # or this many arm joints within limit_margin of a bound
+    pinned_joints: int = Field(default=2, ge=1)  # ... with this many arm joints within limit_margin of a bound
     limit_margin: float = Field(default=0.02, ge=0.0)  # rad
     library_size: int = Field(default=2048, ge=1)  # samples of the arm's joint box (drawn once), ranked by their FK
     candidates: int = Field(default=3, ge=1)  # best-ranked samples refined by an arm-only IK per search

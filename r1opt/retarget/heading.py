@@ -12,8 +12,9 @@ at the floor. Its *confidence* ``c(R) = q_w² + q_z² = ½ |(R_00 + R_11) + i(R_
 rotation about z alone, ``cos²(θ/2)`` for a pitch ``θ`` and 0 only upside down, where no heading exists.
 
 A clip's heading (:func:`sequence_heading`) sums the complex headings of the pelvis and, where the pelvis is
-far from upright, the chest, ``z_t = c_p e^{i h_p} + (1 − c_p) c_c e^{i h_c}``; frames with ``|z_t|`` below
-``min_confidence`` hold the previous frame's heading, and the result is unwrapped in time (continuous).
+far from upright, the chest, ``z_t = c_p e^{i h_p} + (1 − c_p) c_c e^{i h_c}``; the angles of the frames with
+``|z_t| ≥ min_confidence`` are unwrapped in time and the others (upside down) interpolated between them, so the
+clip's heading is continuous.
 """
 
 from __future__ import annotations
@@ -40,11 +41,8 @@ def sequence_heading(pelvis: np.ndarray, chest: np.ndarray | None = None, min_co
     """(T,) continuous heading of a clip from pelvis (and chest) rotations (T, 3, 3), as the module docstring."""
     z_pelvis = 0.5 * heading_vector(pelvis)
     z = z_pelvis if chest is None else z_pelvis + (1.0 - np.abs(z_pelvis)) * 0.5 * heading_vector(chest)
-    yaw = np.angle(z)
     known = np.abs(z) >= min_confidence
     if not known.any():
-        return np.zeros(len(yaw))
-    held = np.maximum.accumulate(np.where(known, np.arange(len(yaw)), -1))  # last known frame at or before t
-    first = int(np.argmax(known))
-    yaw = yaw[np.where(held < 0, first, held)]
-    return np.unwrap(yaw)
+        return np.zeros(len(z))
+    frames = np.arange(len(z))
+    return np.interp(frames, frames[known], np.unwrap(np.angle(z[known])))

@@ -252,11 +252,16 @@ class Retargeter:
         low, high = max(chest_yaw - half, lowest), min(chest_yaw + half, highest)
         return (low, high) if low <= high else ((highest,) * 2 if low > highest else (lowest,) * 2)
 
-    def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float) -> float:
-        """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place)."""
+    def _yaw_safeguard(self, q: np.ndarray, chest_yaw: float, rate_limit: VelocityLimit) -> float:
+        """Move the part of torso_joint4 beyond ``chest_yaw ± max_torso_yaw`` into the base yaw (in place), as far
+        as the frame's velocity bound lets torso_joint4 move (the rest is left to the next frame's IK)."""
         low, high = self._torso_yaw_band(chest_yaw)
         yaw = float(q[TORSO_YAW])
-        excess = yaw - min(max(yaw, low), high)
+        kept = min(max(yaw, low), high)
+        if rate_limit.anchor is not None:
+            step = rate_limit.max_step[TORSO_YAW]
+            kept = min(max(kept, rate_limit.anchor[TORSO_YAW] - step), rate_limit.anchor[TORSO_YAW] + step)
+        excess = yaw - kept
         q[TORSO_YAW] -= excess
         q[BASE_YAW] += excess
         return float(excess)
@@ -312,7 +317,7 @@ class Retargeter:
         else:
             seeded = False
         with self.timer("yaw_and_bookkeeping"):
-            clip.yaw_moved[t] = self._yaw_safeguard(q, float(clip.chest_yaw[t])) if clip.guarded[t] else 0.0
+            clip.yaw_moved[t] = self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit) if clip.guarded[t] else 0.0
             changed = rerooted or clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # not stage 2's q
             clip.task_errors[t] = self._frame_errors(results[-1], q, clip.solved, t, recompute=changed)
             clip.iterations[t] = sum(r.iterations for r in results)

@@ -5,12 +5,15 @@ the target moves where that branch runs into the joint limits (an arm raised tow
 pinned in the corner while another branch reaches the target. Per arm and frame, after the frame's IK:
 
 1. **Trigger**: the arm's worst shoulder-relative error ``ε = max_{j∈{elbow, wrist}} ‖(p_j − p_s) − (p*_j − p*_s)‖``
-   exceeds ``error_threshold``, or ``pinned_joints`` of its joints lie within ``limit_margin`` of a bound.
+   exceeds ``error_threshold`` while ``pinned_joints`` of its joints lie within ``limit_margin`` of a bound: the
+   corner a local IK cannot leave. (Triggering on the error alone, searched on every far-off frame, measured
+   worse: seeds that win on the frame's cost then drag the base and torso along on the CMU cartwheel and the squat.)
 2. **Search**: a fixed library of ``library_size`` joint-box samples ``q_k`` (drawn once, seeded) with their FK in
    the frame of the joint the arm hangs from (elbow and wrist relative to the shoulder, ``d_k``) is ranked by
    ``max_j ‖d_{k,j} − R_bᵀ (p*_j − p*_s)‖`` (no FK per frame); the ``candidates`` best are refined by an arm-only
    IK (the arm's tasks, targets moved to the robot's shoulder, joint limits only) and scored
-   ``c = ε(q) + continuity · ‖q_arm − q_arm,prev‖``. A candidate with ``c < ε_current − min_gain`` wins and
+   ``c = ε(q) + continuity · ‖q_arm − q_arm,prev‖``; one that ends pinned is another corner and is dropped.
+   A candidate with ``c < ε_current − min_gain`` wins and
    becomes the arm's *goal*; the arm is not searched again for ``cooldown`` frames after a search that found
    nothing better, or after a goal is reached.
 3. **Transition**: while a goal is held, it is refined from itself every frame (it follows the targets), and the
@@ -137,6 +140,8 @@ class ArmSeeder:
             candidate = q.copy()
             candidate[cols] = samples[n]
             candidate = self._refine(k, candidate, positions, rotations)
+            if self._pinned(k, candidate):
+                continue  # another limit corner
             cost = self.arm_error(k, candidate, positions) + self.config.continuity * float(
                 np.linalg.norm(candidate[cols] - previous[cols]))
             if cost < best_cost:
@@ -158,7 +163,7 @@ class ArmSeeder:
                     state.goal = None  # the local solution has caught up
             elif state.cooldown > 0:
                 state.cooldown -= 1
-            elif error > self.config.error_threshold or self._pinned(k, q):
+            elif error > self.config.error_threshold and self._pinned(k, q):
                 state.goal = self._search(k, q, previous, positions, rotations, error)
                 won += state.goal is not None
                 state.cooldown = self.config.cooldown if state.goal is None else 0

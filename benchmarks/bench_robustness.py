@@ -5,7 +5,7 @@
 For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat of
 :mod:`r1opt.human.synthetic`) the full Algorithm 1 runs once with the configured solver; the table has the
 paper's fidelity columns (mean ground-referenced position error over the task links, shoulder-relative elbow /
-wrist; all against the targets as built, before any re-rooting) next to the columns of
+wrist; against the targets as built) next to the columns of
 :mod:`r1opt.eval.executability`: largest one-frame joint step, frames with a step > 0.3 rad, max joint speed
 over its URDF limit, base heading drift against the person's, worst-side elbow / wrist error (mean, max),
 frames where an arm seed won, and the IK's frames/s (one process; timings vary with the machine's load).
@@ -27,7 +27,7 @@ from r1opt.config import load_config  # noqa: E402
 from r1opt.eval.executability import executability  # noqa: E402
 from r1opt.eval.metrics import link_trajectories, motion_metrics  # noqa: E402
 from r1opt.kinematics import RobotModel  # noqa: E402
-from r1opt.retarget import Retargeter, build_targets  # noqa: E402
+from r1opt.retarget import Retargeter  # noqa: E402
 from r1opt.retarget.pipeline import to_raw  # noqa: E402
 
 COLUMNS = ("clip (frames)", "frames/s", "pos err m", "elbow m", "wrist m", "max step rad", "steps > 0.3",
@@ -39,7 +39,6 @@ def row(name: str, motion, retargeter: Retargeter, robot: RobotModel, cfg) -> li
     result = retargeter.run(motion)
     seconds = time.perf_counter() - start
     raw = to_raw(result, motion, cfg, seconds)
-    raw.targets.poses[:] = build_targets(motion, cfg.retarget).poses()  # against the targets before re-rooting
     traj = link_trajectories(raw, robot)
     fidelity = motion_metrics(traj, cfg.eval)
     ex = executability(raw, traj, robot.velocity_limits()[3:], cfg.eval)

@@ -1,7 +1,8 @@
 """``python -m r1opt.eval RAW.pkl [RAW.pkl ...] [-o DIR] [--plot DIR] [--config F]``: the paper's metrics table.
 
-Prints the macro-averaged table (mean, std, range over motions) and, with ``-o``, writes
-``metrics.csv`` (per-motion rows + summary) and ``metrics.md``. ``--plot DIR`` writes the figures of
+Prints the macro-averaged table (mean, std, range over motions) and the executability table per motion
+(:mod:`r1opt.eval.executability`: joint steps and speeds, base heading drift, worst-side elbow / wrist, seeded frames)
+and, with ``-o``, writes ``metrics.csv`` (per-motion rows + summary) and ``metrics.md`` (both tables). ``--plot DIR`` writes the figures of
 :mod:`r1opt.eval.plots` (``metrics.png``, ``link_errors.csv``; with ``--arm-ablation`` /
 ``--canonical-ablation`` the paper's Fig. 3 / Fig. 5 layouts from two earlier ``link_errors.csv``).
 """
@@ -16,7 +17,8 @@ import numpy as np
 
 from r1opt.config import ConfigError, load_config
 from r1opt.eval.metrics import METRICS, link_trajectories, macro_average, motion_metrics
-from r1opt.eval.report import per_motion_csv, summary_markdown
+from r1opt.eval.executability import executability
+from r1opt.eval.report import executability_markdown, per_motion_csv, summary_markdown
 from r1opt.io.atomic import atomic_write_bytes
 from r1opt.io.raw import ContractError, load_raw
 from r1opt.kinematics.robot import RobotModel
@@ -47,6 +49,8 @@ def main(argv: list[str] | None = None) -> int:
         raws = [load_raw(p) for p in args.raw]
         trajectories = [link_trajectories(raw, robot) for raw in raws]
         per_motion = [motion_metrics(traj, cfg.eval) for traj in trajectories]
+        speed_limits = robot.velocity_limits()[3:]
+        executable = [executability(raw, traj, speed_limits, cfg.eval) for raw, traj in zip(raws, trajectories)]
         names = [Path(p).stem for p in args.raw]
         if args.plot:
             from r1opt.eval.plots import write_plots  # matplotlib only when plotting
@@ -59,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     if not raws:
         return 0
     summary = macro_average(per_motion)
-    table = summary_markdown(summary, len(raws))
+    table = summary_markdown(summary, len(raws)) + "\n" + executability_markdown(names, executable)
     print(table, end="")
     if args.out_dir:
         out = Path(args.out_dir)

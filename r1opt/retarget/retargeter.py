@@ -8,9 +8,11 @@ frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame
 3. where the squat gate is active (ρ_t > 0, §7): blend torso joints 1–3 toward ``q^squat_max``, update
    FK, re-root each arm chain at the folded shoulder and re-solve the arm tasks with only the arm
    joints free. Re-rooting (our reading of "prevents the arms from remaining attached to the
-   pre-folding shoulder position"): with ``d = ρ_t (p_shoulder(q) − p*_shoulder)``, every target of the
-   chain (shoulder, elbow, wrist) moves by ``d``, so the elbow and wrist keep their shoulder-relative
-   targets while the shoulder target follows the synthesized torso; the saved ``targets`` are these;
+   pre-folding shoulder position"): with ``d = ρ (p_shoulder(q) − p*_shoulder)``, every target of the
+   chain (shoulder, elbow, wrist) moves by ``d`` in the arm pass, so the elbow and wrist keep their
+   shoulder-relative targets while the shoulder target follows the synthesized torso. Ours: the same pass runs
+   wherever a shoulder misses its target by more than ``[retarget.reroot] start`` (ρ ramps with the miss), the
+   squat's ρ_t or the shoulder's own, whichever is larger. The saved ``targets`` are the targets as built;
 4. the yaw safeguard (§6.3): torso_joint4 may differ from the human chest-relative yaw by at most
    ``max_torso_yaw``; any excess moves into the base yaw. With ``yaw.in_ik`` (default) that band is also
    torso_joint4's position bound in the frame's QPs, so the IK turns the base itself and the arms follow;
@@ -100,7 +102,6 @@ class _Clip:
     solver, and the per-frame outputs it fills."""
 
     targets: TargetSequence
-    solved: TargetSequence  # the targets as solved: arm chains re-rooted in squats
     gate: SquatGate
     chest_yaw: np.ndarray  # (T,)
     guarded: np.ndarray  # (T,) bool: frames the yaw safeguard acts on
@@ -205,29 +206,31 @@ class Retargeter:
         the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring
         to its target); at the last ``robot.update``."""
         cfg = self.cfg.retarget.reroot
-        columns = {link: k for k, link in enumerate(clip.solved.link_names)}
+        columns = {link: k for k, link in enumerate(clip.targets.link_names)}
         weights = {}
         for root in self.arm_chains:
-            miss = float(np.linalg.norm(self.robot.frame_placement(root).translation - clip.solved.positions[t, columns[root]]))
+            miss = float(np.linalg.norm(self.robot.frame_placement(root).translation - clip.targets.positions[t, columns[root]]))
             own = min(max((miss - cfg.start) / cfg.ramp, 0.0), 1.0) if cfg.enabled else 0.0
             weights[root] = max(float(clip.gate.override[t]), own)
         return weights
 
     def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float]):
-        """Move each arm chain's targets (``clip.solved`` frame ``t``, in place) by ``ρ_c (p_s(q) − p*_s)`` and
-        re-solve the arm tasks with only the arm joints free (paper §7.3, every frame a shoulder misses)."""
-        positions = clip.solved.positions[t]
-        columns = {link: k for k, link in enumerate(clip.solved.link_names)}
+        """Re-solve the arm tasks with only the arm joints free, each arm chain's targets moved by
+        ``ρ_c (p_s(q) − p*_s)`` (paper §7.3, and every frame a shoulder misses): the chain keeps its shoulder-relative
+        geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder."""
+        positions = clip.targets.positions[t].copy()
+        columns = {link: k for k, link in enumerate(clip.targets.link_names)}
         for root, chain in self.arm_chains.items():
             shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
             for link in chain:
                 positions[columns[link]] += shift
-        self._set_targets(clip.solved, t)
+                self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]])
         result = clip.solver.solve(q, self.arm_level, free=self.arm_mask)
         return result.q, result
 
     def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
-        """(L, 2) task errors at the saved ``q``: the last solve's own, or by FK when ``q`` changed after it."""
+        """(L, 2) task errors at the saved ``q`` against the targets as built: the last table solve's own, or by FK
+        when ``q`` changed after it."""
         if not recompute:
             order = self._link_order.get(last.task_names)
             if order is None:
@@ -278,7 +281,7 @@ class Retargeter:
         if self.seeder is not None:
             self.seeder.reset()
         return _Clip(
-            targets=targets, solved=TargetSequence(targets.link_names, targets.positions.copy(), targets.rotations),
+            targets=targets,
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
             rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
@@ -312,14 +315,14 @@ class Retargeter:
         if self.seeder is not None:
             with self.timer("arm_seeding"):
                 before = q.copy()
-                clip.seeded[t] = self.seeder.apply(q, clip.solved.positions[t], clip.solved.rotations[t], clip.rate_limit)
+                clip.seeded[t] = self.seeder.apply(q, clip.targets.positions[t], clip.targets.rotations[t], clip.rate_limit)
                 seeded = not np.array_equal(before, q)
         else:
             seeded = False
         with self.timer("yaw_and_bookkeeping"):
             clip.yaw_moved[t] = self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit) if clip.guarded[t] else 0.0
             changed = rerooted or clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # not stage 2's q
-            clip.task_errors[t] = self._frame_errors(results[-1], q, clip.solved, t, recompute=changed)
+            clip.task_errors[t] = self._frame_errors(results[-1], q, clip.targets, t, recompute=changed)
             clip.iterations[t] = sum(r.iterations for r in results)
             clip.fallbacks[t] = sum(r.fallbacks for r in results)
             if clip.fallbacks[t]:
@@ -342,8 +345,8 @@ class Retargeter:
         with self.timer("output_ema"):
             if self.cfg.retarget.output_ema < 1.0:  # the saved sequence is the smoothed one: so are its errors
                 qs = _output_ema(qs, self.cfg.retarget.output_ema)
-                task_errors = np.array([self._fk_errors(q, clip.solved, t) for t, q in enumerate(qs)])
-        return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), clip.solved, clip.gate, task_errors,
+                task_errors = np.array([self._fk_errors(q, clip.targets, t) for t, q in enumerate(qs)])
+        return RetargetResult(motion.fps, qs[:, :3].copy(), qs[:, 3:].copy(), clip.targets, clip.gate, task_errors,
                               clip.iterations, clip.fallbacks, clip.yaw_moved, clip.seeded, dict(self.timer.seconds))
 
 

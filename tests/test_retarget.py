@@ -62,7 +62,7 @@ def test_targets_follow_the_shoulder_rooted_chain(cfg, demo):
 
 
 def test_uniform_variant_scales_every_target_from_the_pelvis(cfg, demo):
-    uniform = cfg.retarget.model_copy(update={"arm_scaling": "uniform"})
+    uniform = cfg.retarget.replace(arm_scaling="uniform")
     targets = build_targets(demo, uniform)
     pelvis = demo.positions[:, demo.index("pelvis")]
     wrist = demo.positions[:, demo.index("left_wrist")]
@@ -107,12 +107,18 @@ def test_gate_ignores_a_tilted_pelvis(cfg, demo):
 
 
 def test_synthetic_squat_folds_the_torso_and_keeps_the_wrists(cfg, demo):
-    squat = _synthetic_squat(demo)
-    result = Retargeter(cfg).run(squat)
-    deep = result.gate.override > 0.95
-    assert deep.sum() >= 10
+    """The torso folds into the squat posture no faster than its joint speed limits allow, then holds it."""
+    squat = _synthetic_squat(demo, frames=90)
+    retargeter = Retargeter(cfg)
+    result = retargeter.run(squat)
     posture = np.asarray(cfg.retarget.squat.torso_posture)
-    assert np.abs(result.joint_pos[deep, :3] - posture).max() < 0.1
+    torso_speed = retargeter.robot.velocity_limits()[3:6]
+    fold_frames = int(np.ceil((np.abs(posture) / (torso_speed / squat.fps)).max()))
+    assert (np.abs(np.diff(result.joint_pos[:, :3], axis=0)) <= torso_speed / squat.fps + 1e-9).all()
+    deep = result.gate.override > 0.95
+    settled = deep & (np.arange(len(deep)) >= np.argmax(deep) + fold_frames)
+    assert settled.sum() >= 10
+    assert np.abs(result.joint_pos[settled, :3] - posture).max() < 0.1
     assert np.abs(result.joint_pos[:5, :3] - posture).min() > 0.5  # standing still before the drop: not folded
     robot = Retargeter(cfg).robot
 
@@ -128,7 +134,7 @@ def test_synthetic_squat_folds_the_torso_and_keeps_the_wrists(cfg, demo):
 
     standing = wrist_shoulder_error(0)  # the arm is a little shorter than its scaled target even standing
     assert standing < 0.06
-    assert max(wrist_shoulder_error(t) for t in np.flatnonzero(deep)) < standing + 0.01
+    assert max(wrist_shoulder_error(t) for t in np.flatnonzero(settled)) < standing + 0.01
 
 
 def test_limits_hold_and_yaw_stays_in_the_base(cfg, demo, demo_result):
@@ -148,15 +154,14 @@ def test_limits_hold_and_yaw_stays_in_the_base(cfg, demo, demo_result):
 def test_yaw_band_inside_the_ik_leaves_little_to_correct(cfg, demo, demo_result):
     """With ``yaw.in_ik`` the band bounds torso_joint4 in the QP, so the base turns inside the IK (the arms
     follow) instead of after it: the post-IK correction only mops up the limit gain's last 5 %."""
-    after_only = cfg.retarget.model_copy(update={"yaw": cfg.retarget.yaw.model_copy(update={"in_ik": False})})
-    post = Retargeter(cfg.model_copy(update={"retarget": after_only})).run(demo)
+    post = Retargeter(cfg.override("retarget.yaw.in_ik", False)).run(demo)
     corrected, corrected_post = np.abs(demo_result.yaw_corrections), np.abs(post.yaw_corrections)
     assert corrected_post.max() > 0.05  # the demo's chest turns more than the band allows
     assert corrected.sum() < 0.2 * corrected_post.sum()
 
 
 def test_frame_velocity_limit_bounds_joint_speed(cfg, demo):
-    limited = cfg.model_copy(update={"retarget": cfg.retarget.model_copy(update={"frame_velocity_limit": True})})
+    limited = cfg.override("retarget.frame_velocity_limit", True)
     short = HumanMotion(demo.fps, demo.joint_names, demo.positions[150:260], demo.rotations[150:260])
     result = Retargeter(limited).run(short)
     vmax = Retargeter(limited).robot.velocity_limits()[3:]
@@ -172,7 +177,7 @@ def test_output_ema_is_a_causal_first_order_filter():
 
 
 def test_output_ema_smooths_and_reports_the_saved_errors(cfg, demo):
-    smoothed = cfg.model_copy(update={"retarget": cfg.retarget.model_copy(update={"output_ema": 0.5})})
+    smoothed = cfg.override("retarget.output_ema", 0.5)
     short = HumanMotion(demo.fps, demo.joint_names, demo.positions[:60], demo.rotations[:60])
     raw, ema = Retargeter(cfg).run(short), Retargeter(smoothed).run(short)
     np.testing.assert_allclose(ema.joint_pos[0], raw.joint_pos[0])

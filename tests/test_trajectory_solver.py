@@ -9,7 +9,9 @@ import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from r1opt.retarget.trajectory import SPARSE_BACKENDS, ADMMSettings, BandedADMM, BandedCholesky, solve_with_qpsolvers
+from r1opt.retarget.trajectory import (
+    SPARSE_BACKENDS, ADMMSettings, BandedADMM, BandedCholesky, TrajectorySolver, solve_with_qpsolvers,
+)
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, window_qp
 
 SEEDS = st.integers(0, 2**32 - 1)
@@ -77,18 +79,18 @@ def test_sparse_backends_agree_with_ours(backend):
 @settings(max_examples=15, deadline=None)
 @given(SEEDS, st.integers(8, 60), st.integers(0, 4))
 def test_admm_output_meets_the_limits(seed, frames, jumps):
-    """At the stage's tolerances, relinearised as the stage's Gauss–Newton does (two linearisations, more
+    """Ours (clarabel where it does not settle) at the stage's tolerances, relinearised as the stage's Gauss–Newton does (two linearisations, more
     while the exact twist breaks its bounds, at most four) the output is within every limit: the margin
     (5 %) covers the solver's tolerance (1 %) and the yaw linearisation."""
     rng = np.random.default_rng(seed)
     data, limits = _window(rng, frames, jumps=jumps), _limits()
-    q = data.q_lin
+    q, solver = data.q_lin, TrajectorySolver("banded_admm", ADMMSettings(), fallback="clarabel")
     for iteration in range(4):
         data = WindowData(q, data.error, data.jacobian, data.weights, data.anchor, data.fixed)
-        qp = window_qp(data, _smoothing(frames), limits, H, 0.05, first_order=iteration > 0)
-        result = BandedADMM().solve(qp.shifted(q.ravel()))
-        assert result.converged
-        q = q + result.x.reshape(frames, NV)
+        qp = window_qp(data, _smoothing(frames), limits, H, 0.05, 0.05 if iteration > 0 else None)
+        result = solver.solve(qp, q.ravel())
+        assert result.ok
+        q = result.x.reshape(frames, NV)
         twist = base_twist(q, H)
         if iteration >= 1 and np.all(np.abs(np.diff(twist, axis=0)) <= limits.twist_rate * H):
             break

@@ -25,6 +25,7 @@ from r1opt.human import HumanMotion, load_motion
 from r1opt.io import ContractError, FeasibilityReport, Reference, load_report, save_raw, save_reference, save_report
 from r1opt.planner import ReferencePlanner
 from r1opt.retarget import Retargeter, retarget_motion
+from r1opt.retarget.trajectory import TrajectoryStage
 
 #: the first-failure category of a clip that was never screened (paper: "skipped/failed retargeting or length limits")
 SKIP = "skip"
@@ -35,6 +36,7 @@ class _Stages:
     """The stages of one config, built once per worker process (models, compiled kernels, constraints)."""
 
     retargeter: Retargeter
+    trajectory: TrajectoryStage
     planner: ReferencePlanner
     screen: FeasibilityFilter
 
@@ -130,7 +132,9 @@ def _stages(config: Config) -> _Stages:
     digest = config_hash(config)
     if digest not in _STAGES:
         screen = FeasibilityFilter(config)
-        _STAGES[digest] = _Stages(Retargeter(config), ReferencePlanner(config, robot=screen.robot), screen)
+        retargeter = Retargeter(config)
+        _STAGES[digest] = _Stages(retargeter, TrajectoryStage(config, robot=retargeter.robot),
+                                  ReferencePlanner(config, robot=screen.robot), screen)
     return _STAGES[digest]
 
 
@@ -165,7 +169,7 @@ def process_clip(job: ClipJob) -> ClipRecord:
             raise ContractError(f"{clip.path}: {frames} frames, expected [batch] min_frames {limits.min_frames} "
                                 f"to max_frames {limits.max_frames}")
         stage = "retarget"
-        raw = retarget_motion(motion, config, retargeter=stages.retargeter)
+        raw = retarget_motion(motion, config, retargeter=stages.retargeter, trajectory=stages.trajectory)
         save_raw(outputs.raw, raw)
         written["raw"] = outputs.raw.relative_to(out_dir).as_posix()
         stage = "plan"

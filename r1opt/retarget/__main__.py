@@ -30,6 +30,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--arm-scaling", choices=("shoulder_rooted", "uniform"), help="overrides retarget.arm_scaling")
     parser.add_argument("--no-canonical-shape", action="store_true",
                         help="FK with the clip's own β / measured BVH lengths (sets human.canonical_shape = false; ablation)")
+    parser.add_argument("--no-trajectory", action="store_true",
+                        help="save the per-frame IK's output without the trajectory stage (sets retarget.trajectory.enabled = false; ablation)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--demo", nargs="?", const="demo", choices=BUILTIN_CLIPS,
                         help="retarget a built-in clip: the demo (default) or a synthetic bend / overhead / squat")
@@ -48,7 +50,8 @@ def effective_config(args: argparse.Namespace) -> Config:
     if args.solver is not None and args.solver not in BACKENDS:
         raise ConfigError(f"--solver: unknown QP backend {args.solver!r}; valid: {', '.join(BACKENDS)}")
     overrides = {"qp.backend": args.solver, "qp.mode": args.mode, "retarget.arm_scaling": args.arm_scaling,
-                 "human.canonical_shape": False if args.no_canonical_shape else None}
+                 "human.canonical_shape": False if args.no_canonical_shape else None,
+                 "retarget.trajectory.enabled": False if args.no_trajectory else None}
     for field, value in overrides.items():
         if value is not None:
             cfg = cfg.override(field, value)
@@ -61,7 +64,16 @@ def summary_line(raw: RawMotion, path: Path) -> str:
     rot = np.degrees(errors[..., 1].mean())
     return (f"{path}: {raw.num_frames} frames, {raw.meta['frames_per_second']:.0f} frames/s "
             f"({raw.meta['solver']}), mean task error {pos:.3f} m / {rot:.1f} deg, "
-            f"{raw.meta['squat_frames']} squat frames, {raw.meta['qp_fallbacks']} QP fallbacks")
+            f"{raw.meta['squat_frames']} squat frames, {raw.meta['qp_fallbacks']} QP fallbacks"
+            + trajectory_summary(raw.meta.get("trajectory", {})))
+
+
+def trajectory_summary(meta: dict) -> str:
+    """``, trajectory stage: slowdown k (…)`` from ``meta["trajectory"]``, empty when the stage was off."""
+    if not meta.get("enabled"):
+        return ""
+    return (f", trajectory stage: slowdown {meta['slowdown']:.2f} (needed up to {meta['required_slowdown']:.2f}: "
+            f"{meta['binding']}), {meta['seconds']:.2f} s")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -6,6 +6,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
+from r1opt.retarget.trajectory.config import TrajectoryConfig
 from r1opt.section import Section
 
 
@@ -122,3 +123,4 @@ class RetargetConfig(Section):
     posture: PostureConfig
     reroot: RerootConfig = RerootConfig()
     seeding: SeedingConfig = SeedingConfig()
+    trajectory: TrajectoryConfig = TrajectoryConfig()  # the stage after the per-frame IK (r1opt.retarget.trajectory)

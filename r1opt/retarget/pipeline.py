@@ -11,14 +11,17 @@ from r1opt.human.motion import HumanMotion
 from r1opt.io.atomic import code_version
 from r1opt.io.raw import RawMotion, RawTargets
 from r1opt.retarget.retargeter import RetargetResult, Retargeter
+from r1opt.retarget.trajectory import TrajectoryReport, TrajectoryStage
 
 
 def solver_name(cfg: Config) -> str:
     return f"{cfg.qp.backend}/{cfg.qp.mode}"
 
 
-def to_raw(result: RetargetResult, motion: HumanMotion, cfg: Config, seconds: float) -> RawMotion:
-    """The raw contract of a retargeted clip; ``meta`` holds provenance, timings and per-frame diagnostics."""
+def to_raw(result: RetargetResult, motion: HumanMotion, cfg: Config, seconds: float,
+           trajectory: TrajectoryReport | None = None) -> RawMotion:
+    """The raw contract of a retargeted clip; ``meta`` holds provenance, timings, per-frame diagnostics and
+    the trajectory stage's report (``{"enabled": False}`` without it)."""
     T = result.num_frames
     meta = {
         "code_version": code_version(),
@@ -39,15 +42,22 @@ def to_raw(result: RetargetResult, motion: HumanMotion, cfg: Config, seconds: fl
         },
         "seeded_frames": int(np.count_nonzero(result.seeded_arms)),
         "task_links": list(result.targets.link_names),
+        "trajectory": {"enabled": True, **trajectory.to_meta()} if trajectory is not None else {"enabled": False},
     }
     targets = RawTargets(result.targets.link_names, result.targets.poses())
     return RawMotion(result.fps, result.base_pose, result.joint_pos, dict(motion.source), meta, targets)
 
 
-def retarget_motion(motion: HumanMotion, cfg: Config, progress: bool = False,
-                    retargeter: Retargeter | None = None) -> RawMotion:
-    """Run Algorithm 1 on a canonical, resampled, centred clip and package the raw contract."""
+def retarget_motion(motion: HumanMotion, cfg: Config, progress: bool = False, retargeter: Retargeter | None = None,
+                    trajectory: TrajectoryStage | None = None) -> RawMotion:
+    """Run Algorithm 1 on a canonical, resampled, centred clip, then the trajectory stage when
+    ``[retarget.trajectory] enabled``, and package the raw contract."""
     retargeter = retargeter or Retargeter(cfg)
     start = time.perf_counter()
     result = retargeter.run(motion, progress=progress)
-    return to_raw(result, motion, cfg, time.perf_counter() - start)
+    report = None
+    if cfg.retarget.trajectory.enabled:
+        stage = trajectory or TrajectoryStage(cfg, robot=retargeter.robot)
+        output = stage.run(result)
+        result, report = output.result, output.report
+    return to_raw(result, motion, cfg, time.perf_counter() - start, report)

@@ -5,16 +5,17 @@
 * :mod:`~r1opt.retarget.trajectory.admm` — our solver: OSQP's ADMM with a banded Cholesky;
 * :mod:`~r1opt.retarget.trajectory.backends` — ours or a sparse qpsolvers backend, by name;
 * :mod:`~r1opt.retarget.trajectory.timescale` — the timing: the smallest slowdown within the limits;
-* :mod:`~r1opt.retarget.trajectory.stage` — windows, Gauss–Newton iterations and the stage's report.
+* :mod:`~r1opt.retarget.trajectory.stage` — windows, Gauss–Newton iterations and the stage's report;
+* :mod:`~r1opt.retarget.trajectory.config` — ``[retarget.trajectory]``.
 """
 
-from r1opt.retarget.trajectory.admm import ADMMSettings, BandedADMM, BandedCholesky, SparseQP
-from r1opt.retarget.trajectory.backends import SPARSE_BACKENDS, TRAJECTORY_SOLVERS, TrajectorySolver, solve_with_qpsolvers
-from r1opt.retarget.trajectory.config import TrajectoryConfig
-from r1opt.retarget.trajectory.stage import TrajectoryReport, TrajectoryResult, TrajectoryStage
+from r1opt._lazy import lazy_exports
 
-__all__ = [
-    "ADMMSettings", "BandedADMM", "BandedCholesky", "SPARSE_BACKENDS", "SparseQP", "TRAJECTORY_SOLVERS",
-    "TrajectoryConfig", "TrajectoryReport", "TrajectoryResult", "TrajectorySolver", "TrajectoryStage",
-    "solve_with_qpsolvers",
-]
+_EXPORTS = {
+    "admm": ["ADMMSettings", "BandedADMM", "BandedCholesky", "SparseQP"],
+    "backends": ["SPARSE_BACKENDS", "TRAJECTORY_SOLVERS", "TrajectorySolver", "solve_with_qpsolvers"],
+    "config": ["TrajectoryConfig"],
+    "stage": ["TrajectoryReport", "TrajectoryResult", "TrajectoryStage"],
+}
+__all__ = [name for names in _EXPORTS.values() for name in names]
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

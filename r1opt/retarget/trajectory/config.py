@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from r1opt.config import Section
+from r1opt.section import Section
 
 
 class TrajectoryConfig(Section):
@@ -22,6 +22,7 @@ class TrajectoryConfig(Section):
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
     anchor_weight: float = Field(default=1.0, ge=0.0)  # a: body joints toward the per-frame IK solution (per rad²)
     gate_weight: float = Field(default=100.0, ge=0.0)  # + ρ_t × this on torso joints 1–3: the squat gate's torso is held
+    yaw_trust_region: float = Field(default=0.05, gt=0.0)  # rad: |ψ − ψ̄| per linearisation after the first
     levenberg: float = Field(default=1.0, gt=0.0)  # λ: trust region of each linearisation (per rad² or m²)
     acceleration_weight: float = Field(default=2e-5, ge=0.0)  # w_a of the body joints, per (rad/s²)²
     jerk_weight: float = Field(default=0.0, ge=0.0)  # w_J of the body joints, per (rad/s³)²
@@ -29,6 +30,7 @@ class TrajectoryConfig(Section):
     # planar cutoff (planner.toppra.base_cutoff_hz), so the base follows the pelvis below f_c only
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
     retiming: Literal["piecewise", "uniform"] = "piecewise"  # where the motion is too fast: slow down there, or all of it
+    retiming_cutoff_hz: float = Field(default=4.0, gt=0.0)  # the body's speed is judged below this (the base's: the planner's cutoff)
     retiming_window_s: float = Field(default=0.5, gt=0.0)  # s: a piecewise slowdown spreads and ramps over this
     speed_excess: float = Field(default=0.1, ge=0.0)  # the smoothed motion may exceed a limit by this before a slowdown
     eps_primal: float = Field(default=1e-2, gt=0.0)  # largest violation the solver leaves, as a fraction of the limit (< limit_margin)

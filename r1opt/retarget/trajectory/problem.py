@@ -21,11 +21,14 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
 
   with ``|ξ_t| ≤ (1 − m) ξ_max`` and ``|ξ_{t+1} − ξ_t| ≤ (1 − m) a_ξ,max h``. A first linearisation far
   from a feasible yaw (the per-frame IK's, jittery) can make this set empty, so there the rotation is
-  frozen, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp`` (``x`` at rest is always feasible), and the next iterations add the yaw term;
+  frozen, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp`` (``x`` at rest is always feasible), and the next iterations add the yaw
+  term within a trust region ``|ψ − ψ̄| ≤ δ`` (its error ``≈ |Δp| δ²/2`` then stays inside the margin);
 * the window's first ``fixed`` frames equal to the previous window's solution (equality rows).
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
-the yaw linearisation (position limits are inset by ``m`` of one frame's largest step).
+the yaw linearisation (position limits are inset by ``m`` of one frame's largest step; by ``m/2`` in the
+first :data:`EASED_FRAMES` after fixed frames, which the previous window met only within its tolerance
+``ε < m/2``: without the easing a joint it left braking at the inset could find no feasible continuation).
 """
 
 from __future__ import annotations
@@ -38,6 +41,9 @@ import scipy.sparse as sp
 from r1opt.retarget.trajectory.admm import SparseQP
 
 NV = 21  # coordinates per frame
+#: free frames after the fixed ones whose position limits are inset by m/2 only (a joint braking at its limit
+#: in the previous window, met there within the solver's tolerance, stops within them)
+EASED_FRAMES = 10
 BASE_XY, BASE_YAW = slice(0, 2), 2
 
 
@@ -152,7 +158,7 @@ def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
 
 
 def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
-                first_order: bool = True) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+                yaw_trust: float | None = None) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
     """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
     (difference rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest
     step in one frame: a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
@@ -167,31 +173,41 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
     if F:
         add(identity[: F * NV], data.fixed.ravel(), data.fixed.ravel(), np.tile(step, F))
     bounded = np.flatnonzero(np.isfinite(limits.lower) | np.isfinite(limits.upper))
-    inset = margin * step[bounded]
-    add(identity[_select(N, bounded)[F * len(bounded):]], np.tile(limits.lower[bounded] + inset, N - F),
-        np.tile(limits.upper[bounded] - inset, N - F), np.tile(step[bounded], N - F))
+    inset = margin * step[bounded] * np.where(np.arange(N - F) < (EASED_FRAMES if F else 0), 0.5, 1.0)[:, None]
+    add(identity[_select(N, bounded)[F * len(bounded):]], (limits.lower[bounded] + inset).ravel(),
+        (limits.upper[bounded] - inset).ravel(), np.tile(step[bounded], N - F))
     for order, limit in ((1, limits.velocity * h), (2, limits.acceleration * h * h)):
         coords, first = np.flatnonzero(np.isfinite(limit)), max(F - order, 0)
         if N > order and coords.size:
             bound = np.tile(limit[coords], N - order - first)
             add(difference(N, order)[_select(N - order, coords)[first * len(coords):]], -keep * bound, keep * bound, bound)
     if N > 1:
-        B, offset = _twist_rows(data.q_lin, first_order)
+        B, offset = _twist_rows(data.q_lin, yaw_trust is not None)
+        if yaw_trust is not None:  # |ψ − ψ̄| ≤ δ: the yaw term's error, ~|Δp| δ²/2, stays far inside the margin
+            yaw = _select(N, np.array([BASE_YAW]))[F:]
+            add(identity[yaw], data.q_lin[F:, BASE_YAW] - yaw_trust, data.q_lin[F:, BASE_YAW] + yaw_trust,
+                np.full(N - F, step[BASE_YAW]))
         first = max(F - 1, 0)
         bound = np.tile(limits.twist * h, N - 1 - first)
         add(B[3 * first:], offset[3 * first:] - keep * bound, offset[3 * first:] + keep * bound, bound)
         if N > 2:
             S = sp.diags([-1.0, 1.0], [0, 3], shape=(3 * (N - 2), 3 * (N - 1)), format="csr")[3 * max(F - 2, 0):]
             rate = np.tile(limits.twist_rate * h * h, S.shape[0] // 3)
-            add(S @ B, S @ offset - keep * rate, S @ offset + keep * rate, rate)
+            width = keep * rate
+            if F >= 2:  # from a fixed twist beyond (1 − m) ξ_max (the previous window's yaw linearisation), the
+                # first rate row allows the step back within the bound (else no continuation is feasible)
+                fixed_twist = np.abs(base_twist(data.fixed[-2:], h)[0]) * h
+                width[:3] += np.maximum(fixed_twist - keep * limits.twist * h, 0.0)
+            add(S @ B, S @ offset - width, S @ offset + width, rate)
     return sp.vstack(blocks, format="csr"), np.concatenate(lows), np.concatenate(highs)
 
 
 def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float,
-              first_order: bool = True) -> SparseQP:
-    """The window's :class:`SparseQP` (``first_order``: the twist rows' yaw term, see :func:`_twist_rows`)."""
+              yaw_trust: float | None = None) -> SparseQP:
+    """The window's :class:`SparseQP`; with ``yaw_trust`` δ the twist rows carry the yaw term and the yaw is
+    held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`)."""
     P, q = cost(data, smoothing, h)
-    A, l, u = constraints(data, limits, h, margin, first_order)
+    A, l, u = constraints(data, limits, h, margin, yaw_trust)
     return SparseQP(P, q, A.tocsc(), l, u)
 
 

@@ -10,9 +10,10 @@
 3. task errors of the result by FK, and the largest use of each limit (``report.limit_use``: 1 = at the limit).
 
 The base's acceleration weight follows the planner's planar cutoff ``f_c``: for the quadratic
-``w_p e² + w_a ë²`` the base follows a pelvis oscillation of angular frequency ``ω`` with gain
-``1 / (1 + (w_a / w_p) ω⁴)``, so ``w_a = w_p / (2π f_c)⁴`` passes what lies below ``f_c`` and damps the sway and
-jitter above it, which neither the base planner nor the wheels should see.
+``k e² + w_a ë²`` the base follows a pelvis oscillation of angular frequency ``ω`` with gain
+``1 / (1 + (w_a / k) ω⁴)``, so ``w_a = k / (2π f_c)⁴`` — ``k`` the tasks' stiffness on that coordinate —
+passes what lies below ``f_c`` and damps the sway and jitter above it, which neither the base planner nor
+the wheels should see.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from r1opt.retarget.trajectory.problem import (
     NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp,
 )
 from r1opt.retarget.trajectory.timescale import (
-    interpolate, interpolate_rotations, limit_ratios, local_slowdown, nearest, path_times,
+    interpolate, interpolate_rotations, limit_ratios, local_slowdown, low_passed, nearest, path_times,
 )
 
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
@@ -84,8 +85,8 @@ def robot_limits(robot: RobotModel, cfg: Config) -> RobotLimits:
 class TrajectoryStage:
     """The stage for one config; task buffers and the solver are built once and reused per clip."""
 
-    def __init__(self, cfg: Config, settings: TrajectoryConfig, robot: RobotModel | None = None):
-        self.cfg, self.settings = cfg, settings
+    def __init__(self, cfg: Config, settings: TrajectoryConfig | None = None, robot: RobotModel | None = None):
+        self.cfg, self.settings = cfg, settings or cfg.retarget.trajectory
         self.robot = robot or RobotModel.ik(cfg.robot.urdf)
         weights = dict(zip((t.link for t in cfg.retarget.tasks), _stage_weights(cfg, "stage2")))
         self.links = tuple(t.link for t in cfg.retarget.tasks)
@@ -95,23 +96,23 @@ class TrajectoryStage:
         self.limits = robot_limits(self.robot, cfg)
         self.solver = TrajectorySolver(settings.solver, ADMMSettings(
             eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual, max_iter=settings.max_iter), settings.fallback_solver)
-        self._acceleration = self._acceleration_weights()
 
-    def _acceleration_weights(self) -> np.ndarray:
-        """(21,) w_a: the base's from its task weight and the planner's cutoff (module docstring), the body's from config."""
-        w_position, w_rotation = self.tasks[0].position_weight, self.tasks[0].orientation_weight
-        omega4 = (2.0 * np.pi * self.cfg.planner.toppra.base_cutoff_hz) ** 4
+    def acceleration_weights(self, jacobian: np.ndarray) -> np.ndarray:
+        """(21,) w_a: the body's from config; the base's ``k_j / (2π f_c)⁴`` with ``k_j`` the tasks' stiffness on
+        that coordinate, the median over frames of ``diag(Jᵀ W J)`` (every task moves with the base), so the
+        base follows the pelvis below the planner's cutoff only (module docstring)."""
+        stiffness = np.median(np.einsum("nrc,r,nrc->nc", jacobian[:, :, :3], self.row_weights, jacobian[:, :, :3]), axis=0)
         weights = np.full(NV, self.settings.acceleration_weight)
-        weights[:3] = [w_position / omega4, w_position / omega4, w_rotation / omega4]
+        weights[:3] = stiffness / (2.0 * np.pi * self.cfg.planner.toppra.base_cutoff_hz) ** 4
         return weights
 
-    def _smoothing(self, override: np.ndarray) -> Smoothing:
+    def _smoothing(self, override: np.ndarray, acceleration: np.ndarray) -> Smoothing:
         anchor = np.zeros((len(override), NV))
         anchor[:, 3:] = self.settings.anchor_weight
         anchor[:, TORSO_BLEND] += self.settings.gate_weight * override[:, None]
         jerk = np.zeros(NV)
         jerk[3:] = self.settings.jerk_weight
-        return Smoothing(anchor, self.settings.levenberg, self._acceleration, jerk)
+        return Smoothing(anchor, self.settings.levenberg, acceleration, jerk)
 
     def linearize(self, q: np.ndarray, targets: TargetSequence) -> tuple[np.ndarray, np.ndarray]:
         """Stage-2 task residuals (N, 6L) and Jacobians (N, 6L, 21) at (N, 21) configurations (FK per frame)."""
@@ -130,12 +131,15 @@ class TrajectoryStage:
         error, _ = self.linearize(q, targets)
         return np.linalg.norm(error.reshape(len(q), -1, 2, 3), axis=-1)
 
-    def smoothed(self, q: np.ndarray, targets: TargetSequence, override: np.ndarray, h: float) -> np.ndarray:
-        """The QP's minimiser without its hard limits, linearised at ``q`` (one banded solve)."""
+    def smoothed(self, q: np.ndarray, targets: TargetSequence, override: np.ndarray,
+                 h: float) -> tuple[np.ndarray, np.ndarray]:
+        """The QP's minimiser without its hard limits, linearised at ``q`` (one banded solve), and the
+        acceleration weights (:meth:`acceleration_weights`) from that linearisation."""
         error, jacobian = self.linearize(q, targets)
+        acceleration = self.acceleration_weights(jacobian)
         data = WindowData(q, error, jacobian, self.row_weights, q, np.zeros((0, NV)))
-        P, c = cost(data, self._smoothing(override), h)
-        return BandedCholesky(P).solve(-c).reshape(q.shape)
+        P, c = cost(data, self._smoothing(override, acceleration), h)
+        return BandedCholesky(P).solve(-c).reshape(q.shape), acceleration
 
     def run(self, result: RetargetResult) -> TrajectoryResult:
         """Re-solve the per-frame IK's sequence (module docstring)."""
@@ -146,8 +150,11 @@ class TrajectoryStage:
         q_ik = np.hstack([result.base_pose, result.joint_pos])
         q_ik[:, 2] = np.unwrap(q_ik[:, 2])
         override = result.gate.override
-        need = limit_ratios(self.smoothed(q_ik, result.targets, override, h), h, self.limits)
         toppra = self.cfg.planner.toppra
+        smooth, acceleration = self.smoothed(q_ik, result.targets, override, h)
+        judged = np.hstack([low_passed(smooth[:, :3], result.fps, toppra.base_cutoff_hz),
+                            low_passed(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz)])
+        need = limit_ratios(judged, h, self.limits)
         slowdown = local_slowdown(need.per_frame, settings.speed_excess, toppra.max_slowdown, settings.retiming,
                                   max(int(round(settings.retiming_window_s * result.fps)), 1))
         s = path_times(slowdown)
@@ -158,7 +165,7 @@ class TrajectoryStage:
             q_ik, override = interpolate(q_ik, s), interpolate(override, s)
         else:
             targets = result.targets
-        q, counts = self._solve_windows(q_ik, targets, override, h)
+        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h)
         errors = self.task_errors(q, targets)
         seconds = time.perf_counter() - start
         report = TrajectoryReport(
@@ -167,7 +174,7 @@ class TrajectoryStage:
             need.ratio / (1.0 + settings.speed_excess) <= toppra.max_slowdown, *counts, self.limit_use(q, h))
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
-    def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray,
+    def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray, acceleration: np.ndarray,
                        h: float) -> tuple[np.ndarray, tuple[int, ...]]:
         """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations,
         fallbacks, failures)."""
@@ -181,7 +188,7 @@ class TrajectoryStage:
             frames = slice(first, end)
             fixed = q[first:begin]
             window_targets = TargetSequence(targets.link_names, targets.positions[frames], targets.rotations[frames])
-            smoothing = self._smoothing(override[frames])
+            smoothing = self._smoothing(override[frames], acceleration)
             q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h)
             solves, iterations, fallbacks, failures = (a + b for a, b in zip((solves, iterations, fallbacks, failures), counts))
             keep = end if end == M else end - settings.window_overlap
@@ -193,9 +200,9 @@ class TrajectoryStage:
 
     def _gauss_newton(self, q_lin: np.ndarray, anchor: np.ndarray, fixed: np.ndarray, targets: TargetSequence,
                       smoothing: Smoothing, h: float) -> tuple[np.ndarray, tuple[int, ...]]:
-        """``outer_iterations`` linearisations of one window — the first with the base rotation frozen
-        (:func:`~r1opt.retarget.trajectory.problem.window_qp`) — and up to two more while the exact base
-        twist breaks its bounds. Returns the window's sequence and (QPs, solver iterations, fallbacks, failures)."""
+        """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
+        next ones with the yaw term in its trust region (:func:`~r1opt.retarget.trajectory.problem.window_qp`)
+        — and up to two more while the exact base twist breaks its bounds. Returns the window's sequence and (QPs, solver iterations, fallbacks, failures)."""
         settings, dual = self.settings, None
         solves = iterations = fallbacks = failures = 0
         for iteration in range(settings.outer_iterations + 2):
@@ -203,7 +210,8 @@ class TrajectoryStage:
                 break
             error, jacobian = self.linearize(q_lin, targets)
             data = WindowData(q_lin, error, jacobian, self.row_weights, anchor, fixed)
-            qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin, first_order=iteration > 0)
+            qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin,
+                           settings.yaw_trust_region if iteration > 0 else None)
             solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 else None)
             solves, iterations = solves + 1, iterations + solution.iterations
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
@@ -244,4 +252,4 @@ def _resampled(result: RetargetResult, q: np.ndarray, targets: TargetSequence, e
     return dataclasses.replace(
         result, base_pose=q[:, :3].copy(), joint_pos=q[:, 3:].copy(), targets=targets, gate=gate, task_errors=errors,
         iterations=nearest(result.iterations, s), fallbacks=nearest(result.fallbacks, s),
-        yaw_corrections=nearest(result.yaw_corrections, s), timings=timings)
+        yaw_corrections=nearest(result.yaw_corrections, s), seeded_arms=nearest(result.seeded_arms, s), timings=timings)

@@ -86,7 +86,8 @@ class TrajectoryStage:
     """The stage for one config; task buffers and the solver are built once and reused per clip."""
 
     def __init__(self, cfg: Config, settings: TrajectoryConfig | None = None, robot: RobotModel | None = None):
-        self.cfg, self.settings = cfg, settings or cfg.retarget.trajectory
+        settings = settings or cfg.retarget.trajectory
+        self.cfg, self.settings = cfg, settings
         self.robot = robot or RobotModel.ik(cfg.robot.urdf)
         weights = dict(zip((t.link for t in cfg.retarget.tasks), _stage_weights(cfg, "stage2")))
         self.links = tuple(t.link for t in cfg.retarget.tasks)

@@ -1,0 +1,131 @@
+"""Trajectory stage benchmark (issue 15): the per-frame IK's output against the stage's, per clip and solver.
+
+    python benchmarks/bench_trajectory.py [--clips demo cmu synthetic] [--backends banded_admm osqp ...]
+                                          [--frames N] [--no-plan] [--markdown OUT.md] [--config F]
+
+For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat)
+the per-frame IK runs once; the "IK only" row is its output as it is (``--no-trajectory``), every other row
+the trajectory stage on it with one solver (ours, ``banded_admm``, or a sparse qpsolvers backend). Columns:
+frames in → out, mean task position error (m, FK against the targets at the row's own timing), max joint
+speed / URDF limit, max joint acceleration / ``body_acc_max``, max base twist-rate / limit, the stage's
+slowdown (duration ratio; the largest local one; the limit that set it), QPs our solver left to the
+fallback, stage seconds and frames/s (input frames). With planning (default) each clip's IK-only and
+first-solver rows are also planned (``ReferencePlanner``) and screened (``FeasibilityFilter``): the
+planner's own TOPP-RA slowdown (1.00: it only confirmed the timing), planning seconds, the largest
+difference between the base twist re-composed from the wheel commands and the planned twist where the
+base moves (m/s), and the screening verdict. Timings are one process on a shared machine: compare rows of
+one run, not runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from clips import benchmark_clips  # noqa: E402
+
+from r1opt.config import Config, load_config  # noqa: E402
+from r1opt.feasibility import FeasibilityFilter  # noqa: E402
+from r1opt.human import HumanMotion  # noqa: E402
+from r1opt.planner import ReferencePlanner  # noqa: E402
+from r1opt.retarget import RetargetResult, Retargeter  # noqa: E402
+from r1opt.retarget.pipeline import to_raw  # noqa: E402
+from r1opt.retarget.trajectory import TRAJECTORY_SOLVERS, TrajectoryStage  # noqa: E402
+
+COLUMNS = ("clip", "row", "frames", "pos err m", "speed / limit", "acc / limit", "twist rate / limit", "slowdown",
+           "max local", "binding", "fallbacks", "stage s", "frames/s", "TOPP-RA", "plan s", "wheel twist err m/s",
+           "screening")
+
+
+def wheel_twist_error(reference, geometry, moving_speed: float) -> float:
+    """Largest ``|ξ(wheels) − ξ_ref|`` (linear part, m/s) over frames where a contact point moves faster than ``moving_speed``."""
+    recomposed = geometry.twist_from_wheels(reference.steer_angle, reference.wheel_rate)
+    speed = np.linalg.norm(geometry.contact_velocities(reference.base_twist), axis=-1).max(axis=-1)
+    moving = speed > moving_speed
+    if not moving.any():
+        return 0.0
+    return float(np.linalg.norm((recomposed - reference.base_twist)[moving, :2], axis=1).max())
+
+
+def plan_columns(raw, planner: ReferencePlanner, screen: FeasibilityFilter, cfg: Config) -> list[str]:
+    start = time.perf_counter()
+    reference = planner.plan(raw)
+    seconds = time.perf_counter() - start
+    scaling = reference.meta["time_scaling"]
+    report = screen.screen(reference)
+    verdict = report.status if report.first_failure is None else f"{report.status} ({report.first_failure})"
+    error = wheel_twist_error(reference, planner.geometry, cfg.planner.decoder.s_on)
+    return [f"{scaling['slowdown']:.2f}", f"{seconds:.2f}", f"{error:.3f}", verdict]
+
+
+def motion_columns(stage: TrajectoryStage, result: RetargetResult) -> list[str]:
+    q = np.hstack([result.base_pose, result.joint_pos])
+    use = stage.limit_use(q, 1.0 / result.fps)
+    return [f"{result.num_frames}", f"{result.task_errors[..., 0].mean():.4f}", f"{use['velocity']:.2f}",
+            f"{use['acceleration']:.2f}", f"{use['twist_rate']:.2f}"]
+
+
+def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargeter, backends: list[str],
+              planner: ReferencePlanner | None, screen: FeasibilityFilter | None) -> list[list[str]]:
+    start = time.perf_counter()
+    result = retargeter.run(motion)
+    ik_seconds = time.perf_counter() - start
+    rows = []
+    stage = TrajectoryStage(cfg, robot=retargeter.robot)
+    ik_row = [name, f"IK only ({ik_seconds:.1f} s)"] + motion_columns(stage, result) + ["", "", "", "", "", ""]
+    if planner is not None:
+        ik_row += plan_columns(to_raw(result, motion, cfg, ik_seconds), planner, screen, cfg)
+    rows.append(ik_row)
+    for k, backend in enumerate(backends):
+        stage = TrajectoryStage(cfg, cfg.retarget.trajectory.replace(solver=backend), retargeter.robot)
+        start = time.perf_counter()
+        out = stage.run(result)
+        seconds = time.perf_counter() - start
+        r = out.report
+        row = [name, backend] + motion_columns(stage, out.result) + [
+            f"{r.slowdown:.2f}", f"{r.max_local_slowdown:.2f}", r.binding.split(" (")[0] + f" ({r.required_slowdown:.1f})",
+            f"{r.solver_fallbacks}/{r.qp_solves}", f"{seconds:.2f}", f"{result.num_frames / seconds:.0f}"]
+        if planner is not None:
+            row += plan_columns(to_raw(out.result, motion, cfg, ik_seconds + seconds, r), planner, screen, cfg) if k == 0 else [""] * 4
+        rows.append(row)
+    return rows
+
+
+def _truncate(motion: HumanMotion, frames: int | None) -> HumanMotion:
+    if not frames:
+        return motion
+    return HumanMotion(motion.fps, motion.joint_names, motion.positions[:frames], motion.rotations[:frames], motion.source)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--clips", nargs="+", default=["demo", "cmu", "synthetic"])
+    parser.add_argument("--backends", nargs="+", default=list(TRAJECTORY_SOLVERS), choices=TRAJECTORY_SOLVERS)
+    parser.add_argument("--frames", type=int, help="only the first N frames of each clip")
+    parser.add_argument("--no-plan", action="store_true", help="skip planning and screening")
+    parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
+    parser.add_argument("--markdown", help="also write the table here")
+    args = parser.parse_args(argv)
+    cfg = load_config(args.config)
+    retargeter = Retargeter(cfg)
+    screen = None if args.no_plan else FeasibilityFilter(cfg)
+    planner = None if args.no_plan else ReferencePlanner(cfg, robot=screen.robot)
+    columns = COLUMNS if planner is not None else COLUMNS[:-4]
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for name, motion in benchmark_clips(args.clips, cfg).items():
+        for row in clip_rows(name, _truncate(motion, args.frames), cfg, retargeter, args.backends, planner, screen):
+            lines.append("| " + " | ".join(row) + " |")
+            print(lines[-1], flush=True)
+    if args.markdown:
+        Path(args.markdown).write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

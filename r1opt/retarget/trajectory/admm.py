@@ -175,7 +175,7 @@ class BandedADMM:
             if k % s.check_interval and k != s.max_iter:
                 continue
             done, primal, dual, ratio = self._residuals(P, A, AT, q, x, y, z, scale)
-            if s.polish and (done or (primal <= s.polish_primal and k >= next_polish)):
+            if s.polish and not done and primal <= s.polish_primal and k >= next_polish:
                 polished = self._polish(P, A_rows, q, l, u, x, y, z)
                 factorizations += s.polish_rounds
                 if polished is not None:

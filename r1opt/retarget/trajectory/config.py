@@ -17,7 +17,7 @@ class TrajectoryConfig(Section):
     solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "banded_admm"
     # where banded_admm does not settle within max_iter, the window's QP goes to this backend
     fallback_solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "clarabel"
-    outer_iterations: int = Field(default=2, ge=1)  # Gauss–Newton linearisations per window
+    outer_iterations: int = Field(default=1, ge=1)  # Gauss–Newton linearisations per window (2 changed nothing on bend)
     window_frames: int = Field(default=150, ge=8)  # frames per QP window
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
     anchor_weight: float = Field(default=1.0, ge=0.0)  # a: body joints toward the per-frame IK solution (per rad²)
@@ -25,7 +25,7 @@ class TrajectoryConfig(Section):
     yaw_trust_region: float = Field(default=0.05, gt=0.0)  # rad: |ψ − ψ̄| per linearisation after the first
     levenberg: float = Field(default=1.0, gt=0.0)  # λ: trust region of each linearisation (per rad² or m²)
     acceleration_weight: float = Field(default=2e-5, ge=0.0)  # w_a of the body joints, per (rad/s²)²
-    jerk_weight: float = Field(default=0.0, ge=0.0)  # w_J of the body joints, per (rad/s³)²
+    jerk_weight: float = Field(default=1e-8, ge=0.0)  # w_J of the body joints, per (rad/s³)²
     # base x, y, yaw acceleration weight: the base task's weight / (2π f_c)⁴ with f_c the planner's
     # planar cutoff (planner.toppra.base_cutoff_hz), so the base follows the pelvis below f_c only
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP

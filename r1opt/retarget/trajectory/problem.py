@@ -99,35 +99,30 @@ def _select(frames: int, coords: np.ndarray, rows_per_frame: int | None = None) 
     return (np.arange(frames)[:, None] * (rows_per_frame or NV) + coords[None, :]).ravel()
 
 
-def _task_rows(data: WindowData) -> tuple[sp.csr_matrix, np.ndarray]:
-    """``√W J_t`` block-diagonal over frames and ``d = √W (J_t q̄_t − e_t)``."""
-    N, R = data.error.shape
-    sqrt_w = np.sqrt(data.weights)
-    blocks = sqrt_w[None, :, None] * data.jacobian  # (N, R, 21)
-    rows = np.broadcast_to((np.arange(N)[:, None] * R + np.arange(R)[None, :])[:, :, None], blocks.shape)
-    cols = np.broadcast_to((np.arange(N)[:, None] * NV + np.arange(NV)[None, :])[:, None, :], blocks.shape)
-    keep = blocks != 0.0
-    C = sp.csr_matrix((blocks[keep], (rows[keep], cols[keep])), shape=(N * R, N * NV))
-    d = sqrt_w[None, :] * (np.einsum("nrc,nc->nr", data.jacobian, data.q_lin) - data.error)
-    return C, d.ravel()
+def _block_diagonal(blocks: np.ndarray) -> sp.csc_matrix:
+    """(N·21, N·21) sparse block diagonal of (N, 21, 21) blocks."""
+    N = blocks.shape[0]
+    index = np.arange(N)[:, None] * NV + np.arange(NV)[None, :]  # (N, 21)
+    rows = np.broadcast_to(index[:, :, None], blocks.shape)
+    cols = np.broadcast_to(index[:, None, :], blocks.shape)
+    return sp.csc_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(N * NV, N * NV))
 
 
 def cost(data: WindowData, smoothing: Smoothing, h: float) -> tuple[sp.csc_matrix, np.ndarray]:
-    """``P = 2 CᵀC`` and ``q = −2 Cᵀd`` of every term of the cost (module docstring)."""
+    """``P = 2 CᵀC`` and ``q = −2 Cᵀd`` of the sum of squares ``Σ ‖C x − d‖²`` of every term (module
+    docstring), term by term: the task blocks ``2 J_tᵀ W J_t`` and ``2 J_tᵀ W (e_t − J_t q̄_t)``, the diagonal of
+    the anchor and Levenberg terms, and ``2 Dₖᵀ diag(w / h^{2k}) Dₖ`` of the differences of order ``k``."""
     N = data.frames
-    task, d_task = _task_rows(data)
-    anchor = np.sqrt(smoothing.anchor).ravel()
-    levenberg = np.sqrt(smoothing.levenberg)
-    blocks = [task, sp.diags(anchor), levenberg * sp.identity(N * NV)]
-    targets = [d_task, anchor * data.anchor.ravel(), levenberg * data.q_lin.ravel()]
+    weighted = data.weights[None, :, None] * data.jacobian  # W J_t
+    blocks = np.einsum("nrc,nrd->ncd", weighted, data.jacobian)
+    linear = np.einsum("nrc,nr->nc", weighted, np.einsum("nrc,nc->nr", data.jacobian, data.q_lin) - data.error)
+    P = _block_diagonal(blocks) + sp.diags(smoothing.anchor.ravel() + smoothing.levenberg)
+    q = linear.ravel() + smoothing.anchor.ravel() * data.anchor.ravel() + smoothing.levenberg * data.q_lin.ravel()
     for order, weight in ((2, smoothing.acceleration), (3, smoothing.jerk)):
         if N > order and np.any(weight > 0):
-            scale = np.tile(np.sqrt(weight) / h**order, N - order)
-            blocks.append(sp.diags(scale) @ difference(N, order))
-            targets.append(np.zeros((N - order) * NV))
-    C = sp.vstack(blocks, format="csr")
-    d = np.concatenate(targets)
-    return (2.0 * (C.T @ C)).tocsc(), -2.0 * (C.T @ d)
+            D = difference(N, order)
+            P = P + D.T @ sp.diags(np.tile(weight / h ** (2 * order), N - order)) @ D
+    return (2.0 * P).tocsc(), -2.0 * q
 
 
 def _twist_rows(q_lin: np.ndarray, first_order: bool) -> tuple[sp.csr_matrix, np.ndarray]:

@@ -66,6 +66,15 @@ class TrajectoryReport:
 
 
 @dataclass(frozen=True)
+class Linearization:
+    """Task residuals (N, 6L) and Jacobians (N, 6L, 21) at configurations ``q`` (N, 21)."""
+
+    q: np.ndarray
+    error: np.ndarray
+    jacobian: np.ndarray
+
+
+@dataclass(frozen=True)
 class TrajectoryResult:
     """The re-solved sequence (a :class:`RetargetResult` at the output timing) and its report."""
 
@@ -115,11 +124,18 @@ class TrajectoryStage:
         jerk[3:] = self.settings.jerk_weight
         return Smoothing(anchor, self.settings.levenberg, acceleration, jerk)
 
-    def linearize(self, q: np.ndarray, targets: TargetSequence) -> tuple[np.ndarray, np.ndarray]:
-        """Stage-2 task residuals (N, 6L) and Jacobians (N, 6L, 21) at (N, 21) configurations (FK per frame)."""
+    def linearize(self, q: np.ndarray, targets: TargetSequence,
+                  known: Linearization | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Stage-2 task residuals (N, 6L) and Jacobians (N, 6L, 21) at (N, 21) configurations (FK per frame);
+        frames where ``q`` equals ``known.q`` are copied from it."""
         N, rows = len(q), TASK_ROWS * len(self.tasks)
         error, jacobian = np.zeros((N, rows)), np.zeros((N, rows, NV))
-        for t in range(N):
+        frames = range(N)
+        if known is not None:
+            same = np.all(q == known.q, axis=1)
+            error[same], jacobian[same] = known.error[same], known.jacobian[same]
+            frames = np.flatnonzero(~same)
+        for t in frames:
             for k, task in enumerate(self.tasks):
                 task.set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
             self.batch.read_targets()
@@ -133,14 +149,14 @@ class TrajectoryStage:
         return np.linalg.norm(error.reshape(len(q), -1, 2, 3), axis=-1)
 
     def smoothed(self, q: np.ndarray, targets: TargetSequence, override: np.ndarray,
-                 h: float) -> tuple[np.ndarray, np.ndarray]:
-        """The QP's minimiser without its hard limits, linearised at ``q`` (one banded solve), and the
-        acceleration weights (:meth:`acceleration_weights`) from that linearisation."""
+                 h: float) -> tuple[np.ndarray, np.ndarray, Linearization]:
+        """The QP's minimiser without its hard limits, linearised at ``q`` (one banded solve), the
+        acceleration weights (:meth:`acceleration_weights`) and the linearisation."""
         error, jacobian = self.linearize(q, targets)
         acceleration = self.acceleration_weights(jacobian)
         data = WindowData(q, error, jacobian, self.row_weights, q, np.zeros((0, NV)))
         P, c = cost(data, self._smoothing(override, acceleration), h)
-        return BandedCholesky(P).solve(-c).reshape(q.shape), acceleration
+        return BandedCholesky(P).solve(-c).reshape(q.shape), acceleration, Linearization(q, error, jacobian)
 
     def run(self, result: RetargetResult) -> TrajectoryResult:
         """Re-solve the per-frame IK's sequence (module docstring)."""
@@ -152,7 +168,7 @@ class TrajectoryStage:
         q_ik[:, 2] = np.unwrap(q_ik[:, 2])
         override = result.gate.override
         toppra = self.cfg.planner.toppra
-        smooth, acceleration = self.smoothed(q_ik, result.targets, override, h)
+        smooth, acceleration, known = self.smoothed(q_ik, result.targets, override, h)
         judged = np.hstack([low_passed(smooth[:, :3], result.fps, toppra.base_cutoff_hz),
                             low_passed(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz)])
         need = limit_ratios(judged, h, self.limits)
@@ -163,10 +179,10 @@ class TrajectoryStage:
         if retimed:
             targets = TargetSequence(result.targets.link_names, interpolate(result.targets.positions, s),
                                      interpolate_rotations(result.targets.rotations, s))
-            q_ik, override = interpolate(q_ik, s), interpolate(override, s)
+            q_ik, override, known = interpolate(q_ik, s), interpolate(override, s), None
         else:
             targets = result.targets
-        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h)
+        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known)
         errors = self.task_errors(q, targets)
         seconds = time.perf_counter() - start
         report = TrajectoryReport(
@@ -176,7 +192,7 @@ class TrajectoryStage:
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
     def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray, acceleration: np.ndarray,
-                       h: float) -> tuple[np.ndarray, tuple[int, ...]]:
+                       h: float, known: Linearization | None) -> tuple[np.ndarray, tuple[int, ...]]:
         """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations,
         fallbacks, failures)."""
         settings, M = self.settings, len(q_ik)
@@ -190,7 +206,9 @@ class TrajectoryStage:
             fixed = q[first:begin]
             window_targets = TargetSequence(targets.link_names, targets.positions[frames], targets.rotations[frames])
             smoothing = self._smoothing(override[frames], acceleration)
-            q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h)
+            known_here = None if known is None else Linearization(*(a[frames] for a in dataclasses.astuple(known)))
+            q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h,
+                                               known_here)
             solves, iterations, fallbacks, failures = (a + b for a, b in zip((solves, iterations, fallbacks, failures), counts))
             keep = end if end == M else end - settings.window_overlap
             q[begin:end] = q_lin[begin - first:]  # kept frames, and the overlap as the next window's warm start
@@ -200,7 +218,7 @@ class TrajectoryStage:
             begin = keep
 
     def _gauss_newton(self, q_lin: np.ndarray, anchor: np.ndarray, fixed: np.ndarray, targets: TargetSequence,
-                      smoothing: Smoothing, h: float) -> tuple[np.ndarray, tuple[int, ...]]:
+                      smoothing: Smoothing, h: float, known: Linearization | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
         next ones with the yaw term in its trust region (:func:`~r1opt.retarget.trajectory.problem.window_qp`)
         — and up to two more while the exact base twist breaks its bounds. Returns the window's sequence and (QPs, solver iterations, fallbacks, failures)."""
@@ -209,7 +227,7 @@ class TrajectoryStage:
         for iteration in range(settings.outer_iterations + 2):
             if iteration >= settings.outer_iterations and self._twist_within(q_lin, h):
                 break
-            error, jacobian = self.linearize(q_lin, targets)
+            error, jacobian = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = WindowData(q_lin, error, jacobian, self.row_weights, anchor, fixed)
             qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin,
                            settings.yaw_trust_region if iteration > 0 else None)

@@ -125,3 +125,6 @@ def test_standing_still_gives_a_still_base_and_no_retiming(stage, cfg):
     contact_speed = np.linalg.norm(twist[:, :2], axis=1) + reach * np.abs(twist[:, 2])
     assert np.max(contact_speed) < cfg.planner.decoder.s_on  # no wheel ever leaves its held steering
     assert np.ptp(base[:, 0]) < 0.01 and np.ptp(base[:, 1]) < 0.01 and np.ptp(base[:, 2]) < 0.02
+    assert out.report.held_frames == T - 1  # held still throughout: the wheels get no command at all
+    assert np.ptp(base, axis=0).max() < 1e-6
+    assert np.mean(out.result.task_errors[..., 0]) < 0.02  # the body takes up the pelvis's jitter

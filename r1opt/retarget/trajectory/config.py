@@ -28,6 +28,8 @@ class TrajectoryConfig(Section):
     jerk_weight: float = Field(default=1e-8, ge=0.0)  # w_J of the body joints, per (rad/s³)²
     # base x, y, yaw acceleration weight: the base task's weight / (2π f_c)⁴ with f_c the planner's
     # planar cutoff (planner.toppra.base_cutoff_hz), so the base follows the pelvis below f_c only
+    hold_still_base: bool = True  # a base whose wheels would move slower than planner.decoder.s_off is held still ...
+    hold_min_s: float = Field(default=1.0, ge=0.0)  # ... on average over windows and runs this long (0.5 s: jitter σ 0.03 rad still steered)
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
     retiming: Literal["piecewise", "uniform"] = "piecewise"  # where the motion is too fast: slow down there, or all of it
     retiming_cutoff_hz: float = Field(default=4.0, gt=0.0)  # the body's speed is judged below this (the base's: the planner's cutoff)
@@ -35,7 +37,7 @@ class TrajectoryConfig(Section):
     speed_excess: float = Field(default=0.1, ge=0.0)  # the smoothed motion may exceed a limit by this before a slowdown
     eps_primal: float = Field(default=1e-2, gt=0.0)  # largest violation the solver leaves, as a fraction of the limit (< limit_margin)
     eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
-    max_iter: int = Field(default=1000, ge=1)  # ADMM iteration cap per QP
+    max_iter: int = Field(default=200, ge=1)  # ADMM iteration cap per QP (then the fallback: 02_01 took 905 iterations where clarabel took 2x less time)
 
     @model_validator(mode="after")
     def _overlap(self) -> "TrajectoryConfig":

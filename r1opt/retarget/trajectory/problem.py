@@ -23,7 +23,8 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
   from a feasible yaw (the per-frame IK's, jittery) can make this set empty, so there the rotation is
   frozen, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp`` (``x`` at rest is always feasible), and the next iterations add the yaw
   term within a trust region ``|ψ − ψ̄| ≤ δ`` (its error ``≈ |Δp| δ²/2`` then stays inside the margin);
-* the window's first ``fixed`` frames equal to the previous window's solution (equality rows).
+* the window's first ``fixed`` frames equal to the previous window's solution (equality rows);
+* a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``).
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
 the yaw linearisation (position limits are inset by ``m`` of one frame's largest step; by ``m/2`` in the
@@ -80,6 +81,7 @@ class WindowData:
     weights: np.ndarray
     anchor: np.ndarray
     fixed: np.ndarray  # (F, 21), F = 0 for the first window
+    hold: np.ndarray | None = None  # (N − 1,) bool: the base does not move from frame t to t + 1
 
     @property
     def frames(self) -> int:
@@ -176,6 +178,11 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
         if N > order and coords.size:
             bound = np.tile(limit[coords], N - order - first)
             add(difference(N, order)[_select(N - order, coords)[first * len(coords):]], -keep * bound, keep * bound, bound)
+    if data.hold is not None and data.hold[F:].any():  # a still base: Δ(x, y, ψ) = 0 (before F: already fixed)
+        held = np.flatnonzero(data.hold)
+        held = held[held >= max(F - 1, 0)]
+        rows = difference(N, 1)[_select(N - 1, np.arange(3))].tocsr()[(held[:, None] * 3 + np.arange(3)).ravel()]
+        add(rows, np.zeros(rows.shape[0]), np.zeros(rows.shape[0]), np.tile(step[:3], len(held)))
     if N > 1:
         B, offset = _twist_rows(data.q_lin, yaw_trust is not None)
         if yaw_trust is not None:  # |ψ − ψ̄| ≤ δ: the yaw term's error, ~|Δp| δ²/2, stays far inside the margin

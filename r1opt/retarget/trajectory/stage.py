@@ -9,6 +9,10 @@
    the previous iterate and solved by the configured solver (:mod:`~r1opt.retarget.trajectory.backends`);
 3. task errors of the result by FK, and the largest use of each limit (``report.limit_use``: 1 = at the limit).
 
+A still person gets a still base: where the smoothed base's wheel contacts move slower than the decoder's
+``s_off`` for ``hold_min_s`` or longer (:func:`still_base`), the base is held (``Δ(x, y, ψ) = 0``) and the body
+takes up the pelvis's residual sway — its wheels would neither steer nor roll for it anyway.
+
 The base's acceleration weight follows the planner's planar cutoff ``f_c``: for the quadratic
 ``k e² + w_a ë²`` the base follows a pelvis oscillation of angular frequency ``ω`` with gain
 ``1 / (1 + (w_a / k) ω⁴)``, so ``w_a = k / (2π f_c)⁴`` — ``k`` the tasks' stiffness on that coordinate —
@@ -23,6 +27,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import binary_opening
 
 from r1opt.config import Config
 from r1opt.kinematics import RobotModel
@@ -54,6 +59,7 @@ class TrajectoryReport:
     required_slowdown: float  # max k*_t of the smoothed motion at the human's timing
     binding: str  # the limit that set k* ("velocity", "acceleration", "twist", "twist_rate") and where
     feasible: bool  # k* / (1 + excess) within max_slowdown
+    held_frames: int  # frames whose base the stage held still
     windows: int
     qp_solves: int
     solver_iterations: int
@@ -82,6 +88,31 @@ class TrajectoryResult:
     report: TrajectoryReport
 
 
+def wheel_reach(cfg: Config) -> float:
+    """Largest distance (m) of a wheel's floor contact from the base origin (the full model at neutral)."""
+    full = RobotModel.full(cfg.robot.urdf)
+    full.update(full.neutral())
+    return float(np.linalg.norm(full.wheel_contact_points()[:, :2], axis=1).max())
+
+
+def still_base(base: np.ndarray, h: float, reach: float, speed: float, frames: int) -> np.ndarray:
+    """(T − 1,) bool: transitions held still — in runs of at least ``frames`` over which every wheel contact
+    of the base moves slower than ``speed`` on average, ``(|Δp| + reach·|Δψ|) / (frames·h) < speed`` across the
+    ``frames`` centred on each transition (the decoder's ``s_off``: its wheels would neither steer nor roll
+    for that; jitter and sway average out)."""
+    T, w = len(base), max(frames, 1)
+    if T < 2:
+        return np.zeros(0, dtype=bool)
+    span = min(w, T - 1)  # every window is ``span`` frames long, shifted inside the clip at its ends
+    behind = np.clip(np.arange(T - 1) - span // 2, 0, T - 1 - span)
+    ahead = behind + span
+    span = span * h
+    delta = base[ahead] - base[behind]
+    mean_speed = (np.linalg.norm(delta[:, :2], axis=1) + reach * np.abs(delta[:, 2])) / span
+    slow = np.pad(mean_speed < speed, w, mode="edge")  # a run at either end of the clip continues past it
+    return binary_opening(slow, structure=np.ones(w, dtype=bool))[w:-w]
+
+
 def robot_limits(robot: RobotModel, cfg: Config) -> RobotLimits:
     """Position and speed limits of the URDF, ``body_acc_max`` and the planner's twist bounds."""
     lower, upper = robot.position_limits()
@@ -104,6 +135,7 @@ class TrajectoryStage:
         self.batch = FrameTaskBatch(self.tasks, self.robot.nv)
         self.row_weights = np.concatenate([task.weights for task in self.tasks])
         self.limits = robot_limits(self.robot, cfg)
+        self.wheel_reach = wheel_reach(cfg)
         self.solver = TrajectorySolver(settings.solver, ADMMSettings(
             eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual, max_iter=settings.max_iter), settings.fallback_solver)
 
@@ -172,6 +204,8 @@ class TrajectoryStage:
         judged = np.hstack([low_passed(smooth[:, :3], result.fps, toppra.base_cutoff_hz),
                             low_passed(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz)])
         need = limit_ratios(judged, h, self.limits)
+        hold = still_base(judged[:, :3], h, self.wheel_reach, self.cfg.planner.decoder.s_off,
+                          int(round(settings.hold_min_s * result.fps))) if settings.hold_still_base else None
         slowdown = local_slowdown(need.per_frame, settings.speed_excess, toppra.max_slowdown, settings.retiming,
                                   max(int(round(settings.retiming_window_s * result.fps)), 1))
         s = path_times(slowdown)
@@ -180,19 +214,21 @@ class TrajectoryStage:
             targets = TargetSequence(result.targets.link_names, interpolate(result.targets.positions, s),
                                      interpolate_rotations(result.targets.rotations, s))
             q_ik, override, known = interpolate(q_ik, s), interpolate(override, s), None
+            hold = None if hold is None else nearest(np.r_[hold, hold[-1:]], s)[:-1]
         else:
             targets = result.targets
-        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known)
+        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known, hold)
         errors = self.task_errors(q, targets)
         seconds = time.perf_counter() - start
         report = TrajectoryReport(
             seconds, (len(s) - 1) / max(len(result.base_pose) - 1, 1), float(slowdown.max(initial=1.0)), need.ratio,
             f"{need.binding} (coordinate {need.coordinate}, frame {need.frame})",
-            need.ratio / (1.0 + settings.speed_excess) <= toppra.max_slowdown, *counts, self.limit_use(q, h))
+            need.ratio / (1.0 + settings.speed_excess) <= toppra.max_slowdown,
+            0 if hold is None else int(np.count_nonzero(hold)), *counts, self.limit_use(q, h))
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
     def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray, acceleration: np.ndarray,
-                       h: float, known: Linearization | None) -> tuple[np.ndarray, tuple[int, ...]]:
+                       h: float, known: Linearization | None, hold: np.ndarray | None) -> tuple[np.ndarray, tuple[int, ...]]:
         """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations,
         fallbacks, failures)."""
         settings, M = self.settings, len(q_ik)
@@ -208,7 +244,7 @@ class TrajectoryStage:
             smoothing = self._smoothing(override[frames], acceleration)
             known_here = None if known is None else Linearization(*(a[frames] for a in dataclasses.astuple(known)))
             q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h,
-                                               known_here)
+                                               known_here, None if hold is None else hold[first:end - 1])
             solves, iterations, fallbacks, failures = (a + b for a, b in zip((solves, iterations, fallbacks, failures), counts))
             keep = end if end == M else end - settings.window_overlap
             q[begin:end] = q_lin[begin - first:]  # kept frames, and the overlap as the next window's warm start
@@ -218,7 +254,8 @@ class TrajectoryStage:
             begin = keep
 
     def _gauss_newton(self, q_lin: np.ndarray, anchor: np.ndarray, fixed: np.ndarray, targets: TargetSequence,
-                      smoothing: Smoothing, h: float, known: Linearization | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
+                      smoothing: Smoothing, h: float, known: Linearization | None = None,
+                      hold: np.ndarray | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
         next ones with the yaw term in its trust region (:func:`~r1opt.retarget.trajectory.problem.window_qp`)
         — and up to two more while the exact base twist breaks its bounds. Returns the window's sequence and (QPs, solver iterations, fallbacks, failures)."""
@@ -228,7 +265,7 @@ class TrajectoryStage:
             if iteration >= settings.outer_iterations and self._twist_within(q_lin, h):
                 break
             error, jacobian = self.linearize(q_lin, targets, known if iteration == 0 else None)
-            data = WindowData(q_lin, error, jacobian, self.row_weights, anchor, fixed)
+            data = WindowData(q_lin, error, jacobian, self.row_weights, anchor, fixed, hold)
             qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin,
                            settings.yaw_trust_region if iteration > 0 else None)
             solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 else None)

@@ -115,7 +115,8 @@ def test_a_real_cmu_clip_goes_through(first_run):
 
 def test_a_clip_the_planner_cannot_time_is_recorded_unscreened(dataset, cfg, tmp_path):
     root, _ = dataset
-    tight = cfg.override("planner.toppra.max_slowdown", 1.0)
+    # without the trajectory stage, which would cut the motion to the limits at the clip's own timing
+    tight = cfg.override("planner.toppra.max_slowdown", 1.0).override("retarget.trajectory.enabled", False)
     record = process_clip(ClipJob(Clip(GOOD[1], root / GOOD[1]), tmp_path, tight))
     assert record.status == "failed" and record.first_failure == "plan" and record.category == "skip"
     assert "max_slowdown" in record.reason and set(record.outputs) == {"raw", "reference", "report"}

@@ -84,7 +84,7 @@ class ADMMSettings:
     polish_rho: float = 1e6
     polish_delta: float = 1e-9
     polish_refinements: int = 4
-    polish_rounds: int = 8  # active-set corrections per attempt
+    polish_rounds: int = 4  # active-set corrections per attempt (8: 2x the time on 01_03, same error)
     polish_tolerance: float = 1e-6  # scaled rows
 
 

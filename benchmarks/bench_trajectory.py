@@ -43,7 +43,8 @@ COLUMNS = ("clip", "row", "frames", "pos err m", "speed / limit", "acc / limit",
 
 
 def wheel_twist_error(reference, geometry, moving_speed: float) -> float:
-    """Largest ``|ξ(wheels) − ξ_ref|`` (linear part, m/s) over frames where a contact point moves faster than ``moving_speed``."""
+    """Largest ``|ξ(wheels) − ξ_ref|`` (linear part, m/s) over frames where a wheel contact moves faster than
+    ``moving_speed``."""
     recomposed = geometry.twist_from_wheels(reference.steer_angle, reference.wheel_rate)
     speed = np.linalg.norm(geometry.contact_velocities(reference.base_twist), axis=-1).max(axis=-1)
     moving = speed > moving_speed
@@ -88,10 +89,12 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
         seconds = time.perf_counter() - start
         r = out.report
         row = [name, backend] + motion_columns(stage, out.result) + [
-            f"{r.slowdown:.2f}", f"{r.max_local_slowdown:.2f}", r.binding.split(" (")[0] + f" ({r.required_slowdown:.1f})",
+            f"{r.slowdown:.2f}", f"{r.max_local_slowdown:.2f}",
+            r.binding.split(" (")[0] + f" ({r.required_slowdown:.1f})",
             f"{r.solver_fallbacks}/{r.qp_solves}", f"{seconds:.2f}", f"{result.num_frames / seconds:.0f}"]
         if planner is not None:
-            row += plan_columns(to_raw(out.result, motion, cfg, ik_seconds + seconds, r), planner, screen, cfg) if k == 0 else [""] * 4
+            raw = to_raw(out.result, motion, cfg, ik_seconds + seconds, r)
+            row += plan_columns(raw, planner, screen, cfg) if k == 0 else [""] * 4
         rows.append(row)
     return rows
 
@@ -99,7 +102,8 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
 def _truncate(motion: HumanMotion, frames: int | None) -> HumanMotion:
     if not frames:
         return motion
-    return HumanMotion(motion.fps, motion.joint_names, motion.positions[:frames], motion.rotations[:frames], motion.source)
+    return HumanMotion(motion.fps, motion.joint_names, motion.positions[:frames], motion.rotations[:frames],
+                       motion.source)
 
 
 def main(argv: list[str] | None = None) -> int:

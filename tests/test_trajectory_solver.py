@@ -79,7 +79,8 @@ def test_sparse_backends_agree_with_ours(backend):
 @settings(max_examples=15, deadline=None)
 @given(SEEDS, st.integers(8, 60), st.integers(0, 4))
 def test_admm_output_meets_the_limits(seed, frames, jumps):
-    """Ours (clarabel where it does not settle) at the stage's tolerances, relinearised as the stage's Gauss–Newton does (two linearisations, more
+    """Ours (clarabel where it does not settle) at the stage's tolerances, relinearised as the stage's
+    Gauss–Newton does (two linearisations, more
     while the exact twist breaks its bounds, at most four) the output is within every limit: the margin
     (5 %) covers the solver's tolerance (1 %) and the yaw linearisation."""
     rng = np.random.default_rng(seed)

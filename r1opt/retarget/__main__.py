@@ -31,7 +31,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--no-canonical-shape", action="store_true",
                         help="FK with the clip's own β / measured BVH lengths (sets human.canonical_shape = false; ablation)")
     parser.add_argument("--no-trajectory", action="store_true",
-                        help="save the per-frame IK's output without the trajectory stage (sets retarget.trajectory.enabled = false; ablation)")
+                        help="save the per-frame IK's output without the trajectory stage "
+                             "(sets retarget.trajectory.enabled = false; ablation)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--demo", nargs="?", const="demo", choices=BUILTIN_CLIPS,
                         help="retarget a built-in clip: the demo (default) or a synthetic bend / overhead / squat")

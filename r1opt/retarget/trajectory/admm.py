@@ -5,7 +5,8 @@ Problem (:class:`SparseQP`)::
     min_x ½ xᵀPx + qᵀx    s.t.   l ≤ A x ≤ u
 
 ADMM (Stellato et al., "OSQP", 2020, Algorithm 1), on the problem scaled by ``x = D x̂`` with
-``D = diag(P)^(−1/2)`` and rows ``E`` normalised, with step sizes ``σ`` and ``R = diag(ρ_i)`` (``10³ ρ`` on equality rows)::
+``D = diag(P)^(−1/2)`` and rows ``E`` normalised, with step sizes ``σ`` and ``R = diag(ρ_i)`` (``10³ ρ`` on
+equality rows)::
 
     (P + σI + AᵀRA) x̃ = σ xᵏ − q + Aᵀ(R zᵏ − yᵏ)                     (1) the only linear system
     z̃ = A x̃
@@ -243,7 +244,8 @@ class BandedADMM:
                      np.max(np.abs(q / D), initial=0.0)) / c
         done = primal <= s.eps_primal and dual <= s.eps_abs + s.eps_rel * dual_n
         # scaled quantities for the ρ rule (OSQP computes it on the scaled problem)
-        p_scaled = np.max(np.abs(Ax - z), initial=0.0) / max(np.max(np.abs(Ax), initial=0.0), np.max(np.abs(z), initial=0.0), 1e-30)
-        d_scaled = np.max(np.abs(Px + q + ATy), initial=0.0) / max(np.max(np.abs(Px), initial=0.0), np.max(np.abs(ATy), initial=0.0),
-                                                                   np.max(np.abs(q), initial=0.0), 1e-30)
+        def norm(*vectors: np.ndarray) -> float:
+            return max(max(float(np.max(np.abs(v), initial=0.0)) for v in vectors), 1e-30)
+        p_scaled = norm(Ax - z) / norm(Ax, z)
+        d_scaled = norm(Px + q + ATy) / norm(Px, ATy, q)
         return done, primal, dual, float(p_scaled / max(d_scaled, 1e-30))

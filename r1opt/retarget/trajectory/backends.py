@@ -41,7 +41,7 @@ def _canonical(matrix: sp.spmatrix) -> sp.csc_matrix:
     return matrix
 
 
-def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix | None, np.ndarray | None, sp.csc_matrix | None, np.ndarray | None]:
+def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix, np.ndarray, sp.csc_matrix | None, np.ndarray | None]:
     """``G x ≤ h`` from the finite sides of the inequality rows, ``A_eq x = b`` from the rows with ``l = u``."""
     A = qp.A.tocsr()
     equality = qp.u - qp.l <= 1e-12 * np.maximum(1.0, np.abs(qp.l))
@@ -61,7 +61,8 @@ def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySol
     G, h, A_eq, b = _split_rows(qp)
     options = {"osqp": {"eps_abs": eps, "eps_rel": eps, "max_iter": 100000, "polishing": True},
                "clarabel": {"tol_gap_abs": eps, "tol_feas": eps}, "piqp": {"eps_abs": eps}, "highs": {}}[solver]
-    solution = qpsolvers.solve_problem(qpsolvers.Problem(_canonical(qp.P), qp.q, G, h, A_eq, b), solver=solver, **options)
+    problem = qpsolvers.Problem(_canonical(qp.P), qp.q, G, h, A_eq, b)
+    solution = qpsolvers.solve_problem(problem, solver=solver, **options)
     ok = solution.found and solution.x is not None and np.isfinite(solution.x).all()
     return TrajectorySolution(solution.x if ok else np.zeros(qp.n), None, 0, bool(ok))
 

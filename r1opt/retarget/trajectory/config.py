@@ -21,7 +21,7 @@ class TrajectoryConfig(Section):
     window_frames: int = Field(default=150, ge=8)  # frames per QP window
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
     anchor_weight: float = Field(default=1.0, ge=0.0)  # a: body joints toward the per-frame IK solution (per rad²)
-    gate_weight: float = Field(default=100.0, ge=0.0)  # + ρ_t × this on torso joints 1–3: the squat gate's torso is held
+    gate_weight: float = Field(default=100.0, ge=0.0)  # + ρ_t × this on torso joints 1–3: the squat gate's torso held
     yaw_trust_region: float = Field(default=0.05, gt=0.0)  # rad: |ψ − ψ̄| per linearisation after the first
     levenberg: float = Field(default=1.0, gt=0.0)  # λ: trust region of each linearisation (per rad² or m²)
     acceleration_weight: float = Field(default=2e-5, ge=0.0)  # w_a of the body joints, per (rad/s²)²
@@ -29,15 +29,18 @@ class TrajectoryConfig(Section):
     # base x, y, yaw acceleration weight: the base task's weight / (2π f_c)⁴ with f_c the planner's
     # planar cutoff (planner.toppra.base_cutoff_hz), so the base follows the pelvis below f_c only
     hold_still_base: bool = True  # a base whose wheels would move slower than planner.decoder.s_off is held still ...
-    hold_min_s: float = Field(default=1.0, ge=0.0)  # ... on average over windows and runs this long (0.5 s: jitter σ 0.03 rad still steered)
+    # ... on average over windows and runs this long (0.5 s: a pelvis yaw jitter of σ 0.03 rad still steered)
+    hold_min_s: float = Field(default=1.0, ge=0.0)
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
-    retiming: Literal["piecewise", "uniform"] = "piecewise"  # where the motion is too fast: slow down there, or all of it
-    retiming_cutoff_hz: float = Field(default=4.0, gt=0.0)  # the body's speed is judged below this (the base's: the planner's cutoff)
+    retiming: Literal["piecewise", "uniform"] = "piecewise"  # too fast: slow down where it is, or the whole clip
+    # the body's speed is judged below this frequency (the base's below the planner's base_cutoff_hz)
+    retiming_cutoff_hz: float = Field(default=4.0, gt=0.0)
     retiming_window_s: float = Field(default=0.5, gt=0.0)  # s: a piecewise slowdown spreads and ramps over this
     speed_excess: float = Field(default=0.1, ge=0.0)  # the smoothed motion may exceed a limit by this before a slowdown
-    eps_primal: float = Field(default=1e-2, gt=0.0)  # largest violation the solver leaves, as a fraction of the limit (< limit_margin)
+    eps_primal: float = Field(default=1e-2, gt=0.0)  # largest violation left, as a fraction of a limit (< limit_margin)
     eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
-    max_iter: int = Field(default=200, ge=1)  # ADMM iteration cap per QP (then the fallback: 02_01 took 905 iterations where clarabel took 2x less time)
+    # ADMM iteration cap per QP, then the fallback (02_01 took 905 iterations where clarabel took half the time)
+    max_iter: int = Field(default=200, ge=1)
 
     @model_validator(mode="after")
     def _overlap(self) -> "TrajectoryConfig":

@@ -177,7 +177,8 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
         coords, first = np.flatnonzero(np.isfinite(limit)), max(F - order, 0)
         if N > order and coords.size:
             bound = np.tile(limit[coords], N - order - first)
-            add(difference(N, order)[_select(N - order, coords)[first * len(coords):]], -keep * bound, keep * bound, bound)
+            rows = difference(N, order)[_select(N - order, coords)[first * len(coords):]]
+            add(rows, -keep * bound, keep * bound, bound)
     if data.hold is not None and data.hold[F:].any():  # a still base: Δ(x, y, ψ) = 0 (before F: already fixed)
         held = np.flatnonzero(data.hold)
         held = held[held >= max(F - 1, 0)]

@@ -136,14 +136,16 @@ class TrajectoryStage:
         self.row_weights = np.concatenate([task.weights for task in self.tasks])
         self.limits = robot_limits(self.robot, cfg)
         self.wheel_reach = wheel_reach(cfg)
-        self.solver = TrajectorySolver(settings.solver, ADMMSettings(
-            eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual, max_iter=settings.max_iter), settings.fallback_solver)
+        admm = ADMMSettings(eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual,
+                            max_iter=settings.max_iter)
+        self.solver = TrajectorySolver(settings.solver, admm, settings.fallback_solver)
 
     def acceleration_weights(self, jacobian: np.ndarray) -> np.ndarray:
         """(21,) w_a: the body's from config; the base's ``k_j / (2π f_c)⁴`` with ``k_j`` the tasks' stiffness on
         that coordinate, the median over frames of ``diag(Jᵀ W J)`` (every task moves with the base), so the
         base follows the pelvis below the planner's cutoff only (module docstring)."""
-        stiffness = np.median(np.einsum("nrc,r,nrc->nc", jacobian[:, :, :3], self.row_weights, jacobian[:, :, :3]), axis=0)
+        base = jacobian[:, :, :3]
+        stiffness = np.median(np.einsum("nrc,r,nrc->nc", base, self.row_weights, base), axis=0)
         weights = np.full(NV, self.settings.acceleration_weight)
         weights[:3] = stiffness / (2.0 * np.pi * self.cfg.planner.toppra.base_cutoff_hz) ** 4
         return weights
@@ -228,7 +230,8 @@ class TrajectoryStage:
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
     def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray, acceleration: np.ndarray,
-                       h: float, known: Linearization | None, hold: np.ndarray | None) -> tuple[np.ndarray, tuple[int, ...]]:
+                       h: float, known: Linearization | None,
+                       hold: np.ndarray | None) -> tuple[np.ndarray, tuple[int, ...]]:
         """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations,
         fallbacks, failures)."""
         settings, M = self.settings, len(q_ik)
@@ -245,7 +248,8 @@ class TrajectoryStage:
             known_here = None if known is None else Linearization(*(a[frames] for a in dataclasses.astuple(known)))
             q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h,
                                                known_here, None if hold is None else hold[first:end - 1])
-            solves, iterations, fallbacks, failures = (a + b for a, b in zip((solves, iterations, fallbacks, failures), counts))
+            totals = (solves, iterations, fallbacks, failures)
+            solves, iterations, fallbacks, failures = (a + b for a, b in zip(totals, counts))
             keep = end if end == M else end - settings.window_overlap
             q[begin:end] = q_lin[begin - first:]  # kept frames, and the overlap as the next window's warm start
             windows += 1
@@ -258,7 +262,8 @@ class TrajectoryStage:
                       hold: np.ndarray | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
         next ones with the yaw term in its trust region (:func:`~r1opt.retarget.trajectory.problem.window_qp`)
-        — and up to two more while the exact base twist breaks its bounds. Returns the window's sequence and (QPs, solver iterations, fallbacks, failures)."""
+        — and up to two more while the exact base twist breaks its bounds. Returns the window's sequence and
+        (QPs, solver iterations, fallbacks, failures)."""
         settings, dual = self.settings, None
         solves = iterations = fallbacks = failures = 0
         for iteration in range(settings.outer_iterations + 2):
@@ -294,7 +299,8 @@ class TrajectoryStage:
             use["velocity"] = float(np.max(np.abs(np.diff(q[:, body], axis=0)) / (h * lim.velocity[body])))
             use["twist"] = float(np.max(np.abs(twist) / lim.twist))
         if len(q) > 2:
-            use["acceleration"] = float(np.max(np.abs(np.diff(q[:, body], 2, axis=0)) / (h * h * lim.acceleration[body])))
+            acceleration = np.abs(np.diff(q[:, body], 2, axis=0)) / (h * h * lim.acceleration[body])
+            use["acceleration"] = float(np.max(acceleration))
             use["twist_rate"] = float(np.max(np.abs(np.diff(twist, axis=0)) / (h * lim.twist_rate)))
         return use
 

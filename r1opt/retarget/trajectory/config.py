@@ -25,7 +25,7 @@ class TrajectoryConfig(Section):
     yaw_trust_region: float = Field(default=0.05, gt=0.0)  # rad: |ψ − ψ̄| per linearisation after the first
     levenberg: float = Field(default=1.0, gt=0.0)  # λ: trust region of each linearisation (per rad² or m²)
     acceleration_weight: float = Field(default=2e-5, ge=0.0)  # w_a of the body joints, per (rad/s²)²
-    jerk_weight: float = Field(default=1e-8, ge=0.0)  # w_J of the body joints, per (rad/s³)²
+    jerk_weight: float = Field(default=1e-6, ge=0.0)  # w_J of the body joints, per (rad/s³)²
     # base x, y, yaw acceleration weight: the base task's weight / (2π f_c)⁴ with f_c the planner's
     # planar cutoff (planner.toppra.base_cutoff_hz), so the base follows the pelvis below f_c only
     hold_still_base: bool = True  # a base whose wheels would move slower than planner.decoder.s_off is held still ...

@@ -39,8 +39,8 @@ class TrajectoryConfig(Section):
     speed_excess: float = Field(default=0.1, ge=0.0)  # the smoothed motion may exceed a limit by this before a slowdown
     eps_primal: float = Field(default=1e-2, gt=0.0)  # largest violation left, as a fraction of a limit (< limit_margin)
     eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
-    # ADMM iteration cap per QP, then the fallback (02_01 took 905 iterations where clarabel took half the time)
-    max_iter: int = Field(default=200, ge=1)
+    # ADMM iteration cap per QP, then the fallback (01_03: 200 left 5 of 15 QPs to clarabel and took 1.6x the time)
+    max_iter: int = Field(default=500, ge=1)
 
     @model_validator(mode="after")
     def _overlap(self) -> "TrajectoryConfig":

@@ -3,8 +3,9 @@
     python benchmarks/bench_trajectory.py [--clips demo cmu synthetic] [--backends banded_admm osqp ...]
                                           [--frames N] [--no-plan] [--markdown OUT.md] [--config F]
 
-For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat)
-the per-frame IK runs once; the "IK only" row is its output as it is (``--no-trajectory``), every other row
+For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat,
+and ``standing``: the overhead reach with mocap-like jitter on the pelvis, σ 0.03 rad of yaw and 3 mm of
+sway per frame — a standing person whose base should stay still) the per-frame IK runs once; the "IK only" row is its output as it is (``--no-trajectory``), every other row
 the trajectory stage on it with one solver (ours, ``banded_admm``, or a sparse qpsolvers backend). Columns:
 frames in → out, mean task position error (m, FK against the targets at the row's own timing), max joint
 speed / URDF limit, max joint acceleration / ``body_acc_max``, max base twist-rate / limit, the stage's
@@ -32,6 +33,7 @@ from clips import benchmark_clips  # noqa: E402
 from r1opt.config import Config, load_config  # noqa: E402
 from r1opt.feasibility import FeasibilityFilter  # noqa: E402
 from r1opt.human import HumanMotion  # noqa: E402
+from r1opt.human.synthetic import make_synthetic_motion  # noqa: E402
 from r1opt.planner import ReferencePlanner  # noqa: E402
 from r1opt.retarget import RetargetResult, Retargeter  # noqa: E402
 from r1opt.retarget.pipeline import to_raw  # noqa: E402
@@ -99,6 +101,21 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
     return rows
 
 
+def standing_motion(cfg: Config, yaw_jitter: float = 0.03, sway: float = 0.003, seed: int = 0) -> HumanMotion:
+    """The synthetic overhead reach with white jitter on the pelvis yaw (rad) and on every joint's xy (m)."""
+    motion = make_synthetic_motion("overhead", config=cfg.human)
+    rng = np.random.default_rng(seed)
+    pelvis = motion.index("pelvis")
+    rotations = motion.rotations.copy()
+    w, x, y, z = rotations[:, pelvis].T
+    half = 0.5 * rng.normal(0.0, yaw_jitter, motion.num_frames)
+    c, s = np.cos(half), np.sin(half)  # q ← (cos, 0, 0, sin) ⊗ q: a turn about world z
+    rotations[:, pelvis] = np.stack([c * w - s * z, c * x - s * y, c * y + s * x, c * z + s * w], axis=1)
+    positions = motion.positions.copy()
+    positions[:, :, :2] += rng.normal(0.0, sway, (motion.num_frames, 1, 2))
+    return HumanMotion(motion.fps, motion.joint_names, positions, rotations, dict(motion.source, jitter=True))
+
+
 def _truncate(motion: HumanMotion, frames: int | None) -> HumanMotion:
     if not frames:
         return motion
@@ -108,7 +125,7 @@ def _truncate(motion: HumanMotion, frames: int | None) -> HumanMotion:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--clips", nargs="+", default=["demo", "cmu", "synthetic"])
+    parser.add_argument("--clips", nargs="+", default=["demo", "cmu", "synthetic", "standing"])
     parser.add_argument("--backends", nargs="+", default=list(TRAJECTORY_SOLVERS), choices=TRAJECTORY_SOLVERS)
     parser.add_argument("--frames", type=int, help="only the first N frames of each clip")
     parser.add_argument("--no-plan", action="store_true", help="skip planning and screening")
@@ -121,7 +138,10 @@ def main(argv: list[str] | None = None) -> int:
     planner = None if args.no_plan else ReferencePlanner(cfg, robot=screen.robot)
     columns = COLUMNS if planner is not None else COLUMNS[:-4]
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    for name, motion in benchmark_clips(args.clips, cfg).items():
+    clips = benchmark_clips(args.clips, cfg)
+    if "standing" in args.clips:
+        clips["standing"] = standing_motion(cfg)
+    for name, motion in clips.items():
         for row in clip_rows(name, _truncate(motion, args.frames), cfg, retargeter, args.backends, planner, screen):
             lines.append("| " + " | ".join(row) + " |")
             print(lines[-1], flush=True)

@@ -68,12 +68,15 @@ def limit_violation(robot: RobotModel, q: np.ndarray) -> float:
 
 def ik_only(cfg: Config) -> Config:
     """The problem GMR solves: Algorithm 1 without its additions to the IK (posture regularisation, yaw
-    safeguard, squat substitution), so that solver speed and task error compare like for like."""
+    safeguard, squat substitution, shoulder re-rooting, arm seeding, frame velocity bound), so that solver speed
+    and task error compare like for like."""
     rt = cfg.retarget
     return cfg.replace(retarget=rt.replace(
         yaw=rt.yaw.replace(enabled=False),
         squat=rt.squat.replace(h_mid=-100.0),  # α ≈ 0 < α_guard: ρ = 0 on every frame
-        posture=rt.posture.replace(torso_weight=0.0, smoothness_weight=0.0)))
+        posture=rt.posture.replace(torso_weight=0.0, smoothness_weight=0.0),
+        reroot=rt.reroot.replace(enabled=False), seeding=rt.seeding.replace(enabled=False),
+        frame_velocity_limit=False))
 
 
 @dataclass(frozen=True)

@@ -84,6 +84,8 @@ class RerootConfig(Section):
     enabled: bool = True
     start: float = Field(default=0.10, ge=0.0)  # m: shoulder miss at which re-rooting begins
     ramp: float = Field(default=0.05, gt=0.0)  # m: further miss over which its weight rises to 1
+    # IK steps of the arm pass per frame: it starts from the frame's solution with targets moved a little
+    iterations: int = Field(default=3, ge=1)
 
 
 class SeedingConfig(Section):

@@ -108,6 +108,7 @@ class _Clip:
     rate_limit: VelocityLimit  # anchored at the previous frame when retarget.frame_velocity_limit
     yaw_band: CoordinateBand
     solver: IKSolver
+    arm_solver: IKSolver  # the same limits, at most [retarget.reroot] iterations steps a frame
     qs: np.ndarray  # (T, nq)
     task_errors: np.ndarray
     iterations: np.ndarray
@@ -225,7 +226,7 @@ class Retargeter:
             for link in chain:
                 positions[columns[link]] += shift
                 self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]])
-        result = clip.solver.solve(q, self.arm_level, free=self.arm_mask)
+        result = clip.arm_solver.solve(q, self.arm_level, free=self.arm_mask)
         return result.q, result
 
     def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
@@ -285,6 +286,7 @@ class Retargeter:
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
             rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
+            arm_solver=IKSolver(robot, self.qp.replace(max_iterations=cfg.retarget.reroot.iterations), limits=limits),
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
 

@@ -156,17 +156,18 @@ class ArmSeeder:
         won = 0
         for k, state in enumerate(self.states):
             cols = self.columns[k]
-            error = self.arm_error(k, q, positions)
             if state.goal is not None:
                 state.goal = self._refine(k, state.goal, positions, rotations)
-                if self.arm_error(k, state.goal, positions) >= error:
+                if self.arm_error(k, state.goal, positions) >= self.arm_error(k, q, positions):
                     state.goal = None  # the local solution has caught up
             elif state.cooldown > 0:
                 state.cooldown -= 1
-            elif error > self.config.error_threshold and self._pinned(k, q):
-                state.goal = self._search(k, q, previous, positions, rotations, error)
-                won += state.goal is not None
-                state.cooldown = self.config.cooldown if state.goal is None else 0
+            elif self._pinned(k, q):  # (cheap: no FK) then the error
+                error = self.arm_error(k, q, positions)
+                if error > self.config.error_threshold:
+                    state.goal = self._search(k, q, previous, positions, rotations, error)
+                    won += state.goal is not None
+                    state.cooldown = self.config.cooldown if state.goal is None else 0
             if state.goal is not None:
                 q[cols] = rate_limit.clip(np.where(self.masks[k], state.goal, previous))[cols]
                 if np.array_equal(q[cols], state.goal[cols]):

@@ -155,6 +155,7 @@ class Retargeter:
         IKSolver(self.robot, self.qp).solve(self.robot.neutral(), self.levels)
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
+        self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
@@ -206,21 +207,21 @@ class Retargeter:
         """Per arm chain root, the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))``:
         the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring
         to its target); at the last ``robot.update``."""
-        cfg = self.cfg.retarget.reroot
-        columns = {link: k for k, link in enumerate(clip.targets.link_names)}
+        cfg, rho = self.cfg.retarget.reroot, float(clip.gate.override[t])
         weights = {}
         for root in self.arm_chains:
-            miss = float(np.linalg.norm(self.robot.frame_placement(root).translation - clip.targets.positions[t, columns[root]]))
-            own = min(max((miss - cfg.start) / cfg.ramp, 0.0), 1.0) if cfg.enabled else 0.0
-            weights[root] = max(float(clip.gate.override[t]), own)
+            own = 0.0
+            if cfg.enabled:
+                miss = self.robot.frame_placement(root).translation - clip.targets.positions[t, self._columns[root]]
+                own = min(max((float(np.linalg.norm(miss)) - cfg.start) / cfg.ramp, 0.0), 1.0)
+            weights[root] = max(rho, own)
         return weights
 
     def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float]):
         """Re-solve the arm tasks with only the arm joints free, each arm chain's targets moved by
         ``ρ_c (p_s(q) − p*_s)`` (paper §7.3, and every frame a shoulder misses): the chain keeps its shoulder-relative
         geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder."""
-        positions = clip.targets.positions[t].copy()
-        columns = {link: k for k, link in enumerate(clip.targets.link_names)}
+        positions, columns = clip.targets.positions[t].copy(), self._columns
         for root, chain in self.arm_chains.items():
             shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
             for link in chain:

@@ -27,6 +27,9 @@ Use from the retargeter::
         result = solver.solve(q_blend, [arm_tasks], free=arms)  # arm-only re-IK, base and torso frozen
         q = result.q
 
+Tasks follow one protocol (:class:`Task`: ``rows``, ``weights``, ``fill(robot, q, e, J)``); a new task is one
+class in one file (:class:`ComTask`), while frame tasks run in one compiled batch and posture tasks as a diagonal.
+
 Backends: ``qp.backend`` is ``"proxsuite"`` (dense ProxQP, persistent warm-started workspaces) or any
 name in :data:`QPSOLVERS_BACKENDS`; :data:`BACKENDS` lists every valid name. A QP that fails never
 raises: its step falls back to damped least squares and :attr:`IKResult.fallbacks` counts it. QPs that
@@ -45,7 +48,8 @@ _EXPORTS = {
     "problem": ["QPProblem", "TaskRows", "TaskStack"],
     "solve": ["IKResult", "IKSolver", "coordinate_mask", "solve_ik"],
     "step": ["Step", "StepSolver", "damped_least_squares"],
-    "tasks": ["TASK_ROWS", "FrameTask", "FrameTaskBatch", "PostureTask"],
+    "tasks": ["TASK_ROWS", "FrameTask", "FrameTaskBatch", "PostureTask", "Task"],
+    "com_task": ["ComTask"],
 }
 __all__ = [name for names in _EXPORTS.values() for name in names]
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -17,7 +17,7 @@ import numpy as np
 
 from r1opt.kinematics import RobotModel
 from r1opt.qp import kernels
-from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask
+from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask, Task
 
 _NO_STEP = np.zeros(0)  # task_norms without a step
 
@@ -71,23 +71,29 @@ class TaskRows:
 class TaskStack:
     """Every task of every level in one preallocated Jacobian and residual.
 
-    Rows: the frame tasks of every level in order (6 each), then the posture tasks (``nv`` each), which
-    may only sit in the last level, so that level ``k`` is the contiguous row block
-    :attr:`level_rows[k] <level_rows>`. :meth:`evaluate` refills the buffers in place.
+    Rows, level after level: the level's frame tasks (6 each), then its other :class:`~r1opt.qp.tasks.Task` s
+    (``rows`` each); the posture tasks (``nv`` each) may only sit in the last level and come last, so that level
+    ``k`` is the contiguous row block :attr:`level_rows[k] <level_rows>` and every row before the postures is a
+    dense row. The frame tasks are evaluated in one compiled batch (:class:`FrameTaskBatch`): straight into the
+    stack when their rows are contiguous (no other task before the last frame task), else into a scratch block
+    copied into place; posture tasks enter the normal equations as a diagonal. :meth:`evaluate` refills the
+    buffers in place.
     """
 
-    def __init__(self, levels: Sequence[Sequence[FrameTask | PostureTask]], nv: int):
+    def __init__(self, levels: Sequence[Sequence[Task]], nv: int):
         frames = [[t for t in level if isinstance(t, FrameTask)] for level in levels]
+        others = [[t for t in level if not isinstance(t, (FrameTask, PostureTask))] for level in levels]
+        self.postures: tuple[PostureTask, ...] = tuple(t for t in levels[-1] if isinstance(t, PostureTask)) if levels else ()
+        misplaced = [t for level in levels[:-1] for t in level if isinstance(t, PostureTask)]
+        unknown = [t for level in others for t in level if not isinstance(t, Task)]
+        if misplaced or unknown:
+            raise ValueError(f"solve_ik: levels hold Tasks, PostureTasks in the last level only; got {misplaced + unknown}")
         self.tasks: tuple[FrameTask, ...] = tuple(task for level in frames for task in level)
         self.task_names: tuple[str, ...] = tuple(task.frame for task in self.tasks)
-        self.postures: tuple[PostureTask, ...] = tuple(t for t in levels[-1] if isinstance(t, PostureTask)) if levels else ()
-        if not self.tasks:
-            raise ValueError("solve_ik: no tasks given (levels must hold at least one FrameTask)")
-        misplaced = [t for level in levels[:-1] for t in level if not isinstance(t, FrameTask)]
-        unknown = [t for t in levels[-1] if not isinstance(t, (FrameTask, PostureTask))]
-        if misplaced or unknown:
-            raise ValueError(f"solve_ik: levels hold FrameTasks, and PostureTasks in the last level only; got {misplaced + unknown}")
-        sizes = [TASK_ROWS * len(level) for level in frames]
+        self.others: tuple[Task, ...] = tuple(task for level in others for task in level)
+        if not self.tasks and not self.others:
+            raise ValueError("solve_ik: no tasks given (levels must hold at least one FrameTask or other Task)")
+        sizes = [TASK_ROWS * len(f) + sum(t.rows for t in o) for f, o in zip(frames, others)]
         sizes[-1] += nv * len(self.postures)
         bounds = np.cumsum([0] + sizes)
         self.level_rows: tuple[slice, ...] = tuple(slice(a, b) for a, b in zip(bounds[:-1], bounds[1:]))
@@ -96,25 +102,49 @@ class TaskStack:
         self.error = np.zeros(rows)
         self.weights = np.zeros(rows)
         self.all_rows = slice(0, rows)
-        self._frame_rows = slice(0, TASK_ROWS * len(self.tasks))
-        self._posture_rows = [slice(self._frame_rows.stop + nv * i, self._frame_rows.stop + nv * (i + 1)) for i in range(len(self.postures))]
-        self._posture_block = slice(self._frame_rows.stop, rows)  # every posture block, (P·nv,) rows
+        frame_rows, other_rows = [], []
+        for start, f, o in zip(bounds[:-1], frames, others):
+            frame_rows.append(np.arange(start, start + TASK_ROWS * len(f)))
+            start += TASK_ROWS * len(f)
+            for task in o:
+                other_rows.append(slice(start, start + task.rows))
+                start += task.rows
+        self._frame_index = np.concatenate(frame_rows)
+        self._other_rows = tuple(other_rows)
+        dense = slice(0, rows - nv * len(self.postures))
+        self._posture_rows = [slice(dense.stop + nv * i, dense.stop + nv * (i + 1)) for i in range(len(self.postures))]
+        self._posture_block = slice(dense.stop, rows)  # every posture block, (P·nv,) rows
         self._all_columns = np.arange(nv)
         # views the kernels take (the buffers are only ever written in place)
-        self._frame_views = (self.jacobian[self._frame_rows], self.weights[self._frame_rows], self.error[self._frame_rows])
+        self._dense_views = (self.jacobian[dense], self.weights[dense], self.error[dense])
         self._posture_views = (self.weights[self._posture_block].reshape(-1, nv), self.error[self._posture_block].reshape(-1, nv))
+        if np.array_equal(self._frame_index, np.arange(len(self._frame_index))):  # the frame rows come first
+            block = slice(0, len(self._frame_index))
+            self._frame_views = (self.jacobian[block], self.weights[block], self.error[block])
+            self._scattered = False
+        else:
+            n = len(self._frame_index)
+            self._frame_views = (np.zeros((n, nv)), np.zeros(n), np.zeros(n))
+            self._scattered = True
         for block in self._posture_rows:
             self.jacobian[block] = np.eye(nv)
         self._row_level = np.repeat(np.arange(len(self.level_rows)), sizes)
         self._task_level = np.repeat(np.arange(len(self.level_rows)), [len(level) for level in frames])
+        self._other_level = np.repeat(np.arange(len(self.level_rows)), [len(level) for level in others])
         self._batch = FrameTaskBatch(self.tasks, nv)
         self.evaluated_q: np.ndarray | None = None  # configuration the rows were last evaluated at
         self._targets_seen: tuple[int, ...] = ()
         self._active: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+
     def refresh(self) -> None:
         """Read every task's current weights and targets; forget the evaluation if a target moved."""
         self._active: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
-        self._batch.read_weights(self._frame_views[1])
+        if self.tasks:
+            self._batch.read_weights(self._frame_views[1])
+            if self._scattered:
+                self.weights[self._frame_index] = self._frame_views[1]
+        for task, block in zip(self.others, self._other_rows):
+            self.weights[block] = task.weights
         for posture, block in zip(self.postures, self._posture_rows):
             self.weights[block] = posture.weights
             if self.evaluated_q is not None:  # the reference may have moved: e = q − q*
@@ -124,10 +154,18 @@ class TaskStack:
             self._targets_seen = versions
             self._batch.read_targets()
             self.evaluated_q = None
+        if self.others:  # their targets are theirs to track: evaluate again
+            self.evaluated_q = None
 
     def evaluate(self, robot: RobotModel, q: np.ndarray) -> None:
         """Residuals and Jacobians of every task at ``q`` (``robot.update(q)`` must have run)."""
-        self._batch.evaluate(robot, self.error[self._frame_rows], self.jacobian[self._frame_rows])
+        if self.tasks:
+            jacobian, _, error = self._frame_views
+            self._batch.evaluate(robot, error, jacobian)
+            if self._scattered:
+                self.error[self._frame_index], self.jacobian[self._frame_index] = error, jacobian
+        for task, block in zip(self.others, self._other_rows):
+            task.fill(robot, q, self.error[block], self.jacobian[block])
         for posture, block in zip(self.postures, self._posture_rows):
             np.subtract(q, posture.reference, out=self.error[block])
         self.evaluated_q = q
@@ -140,12 +178,13 @@ class TaskStack:
     def normal_equations(self, damping: float, error_damping: float, free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """``H = Jᵀ W J + λ_e I``, ``g = Jᵀ W e`` of every row of the stack (the weighted QP of paper eq. 3),
         columns restricted to ``free`` (indices), with ``λ_e = λ + μ Σ w e²``. The same as :meth:`rows` of
-        :attr:`all_rows` then :meth:`TaskRows.objective`, without gathering rows: a zero weight adds
+        :attr:`all_rows` then :meth:`TaskRows.objective`, without gathering rows: the dense rows (frame and
+        other tasks) as ``Jᵀ W J``, a zero weight adds
         nothing, and a posture block ``√w (I Δq + e)`` adds just ``diag(w)`` to ``H`` and ``w e`` to ``g``
         (:func:`~r1opt.qp.kernels.normal_equations`)."""
         if error_damping > 0.0:
             damping += error_damping * float(np.dot(self.weights, self.error**2))
-        return kernels.normal_equations(*self._frame_views, *self._posture_views, damping,
+        return kernels.normal_equations(*self._dense_views, *self._posture_views, damping,
                                         self._all_columns if free is None else free)
 
     def rows(self, block: slice, free: np.ndarray | None) -> TaskRows:
@@ -175,17 +214,21 @@ class TaskStack:
     def progress(self, metric: str, dq: np.ndarray | None = None) -> np.ndarray:
         """Per-level measure the solver judges steps by (K,), optionally after the linear step ``dq``:
         ``"weighted"``: ``sqrt(Σ w (e + J dq)²)`` (:meth:`level_errors`); ``"task_norms"``: the sum of the
-        frame tasks' full 6-D residual norms ``Σ_i ‖e_i + J_i dq‖``, weights ignored — zero-weight rows
-        included, as in GMR's loop: a table that ignores a link's position (stage 1) still stops when its
-        steps drive that position away."""
+        tasks' full residual norms ``Σ_i ‖e_i + J_i dq‖`` (frame tasks and other tasks; postures are no task to
+        reach), weights ignored — zero-weight rows included, as in GMR's loop: a table that ignores a link's
+        position (stage 1) still stops when its steps drive that position away."""
         if metric == "weighted":
             return self.level_errors(dq)
         jacobian, _, error = self._frame_views
-        return kernels.task_norms(error, jacobian, _NO_STEP if dq is None else dq, self._task_level, len(self.level_rows))
+        norms = kernels.task_norms(error, jacobian, _NO_STEP if dq is None else dq, self._task_level, len(self.level_rows))
+        for block, level in zip(self._other_rows, self._other_level):
+            residual = self.error[block] if dq is None else self.error[block] + self.jacobian[block] @ dq
+            norms[level] += np.linalg.norm(residual)
+        return norms
 
     def snapshot(self) -> StackErrors:
         """The residuals and weights now (copies), for reading task and level errors later."""
-        return StackErrors(self.error.copy(), self.weights.copy(), self._row_level, len(self.level_rows), len(self.tasks))
+        return StackErrors(self.error.copy(), self.weights.copy(), self._row_level, len(self.level_rows), self._frame_index)
 
 
 @dataclass(frozen=True)
@@ -196,12 +239,12 @@ class StackErrors:
     weights: np.ndarray  # (rows,) w of every row
     row_level: np.ndarray  # (rows,) level of each row
     levels: int
-    frame_tasks: int
+    frame_rows: np.ndarray  # (6F,) the frame tasks' rows, task after task
 
     @property
     def task_errors(self) -> np.ndarray:
         """(T, 2): position error ‖p − p*‖ (m) and orientation error ‖log3(R*ᵀR)‖ (rad) per frame task."""
-        per_task = self.residual[: TASK_ROWS * self.frame_tasks].reshape(-1, 2, 3)
+        per_task = self.residual[self.frame_rows].reshape(-1, 2, 3)
         return np.sqrt(np.square(per_task).sum(axis=2))
 
     @property

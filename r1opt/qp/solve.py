@@ -35,7 +35,7 @@ from r1opt.qp.backends import make_backend
 from r1opt.qp.limits import Limit, default_limits, step_bounds
 from r1opt.qp.problem import StackErrors, TaskStack
 from r1opt.qp.step import StepSolver
-from r1opt.qp.tasks import FrameTask
+from r1opt.qp.tasks import Task
 
 _BETTER, _WORSE, _STALLED = 1, -1, 0
 
@@ -109,7 +109,7 @@ class IKSolver:
         self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
 
-    def _stack(self, levels: Sequence[Sequence[FrameTask]]) -> TaskStack:
+    def _stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
         key = tuple(tuple(id(task) for task in level) for level in levels)
         stack = self._stacks.get(key)
         if stack is None:
@@ -133,7 +133,7 @@ class IKSolver:
         return q_next, errors_next, verdict
 
     def solve(
-        self, q: np.ndarray, levels: Sequence[Sequence[FrameTask]], free: np.ndarray | None = None
+        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None
     ) -> IKResult:
         """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode).
 
@@ -193,7 +193,7 @@ class IKSolver:
 def solve_ik(
     robot: RobotModel,
     q: np.ndarray,
-    levels: Sequence[Sequence[FrameTask]],
+    levels: Sequence[Sequence[Task]],
     config: QPConfig,
     limits: Sequence[Limit] | None = None,
     free: np.ndarray | None = None,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Protocol, Sequence, runtime_checkable
 
 import numpy as np
 import pinocchio as pin
@@ -21,6 +21,25 @@ from r1opt.qp import kernels
 #: rows a frame task contributes: 3 position, then 3 orientation
 TASK_ROWS = 6
 _TARGET_VERSIONS = itertools.count()
+
+
+@runtime_checkable
+class Task(Protocol):
+    """A block of weighted residual rows of the QP objective, ``Σ_rows w (J Δq + e)²`` (paper eq. 3).
+
+    ``rows`` residuals with per-row ``weights`` (rows,) that the caller may change between solves; :meth:`fill`
+    writes the residual ``e`` (rows,) and Jacobian ``J`` (rows, nv) at ``q`` after ``robot.update(q)``, with
+    ``e(q ⊕ Δq) ≈ e + J Δq``. :class:`FrameTask` and :class:`PostureTask` have fast paths in
+    :class:`~r1opt.qp.problem.TaskStack` (one compiled batch, a diagonal); any other task is one class with
+    these three members (:class:`~r1opt.qp.com_task.ComTask`).
+    """
+
+    weights: np.ndarray
+
+    @property
+    def rows(self) -> int: ...
+
+    def fill(self, robot: RobotModel, q: np.ndarray, error: np.ndarray, jacobian: np.ndarray) -> None: ...
 
 
 class FrameTask:
@@ -85,6 +104,12 @@ class FrameTask:
         rotation = pin.Quaternion(w, x, y, z).normalized().matrix()
         self.set_target(pin.SE3(rotation, np.asarray(position, dtype=float)))
 
+    rows = TASK_ROWS
+
+    def fill(self, robot: RobotModel, q: np.ndarray, error: np.ndarray, jacobian: np.ndarray) -> None:
+        """The :class:`Task` protocol, one task alone (a stack evaluates its frame tasks in one batch)."""
+        error[:], jacobian[:] = self.linearize(robot)
+
     def linearize(self, robot: RobotModel) -> tuple[np.ndarray, np.ndarray]:
         """``(e (6,), J (6, nv))`` at the last ``robot.update(q)`` (allocating; for inspection and tests)."""
         error, jacobian = np.zeros(TASK_ROWS), np.zeros((TASK_ROWS, robot.nv))
@@ -120,6 +145,15 @@ class PostureTask:
         if weights.ndim != 1 or not (np.isfinite(weights).all() and (weights >= 0).all()):
             raise ValueError(f"PostureTask: weights must be a finite, non-negative vector, got {weights}")
         self.weights = weights
+
+    @property
+    def rows(self) -> int:
+        return self.weights.shape[0]
+
+    def fill(self, robot: RobotModel, q: np.ndarray, error: np.ndarray, jacobian: np.ndarray) -> None:
+        """``e = q − q*``, ``J = I`` (the :class:`Task` protocol; a stack adds a posture task as a diagonal)."""
+        np.subtract(q, self.reference, out=error)
+        jacobian[:] = np.eye(self.rows)
 
     def set_reference(self, reference: np.ndarray) -> None:
         """The configuration ``q*`` the coordinates are pulled toward."""

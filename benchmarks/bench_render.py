@@ -34,7 +34,7 @@ from rich.table import Table  # noqa: E402
 from r1opt.config import load_config  # noqa: E402
 from r1opt.human import make_demo_motion  # noqa: E402
 from r1opt.kinematics.mujoco_model import load_mujoco_model  # noqa: E402
-from r1opt.retarget.pipeline import retarget_motion  # noqa: E402
+from r1opt.pipeline import Pipeline  # noqa: E402
 from r1opt.view import ClipRenderer, camera_right, human_skeleton, triads_from_raw, write_video  # noqa: E402
 from r1opt.view.clip import clip_from_raw  # noqa: E402
 
@@ -67,7 +67,7 @@ def main() -> None:
     args = parser.parse_args()
     cfg = load_config()
     motion = make_demo_motion(config=cfg.human)
-    raw = retarget_motion(motion, cfg)
+    raw = Pipeline(cfg).retarget(motion)
     model = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir)
     clip = clip_from_raw(raw, model, Path("demo.pkl"))
     frames = [k % clip.num_frames for k in range(args.frames)]

@@ -37,6 +37,7 @@ from mink_baseline import MinkRetargeter  # noqa: E402
 from r1opt.config import Config, load_config  # noqa: E402
 from r1opt.human import HumanMotion  # noqa: E402
 from r1opt.kinematics import RobotModel  # noqa: E402
+from r1opt.pipeline import Pipeline  # noqa: E402
 from r1opt.qp import BACKENDS  # noqa: E402
 from r1opt.retarget import Retargeter, TargetSequence, build_targets  # noqa: E402
 
@@ -87,8 +88,7 @@ class Row:
 
 
 def r1opt_row(cfg: Config, motion: HumanMotion, backend: str, mode: str, label: str = "") -> Row:
-    qp = cfg.qp.replace(backend=backend, mode=mode)
-    retargeter = Retargeter(cfg, qp)
+    retargeter = Pipeline(cfg.replace(qp=cfg.qp.replace(backend=backend, mode=mode))).retargeter
     solver = f"r1opt {backend}/{mode}{label}"
 
     def run_once() -> tuple[float, object]:

@@ -39,8 +39,8 @@ PROJECT_ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_CONFIG = PROJECT_ROOT / "configs" / "r1pro.toml"
 
 __all__ = [
-    "PROJECT_ROOT", "DEFAULT_CONFIG", "Config", "ConfigError", "Section", "config_hash", "load_config", "parse_config",
-    "read_toml",
+    "PROJECT_ROOT", "DEFAULT_CONFIG", "STAGE_SECTIONS", "Config", "ConfigError", "Section", "config_hash",
+    "load_config", "parse_config", "read_toml", "stage_hash",
     # the sections, re-exported for callers of the single-module layout; new code imports them from their stage
     "BatchConfig", "DecoderConfig", "EvalConfig", "FeasibilityConfig", "FeasibilityLayer", "HumanConfig",
     "MpcConfig", "PPOConfig", "PlannerConfig", "PostureConfig", "QPConfig", "RetargetConfig", "RobotConfig",
@@ -110,7 +110,30 @@ def _portable(value: Any) -> Any:
     return str(value) if isinstance(value, Path) else value
 
 
-def config_hash(config: BaseModel) -> str:
-    """Short SHA-256 of the validated config (or one section), recorded in every output's ``meta``."""
-    text = json.dumps(_portable(config.model_dump()), sort_keys=True, default=list)
+def _digest(data: dict) -> str:
+    text = json.dumps(_portable(data), sort_keys=True, default=list)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def config_hash(config: BaseModel) -> str:
+    """Short SHA-256 of the whole validated config (or one section): a batch run's provenance."""
+    return _digest(config.model_dump())
+
+
+_RETARGET = ("robot", "human", "qp", "retarget")
+#: the sections each stage's output depends on: its own and its upstream stages' (data flows one way). A
+#: stage's hash changes only with these, so editing ``[view]``, ``[eval]`` or ``[track]`` redoes no batch clip.
+STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
+    "retarget": _RETARGET,
+    "plan": (*_RETARGET, "planner"),
+    "filter": (*_RETARGET, "planner", "feasibility"),
+    "batch": (*_RETARGET, "planner", "feasibility", "batch"),  # [batch] sets the length limits of a clip's report
+    "track": ("robot", "feasibility", "track"),  # a fall is [feasibility.rollout]'s; the reference is an input
+}
+
+
+def stage_hash(config: Config, stage: str) -> str:
+    """Short SHA-256 of the sections ``stage`` reads (:data:`STAGE_SECTIONS`), recorded in its outputs' ``meta``."""
+    if stage not in STAGE_SECTIONS:
+        raise KeyError(f"stage_hash: unknown stage {stage!r}; stages: {', '.join(STAGE_SECTIONS)}")
+    return _digest({name: getattr(config, name).model_dump() for name in STAGE_SECTIONS[stage]})

@@ -5,12 +5,28 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from r1opt.config import ConfigError, load_config
-from r1opt.io import ContractError, load_raw, save_reference
-from r1opt.planner import plan_reference
+from r1opt.config import Config, load_config
+from r1opt.errors import command
+
+if TYPE_CHECKING:
+    from r1opt.io import Reference
 
 
+def reference_summary(path: Path, reference: Reference, config: Config, source: object) -> tuple[str, str | None]:
+    """The line printed for a reference written to ``path`` from ``source`` (the input file), and a warning
+    when its timing is infeasible (else None)."""
+    scaling, tracking = reference.meta["time_scaling"], reference.meta["tracking"]
+    summary = (f"{path}: {reference.num_frames} frames at {reference.fps:g} fps, planner {reference.meta['planner']}, "
+               f"max base error {tracking['max_position_error_m']:.4f} m, slowdown {scaling['slowdown']:.3f}")
+    if scaling["feasible"]:
+        return summary, None
+    return summary, (f"warning: {source}: infeasible within the planner limits (slowdown {scaling['slowdown']:.3f} > "
+                     f"planner.toppra.max_slowdown {config.planner.toppra.max_slowdown}); written at its own timing")
+
+
+@command
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m r1opt.plan", description=__doc__)
     parser.add_argument("raw", type=Path, help="raw .pkl written by r1opt.retarget")
@@ -18,20 +34,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--planner", choices=("reactive", "mpc"), help="base planner (default: planner.kind)")
     parser.add_argument("--config", type=Path, help="config TOML (default: configs/r1pro.toml)")
     args = parser.parse_args(argv)
-    try:
-        config = load_config(args.config)
-        reference = plan_reference(load_raw(args.raw), config, args.planner)
-    except (ConfigError, ContractError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    from r1opt.io import load_raw, save_reference  # after the arguments are parsed: --help loads nothing heavy
+    from r1opt.pipeline import Pipeline
+
+    config = load_config(args.config)
+    config = config.override("planner.kind", args.planner) if args.planner else config
+    reference = Pipeline(config).plan(load_raw(args.raw))
     save_reference(args.output, reference)
-    scaling, tracking = reference.meta["time_scaling"], reference.meta["tracking"]
-    print(f"{args.output}: {reference.num_frames} frames at {reference.fps:g} fps, planner {reference.meta['planner']}, "
-          f"max base error {tracking['max_position_error_m']:.4f} m, slowdown {scaling['slowdown']:.3f}")
-    if not scaling["feasible"]:
-        print(f"warning: {args.raw}: infeasible within the planner limits (slowdown {scaling['slowdown']:.3f} > "
-              f"planner.toppra.max_slowdown {config.planner.toppra.max_slowdown}); written at its own timing",
-              file=sys.stderr)
+    summary, warning = reference_summary(args.output, reference, config, args.raw)
+    print(summary)
+    if warning:
+        print(warning, file=sys.stderr)
     return 0
 
 

@@ -27,6 +27,8 @@ def describe(exc: ValidationError, prefix: str = "") -> str:
             return f"unknown field '{field}'"
         if err["type"] == "missing":
             return f"missing field '{field}'"
+        if err["type"] == "value_error":  # a validator's own message, which says what it got
+            return f"field '{field}': {err['ctx']['error']}"
         return f"field '{field}': {err['msg']} (got {one_line(repr(err.get('input')), 60)})"
     return "; ".join(phrase(e) for e in exc.errors())
 
@@ -38,20 +40,26 @@ class Section(BaseModel):
 
     def replace(self, **fields: Any):
         """A copy with ``fields`` changed, re-validated: a bad value or unknown name raises :class:`ConfigError`."""
-        try:
-            return type(self).model_validate({**dict(self), **fields})
-        except ValidationError as exc:
-            raise ConfigError(f"{type(self).__name__} override: {describe(exc)}") from None
+        return self._replace(fields, "")
 
     def override(self, path: str, value: Any):
         """A copy with the dotted field ``path`` (``"planner.mpc.horizon"``) set to ``value``, re-validated."""
+        return self._override(path, value, "")
+
+    def _replace(self, fields: dict[str, Any], prefix: str):
+        try:
+            return type(self).model_validate({**dict(self), **fields})
+        except ValidationError as exc:
+            raise ConfigError(f"config override: {describe(exc, prefix)}") from None
+
+    def _override(self, path: str, value: Any, prefix: str):
         head, _, rest = path.partition(".")
         if rest:
             child = getattr(self, head, None) if head in type(self).model_fields else None
             if not isinstance(child, Section):
-                raise ConfigError(f"{type(self).__name__} override: unknown section '{head}' in '{path}'")
-            value = child.override(rest, value)
-        return self.replace(**{head: value})
+                raise ConfigError(f"config override: unknown section '{prefix}{head}'")
+            value = child._override(rest, value, f"{prefix}{head}.")
+        return self._replace({head: value}, prefix)
 
 
 def _array_to_tuple(value: Any) -> Any:

@@ -15,6 +15,7 @@ from r1opt.batch import Clip, ClipJob, ClipOutputs, discover_clips, load_motion_
 from r1opt.batch.__main__ import main as batch_main
 from r1opt.human import make_demo_motion, save_human
 from r1opt.io import ContractError, load_raw, load_reference, load_report
+from r1opt.pipeline import Pipeline
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 CMU_CLIP = SHARED / "motions" / "cmu_bvh" / "02_01.bvh"
@@ -165,6 +166,8 @@ def test_a_changed_input_config_or_lost_output_is_redone(dataset, cfg, tmp_path)
     run = lambda config: process_clip(ClipJob(clip, out, config)).resumed  # noqa: E731 -- in-process, no pool
     assert process_clip(ClipJob(clip, out, cfg)).status == "passed"
     assert run(cfg)
+    unread = cfg.override("view.width", 320).override("track.num_envs", 2).override("eval.torso_links", ["base_link"])
+    assert run(unread)  # the batch reads neither [view], [track] nor [eval]
     other = cfg.override("feasibility.support_scale", 0.5)
     assert not run(other) and run(other)
     (out / "demo" / "clip.ref.npz").unlink()
@@ -228,15 +231,13 @@ def test_ray_backend_gives_the_same_manifest(first_run, dataset, cfg, tmp_path):
 
 
 def test_a_clip_killed_mid_way_is_redone(dataset, cfg, tmp_path, monkeypatch):
-    import r1opt.batch.worker as worker
-
     root, _ = dataset
     clip = Clip(GOOD[0], root / GOOD[0])
 
     def killed(*args, **kwargs):
         raise KeyboardInterrupt  # like a SIGINT / kill between the raw and the reference
 
-    monkeypatch.setattr(worker.ReferencePlanner, "plan", killed)
+    monkeypatch.setattr(Pipeline, "plan", killed)
     with pytest.raises(KeyboardInterrupt):
         process_clip(ClipJob(clip, tmp_path, cfg))
     outputs = ClipOutputs.of(clip, tmp_path)
@@ -272,8 +273,6 @@ def test_a_dying_worker_loses_only_the_clips_in_flight(cfg, tmp_path):
 
 def test_a_rerun_that_fails_early_leaves_no_stale_outputs(dataset, cfg, tmp_path, monkeypatch):
     """A clip redone (--force) that now fails at planning keeps its new raw but not the old reference."""
-    import r1opt.batch.worker as worker
-
     root, _ = dataset
     clip = Clip(GOOD[0], root / GOOD[0])
     assert process_clip(ClipJob(clip, tmp_path, cfg)).status == "passed"
@@ -283,7 +282,7 @@ def test_a_rerun_that_fails_early_leaves_no_stale_outputs(dataset, cfg, tmp_path
     def broken(*args, **kwargs):
         raise ValueError("planner broke")
 
-    monkeypatch.setattr(worker.ReferencePlanner, "plan", broken)
+    monkeypatch.setattr(Pipeline, "plan", broken)
     record = process_clip(ClipJob(clip, tmp_path, cfg, force=True))
     assert record.status == "failed" and record.first_failure == "plan"
     assert outputs.raw.is_file() and not outputs.reference.exists()

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 import tomli_w
 
-from r1opt.config import DEFAULT_CONFIG, ConfigError, config_hash, load_config
+from r1opt.config import DEFAULT_CONFIG, ConfigError, config_hash, load_config, stage_hash
 
 
 def _write_variant(tmp_path: Path, edit) -> Path:
@@ -61,7 +61,7 @@ def test_config_hash_is_portable_and_sensitive(tmp_path, cfg):
 
 
 @pytest.mark.parametrize("fields, message", [
-    ({"mode": "bogus"}, r"QPConfig override: field 'mode': Input should be 'weighted' or 'hierarchical'"),
+    ({"mode": "bogus"}, r"config override: field 'mode': Input should be 'weighted' or 'hierarchical'"),
     ({"damping": -1.0}, r"field 'damping': Input should be greater than or equal to 0"),
     ({"dampng": 1.0}, r"unknown field 'dampng'"),
     ({"max_iterations": "3"}, r"field 'max_iterations'"),  # strict: no string-to-int coercion
@@ -79,6 +79,8 @@ def test_dotted_override_revalidates_the_whole_section(cfg):
         cfg.override("planner.mpc.replan_every", cfg.planner.mpc.horizon + 1)
     with pytest.raises(ConfigError, match=r"unknown section 'plannr'"):
         cfg.override("plannr.kind", "mpc")
+    with pytest.raises(ConfigError, match=r"field 'planner.mpc.horzon'"):  # the dotted path of the bad field
+        cfg.override("planner.mpc.horzon", 30)
 
 
 def test_load_config_imports_no_numerical_library():
@@ -88,3 +90,21 @@ def test_load_config_imports_no_numerical_library():
     loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                             cwd=Path(__file__).resolve().parents[1]).stdout.split()
     assert loaded == []
+
+
+def test_stage_hashes_follow_only_the_sections_a_stage_reads(cfg):
+    stages = ("retarget", "plan", "filter", "batch", "track")
+    before = {stage: stage_hash(cfg, stage) for stage in stages}
+    assert len(set(before.values())) == len(stages)
+    changed = {
+        "view.width": (320, set()),
+        "eval.torso_links": (["base_link"], set()),
+        "track.num_envs": (2, {"track"}),
+        "batch.min_frames": (11, {"batch"}),
+        "feasibility.rollout.max_tilt_deg": (20.0, {"filter", "batch", "track"}),
+        "planner.kind": ("mpc", {"plan", "filter", "batch"}),
+        "qp.damping": (0.25, {"retarget", "plan", "filter", "batch"}),
+    }
+    for path, (value, expected) in changed.items():
+        after = cfg.override(path, value)
+        assert {s for s in stages if stage_hash(after, s) != before[s]} == expected, path

@@ -270,8 +270,13 @@ def test_filter_command_prints_and_writes_reports(tmp_path, capsys):
     assert filter_main([str(good), str(bad), "-o", str(tmp_path / "out")]) == 1
     assert load_report(tmp_path / "out" / "lean.report.json").first_failure == "com"
     (tmp_path / "broken.npz").write_bytes(b"not a zip")
-    assert filter_main([str(tmp_path / "broken.npz")]) == 2
-    assert "broken.npz" in capsys.readouterr().err
+    capsys.readouterr()
+    (tmp_path / "out" / "good.report.json").unlink()
+    # an unreadable file is reported and the others are still screened and written
+    assert filter_main([str(tmp_path / "broken.npz"), str(good), "-o", str(tmp_path / "out")]) == 2
+    captured = capsys.readouterr()
+    assert "broken.npz" in captured.err and "1 of 2 references could not be read" in captured.err
+    assert '"status": "passed"' in captured.out and (tmp_path / "out" / "good.report.json").is_file()
 
 
 def test_a_one_frame_reference_is_screened(screen):

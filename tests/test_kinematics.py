@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from r1opt.errors import ModelError
 from r1opt.kinematics import BODY_JOINTS, ROLL_JOINTS, STEER_JOINTS
 
 FRAMES = ("base_link", "torso_link4", "left_arm_link2", "left_arm_link4", "left_arm_link7",
@@ -86,5 +87,5 @@ def test_configuration_places_values_by_name(full_robot):
 
 
 def test_unknown_frame_is_a_clear_error(ik_robot):
-    with pytest.raises(KeyError, match="no link or frame named 'left_foot'"):
+    with pytest.raises(ModelError, match="no link or frame named 'left_foot'"):
         ik_robot.frame_id("left_foot")

@@ -9,6 +9,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from r1opt.qp.step import BOX_ACTIVE_SET, box_active_set
+from r1opt.section import ConfigError
 from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepSolver, TaskStack, make_backend
 
 NV = 21
@@ -222,8 +223,8 @@ def test_warm_started_workspace_gives_the_same_answer_as_a_fresh_one(cfg):
 
 
 def test_unknown_backend_lists_the_valid_ones(cfg):
-    with pytest.raises(ValueError, match="unknown backend 'gurobi'.*proxsuite.*daqp.*quadprog.*osqp"):
-        make_backend(cfg.qp.replace(backend="gurobi"))
+    with pytest.raises(ConfigError, match="field 'backend'.*unknown backend 'gurobi'.*proxsuite.*daqp.*quadprog.*osqp"):
+        cfg.qp.replace(backend="gurobi")
 
 
 class _FailingBackend:

@@ -212,7 +212,7 @@ def test_cli_overrides_enter_the_config_hash(tmp_path):
 def test_cli_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "x.pkl"
     assert retarget_main(["--demo", "--solver", "nosuch", "-o", str(out)]) == 2
-    assert "unknown QP backend 'nosuch'" in capsys.readouterr().err
+    assert "field 'qp.backend': unknown backend 'nosuch'" in capsys.readouterr().err
     assert retarget_main([str(tmp_path / "missing.bvh"), "-o", str(out)]) == 2
     assert "missing.bvh" in capsys.readouterr().err
     assert not out.exists()

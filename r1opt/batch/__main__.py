@@ -11,21 +11,21 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.table import Table
 
-from r1opt.batch.clips import discover_clips
-from r1opt.batch.manifest import load_motion_set
-from r1opt.batch.pipeline import run_batch
-from r1opt.batch.summary import HEADER, row_cells, summarize
-from r1opt.batch.worker import ClipRecord
-from r1opt.config import ConfigError, load_config
-from r1opt.feasibility import with_rollout
-from r1opt.io import ContractError
+from r1opt.config import load_config
+from r1opt.errors import command
+
+if TYPE_CHECKING:
+    from r1opt.batch.worker import ClipRecord
 
 
 def _print_summary(out_dir: Path, records: list[ClipRecord]) -> None:
+    from r1opt.batch.summary import HEADER, row_cells, summarize
+
     table = Table(title=f"feasibility screening: {out_dir}")
     for name in HEADER:
         table.add_column(name)
@@ -37,6 +37,7 @@ def _print_summary(out_dir: Path, records: list[ClipRecord]) -> None:
     console.print(f"{len(records)} inputs ({resumed} resumed); manifest: {out_dir / 'manifest.json'}")
 
 
+@command
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m r1opt.batch", description=__doc__.splitlines()[0])
     parser.add_argument("input_dir", type=Path, help="dataset root (clips are named by their path under it)")
@@ -51,29 +52,26 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--force", action="store_true", help="redo every clip (no resume)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
-    try:
-        config = load_config(args.config)
-        config = with_rollout(config) if args.rollout else config
-        if args.manifest is not None:
-            motion_set = load_motion_set(args.manifest)
-            clips = motion_set.clips(args.input_dir.resolve(), config.batch.manifest_suffixes)
-            run_info = {"motion_set": motion_set.name, "manifest": str(args.manifest)}
-        else:
-            clips = discover_clips(args.input_dir, config.batch.exclude_suffixes, skip=(args.output_dir,))
-            run_info = {"input_dir": str(args.input_dir)}
-    except (ConfigError, ContractError, FileNotFoundError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    from r1opt.batch.clips import discover_clips  # after parsing: --help loads no numerical library
+    from r1opt.batch.manifest import load_motion_set
+    from r1opt.batch.pipeline import run_batch
+    from r1opt.feasibility import with_rollout
+
+    config = load_config(args.config)
+    config = with_rollout(config) if args.rollout else config
+    if args.manifest is not None:
+        motion_set = load_motion_set(args.manifest)
+        clips = motion_set.clips(args.input_dir.resolve(), config.batch.manifest_suffixes)
+        run_info = {"motion_set": motion_set.name, "manifest": str(args.manifest)}
+    else:
+        clips = discover_clips(args.input_dir, config.batch.exclude_suffixes, skip=(args.output_dir,))
+        run_info = {"input_dir": str(args.input_dir)}
     workers = args.workers or config.batch.workers
     if workers < 1:
         print(f"error: --workers: expected at least 1, got {workers}", file=sys.stderr)
         return 2
-    try:
-        records = run_batch(clips, args.output_dir, config, workers, args.backend, args.address, args.body_model,
-                            progress=not args.no_progress, run_info=run_info, force=args.force)
-    except RuntimeError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    records = run_batch(clips, args.output_dir, config, workers, args.backend, args.address, args.body_model,
+                        progress=not args.no_progress, run_info=run_info, force=args.force)
     _print_summary(args.output_dir, records)
     return 0
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
+from r1opt.errors import MissingFileError
+
 #: input suffixes the loaders read (``r1opt.human.load_motion``)
 MOTION_SUFFIXES = (".npz", ".bvh")
 
@@ -55,7 +57,7 @@ def discover_clips(input_dir: Path, exclude_suffixes: list[str], skip: tuple[Pat
     (AMASS ``_stagei.npz`` shape files), hidden files and temporaries, and anything under ``skip`` (the output root)."""
     input_dir = input_dir.resolve()
     if not input_dir.is_dir():
-        raise FileNotFoundError(f"{input_dir}: input folder not found")
+        raise MissingFileError(f"{input_dir}: input folder not found")
     skip = tuple(p.resolve() for p in skip)
     clips = []
     for path in sorted(input_dir.rglob("*")):

@@ -18,6 +18,7 @@ from typing import Literal
 
 from tqdm import tqdm
 
+from r1opt.errors import R1optError
 from r1opt.batch.worker import SKIP, ClipJob, ClipRecord, process_clip
 
 Backend = Literal["local", "ray"]
@@ -56,7 +57,7 @@ def _ray(jobs: list[ClipJob], workers: int, address: str | None) -> Iterator[tup
     try:
         import ray
     except ImportError:
-        raise RuntimeError("--backend ray needs the optional extra: pip install 'r1opt[cluster]'") from None
+        raise R1optError("--backend ray needs the optional extra: pip install 'r1opt[cluster]'") from None
     started = not ray.is_initialized()
     if started:
         ray.init(address=address, num_cpus=None if address else workers, include_dashboard=False,

@@ -6,8 +6,9 @@ error is caught and recorded with the stage it happened in (``load``, ``length``
 marks infeasible (``meta.time_scaling.feasible`` false: beyond ``planner.toppra.max_slowdown``) keeps its
 raw and reference files but fails at ``plan`` without screening.
 
-Resume rule: a clip is skipped when its report exists, was made with the same config hash, for the same
-input (size and modification time) and frame range, and every output it lists exists. The report is
+Resume rule: a clip is skipped when its report exists, was made with the same hash of the sections the batch
+reads (``stage_hash(config, "batch")``: editing ``[view]``, ``[eval]`` or ``[track]`` redoes nothing), for the
+same input (size and modification time) and frame range, and every output it lists exists. The report is
 written last, so a clip killed mid-way has no report and is redone.
 """
 
@@ -19,27 +20,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from r1opt.batch.clips import Clip, ClipOutputs
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
+from r1opt.errors import one_line
 from r1opt.feasibility import FeasibilityFilter
 from r1opt.human import HumanMotion, load_motion
-from r1opt.io import ContractError, FeasibilityReport, Reference, load_report, save_raw, save_reference, save_report
-from r1opt.planner import ReferencePlanner
-from r1opt.retarget import Retargeter, retarget_motion
+from r1opt.io import ContractError, FeasibilityReport, load_report, save_raw, save_reference, save_report
+from r1opt.pipeline import Pipeline
 
 #: the first-failure category of a clip that was never screened (paper: "skipped/failed retargeting or length limits")
 SKIP = "skip"
 
-
-@dataclass(frozen=True)
-class _Stages:
-    """The stages of one config, built once per worker process (models, compiled kernels, constraints)."""
-
-    retargeter: Retargeter
-    planner: ReferencePlanner
-    screen: FeasibilityFilter
-
-
-_STAGES: dict[str, _Stages] = {}  # per worker process, by config hash
+_PIPELINES: dict[str, Pipeline] = {}  # per worker process, by the batch stage's config hash
 
 
 @dataclass(frozen=True)
@@ -114,32 +105,20 @@ def _frame_range(motion: HumanMotion, clip: Clip) -> HumanMotion:
                                source={**source, "frames": [start, stop]})
 
 
-class InfeasibleTiming(ValueError):
-    """The planner could not bring the clip within the base / wheel / joint limits (TOPP-RA slowdown too large)."""
-
-
-def _require_feasible_timing(reference: Reference, config: Config) -> None:
-    timing = reference.meta.get("time_scaling", {})
-    if timing.get("feasible") is False:
-        raise InfeasibleTiming(f"{reference.meta.get('source', {}).get('relative_path', 'clip')}: needs slowdown "
-                               f"{timing.get('slowdown', float('nan')):.3f} > planner.toppra.max_slowdown "
-                               f"{config.planner.toppra.max_slowdown} to respect the limits; not screened")
-
-
-def _stages(config: Config) -> _Stages:
-    digest = config_hash(config)
-    if digest not in _STAGES:
-        screen = FeasibilityFilter(config)
-        _STAGES[digest] = _Stages(Retargeter(config), ReferencePlanner(config, robot=screen.robot), screen)
-    return _STAGES[digest]
+def pipeline_for(config: Config) -> Pipeline:
+    """This process's :class:`Pipeline` of ``config``, built on first use (models, compiled kernels, constraints)."""
+    digest = stage_hash(config, "batch")
+    if digest not in _PIPELINES:
+        _PIPELINES[digest] = Pipeline(config)
+    return _PIPELINES[digest]
 
 
 def _failed_report(screen: FeasibilityFilter, stage: str, exc: Exception, frames: int, fps: float) -> FeasibilityReport:
     s = screen.settings
-    return FeasibilityReport(status="failed", first_failure=stage, reason=f"{stage}: {type(exc).__name__}: {exc}",
-                             num_frames=frames, fps=fps, layers=[], support_scale=s.support_scale,
-                             failure_tolerance=s.failure_tolerance, code_version=screen.code_version,
-                             config_hash=screen.config_hash, processing_time_s=0.0)
+    reason = one_line(f"{stage}: {type(exc).__name__}: {exc}")
+    return FeasibilityReport(status="failed", first_failure=stage, reason=reason, num_frames=frames, fps=fps,
+                             layers=[], support_scale=s.support_scale, failure_tolerance=s.failure_tolerance,
+                             code_version=screen.code_version, config_hash=screen.config_hash, processing_time_s=0.0)
 
 
 def process_clip(job: ClipJob) -> ClipRecord:
@@ -147,15 +126,31 @@ def process_clip(job: ClipJob) -> ClipRecord:
     clip, config, out_dir = job.clip, job.config, job.out_dir
     if clip.path is None:
         return missing_record(clip)
-    stages = _stages(config)
-    screen = stages.screen
+    pipeline = pipeline_for(config)
+    screen = pipeline.filter
+    digest = stage_hash(config, "batch")
     outputs = ClipOutputs.of(clip, out_dir)
-    if not job.force and (done := _finished(clip, outputs, out_dir, screen.config_hash)) is not None:
+    if not job.force and (done := _finished(clip, outputs, out_dir, digest)) is not None:
         return done
     start = time.perf_counter()
     identity = _input_identity(clip)
     stage, frames, fps = "load", 0, 0.0
     written: dict[str, str] = {}
+    files = {"retarget": ("raw", outputs.raw, save_raw), "plan": ("reference", outputs.reference, save_reference)}
+
+    def started(name: str) -> None:
+        nonlocal stage
+        stage = name
+
+    def finished(name: str, output) -> None:
+        nonlocal frames
+        if name in files:
+            key, path, save = files[name]
+            save(path, output)
+            written[key] = path.relative_to(out_dir).as_posix()
+        if name == "plan":
+            frames = output.num_frames
+
     try:
         motion = _frame_range(load_motion(clip.path, config.human, body_model=job.body_model), clip)
         frames, fps = motion.num_frames, motion.fps
@@ -164,25 +159,15 @@ def process_clip(job: ClipJob) -> ClipRecord:
         if not limits.min_frames <= frames <= limits.max_frames:
             raise ContractError(f"{clip.path}: {frames} frames, expected [batch] min_frames {limits.min_frames} "
                                 f"to max_frames {limits.max_frames}")
-        stage = "retarget"
-        raw = retarget_motion(motion, config, retargeter=stages.retargeter)
-        save_raw(outputs.raw, raw)
-        written["raw"] = outputs.raw.relative_to(out_dir).as_posix()
-        stage = "plan"
-        reference = stages.planner.plan(raw)
-        save_reference(outputs.reference, reference)
-        written["reference"] = outputs.reference.relative_to(out_dir).as_posix()
-        frames = reference.num_frames
-        _require_feasible_timing(reference, config)
-        stage = "filter"
-        report = screen.screen(reference)
+        report = pipeline.run(motion, on_start=started, on_output=finished).report
     except Exception as exc:  # noqa: BLE001 -- a failing clip is recorded with its reason; the batch goes on
         report = _failed_report(screen, stage, exc, frames, fps)
-    for name, path in (("raw", outputs.raw), ("reference", outputs.reference)):
-        if name not in written:  # an earlier run's file, not this config's: the report would not list it
+    for key, path, _ in files.values():
+        if key not in written:  # an earlier run's file, not this config's: the report would not list it
             path.unlink(missing_ok=True)
     written["report"] = outputs.report.relative_to(out_dir).as_posix()
     batch = {"input": identity, "relative_path": clip.relpath, "label": clip.label, "outputs": written}
-    report = dataclasses.replace(report, processing_time_s=time.perf_counter() - start, batch=batch)
+    report = dataclasses.replace(report, processing_time_s=time.perf_counter() - start, batch=batch,
+                                 config_hash=digest)
     save_report(outputs.report, report)
     return _record(clip, report, written, resumed=False)

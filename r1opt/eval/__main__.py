@@ -14,14 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from r1opt.config import ConfigError, load_config
-from r1opt.eval.metrics import METRICS, link_trajectories, macro_average, motion_metrics
-from r1opt.eval.report import per_motion_csv, summary_markdown
-from r1opt.io.atomic import atomic_write_bytes
-from r1opt.io.raw import ContractError, load_raw
-from r1opt.kinematics.robot import RobotModel
+from r1opt.config import load_config
+from r1opt.errors import command
 
 
+@command
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m r1opt.eval", description=__doc__.splitlines()[0])
     parser.add_argument("raw", nargs="*", help="raw .pkl files written by python -m r1opt.retarget")
@@ -41,21 +38,23 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("give RAW files, or --plot DIR with --metrics-csv / --arm-ablation / --canonical-ablation")
     if args.raw and args.metrics_csv:
         parser.error("--metrics-csv replaces RAW files: give one or the other")
-    try:
-        cfg = load_config(args.config)
-        robot = RobotModel.ik(cfg.robot.urdf)
-        raws = [load_raw(p) for p in args.raw]
-        trajectories = [link_trajectories(raw, robot) for raw in raws]
-        per_motion = [motion_metrics(traj, cfg.eval) for traj in trajectories]
-        names = [Path(p).stem for p in args.raw]
-        if args.plot:
-            from r1opt.eval.plots import write_plots  # matplotlib only when plotting
-            values = np.array([[m[k] for k in METRICS] for m in per_motion]) if per_motion else None
-            written = write_plots(Path(args.plot), cfg, names, values, trajectories, *plot_inputs)
-            print("wrote " + ", ".join(str(p) for p in written))
-    except (ConfigError, ContractError, ValueError, KeyError) as exc:  # PlotInputError is a ValueError
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    from r1opt.eval.metrics import METRICS, link_trajectories, macro_average, motion_metrics  # after parsing:
+    from r1opt.eval.report import per_motion_csv, summary_markdown  # --help loads no Pinocchio
+    from r1opt.io.atomic import atomic_write_bytes
+    from r1opt.io.raw import load_raw
+    from r1opt.kinematics.robot import RobotModel
+
+    cfg = load_config(args.config)
+    robot = RobotModel.ik(cfg.robot.urdf)
+    raws = [load_raw(p) for p in args.raw]
+    trajectories = [link_trajectories(raw, robot) for raw in raws]
+    per_motion = [motion_metrics(traj, cfg.eval) for traj in trajectories]
+    names = [Path(p).stem for p in args.raw]
+    if args.plot:
+        from r1opt.eval.plots import write_plots  # matplotlib only when plotting
+        values = np.array([[m[k] for k in METRICS] for m in per_motion]) if per_motion else None
+        written = write_plots(Path(args.plot), cfg, names, values, trajectories, *plot_inputs)
+        print("wrote " + ", ".join(str(p) for p in written))
     if not raws:
         return 0
     summary = macro_average(per_motion)

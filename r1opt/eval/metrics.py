@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from r1opt.errors import R1optError
 from r1opt.eval.config import EvalConfig
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.io.raw import RawMotion
+from r1opt.io.raw import ContractError, RawMotion
 from r1opt.kinematics.robot import RobotModel
 
 #: metric name -> unit, in the order of the paper's table
@@ -49,7 +50,7 @@ class LinkTrajectories:
 def link_trajectories(raw: RawMotion, robot: RobotModel) -> LinkTrajectories:
     """FK of every target link of ``raw`` at every frame, next to its targets."""
     if raw.targets is None:
-        raise ValueError("raw motion has no 'targets': metrics need the targets the IK solved for")
+        raise ContractError("raw motion has no 'targets': metrics need the targets the IK solved for")
     links = raw.targets.link_names
     T, L = raw.num_frames, len(links)
     pos, rot = np.empty((T, L, 3)), np.empty((T, L, 3, 3))
@@ -108,7 +109,7 @@ class MetricSummary:
 def macro_average(per_motion: list[dict[str, float]]) -> list[MetricSummary]:
     """Mean, population std and range over the per-motion means (each motion weighs the same)."""
     if not per_motion:
-        raise ValueError("no motions to average")
+        raise R1optError("no motions to average")
     out = []
     for name, unit in METRICS.items():
         values = np.array([m[name] for m in per_motion])

@@ -27,6 +27,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from r1opt.errors import R1optError  # noqa: E402
 from r1opt.eval.config import EvalConfig  # noqa: E402
 from r1opt.eval.metrics import METRICS, LinkTrajectories, rotation_error_deg  # noqa: E402
 from r1opt.io.atomic import atomic_write_bytes  # noqa: E402
@@ -39,7 +40,7 @@ ARM_BARS = tuple((f"{side}{joint[0].upper()}{kind[0].upper()}", joint, side, kin
 BASELINE_RGB, ABLATION_RGB = "#d62728", "#1f77b4"
 
 
-class PlotInputError(ValueError):
+class PlotInputError(R1optError):
     """A metrics / link-error file that cannot be plotted; the message names the file and the problem."""
 
 

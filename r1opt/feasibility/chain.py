@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from functools import cached_property
 
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
 from r1opt.feasibility.collision import CollisionLayer
 from r1opt.feasibility.com import ComLayer
 from r1opt.feasibility.result import LayerResult
@@ -37,7 +37,7 @@ class FeasibilityFilter:
         self.config = config
         self.settings = config.feasibility
         self._robot = robot
-        self.config_hash = config_hash(config)
+        self.config_hash = stage_hash(config, "filter")
 
     @cached_property
     def robot(self) -> RobotModel:

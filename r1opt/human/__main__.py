@@ -5,13 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from r1opt.config import ConfigError, load_config
-from r1opt.human.demo import make_demo_motion
-from r1opt.human.errors import HumanInputError
-from r1opt.human.human_file import save_human
-from r1opt.human.load import load_motion
+from r1opt.config import load_config
+from r1opt.errors import command
 from r1opt.human.motion import HumanMotion
-from r1opt.human.preprocess import center_planar
 
 
 def summary(motion: HumanMotion) -> str:
@@ -23,6 +19,7 @@ def summary(motion: HumanMotion) -> str:
             f"{src.get('path') or src.get('dataset', '')}")
 
 
+@command
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m r1opt.human", description=__doc__)
     parser.add_argument("clip", help="a .bvh, AMASS SMPL-X/SMPL-H .npz or human .npz file, or 'demo'")
@@ -32,18 +29,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-center", action="store_true", help="skip planar centering (paper §5.2)")
     parser.add_argument("--body-model", default=None, help="SMPL-X/SMPL-H body model .npz (or $R1OPT_BODY_MODEL)")
     args = parser.parse_args(argv)
-    try:
-        config = load_config(args.config)
-        center = config.human.center and not args.no_center
-        if args.clip == "demo":
-            motion = make_demo_motion(fps=args.fps or config.human.target_fps, config=config.human, center=False)
-            motion = center_planar(motion) if center else motion
-        else:
-            motion = load_motion(args.clip, config, body_model=args.body_model, fps=args.fps, center=center)
-        save_human(args.output, motion)
-    except (HumanInputError, ConfigError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    if args.fps is not None and not args.fps > 0:
+        parser.error(f"--fps: expected a positive frame rate, got {args.fps}")
+    from r1opt.human.demo import make_demo_motion  # after parsing: --help loads no SciPy
+    from r1opt.human.human_file import save_human
+    from r1opt.human.load import load_motion
+    from r1opt.human.preprocess import center_planar
+
+    config = load_config(args.config)
+    center = config.human.center and not args.no_center
+    if args.clip == "demo":
+        motion = make_demo_motion(fps=args.fps or config.human.target_fps, config=config.human, center=False)
+        motion = center_planar(motion) if center else motion
+    else:
+        motion = load_motion(args.clip, config, body_model=args.body_model, fps=args.fps, center=center)
+    save_human(args.output, motion)
     print(summary(motion))
     print(f"wrote {args.output}")
     return 0

@@ -9,6 +9,8 @@ from __future__ import annotations
 import io
 import pickle
 
+from r1opt.errors import R1optError
+
 _ALLOWED_GLOBALS = {
     ("numpy", "ndarray"), ("numpy", "dtype"),
     ("numpy.core.multiarray", "_reconstruct"), ("numpy._core.multiarray", "_reconstruct"),
@@ -19,7 +21,7 @@ _ALLOWED_GLOBALS = {
 }
 
 
-class UnsafePickleError(pickle.UnpicklingError):
+class UnsafePickleError(R1optError, pickle.UnpicklingError):
     """The pickle asks for a global outside the allow-list."""
 
 

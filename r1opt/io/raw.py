@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from r1opt.errors import R1optError
 from r1opt.io.atomic import atomic_write_bytes
 from r1opt.io.pickles import safe_loads
 from r1opt.kinematics.joints import BODY_JOINTS
@@ -22,7 +23,7 @@ from r1opt.kinematics.joints import BODY_JOINTS
 RAW_VERSION = "r1opt.raw/1"
 
 
-class ContractError(ValueError):
+class ContractError(R1optError):
     """A file that does not follow its contract; the message names the file, the key and the expectation."""
 
 

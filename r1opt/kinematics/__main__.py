@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from r1opt.config import ConfigError, load_config
+from r1opt.config import load_config
+from r1opt.errors import command
 from r1opt.kinematics.joints import IK_COORDS
-from r1opt.kinematics.mujoco_model import load_mujoco_model
-from r1opt.kinematics.robot import RobotModel
+
+if TYPE_CHECKING:
+    from r1opt.kinematics.robot import RobotModel
 
 
 def summary_table(robot: RobotModel) -> Table:
@@ -27,20 +30,20 @@ def summary_table(robot: RobotModel) -> Table:
     return table
 
 
+@command
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m r1opt.kinematics", description=__doc__)
     parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
     parser.add_argument("--mesh-dir", help="folder with official <link>.STL meshes (overrides robot.mesh_dir)")
     args = parser.parse_args(argv)
+    from r1opt.kinematics.mujoco_model import load_mujoco_model  # after parsing: --help loads no Pinocchio
+    from r1opt.kinematics.robot import RobotModel
+
     console = Console()
-    try:
-        cfg = load_config(args.config)
-        robot = RobotModel.ik(cfg.robot.urdf)
-        full = RobotModel.full(cfg.robot.urdf)
-        sim = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir or cfg.robot.mesh_dir)
-    except (ConfigError, FileNotFoundError, ValueError) as exc:
-        console.print(f"[red]error:[/red] {exc}")
-        return 2
+    cfg = load_config(args.config)
+    robot = RobotModel.ik(cfg.robot.urdf)
+    full = RobotModel.full(cfg.robot.urdf)
+    sim = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir or cfg.robot.mesh_dir)
     q = robot.neutral()
     robot.update(q)
     console.print(f"R1 Pro model {cfg.robot.urdf}")

@@ -9,6 +9,7 @@ from typing import Sequence
 import mujoco
 import numpy as np
 
+from r1opt.errors import MissingFileError, ModelError
 from r1opt.kinematics.joints import ACTIVE_JOINTS
 
 #: geom group of the primitive collision geometry when official meshes are shown instead
@@ -27,12 +28,12 @@ def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> m
     """
     mjcf = Path(mjcf)
     if not mjcf.is_file():
-        raise FileNotFoundError(f"{mjcf}: MJCF model not found")
+        raise MissingFileError(f"{mjcf}: MJCF model not found")
     if mesh_dir is None:
         return mujoco.MjModel.from_xml_path(str(mjcf))
     mesh_dir = Path(mesh_dir)
     if not mesh_dir.is_dir():
-        raise FileNotFoundError(f"{mesh_dir}: mesh folder (robot.mesh_dir / --mesh-dir) not found")
+        raise MissingFileError(f"{mesh_dir}: mesh folder (robot.mesh_dir / --mesh-dir) not found")
     spec = mujoco.MjSpec.from_file(str(mjcf))
     found = 0
     for body in spec.bodies[1:]:
@@ -46,7 +47,7 @@ def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> m
                       conaffinity=0, group=MESH_GROUP, density=0, rgba=[0.82, 0.82, 1.0, 1.0])
         found += 1
     if found == 0:
-        raise FileNotFoundError(f"{mesh_dir}: no <link>.STL mesh matches a link of {mjcf}")
+        raise MissingFileError(f"{mesh_dir}: no <link>.STL mesh matches a link of {mjcf}")
     return spec.compile()
 
 
@@ -62,7 +63,7 @@ class PlanarBaseStates:
         self.model = model
         unknown = [n for n in (FREE_BASE, *joint_names) if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) < 0]
         if unknown:
-            raise ValueError(f"MJCF model: joints {unknown} are not in the model")
+            raise ModelError(f"MJCF model: joints {unknown} are not in the model")
         base = model.joint(FREE_BASE)
         self.base_qpos, self.base_dof = int(base.qposadr[0]), int(base.dofadr[0])
         self.joint_qpos = np.array([model.joint(name).qposadr[0] for name in joint_names], dtype=int)

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from r1opt.errors import MissingFileError, ModelError
 from r1opt.kinematics.joints import (
     BODY_JOINTS, GRIPPER_JOINTS, IK_COORDS, ROLL_JOINTS, STEER_JOINTS, WHEEL_JOINTS, WHEEL_LINKS,
 )
@@ -63,11 +64,11 @@ class RobotModel:
     @classmethod
     def _build(cls, urdf: Path, locked: tuple[str, ...]) -> "RobotModel":
         if not urdf.is_file():
-            raise FileNotFoundError(f"{urdf}: robot URDF not found")
+            raise MissingFileError(f"{urdf}: robot URDF not found")
         full = pin.buildModelFromUrdf(str(urdf), _planar_base_joint(), BASE_JOINT)
         missing = [name for name in locked if not full.existJointName(name)]
         if missing:
-            raise ValueError(f"{urdf}: joints {missing} expected by r1opt are missing")
+            raise ModelError(f"{urdf}: joints {missing} expected by r1opt are missing")
         lock_ids = [full.getJointId(name) for name in locked]
         model = pin.buildReducedModel(full, lock_ids, pin.neutral(full))
         return cls(model, urdf, _wheel_radius(full, urdf))
@@ -106,7 +107,7 @@ class RobotModel:
         fid = self._frame_ids.get(name)
         if fid is None:
             if not self.model.existFrame(name):
-                raise KeyError(f"{self.urdf}: no link or frame named {name!r}")
+                raise ModelError(f"{self.urdf}: no link or frame named {name!r}")
             body = pin.FrameType.BODY
             fid = self.model.getFrameId(name, body) if self.model.existFrame(name, body) else self.model.getFrameId(name)
             self._frame_ids[name] = fid
@@ -209,5 +210,5 @@ def _wheel_radius(model: pin.Model, urdf: Path) -> float:
         if model.frames[g.parentFrame].name in WHEEL_LINKS and hasattr(g.geometry, "radius")
     }
     if len(radii) != 1:
-        raise ValueError(f"{urdf}: expected one cylinder radius for the wheels {WHEEL_LINKS}, found {sorted(radii)}")
+        raise ModelError(f"{urdf}: expected one cylinder radius for the wheels {WHEEL_LINKS}, found {sorted(radii)}")
     return radii.pop()

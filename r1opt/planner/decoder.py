@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from r1opt.errors import ModelError
 from r1opt.planner.config import DecoderConfig
 from r1opt.kinematics import STEER_JOINTS, RobotModel
 from r1opt.kinematics.planar import clamp, rate_limit, saturate
@@ -52,7 +53,7 @@ class WheelGeometry:
         v_index = [robot.joint_v_index(name) for name in STEER_JOINTS]
         lower, upper = robot.position_limits()
         if np.any(upper[q_index] - lower[q_index] < np.pi):
-            raise ValueError(f"{robot.urdf}: steering joints {STEER_JOINTS} must turn through at least π "
+            raise ModelError(f"{robot.urdf}: steering joints {STEER_JOINTS} must turn through at least π "
                              f"(limits {lower[q_index]} .. {upper[q_index]}) for every heading to be reachable")
         return cls(robot.wheel_contact_points()[:, :2].copy(), robot.wheel_radius,
                    lower[q_index], upper[q_index], robot.velocity_limits()[v_index])

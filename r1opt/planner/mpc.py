@@ -37,6 +37,7 @@ import casadi as ca
 import numpy as np
 
 from r1opt.kinematics.planar import rate_limit, reference_heading_error, saturate, to_heading_frame
+from r1opt.section import ConfigError
 from r1opt.planner.config import MpcConfig, PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
 from r1opt.planner.twist import euler_step, integrate_twist
@@ -79,7 +80,7 @@ class MpcPlanner:
 
     def __init__(self, config: PlannerConfig, dt: float):
         if config.mpc.solver not in _CONIC_OPTIONS:
-            raise ValueError(f"planner.mpc.solver {config.mpc.solver!r}: not one of {sorted(_CONIC_OPTIONS)}")
+            raise ConfigError(f"planner.mpc.solver {config.mpc.solver!r}: not one of {sorted(_CONIC_OPTIONS)}")
         self.limits = TwistLimits.from_config(config)
         self.horizon = config.mpc.horizon
         self.replan_every = config.mpc.replan_every

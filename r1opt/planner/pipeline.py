@@ -19,7 +19,7 @@ from typing import Literal
 
 import numpy as np
 
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
 from r1opt.io import RawMotion, Reference, code_version
 from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.planner.bodies import BodyKinematics
@@ -66,7 +66,7 @@ class ReferencePlanner:
         self.geometry = WheelGeometry.from_model(self.robot)
         limit = self.robot.velocity_limits()[[self.robot.joint_v_index(name) for name in BODY_JOINTS]]
         self.scaler = TimeScaler(config.planner, self.geometry, limit)
-        self.code_version, self.config_hash = code_version(), config_hash(config)
+        self.code_version, self.config_hash = code_version(), stage_hash(config, "plan")
         self._planners: dict[tuple[str, float], ReactivePlanner | MpcPlanner] = {}
 
     def base_planner(self, dt: float, kind: PlannerKind | None = None) -> ReactivePlanner | MpcPlanner:

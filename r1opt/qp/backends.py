@@ -18,11 +18,13 @@ import qpsolvers
 import scipy.sparse as sp
 from proxsuite import proxqp
 
-from r1opt.qp.config import QPConfig
+from r1opt.qp.config import BACKENDS, PROXSUITE, QPSOLVERS_BACKENDS, QPConfig
 from r1opt.qp.problem import QPProblem
+from r1opt.section import ConfigError
 
-PROXSUITE = "proxsuite"
-#: every qpsolvers backend r1opt can send its problems to, with the options that ask for accuracy ``eps``
+__all__ = ["BACKENDS", "QPSOLVERS_BACKENDS", "ProxsuiteBackend", "QPBackend", "QPSolution", "QpsolversBackend",
+           "make_backend"]
+#: the options that ask each qpsolvers backend (:data:`QPSOLVERS_BACKENDS`) for accuracy ``eps``
 _ACCURACY_OPTIONS: dict[str, Callable[[float, int], dict]] = {
     "daqp": lambda eps, iters: {"primal_tol": eps, "dual_tol": eps, "iter_limit": iters},
     "quadprog": lambda eps, iters: {},
@@ -34,9 +36,7 @@ _ACCURACY_OPTIONS: dict[str, Callable[[float, int], dict]] = {
     # problem infeasible; solving for the closest feasible point returns the solution (status SOLVED)
     "proxqp": lambda eps, iters: {"eps_abs": eps, "eps_rel": 0.0, "max_iter": iters, "primal_infeasibility_solving": True},
 }
-QPSOLVERS_BACKENDS: tuple[str, ...] = tuple(_ACCURACY_OPTIONS)
-#: every valid ``qp.backend`` name
-BACKENDS: tuple[str, ...] = (PROXSUITE,) + QPSOLVERS_BACKENDS
+assert tuple(_ACCURACY_OPTIONS) == QPSOLVERS_BACKENDS, "r1opt.qp.config.QPSOLVERS_BACKENDS lists the same names"
 #: qpsolvers backends that use a primal initial guess (the others ignore it or warn)
 _WARM_STARTABLE = frozenset({"osqp", "proxqp"})
 #: exceptions a backend raises on a problem it cannot solve (turned into a failed QPSolution)
@@ -108,7 +108,8 @@ class QpsolversBackend:
 
     def __init__(self, name: str, eps: float, max_iter: int):
         if name not in qpsolvers.available_solvers:
-            raise ValueError(f"qp.backend: {name!r} is not installed (installed qpsolvers backends: {sorted(qpsolvers.available_solvers)})")
+            raise ConfigError(f"qp.backend: {name!r} is not installed (installed qpsolvers backends: "
+                              f"{sorted(qpsolvers.available_solvers)})")
         self.name = name
         self.options = _ACCURACY_OPTIONS[name](eps, max_iter)
         self._sparse = name not in qpsolvers.dense_solvers
@@ -141,9 +142,7 @@ class QpsolversBackend:
 
 
 def make_backend(config: QPConfig) -> ProxsuiteBackend | QpsolversBackend:
-    """The backend named by ``qp.backend``; an unknown name raises ``ValueError`` listing the valid ones."""
+    """The backend named by ``qp.backend`` (a name of :data:`BACKENDS`: the config refuses any other)."""
     if config.backend == PROXSUITE:
         return ProxsuiteBackend(config.solver_eps, config.solver_max_iter)
-    if config.backend in QPSOLVERS_BACKENDS:
-        return QpsolversBackend(config.backend, config.solver_eps, config.solver_max_iter)
-    raise ValueError(f"qp.backend: unknown backend {config.backend!r}; valid backends: {', '.join(BACKENDS)}")
+    return QpsolversBackend(config.backend, config.solver_eps, config.solver_max_iter)

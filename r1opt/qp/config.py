@@ -4,15 +4,21 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from r1opt.section import Section
+
+PROXSUITE = "proxsuite"
+#: every qpsolvers backend r1opt can send its problems to (:mod:`r1opt.qp.backends` holds their options)
+QPSOLVERS_BACKENDS: tuple[str, ...] = ("daqp", "quadprog", "osqp", "piqp", "clarabel", "highs", "proxqp")
+#: every valid ``qp.backend`` name
+BACKENDS: tuple[str, ...] = (PROXSUITE,) + QPSOLVERS_BACKENDS
 
 
 class QPConfig(Section):
     """``[qp]``: the differential-IK QP layer (``r1opt.qp``): backend, mode, damping, stopping rule."""
 
-    backend: str  # "proxsuite" (persistent dense workspaces) or a qpsolvers name, see r1opt.qp.BACKENDS
+    backend: str  # "proxsuite" (persistent dense workspaces) or a qpsolvers name: one of BACKENDS
     mode: Literal["weighted", "hierarchical"]
     damping: float = Field(ge=0.0)  # λ of λ‖Δq‖²
     error_damping: float = Field(ge=0.0)  # μ of the Levenberg–Marquardt term μ·(Σ w‖e‖²)·‖Δq‖²
@@ -33,3 +39,10 @@ class QPConfig(Section):
     box_active_set_changes: int = Field(ge=0)
     solver_eps: float = Field(gt=0.0)  # absolute accuracy asked of every QP backend
     solver_max_iter: int = Field(ge=1)  # iteration cap passed to the backends that have one
+
+    @field_validator("backend")
+    @classmethod
+    def _known_backend(cls, value: str) -> str:
+        if value not in BACKENDS:
+            raise ValueError(f"unknown backend {value!r}; valid backends: {', '.join(BACKENDS)}")
+        return value

@@ -13,11 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from r1opt.config import Config, ConfigError, load_config
-from r1opt.human import make_demo_motion
-from r1opt.io.raw import ContractError, RawMotion, save_raw
-from r1opt.qp import BACKENDS
-from r1opt.retarget.pipeline import retarget_motion
+from r1opt.config import Config, load_config
+from r1opt.errors import command
+from r1opt.io.raw import RawMotion
+from r1opt.qp.config import BACKENDS
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -32,7 +31,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         help="FK with the clip's own β / measured BVH lengths (sets human.canonical_shape = false; ablation)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--demo", action="store_true", help="retarget the built-in demo clip")
-    parser.add_argument("--reference", help="also plan the base and wheels and write this reference .npz (python -m r1opt.plan)")
+    parser.add_argument("--reference", help="also plan the base and wheels and write this reference .npz (as r1opt.plan)")
     parser.add_argument("--planner", choices=("reactive", "mpc"), help="with --reference: overrides planner.kind")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
@@ -44,10 +43,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 def effective_config(args: argparse.Namespace) -> Config:
     """The config file with the command-line overrides applied (they enter the config hash)."""
     cfg = load_config(args.config)
-    if args.solver is not None and args.solver not in BACKENDS:
-        raise ConfigError(f"--solver: unknown QP backend {args.solver!r}; valid: {', '.join(BACKENDS)}")
     overrides = {"qp.backend": args.solver, "qp.mode": args.mode, "retarget.arm_scaling": args.arm_scaling,
-                 "human.canonical_shape": False if args.no_canonical_shape else None}
+                 "human.canonical_shape": False if args.no_canonical_shape else None, "planner.kind": args.planner}
     for field, value in overrides.items():
         if value is not None:
             cfg = cfg.override(field, value)
@@ -63,26 +60,32 @@ def summary_line(raw: RawMotion, path: Path) -> str:
             f"{raw.meta['squat_frames']} squat frames, {raw.meta['qp_fallbacks']} QP fallbacks")
 
 
+@command
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    try:
-        cfg = effective_config(args)
-        if args.demo:
-            motion, output = make_demo_motion(config=cfg.human), Path(args.output or "demo_r1pro.pkl")
-        else:
-            from r1opt.human import load_motion
-            motion = load_motion(args.clip, cfg.human, body_model=args.body_model)
-            output = Path(args.output or f"{Path(args.clip).stem}_r1pro.pkl")
-        raw = retarget_motion(motion, cfg, progress=not args.no_progress and sys.stderr.isatty())
-        save_raw(output, raw)
-        print(summary_line(raw, output))
-        if args.reference:
-            from r1opt.plan import main as plan_main
-            return plan_main([str(output), "-o", args.reference] + (["--planner", args.planner] if args.planner else [])
-                             + (["--config", args.config] if args.config else []))
-    except (ConfigError, ContractError, FileNotFoundError, ValueError, KeyError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    # imported after the arguments are parsed: --help loads no numerical library
+    from r1opt.human import load_motion, make_demo_motion
+    from r1opt.io import save_raw, save_reference
+    from r1opt.pipeline import Pipeline
+    from r1opt.plan import reference_summary
+
+    cfg = effective_config(args)
+    if args.demo:
+        motion, output = make_demo_motion(config=cfg.human), Path(args.output or "demo_r1pro.pkl")
+    else:
+        motion = load_motion(args.clip, cfg.human, body_model=args.body_model)
+        output = Path(args.output or f"{Path(args.clip).stem}_r1pro.pkl")
+    result = Pipeline(cfg).run(motion, until="plan" if args.reference else "retarget",
+                               progress=not args.no_progress and sys.stderr.isatty())
+    save_raw(output, result.raw)
+    print(summary_line(result.raw, output))
+    if args.reference:
+        save_reference(Path(args.reference), result.reference)
+        summary, warning = reference_summary(Path(args.reference), result.reference, cfg,
+                                             args.clip or "demo")
+        print(summary)
+        if warning:
+            print(warning, file=sys.stderr)
     return 0
 
 

@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
 from r1opt.human.motion import HumanMotion
 from r1opt.io.atomic import code_version
 from r1opt.io.raw import RawMotion, RawTargets
@@ -22,7 +22,7 @@ def to_raw(result: RetargetResult, motion: HumanMotion, cfg: Config, seconds: fl
     T = result.num_frames
     meta = {
         "code_version": code_version(),
-        "config_hash": config_hash(cfg),
+        "config_hash": stage_hash(cfg, "retarget"),
         "solver": solver_name(cfg),
         "arm_scaling": cfg.retarget.arm_scaling,
         "frames": T,

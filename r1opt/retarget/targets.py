@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from r1opt.section import ConfigError
 from r1opt.retarget.config import RetargetConfig, TaskConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import matrices_to_wxyz, wxyz_to_matrices
@@ -59,9 +60,9 @@ def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:
             return
         if task.parent is not None:
             if task.parent not in by_human:
-                raise ValueError(f"retarget.tasks: parent {task.parent!r} of {task.link!r} is not a task's human joint")
+                raise ConfigError(f"retarget.tasks: parent {task.parent!r} of {task.link!r} is not a task's human joint")
             if task.parent in trail:
-                raise ValueError(f"retarget.tasks: parent cycle through {task.parent!r}")
+                raise ConfigError(f"retarget.tasks: parent cycle through {task.parent!r}")
             visit(by_human[task.parent], trail + (task.human,))
         done.append(task)
     for task in tasks:

@@ -8,9 +8,8 @@ import json
 import sys
 from pathlib import Path
 
-from r1opt.config import ConfigError, load_config
-from r1opt.io import ContractError, atomic_write_bytes, load_reference
-from r1opt.track.train import CheckpointError, play, train
+from r1opt.config import load_config
+from r1opt.errors import command
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -26,23 +25,23 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+@command
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     for name in ("iterations", "envs"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             print(f"error: --{name} must be at least 1, got {getattr(args, name)}", file=sys.stderr)
             return 2
-    try:
-        config = load_config(args.config)
-        reference = load_reference(args.reference)
-        if args.play is not None:
-            errors = play(reference, config, args.play)
-        else:
-            summary = train(reference, config, args.output, args.iterations or config.track.ppo.iterations,
-                            args.envs or config.track.num_envs, args.seed)
-    except (ConfigError, ContractError, CheckpointError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    from r1opt.io import atomic_write_bytes, load_reference  # after parsing: --help loads no torch
+    from r1opt.track.train import play, train
+
+    config = load_config(args.config)
+    reference = load_reference(args.reference)
+    if args.play is not None:
+        errors = play(reference, config, args.play)
+    else:
+        summary = train(reference, config, args.output, args.iterations or config.track.ppo.iterations,
+                        args.envs or config.track.num_envs, args.seed)
     if args.play is not None:
         atomic_write_bytes(args.output, json.dumps(errors, indent=2).encode())
         print(f"{args.output}: {errors['steps']} steps, fell {errors['fell']}, base error mean "

@@ -20,7 +20,8 @@ import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
+from r1opt.errors import R1optError
 from r1opt.track.config import PPOConfig
 from r1opt.io import Reference, atomic_write_bytes, code_version
 from r1opt.track.env import TrackingEnv
@@ -30,7 +31,7 @@ from r1opt.track.vecenv import OBS_GROUP, TrackingVecEnv
 RUN_META = "track.json"
 
 
-class CheckpointError(ValueError):
+class CheckpointError(R1optError):
     """A checkpoint that cannot be loaded into the policy of this config; the message names the file."""
 
 
@@ -92,7 +93,7 @@ def make_vecenv(reference: Reference, config: Config, num_envs: int, iterations:
 
 
 def run_meta(reference: Reference, config: Config) -> dict:
-    return {"code_version": code_version(), "config_hash": config_hash(config),
+    return {"code_version": code_version(), "config_hash": stage_hash(config, "track"),
             "source": reference.meta.get("source", {}), "reference_frames": reference.num_frames}
 
 

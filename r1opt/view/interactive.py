@@ -12,13 +12,14 @@ import mujoco
 import mujoco.viewer
 import numpy as np
 
+from r1opt.errors import R1optError
 from r1opt.view.config import ViewConfig
 from r1opt.view.clip import ViewClip
 from r1opt.view.overlay import HumanSkeleton, TargetTriads
 from r1opt.view.scene import draw_overlay
 
 
-class NoDisplayError(RuntimeError):
+class NoDisplayError(R1optError):
     """``--interactive`` without a display to open a window on."""
 
 

@@ -15,6 +15,7 @@ import imageio.v2 as imageio
 import numpy as np
 from PIL import Image
 
+from r1opt.errors import R1optError
 from r1opt.io.atomic import atomic_write_bytes
 
 
@@ -30,7 +31,7 @@ def frame_range(num_frames: int, start: int = 0, stop: int | None = None) -> tup
     stop = num_frames if stop is None else stop
     start, stop = (v + num_frames if v < 0 else v for v in (start, stop))
     if not 0 <= start < stop <= num_frames:
-        raise ValueError(f"frame range [{start}, {stop}): expected 0 <= start < stop <= {num_frames} (the clip's frames)")
+        raise R1optError(f"frame range [{start}, {stop}): expected 0 <= start < stop <= {num_frames} (the clip's frames)")
     return start, stop
 
 
@@ -45,16 +46,16 @@ def parse_grid(text: str) -> tuple[int, int]:
     try:
         rows, cols = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise ValueError(f"--sheet: expected ROWSxCOLS such as 3x4, got {text!r}") from None
+        raise R1optError(f"--sheet: expected ROWSxCOLS such as 3x4, got {text!r}") from None
     if rows < 1 or cols < 1:
-        raise ValueError(f"--sheet: expected ROWSxCOLS with both >= 1, got {text!r}")
+        raise R1optError(f"--sheet: expected ROWSxCOLS with both >= 1, got {text!r}")
     return rows, cols
 
 
 def contact_sheet(images: list[np.ndarray], rows: int, cols: int) -> np.ndarray:
     """Tile ``rows · cols`` equal images row by row into one (rows·H, cols·W, 3) image."""
     if len(images) != rows * cols:
-        raise ValueError(f"contact sheet {rows}x{cols}: expected {rows * cols} images, got {len(images)}")
+        raise R1optError(f"contact sheet {rows}x{cols}: expected {rows * cols} images, got {len(images)}")
     grid = np.asarray(images)
     _, H, W, C = grid.shape
     return grid.reshape(rows, cols, H, W, C).transpose(0, 2, 1, 3, 4).reshape(rows * H, cols * W, C)

@@ -1,0 +1,130 @@
+"""One clip through the stages of one config: human motion → raw → reference → feasibility report.
+
+``Pipeline(config)`` owns every stage, each built once on first use and kept for any number of clips: the
+:class:`~r1opt.retarget.Retargeter` (IK model, QP workspaces, compiled kernels), the
+:class:`~r1opt.planner.ReferencePlanner` (full model, decoder geometry, TOPP-RA constraints, base planners)
+and the :class:`~r1opt.feasibility.FeasibilityFilter` (screening layers, MuJoCo model); the planner and the
+filter share one full robot model. :meth:`Pipeline.run` takes a clip through the stages up to ``until``;
+the CLIs (``retarget``, ``plan``, ``filter``), the batch worker and the benchmarks all use it::
+
+    pipeline = Pipeline(load_config())
+    result = pipeline.run(motion)            # .raw, .reference, .report, .timings (s per stage)
+
+A reference the planner marks infeasible (slowdown beyond ``planner.toppra.max_slowdown``) is not screened:
+``run`` raises :class:`InfeasibleTiming` in stage ``plan``, after ``on_output`` has received the reference.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import TYPE_CHECKING, Any, Literal
+
+from r1opt.config import Config
+from r1opt.errors import R1optError
+
+if TYPE_CHECKING:  # the stages import Pinocchio, SciPy, MuJoCo: loaded with the stage, not with this module
+    from r1opt.feasibility import FeasibilityFilter
+    from r1opt.human import HumanMotion
+    from r1opt.io import FeasibilityReport, RawMotion, Reference
+    from r1opt.planner import ReferencePlanner
+    from r1opt.retarget import Retargeter
+
+Stage = Literal["retarget", "plan", "filter"]
+#: the stages in data-flow order; ``run(motion, until=stage)`` stops after ``stage``
+STAGES: tuple[Stage, ...] = ("retarget", "plan", "filter")
+
+
+class InfeasibleTiming(R1optError):
+    """The planner could not bring the clip within the base / wheel / joint limits (TOPP-RA slowdown too large)."""
+
+
+@dataclass
+class PipelineResult:
+    """What :meth:`Pipeline.run` produced: each stage's output up to ``until`` (else None) and its seconds."""
+
+    raw: RawMotion
+    reference: Reference | None = None
+    report: FeasibilityReport | None = None
+    timings: dict[str, float] = field(default_factory=dict)  # stage -> wall seconds
+
+
+def require_feasible_timing(reference: Reference, max_slowdown: float) -> None:
+    """Raise :class:`InfeasibleTiming` for a reference whose time scaling is marked infeasible."""
+    timing = reference.meta.get("time_scaling", {})
+    if timing.get("feasible") is False:
+        raise InfeasibleTiming(f"{reference.meta.get('source', {}).get('relative_path', 'clip')}: needs slowdown "
+                               f"{timing.get('slowdown', float('nan')):.3f} > planner.toppra.max_slowdown "
+                               f"{max_slowdown} to respect the limits; not screened")
+
+
+class Pipeline:
+    """The stages of one config (see the module docstring); not shared between threads."""
+
+    def __init__(self, config: Config):
+        self.config = config
+
+    @cached_property
+    def retargeter(self) -> Retargeter:
+        from r1opt.retarget import Retargeter
+        return Retargeter(self.config)
+
+    @cached_property
+    def planner(self) -> ReferencePlanner:
+        from r1opt.planner import ReferencePlanner
+        return ReferencePlanner(self.config, robot=self.filter.robot)
+
+    @cached_property
+    def filter(self) -> FeasibilityFilter:
+        from r1opt.feasibility import FeasibilityFilter
+        return FeasibilityFilter(self.config)
+
+    def build(self, until: Stage = "filter") -> Pipeline:
+        """Build the stages up to ``until`` now (models, compiled kernels) rather than inside the first clip."""
+        for stage in STAGES[: STAGES.index(until) + 1]:
+            getattr(self, {"retarget": "retargeter", "plan": "planner", "filter": "filter"}[stage])
+        return self
+
+    def retarget(self, motion: HumanMotion, progress: bool = False) -> RawMotion:
+        """Algorithm 1 on a canonical, resampled, centred clip, packaged as the raw contract."""
+        from r1opt.retarget import retarget_motion
+        return retarget_motion(motion, self.config, progress=progress, retargeter=self.retargeter)
+
+    def plan(self, raw: RawMotion) -> Reference:
+        """Time scaling, base plan, wheel decoding and body FK of a raw clip (``[planner] kind``)."""
+        return self.planner.plan(raw)
+
+    def screen(self, reference: Reference) -> FeasibilityReport:
+        """The ``[feasibility]`` chain on a reference."""
+        return self.filter.screen(reference)
+
+    def run(self, motion: HumanMotion, until: Stage = "filter", progress: bool = False,
+            on_start: Callable[[Stage], None] | None = None,
+            on_output: Callable[[Stage, Any], None] | None = None) -> PipelineResult:
+        """``motion`` through the stages up to ``until``. ``on_start(stage)`` is called as a stage begins (a
+        failure then belongs to it), ``on_output(stage, output)`` with each stage's output (to write it)."""
+        timings: dict[str, float] = {}
+
+        def step(stage: Stage, function: Callable[[Any], Any], value: Any) -> Any:
+            if on_start is not None:
+                on_start(stage)
+            start = time.perf_counter()
+            output = function(value)
+            timings[stage] = time.perf_counter() - start
+            if on_output is not None:
+                on_output(stage, output)
+            return output
+
+        raw = step("retarget", lambda m: self.retarget(m, progress), motion)
+        # the trajectory stage (raw → raw, between the retargeter and the planner) goes here
+        result = PipelineResult(raw, timings=timings)
+        if until == "retarget":
+            return result
+        result.reference = step("plan", self.plan, raw)
+        if until == "plan":
+            return result
+        require_feasible_timing(result.reference, self.config.planner.toppra.max_slowdown)
+        result.report = step("filter", self.screen, result.reference)
+        return result

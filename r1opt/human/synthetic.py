@@ -21,6 +21,7 @@ from scipy.spatial.transform import Rotation
 
 from r1opt.human.config import HumanConfig
 from r1opt.human.demo import _HANG, make_demo_motion, _pose, _rot, _ry, clip_times, key_pose_rotations, standing_motion
+from r1opt.errors import R1optError
 from r1opt.human.motion import HumanMotion
 
 KeyPoses = list[tuple[float, dict[str, Rotation]]]
@@ -65,7 +66,7 @@ def make_synthetic_motion(name: str, fps: float = 30.0, config: HumanConfig | No
                           center: bool = True) -> HumanMotion:
     """The synthetic clip ``name`` (a key of :data:`SYNTHETIC_CLIPS`) at ``fps``, facing +x, standing at the origin."""
     if name not in SYNTHETIC_CLIPS:
-        raise ValueError(f"synthetic clip {name!r}: expected one of {sorted(SYNTHETIC_CLIPS)}")
+        raise R1optError(f"built-in clip {name!r}: expected one of {list(BUILTIN_CLIPS)}")
     keys, seconds, action = SYNTHETIC_CLIPS[name]
     t = clip_times(fps, seconds)
     local = key_pose_rotations(t / t[-1], keys())

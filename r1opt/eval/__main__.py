@@ -4,6 +4,10 @@ Prints the macro-averaged table (mean, std, range over motions) and, with ``-o``
 ``metrics.csv`` (per-motion rows + summary) and ``metrics.md``. ``--plot DIR`` writes the figures of
 :mod:`r1opt.eval.plots` (``metrics.png``, ``link_errors.csv``; with ``--arm-ablation`` /
 ``--canonical-ablation`` the paper's Fig. 3 / Fig. 5 layouts from two earlier ``link_errors.csv``).
+A RAW may be GMR's robot-motion pickle of the R1 Pro: it has no IK targets, so ``--targets OURS.pkl`` scores every
+RAW against the targets of r1opt's raw file of the same clip (``--targets-start K``: from its frame K), and
+``--register`` first moves each robot trajectory by the planar rigid motion that best fits the targets
+(GMR keeps the capture's world frame, r1opt centres it).
 """
 
 from __future__ import annotations
@@ -15,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from r1opt.config import ConfigError, load_config
-from r1opt.eval.metrics import METRICS, link_trajectories, macro_average, motion_metrics
+from r1opt.eval.metrics import (METRICS, link_trajectories, macro_average, motion_metrics, register_planar,
+                                 with_targets)
 from r1opt.eval.report import per_motion_csv, summary_markdown
 from r1opt.io.atomic import atomic_write_bytes
 from r1opt.io.raw import ContractError, load_raw
@@ -33,6 +38,12 @@ def main(argv: list[str] | None = None) -> int:
                         help="with --plot: link_errors.csv of the shoulder-rooted and uniform-root runs (paper Fig. 3)")
     parser.add_argument("--canonical-ablation", nargs=2, metavar=("NO_NORM", "CANONICAL"),
                         help="with --plot: link_errors.csv without and with canonical-shape FK (paper Fig. 5)")
+    parser.add_argument("--targets", metavar="OURS.pkl",
+                        help="score every RAW against the IK targets of this r1opt raw file (e.g. GMR's output)")
+    parser.add_argument("--targets-start", type=int, default=0, metavar="K",
+                        help="with --targets: RAW frame 0 is its frame K (GMR's smplx_to_robot.py skips frame 0: 1)")
+    parser.add_argument("--register", action="store_true",
+                        help="fit each robot trajectory to its targets by a planar rigid motion before scoring")
     args = parser.parse_args(argv)
     plot_inputs = (args.metrics_csv, args.arm_ablation, args.canonical_ablation)
     if any(v is not None for v in plot_inputs) and not args.plot:
@@ -45,7 +56,12 @@ def main(argv: list[str] | None = None) -> int:
         cfg = load_config(args.config)
         robot = RobotModel.ik(cfg.robot.urdf)
         raws = [load_raw(p) for p in args.raw]
+        if args.targets:
+            source = load_raw(args.targets)
+            raws = [with_targets(raw, source, args.targets_start, args.targets) for raw in raws]
         trajectories = [link_trajectories(raw, robot) for raw in raws]
+        if args.register:
+            trajectories = [register_planar(traj) for traj in trajectories]
         per_motion = [motion_metrics(traj, cfg.eval) for traj in trajectories]
         names = [Path(p).stem for p in args.raw]
         if args.plot:

@@ -13,6 +13,7 @@ motion contributes its own mean, and mean / std / range are over the per-motion 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +21,7 @@ from scipy.spatial.transform import Rotation
 
 from r1opt.config import EvalConfig
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.io.raw import RawMotion
+from r1opt.io.raw import ContractError, RawMotion
 from r1opt.kinematics.robot import RobotModel
 
 #: metric name -> unit, in the order of the paper's table
@@ -61,6 +62,38 @@ def link_trajectories(raw: RawMotion, robot: RobotModel) -> LinkTrajectories:
     poses = raw.targets.poses
     target_rot = wxyz_to_matrices(poses[..., 3:])
     return LinkTrajectories(links, pos, rot, poses[..., :3], target_rot)
+
+
+def with_targets(raw: RawMotion, source: RawMotion, start: int, name: str) -> RawMotion:
+    """``raw`` scored against ``source``'s IK targets, frames ``start .. start + T − 1`` (same rate): how another
+    retargeter's output of the same clip (GMR's pickle, which has none) is compared with ours."""
+    T = raw.num_frames
+    if source.targets is None:
+        raise ContractError(f"{name}: key 'targets': expected the IK targets of an r1opt raw file, got none")
+    if abs(source.fps - raw.fps) > 1e-9 or not 0 <= start <= source.num_frames - T:
+        raise ContractError(f"{name}: key 'targets': expected frames {start}..{start + T - 1} at {raw.fps:g} fps, "
+                            f"got {source.num_frames} frames at {source.fps:g} fps")
+    targets = dataclasses.replace(source.targets, poses=source.targets.poses[start:start + T])
+    return dataclasses.replace(raw, targets=targets)
+
+
+def register_planar(traj: LinkTrajectories) -> LinkTrajectories:
+    """The robot trajectory moved by the planar rigid motion (yaw θ about z, then shift t) that best fits its link
+    positions to the targets in the floor plane (2-D Kabsch over all frames and links)::
+
+        θ = atan2(Σ a × b, Σ a · b),  a = p_xy − p̄_xy,  b = p*_xy − p̄*_xy;   t = p̄*_xy − R(θ) p̄_xy
+
+    For files whose world frames differ by a planar offset (GMR keeps the capture's world, r1opt centres it).
+    """
+    a = traj.robot_pos[..., :2].reshape(-1, 2)
+    b = traj.target_pos[..., :2].reshape(-1, 2)
+    a_mean, b_mean = a.mean(axis=0), b.mean(axis=0)
+    a, b = a - a_mean, b - b_mean
+    theta = np.arctan2(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]), np.sum(a * b))
+    R = Rotation.from_rotvec([0.0, 0.0, theta]).as_matrix()
+    shift = np.zeros(3)
+    shift[:2] = b_mean - R[:2, :2] @ a_mean
+    return dataclasses.replace(traj, robot_pos=traj.robot_pos @ R.T + shift, robot_rot=R @ traj.robot_rot)
 
 
 def rotation_error_deg(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:

@@ -5,6 +5,9 @@ A pickled dict of plain data and numpy arrays:
 ``version`` (``"r1opt.raw/1"``), ``fps``, ``base_pose (T,3)`` [x, y, yaw], ``joint_names (18)``,
 ``joint_pos (T,18)``, ``source`` (dict), ``meta`` (dict), and optionally ``targets``:
 ``{"link_names": (L,), "poses": (T,L,7) position + wxyz}`` — the per-frame targets the IK solved for.
+
+:func:`load_raw` also reads GMR's robot-motion pickle of the R1 Pro (:mod:`r1opt.io.gmr`), so that GMR's own
+output can be planned, screened and compared with ours.
 """
 
 from __future__ import annotations
@@ -16,14 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from r1opt.io.atomic import atomic_write_bytes
+from r1opt.io.errors import ContractError
+from r1opt.io.gmr import is_gmr_motion, parse_gmr
 from r1opt.io.pickles import safe_loads
 from r1opt.kinematics.joints import BODY_JOINTS
 
 RAW_VERSION = "r1opt.raw/1"
-
-
-class ContractError(ValueError):
-    """A file that does not follow its contract; the message names the file, the key and the expectation."""
 
 
 @dataclass(frozen=True)
@@ -100,8 +101,15 @@ def save_raw(path: str | Path, raw: RawMotion) -> None:
     atomic_write_bytes(path, pickle.dumps(raw.to_dict(), protocol=pickle.HIGHEST_PROTOCOL))
 
 
+def from_gmr(data: dict, path: Path | str) -> RawMotion:
+    """A GMR robot-motion dict of the R1 Pro as a raw motion: its base pose and body joints (wheels dropped)."""
+    gmr = parse_gmr(data, path)
+    return RawMotion(gmr.fps, gmr.base_pose, gmr.body_pos, source={"format": "gmr", "path": str(path)})
+
+
 def load_raw(path: str | Path) -> RawMotion:
-    """Read a raw ``.pkl`` with the restricted unpickler and validate it."""
+    """Read a raw ``.pkl`` (or a GMR robot-motion ``.pkl`` of the R1 Pro) with the restricted unpickler and
+    validate it."""
     path = Path(path)
     try:
         data = safe_loads(path.read_bytes())
@@ -109,4 +117,4 @@ def load_raw(path: str | Path) -> RawMotion:
         raise ContractError(f"{path}: file not found") from None
     except Exception as exc:  # any unpickling failure is a contract failure of this file
         raise ContractError(f"{path}: not a readable raw pickle ({type(exc).__name__}: {exc})") from None
-    return validate_raw(data, path)
+    return from_gmr(data, path) if is_gmr_motion(data) else validate_raw(data, path)

@@ -106,7 +106,7 @@ def parse_gmr(data: dict, path) -> GmrMotion:
     T = len(root_pos)
     root_rot = _array(data, "root_rot", 4, path, T)
     dof = _array(data, "dof_pos", _NUM_DOF, path, T,
-                 f" (GMR's galaxea_r1pro model: {', '.join(GMR_R1PRO_QPOS[7:])}); not an R1 Pro motion?")
+                 f" (GMR's galaxea_r1pro model: {', '.join(GMR_R1PRO_QPOS[7:])})")
     qpos = np.empty((T, len(GMR_R1PRO_QPOS)))
     qpos[:, :3], qpos[:, 7:] = root_pos, dof
     qpos[:, 3:7][:, _ROOT_ROT_ORDER] = root_rot

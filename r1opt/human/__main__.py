@@ -30,7 +30,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--config", default=None, help="config TOML (default configs/r1pro.toml)")
     parser.add_argument("--fps", type=float, default=None, help="target rate (default [human] target_fps)")
     parser.add_argument("--no-center", action="store_true", help="skip planar centering (paper §5.2)")
-    parser.add_argument("--body-model", default=None, help="SMPL-X/SMPL-H body model .npz (or $R1OPT_BODY_MODEL)")
+    parser.add_argument("--body-model", default=None, help="SMPL-X/SMPL-H body model .npz / .pkl, or a folder "
+                                                           "picked by the clip's gender (or $R1OPT_BODY_MODEL)")
     args = parser.parse_args(argv)
     try:
         config = load_config(args.config)

@@ -13,7 +13,9 @@ joints). AMASS worlds are z-up already, so positions are kept as they are; the S
 ``R_can = R_j · Cᵀ`` with ``C = [[0,0,1],[1,0,0],[0,1,0]]``. A body standing upright facing +x in the
 zero pose (root orientation ``C``) thus has the identity for every joint.
 
-Files are read with ``allow_pickle=False``, and only the keys needed are loaded.
+Clips are read with ``allow_pickle=False``, and only the keys needed are loaded. The body model is an
+``.npz`` or an official ``.pkl``, or a folder from which the clip's model kind and gender pick the file
+(:mod:`r1opt.human.body_files`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from r1opt.config import HumanConfig
+from r1opt.human.body_files import KIND_OF_JOINTS, gender_of, pick_body_model, read_body_model
 from r1opt.human.errors import HumanInputError, require, require_frame_rate
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.npz import read_npz
@@ -69,15 +72,22 @@ class BodyModel:
         return self.joint_template + self.joint_shapedirs[:, :, :betas.size] @ betas
 
 
-def load_body_model(path: str | Path | None) -> BodyModel:
-    """Read a body-model ``.npz`` (``path``, or ``$R1OPT_BODY_MODEL`` when ``path`` is ``None``)."""
+def body_model_spec(path: str | Path | None) -> Path:
+    """``path``, or ``$R1OPT_BODY_MODEL`` when ``path`` is ``None``: a body-model file or a folder of them."""
     if path is None:
         path = os.environ.get(BODY_MODEL_ENV)
         if not path:
-            raise HumanInputError(f"<body model>: field '--body-model': expected a body-model .npz path (or "
-                                  f"${BODY_MODEL_ENV}) to read an AMASS clip, got none")
-    path = Path(path)
-    data = read_npz(path, ("v_template", "shapedirs", "J_regressor", "kintree_table"))
+            raise HumanInputError(f"<body model>: field '--body-model': expected a body-model .npz / .pkl or a "
+                                  f"folder of them (or ${BODY_MODEL_ENV}) to read an AMASS clip, got none")
+    return Path(path)
+
+
+def load_body_model(path: str | Path | None) -> BodyModel:
+    """Read a body-model ``.npz`` or ``.pkl`` (``path``, or ``$R1OPT_BODY_MODEL`` when ``path`` is ``None``)."""
+    path = body_model_spec(path)
+    require(not path.is_dir(), path, "--body-model", "a body-model file (a folder is searched per clip: "
+            "load_amass)", "a folder")
+    data = read_body_model(path, ("v_template", "shapedirs", "J_regressor", "kintree_table"))
     v_template = _float_array(data, "v_template", path, (None, 3), "(V, 3)")
     V = v_template.shape[0]
     shapedirs = _float_array(data, "shapedirs", path, (V, 3, None), f"({V}, 3, B)")
@@ -169,6 +179,10 @@ def amass_to_motion(clip: AmassClip, model: BodyModel, config: HumanConfig) -> H
 
 
 def load_amass(path: str | Path, config: HumanConfig, body_model: str | Path | None = None) -> HumanMotion:
-    """Read an AMASS clip and run canonical-shape FK with the user's body model (at the clip's rate)."""
+    """Read an AMASS clip and run canonical-shape FK with the user's body model (at the clip's rate): a file, or
+    a folder holding the model of the clip's kind (SMPL-X / SMPL-H) and gender."""
     clip = read_amass(path)
-    return amass_to_motion(clip, load_body_model(body_model), config)
+    spec = body_model_spec(body_model)
+    if spec.is_dir():
+        spec = pick_body_model(spec, KIND_OF_JOINTS[clip.model_joints], gender_of(clip.gender, clip.path), clip.path)
+    return amass_to_motion(clip, load_body_model(spec), config)

@@ -6,7 +6,12 @@ Writes, next to this file:
   geometry (boxes at each reference mesh's bounding box, cylinders of the wheel radius for wheels);
 * ``r1pro.xml`` — the MJCF for MuJoCo from the same facts at full precision (a test checks MuJoCo and
   Pinocchio agree to 1e-6), with a floor, a free base, actuators, wheel–floor friction and the
-  self-collision pairs of ``sim.toml``.
+  self-collision pairs of ``sim.toml``;
+* ``meshes/<link>.STL`` + ``meshes/NOTICE`` — render meshes: decimated copies of Galaxea's Apache-2.0 meshes
+  (``../shared/models/r1pro/meshes``, or ``--mesh-source DIR``). Quadric edge-collapse decimation
+  (fast-simplification, through trimesh) to a total of :data:`MESH_FACE_BUDGET` triangles shared by the links
+  in proportion to their surface area (at least :data:`MESH_MIN_FACES` each). They are visual only: the
+  primitives above stay the collision model. Needs the ``author`` extra (``pip install -e .[author]``).
 
 Run ``python models/r1pro/author.py`` after editing either TOML file; ``tests/test_model_files.py``
 fails when the committed files are not what this script writes.
@@ -14,6 +19,7 @@ fails when the committed files are not what this script writes.
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 import tomllib
@@ -23,6 +29,21 @@ from pathlib import Path
 from scipy.spatial.transform import Rotation
 
 HERE = Path(__file__).resolve().parent
+#: Galaxea's meshes (GalaxeaManipSim, Apache-2.0) in the reference data beside the project
+MESH_SOURCE = HERE.parents[2] / "shared" / "models" / "r1pro" / "meshes"
+#: triangles of all render meshes together; 640x480 software (llvmpipe) renders stay above 60 frames/s
+MESH_FACE_BUDGET = 24000
+MESH_MIN_FACES = 100
+MESH_NOTICE = """Render meshes of the Galaxea R1 Pro: modified copies of Galaxea's meshes.
+
+Source: OpenGalaxea/GalaxeaManipSim, galaxea_sim/assets/r1_pro/meshes/ (binary STL),
+Copyright 2025 Galaxea, licensed under the Apache License, Version 2.0 (the LICENSE file here).
+
+Changes: every mesh was decimated by models/r1pro/author.py (quadric edge collapse, fast-simplification
+through trimesh) to the triangle counts below; vertices and frames are otherwise as in the source.
+base_link has no mesh here (the source's base_link.STL was not available): it renders as its primitive.
+
+"""
 
 
 def _vec(values) -> str:
@@ -198,12 +219,46 @@ def _self_collision_pairs(table: dict) -> list[tuple[str, str]]:
     return pairs
 
 
-def main() -> int:
+def decimated_meshes(facts: dict, source: Path) -> dict[str, bytes]:
+    """``{file name: binary STL}`` of the decimated link meshes, plus ``NOTICE`` (source, changes, face counts).
+
+    Link ``i`` keeps ``max(MESH_MIN_FACES, round(MESH_FACE_BUDGET · A_i / Σ A))`` faces (``A`` = surface area),
+    or all of its own when it has fewer.
+    """
+    import trimesh  # the authoring extra: not needed at run time
+
+    links = {link["name"] for link in facts["link"]}
+    meshes = {p.stem: trimesh.load_mesh(p) for p in sorted(source.glob("*.STL")) if p.stem in links}
+    if not meshes:
+        raise FileNotFoundError(f"{source}: no <link>.STL of the R1 Pro's links (pass --mesh-source DIR)")
+    total = sum(mesh.area for mesh in meshes.values())
+    files, counts = {}, []
+    for name, mesh in meshes.items():
+        faces = max(MESH_MIN_FACES, round(MESH_FACE_BUDGET * mesh.area / total))
+        if len(mesh.faces) > faces:
+            mesh = mesh.simplify_quadric_decimation(face_count=faces)
+        files[f"{name}.STL"] = mesh.export(file_type="stl")
+        counts.append(f"{name}.STL: {len(mesh.faces)} triangles")
+    files["NOTICE"] = (MESH_NOTICE + "\n".join(counts) + "\n").encode()
+    return files
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mesh-source", type=Path, default=MESH_SOURCE, help="Galaxea's <link>.STL meshes")
+    parser.add_argument("--no-meshes", action="store_true", help="write the URDF and MJCF only")
+    args = parser.parse_args(argv)
     facts = tomllib.loads((HERE / "facts.toml").read_text())
     sim = tomllib.loads((HERE / "sim.toml").read_text())
     (HERE / "r1pro.urdf").write_text(write_urdf(facts, sim))
     (HERE / "r1pro.xml").write_text(write_mjcf(facts, sim))
     print(f"wrote {HERE / 'r1pro.urdf'} and {HERE / 'r1pro.xml'}")
+    if not args.no_meshes:
+        out = HERE / "meshes"
+        out.mkdir(exist_ok=True)
+        for name, data in decimated_meshes(facts, args.mesh_source).items():
+            (out / name).write_bytes(data)
+        print(f"wrote {out} (from {args.mesh_source})")
     return 0
 
 

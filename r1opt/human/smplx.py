@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.config import HumanConfig
 from r1opt.human.body_files import KIND_OF_JOINTS, gender_of, pick_body_model, read_body_model
+from r1opt.human.config import HumanConfig
 from r1opt.human.errors import HumanInputError, require, require_frame_rate
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.npz import read_npz

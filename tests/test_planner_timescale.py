@@ -107,7 +107,7 @@ def _walk(seconds: float = 6.0, seed: int = 0):
 
 
 def _scaler_with(cfg, geometry, body_velocity_limit, **toppra):
-    planner = cfg.planner.model_copy(update={"toppra": cfg.planner.toppra.model_copy(update=toppra)})
+    planner = cfg.planner.replace(toppra=cfg.planner.toppra.replace(**toppra))
     return TimeScaler(planner, geometry, body_velocity_limit)
 
 
@@ -150,7 +150,7 @@ def test_too_short_a_clip_is_not_filtered(scaler):
 
 # ----- the wheel constraint binding (twist and acceleration bounds lifted, so only the wheels limit the base) -------
 def _wheel_only_scaler(cfg, geometry, body_velocity_limit):
-    planner = cfg.planner.model_copy(update={"twist_max": (100.0, 100.0, 100.0), "accel_max": (1e4, 1e4, 1e4)})
+    planner = cfg.planner.replace(twist_max=(100.0, 100.0, 100.0), accel_max=(1e4, 1e4, 1e4))
     return TimeScaler(planner, geometry, body_velocity_limit)
 
 

@@ -155,7 +155,7 @@ def test_episode_times_out_at_the_last_reference_frame(moving, cfg, full_robot):
 def test_leaving_the_reference_base_terminates(moving, cfg, full_robot):
     env = TrackingEnv(moving, cfg, 1, robot=full_robot)
     env.reset(frame=0)
-    env.data[0].qpos[env.sensors.base_qpos] += cfg.track.max_base_error + 0.1  # a base far from its reference
+    env.data[0].qpos[env.sensors.base_qpos] += cfg.feasibility.rollout.max_base_error + 0.1  # a base far from its reference
     assert env.step(np.zeros((1, NUM_ACTIONS))).terminated[0]
 
 
@@ -242,7 +242,7 @@ def test_track_config_is_validated(tmp_path):
 
 
 def _with_track(cfg, **track):
-    return cfg.model_copy(update={"track": cfg.track.model_copy(update=track)})
+    return cfg.replace(track=cfg.track.replace(**track))
 
 
 @pytest.mark.parametrize("tilt_deg, falls", [(25.0, True), (5.0, False)])
@@ -258,7 +258,7 @@ def test_a_tilted_base_on_the_reference_terminates_beyond_the_tilt_limit(moving,
     mujoco.mj_forward(env.model, data)
     result = env.step(np.zeros((1, NUM_ACTIONS)))
     assert result.position_error[0] < 0.05  # on the reference base: only the tilt can end the episode
-    assert result.terminated[0] == falls and (tilt_deg > cfg.track.max_tilt_deg) == falls
+    assert result.terminated[0] == falls and (tilt_deg > cfg.feasibility.rollout.max_tilt_deg) == falls
 
 
 def test_reference_frames_at_another_policy_rate_are_the_nearest_ones(moving, cfg, full_robot):

@@ -59,8 +59,7 @@ def test_after_the_ik_the_safeguard_keeps_the_chest_on_the_ik_heading(cfg):
     short = type(motion)(motion.fps, motion.joint_names, motion.positions[:240], motion.rotations[:240], motion.source)
 
     def run(enabled: bool):
-        yaw = cfg.retarget.yaw.model_copy(update={"in_ik": False, "enabled": enabled})
-        retargeter = Retargeter(cfg.model_copy(update={"retarget": cfg.retarget.model_copy(update={"yaw": yaw})}))
+        retargeter = Retargeter(cfg.override("retarget.yaw.in_ik", False).override("retarget.yaw.enabled", enabled))
         result = retargeter.run(short)
         q = np.c_[result.base_pose, result.joint_pos]
         return retargeter.robot, q, result

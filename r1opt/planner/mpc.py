@@ -36,8 +36,8 @@ import time
 import casadi as ca
 import numpy as np
 
-from r1opt.config import MpcConfig, PlannerConfig
 from r1opt.kinematics.planar import rate_limit, reference_heading_error, saturate, to_heading_frame
+from r1opt.planner.config import MpcConfig, PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
 from r1opt.planner.twist import euler_step, integrate_twist
 

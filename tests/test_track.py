@@ -59,27 +59,62 @@ def test_directional_scaling_reaches_gamma_of_each_side_of_the_range():
         DirectionalScaling(upper + 1.0, lower, upper, 0.95)
 
 
-def test_body_action_uses_the_simulator_limits_and_the_config_gamma(env, cfg):
-    scaling = env.decode.scaling
+def test_absolute_body_action_uses_the_simulator_limits_and_the_config_gamma(moving, cfg, full_robot):
+    env = TrackingEnv(moving, cfg.override("track.action_mode", "absolute"), 1, robot=full_robot)
+    scaling = env.decode.body
     model = env.model
     lower, upper = model.jnt_range[[model.joint(n).id for n in BODY_JOINTS]].T
     gamma = cfg.track.joint_limit_scale
     assert gamma == 0.95 and np.array_equal(scaling.lower, lower) and np.array_equal(scaling.upper, upper)
     assert np.all(scaling(np.ones(18)) < upper) and np.all(scaling(-np.ones(18)) > lower)
     state = env.decode.initial_state(np.zeros(3), np.zeros(3), np.zeros(3))
-    command, _ = env.decode(np.r_[np.zeros(3), np.full(18, 7.0)], np.zeros(3), np.zeros(3), np.zeros(3), state)
+    reference = np.full(18, 0.1)  # not used in absolute mode
+    command, _ = env.decode(np.r_[np.zeros(3), np.full(18, 7.0)], np.zeros(3), np.zeros(3), reference, np.zeros(3),
+                            state)
     assert np.allclose(command.body, scaling(np.ones(18)))  # the action is clipped to ±1 first
+    zero, _ = env.decode(np.zeros(21), np.zeros(3), np.zeros(3), reference, np.zeros(3), state)
+    assert np.array_equal(zero.body, model.qpos0[env.sensors.joint_qpos[:18]])  # the zero action: the default pose
+
+
+def test_residual_body_action_is_the_reference_plus_the_scaled_residual(env, cfg):
+    assert cfg.track.action_mode == "residual"
+    state = env.decode.initial_state(np.zeros(3), np.zeros(3), np.zeros(3))
+    lower, upper = env.decode.body.lower, env.decode.body.upper
+    reference = 0.5 * (lower + upper)
+    residual = np.linspace(-0.9, 0.9, 18)
+    command, _ = env.decode(np.r_[np.zeros(3), residual], np.zeros(3), np.zeros(3), reference, np.zeros(3), state)
+    assert np.allclose(command.body, reference + cfg.track.residual_scale * residual)
+    zero, _ = env.decode(np.zeros(21), np.zeros(3), np.zeros(3), reference, np.zeros(3), state)
+    assert np.array_equal(zero.body, reference)  # the zero action replays the reference
+    beyond, _ = env.decode(np.r_[np.zeros(3), np.full(18, 5.0)], np.zeros(3), np.zeros(3), upper - 0.01, np.zeros(3),
+                           state)
+    assert np.array_equal(beyond.body, upper)  # clipped ā = 1, then to the joint range
+
+
+def test_base_actions_are_scaled_to_the_base_noise(env, cfg):
+    """The base dimensions are scaled by k = base_init_noise_std / init_noise_std: a policy output of ±1/k reaches
+    the full offset, and the policy's own std σ explores the base with the paper's k σ."""
+    ppo = cfg.track.ppo
+    k = ppo.base_init_noise_std / ppo.init_noise_std
+    assert k == pytest.approx(0.08)
+    assert env.decode.offset_max.tolist() == list(cfg.track.base_offset_max)
+    state = env.decode.initial_state(np.zeros(3), np.zeros(3), np.zeros(3))
+    for base, offset in ((np.array([1 / k, 0, 0]), np.array([1.0, 0, 0])), (np.array([0, -0.5, 20.0]), [0, -k / 2, 1])):
+        command, _ = env.decode(np.r_[base, np.zeros(18)], np.zeros(3), np.zeros(3), np.zeros(18), np.zeros(3), state)
+        assert np.allclose(command.action[:3], offset)
+        assert np.allclose(env.decode.commanded_pose(command.action[:3], np.zeros(3)),
+                           np.asarray(offset) * cfg.track.base_offset_max)
 
 
 def test_zero_base_action_on_the_reference_gives_the_reference_twist(env, moving):
     for f in (5, 20, 40):
         state = env.decode.initial_state(moving.base_twist[f], moving.steer_angle[f], moving.wheel_rate[f])
         pose, twist = moving.base_pose[f], moving.base_twist[f]
-        command, _ = env.decode(np.zeros(NUM_ACTIONS), pose, twist, pose, state)
+        command, _ = env.decode(np.zeros(NUM_ACTIONS), pose, twist, moving.joint_pos[f, :18], pose, state)
         assert np.allclose(command.twist, twist, atol=1e-12)
         assert not np.allclose(twist, 0.0)
         # a forward target offset adds forward feedback; the wheels roll at the rate the decoder gives that twist
-        ahead, _ = env.decode(np.r_[1.0, np.zeros(20)], pose, twist, pose, state)
+        ahead, _ = env.decode(np.r_[1.0, np.zeros(20)], pose, twist, moving.joint_pos[f, :18], pose, state)
         assert ahead.twist[0] > twist[0]
         wheels = env.decode.decoder.decode(ahead.twist[None], state.wheels)
         assert np.array_equal(ahead.rate, wheels.rate[0]) and np.array_equal(ahead.steer, wheels.steer[0])
@@ -186,7 +221,16 @@ def test_ppo_smoke_run_writes_a_checkpoint_that_play_loads(reference_file, smoke
     assert summary["iterations"] == 2 and summary["env_steps"] == 2 * 4 * 4
     assert len(summary["mean_step_reward"]) == 2 and (run / summary["checkpoint"]).is_file()
     std = torch.load(run / "model_0.pt", weights_only=True)["actor_state_dict"]["distribution.std_param"]
-    assert torch.allclose(std[:3], torch.tensor(0.02), atol=0.01) and torch.allclose(std[3:], torch.tensor(0.25), atol=0.01)
+    assert torch.allclose(std, torch.tensor(0.25), atol=0.01)  # one std for all: the base is scaled instead
+    history = summary["history"]
+    assert len(history) == 2 and summary["mean_step_reward"] == [row["reward"] for row in history]
+    for row in history:
+        assert row["kl_base"] >= 0 and row["kl_body"] >= 0 and row["learning_rate"] > 0
+        # entropy of a group: Σ ½ log(2πe σ²) over its dimensions, at σ ≈ 0.25 after two small updates
+        assert row["entropy_base"] == pytest.approx(3 * 0.5 * np.log(2 * np.pi * np.e * 0.25**2), abs=0.1)
+        assert row["entropy_body"] == pytest.approx(18 * 0.5 * np.log(2 * np.pi * np.e * 0.25**2), abs=0.5)
+        assert 0 <= row["r_base"] <= 1 and 0 <= row["r_joint"] <= 1 and -3 <= row["r_contact"] <= 0
+    assert (run / "learning_curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     out = tmp_path / "play.json"
     assert track_main([str(reference_file), "--play", str(run / summary["checkpoint"]), "-o", str(out),
                        "--config", str(smoke_config)]) == 0
@@ -275,3 +319,96 @@ def test_reference_frames_at_another_policy_rate_are_the_nearest_ones(moving, cf
         obs = result.obs[0]
         assert round(float(obs[0]) * (moving.num_frames - 1)) == nearest == env.frame(0)
         assert np.allclose(obs[19:37], moving.joint_pos[nearest, :18])  # the observation's reference is that frame
+
+
+def test_action_group_stats_match_torch_distributions():
+    from torch.distributions import Normal, kl_divergence
+
+    from r1opt.track.train import action_group_stats
+
+    generator = torch.Generator().manual_seed(0)
+    old_mean, mean = torch.randn(64, 21, generator=generator), torch.randn(64, 21, generator=generator)
+    old_std, std = 0.1 + torch.rand(64, 21, generator=generator), 0.1 + torch.rand(64, 21, generator=generator)
+    stats = action_group_stats(old_mean, old_std, mean, std)
+    kl = kl_divergence(Normal(old_mean, old_std), Normal(mean, std))
+    entropy = Normal(mean, std).entropy()
+    for name, dims in (("base", slice(0, 3)), ("body", slice(3, 21))):
+        assert stats[f"kl_{name}"] == pytest.approx(float(kl[:, dims].sum(1).mean()), rel=1e-5)
+        assert stats[f"entropy_{name}"] == pytest.approx(float(entropy[:, dims].sum(1).mean()), rel=1e-5)
+    # a base mean moved by Δ at std 0.02 costs (0.25/0.02)² = 156x the KL of the same move at std 0.25
+    small = action_group_stats(torch.zeros(1, 21), torch.full((1, 21), 0.02), torch.full((1, 21), 0.01),
+                               torch.full((1, 21), 0.02))
+    large = action_group_stats(torch.zeros(1, 21), torch.full((1, 21), 0.25), torch.full((1, 21), 0.01),
+                               torch.full((1, 21), 0.25))
+    assert small["kl_base"] / large["kl_base"] == pytest.approx(156.25, rel=1e-4)
+
+
+def test_anything_but_a_wheel_on_the_floor_is_seen_and_ends_the_episode(moving, cfg, full_robot, monkeypatch):
+    env = TrackingEnv(moving, cfg, 1, robot=full_robot)
+    env.reset(frame=10)
+    forces, other = env.sensors.floor_contacts(env.data[0])
+    assert not other and (forces > cfg.track.reward.contact_force_min).all()  # on the reference: wheels only
+    data = env.data[0]
+    data.qpos[env.sensors.base_qpos + 2] -= 0.25  # sunk: the chassis reaches the floor
+    mujoco.mj_forward(env.model, data)
+    assert env.sensors.floor_contacts(data)[1]
+    env.reset(frame=10)
+    real = env.sensors.floor_contacts
+    monkeypatch.setattr(env.sensors, "floor_contacts", lambda d: (real(d)[0], True))
+    result = env.step(np.zeros((1, NUM_ACTIONS)))
+    assert result.terminated[0] and result.position_error[0] < 0.05  # on the reference otherwise
+
+
+def test_threads_step_the_same_physics_as_one(moving, cfg, full_robot):
+    actions = np.random.default_rng(5).uniform(-0.5, 0.5, (5, 3, NUM_ACTIONS))
+    runs = []
+    for threads in (1, 2):
+        env = TrackingEnv(moving, cfg.override("track.threads", threads), 3, seed=4, robot=full_robot)
+        obs = [env.reset(4)] + [env.step(a).obs for a in actions]
+        assert (env._pool is None) == (threads == 1)
+        env.close()
+        runs.append(np.stack(obs))
+    assert np.array_equal(runs[0], runs[1])
+
+
+def _pd_replay(reference, config, robot, steps):
+    env = TrackingEnv(reference, config, 1, robot=robot)
+    env.reset(frame=0)
+    env.contact_weight = 1.0
+    joints, terms = [], []
+    for _ in range(steps):
+        result = env.step(np.zeros((1, NUM_ACTIONS)))
+        assert not (result.terminated[0] or result.timed_out[0])
+        joints.append(env.data[0].qpos[env.sensors.joint_qpos[:18]].copy())
+        terms.append(result.terms[0])
+    return np.array(joints), np.array(terms), env
+
+
+def test_the_physics_timestep_keeps_servos_and_wheel_contacts_stable(still, moving, cfg, full_robot):
+    """The configured substeps (timestep 1 / (policy_hz · substeps)) against a 3x finer timestep: the PD replay of
+    the moving reference follows the same joint trajectory, every wheel stays loaded at every step, and a still
+    robot stays still (no servo or contact chatter) for 28 steps."""
+    n = cfg.track.substeps
+    coarse, terms, _ = _pd_replay(moving, cfg, full_robot, 40)
+    fine, fine_terms, _ = _pd_replay(moving, cfg.override("track.substeps", 3 * n), full_robot, 40)
+    assert np.abs(coarse - fine).max() < 0.01  # rad
+    assert (terms[:, 3] == 0).all() and (fine_terms[:, 3] == 0).all()  # no wheel ever unloaded
+    assert np.median(np.abs(coarse - moving.joint_pos[1:41, :18])) < 0.01  # the servos follow (torso_joint1 sags)
+    held, held_terms, env = _pd_replay(still, cfg, full_robot, 28)
+    assert np.abs(held - still.joint_pos[0, :18]).max() < 0.01 and (held_terms[:, 3] == 0).all()
+    assert np.linalg.norm(env.data[0].qvel) < 0.05 and env.errors(0)[0].max() < 1e-3
+
+
+def test_pd_replay_writes_the_errors_json_of_a_policy_rollout(reference_file, smoke_config, moving, tmp_path):
+    out = tmp_path / "pd.json"
+    assert track_main([str(reference_file), "--play", "pd", "-o", str(out), "--config", str(smoke_config)]) == 0
+    errors = json.loads(out.read_text())
+    assert errors["checkpoint"] == "pd" and errors["steps"] == moving.num_frames - 1 and errors["reached_end"]
+    assert errors["joint_rmse_rad"] < 0.1 and errors["base_position_error_m"]["max"] < 0.05
+    run = tmp_path / "run"
+    assert track_main([str(reference_file), "-o", str(run), "--iterations", "1", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    policy = tmp_path / "policy.json"
+    assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(policy),
+                       "--config", str(smoke_config)]) == 0
+    assert set(json.loads(policy.read_text())) == set(errors)  # the same errors JSON

@@ -1,5 +1,6 @@
 """``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training;
-``python -m r1opt.track REF.npz --play CHECKPOINT -o ERRORS.json``: one rollout of a trained policy, its errors as JSON."""
+``python -m r1opt.track REF.npz --play CHECKPOINT -o ERRORS.json``: one rollout of a trained policy, its errors as JSON;
+``--play pd``: the same rollout with no policy (PD replay of the reference: the baseline)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 
 from r1opt.config import ConfigError, load_config
 from r1opt.io import ContractError, atomic_write_bytes, load_reference
-from r1opt.track.train import CheckpointError, play, train
+from r1opt.track.train import CheckpointError, play, play_pd, train
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -18,7 +19,8 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("reference", type=Path, help="reference .npz written by r1opt.plan")
     parser.add_argument("-o", "--output", type=Path, required=True,
                         help="run folder to train into, or (with --play) the errors JSON to write")
-    parser.add_argument("--play", type=Path, metavar="CHECKPOINT", help="evaluate this checkpoint instead of training")
+    parser.add_argument("--play", type=Path, metavar="CHECKPOINT",
+                        help="evaluate this checkpoint instead of training; 'pd': the PD replay baseline (no policy)")
     parser.add_argument("--iterations", type=int, help="PPO iterations (default: track.ppo.iterations)")
     parser.add_argument("--envs", type=int, help="environments (default: track.num_envs)")
     parser.add_argument("--seed", type=int, default=0)
@@ -35,7 +37,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         config = load_config(args.config)
         reference = load_reference(args.reference)
-        if args.play is not None:
+        if args.play == Path("pd"):
+            errors = play_pd(reference, config)
+        elif args.play is not None:
             errors = play(reference, config, args.play)
         else:
             summary = train(reference, config, args.output, args.iterations or config.track.ppo.iterations,

@@ -1,19 +1,27 @@
 """The 21-D BaseDecode action (paper §9.3, §12): base 3 (virtual local base targets), then body 18.
 
-The actor's output is clipped, ``ā = clip(a, −c, c)`` (``c = track.action_clip``, 1 in the paper), then
+The actor's output ``a`` is clipped, ``ā = clip(S a, −c, c)`` (``c = track.action_clip``, 1 in the paper), where
+``S = diag(k, k, k, 1, …, 1)`` scales the three base dimensions by ``k = base_init_noise_std / init_noise_std``
+(Table training: 0.02 / 0.25). Every dimension of the policy starts with the same std, so the base is explored
+with the paper's std ``k σ = 0.02`` while a change of its mean weighs in PPO's KL (``Δμ² / 2σ²`` per dimension)
+like a body dimension's: with an own std of 0.02 the three base dimensions dominated the KL that the adaptive
+learning rate reacts to. Then
 
-* **body** (18): directional joint-limit scaling around the default pose ``q_def`` (the MJCF's ``qpos0``),
+* **body** (18), by ``track.action_mode``:
 
-      q_cmd,j = q_def,j + ā_j · γ (q_max,j − q_def,j)   if ā_j ≥ 0,
-      q_cmd,j = q_def,j + ā_j · γ (q_def,j − q_min,j)   if ā_j < 0,
+  - ``absolute`` (the paper): directional joint-limit scaling around the default pose ``q_def`` (the MJCF's
+    ``qpos0``), ``q_cmd,j = q_def,j + ā_j γ (q_max,j − q_def,j)`` if ``ā_j ≥ 0``, else
+    ``q_def,j + ā_j γ (q_def,j − q_min,j)``, with the simulator's joint limits and ``γ = track.joint_limit_scale``;
+  - ``residual`` (default): the reference plus a scaled residual, ``q_cmd = clip(q_ref + ā σ_r, q_min, q_max)``
+    with ``σ_r = track.residual_scale`` (rad), so the zero action replays the reference (the PD replay);
 
-  with the simulator's joint limits and ``γ = track.joint_limit_scale``; ``q_cmd`` is the position servos' target.
+  ``q_cmd`` is the position servos' target.
 * **base** (3): a virtual target offset ``δ = ā_{x,y,ψ} ⊙ δ_max`` in the reference base frame gives the commanded
-  pose ``p_cmd = p_ref + R(ψ_ref) δ_xy``, ``ψ_cmd = ψ_ref + δ_ψ``. The planner's reactive law (paper §9.1,
-  :meth:`~r1opt.planner.ReactivePlanner.twist_step`) turns it into a base-frame twist,
-  ``ξ = RateLimit(LPF(Sat(ξ_ref + clip(K_p e, ±f_max))))`` with ``e`` the pose error of ``p_cmd`` seen from the
-  simulated base, and the three-wheel decoder (:class:`~r1opt.planner.WheelDecoder`, hysteresis, equivalent
-  steering, rate limits) turns ``ξ`` into steering targets and rolling rates for the wheel servos.
+  pose ``p_cmd = p_ref + R(ψ_ref) δ_xy``, ``ψ_cmd = ψ_ref + δ_ψ`` (in both modes: an offset around the reference).
+  The planner's reactive law (paper §9.1, :meth:`~r1opt.planner.ReactivePlanner.twist_step`) turns it into a
+  base-frame twist, ``ξ = RateLimit(LPF(Sat(ξ_ref + Sat(K_p e, f_max), ξ_max)))`` with ``e`` the pose error of
+  ``p_cmd`` seen from the simulated base, and the three-wheel decoder (:class:`~r1opt.planner.WheelDecoder`,
+  hysteresis, equivalent steering, rate limits) turns ``ξ`` into steering targets and rolling rates.
 
 The root is never teleported: the simulated base moves only through the wheels.
 """
@@ -24,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.kinematics.planar import base_to_world, pose_error, saturate
+from r1opt.kinematics.planar import base_to_world, clamp, pose_error, saturate
 from r1opt.planner import DecoderState, ReactivePlanner, WheelDecoder
 
 
@@ -43,8 +51,21 @@ class DirectionalScaling:
         object.__setattr__(self, "_up", self.gamma * (self.upper - self.default))  # spans computed once
         object.__setattr__(self, "_down", self.gamma * (self.default - self.lower))
 
-    def __call__(self, action: np.ndarray) -> np.ndarray:
+    def __call__(self, action: np.ndarray, reference: np.ndarray | None = None) -> np.ndarray:
+        """Joint targets of the clipped body action (the reference is not used: absolute mode)."""
         return self.default + action * np.where(action >= 0.0, self._up, self._down)
+
+
+@dataclass(frozen=True)
+class ResidualJoints:
+    """``q_cmd = clip(q_ref + ā σ_r, q_min, q_max)`` per joint: the reference plus a scaled residual."""
+
+    scale: float  # σ_r (rad at ā = 1)
+    lower: np.ndarray  # (n,) q_min
+    upper: np.ndarray  # (n,) q_max
+
+    def __call__(self, action: np.ndarray, reference: np.ndarray | None = None) -> np.ndarray:
+        return clamp(reference + self.scale * action, self.lower, self.upper)
 
 
 @dataclass
@@ -69,13 +90,15 @@ class Command:
 
 
 class BaseDecode:
-    """Decodes a clipped 21-D action into actuator targets; the planner and decoder run at the policy rate."""
+    """Decodes a 21-D policy action into actuator targets; the planner and decoder run at the policy rate.
+    ``body``: :class:`DirectionalScaling` (absolute mode) or :class:`ResidualJoints` (residual mode)."""
 
-    def __init__(self, scaling: DirectionalScaling, offset_max: np.ndarray, clip: float, planner: ReactivePlanner,
-                 decoder: WheelDecoder):
-        self.scaling = scaling
+    def __init__(self, body: DirectionalScaling | ResidualJoints, offset_max: np.ndarray, clip: float,
+                 base_scale: float, planner: ReactivePlanner, decoder: WheelDecoder):
+        self.body = body
         self.offset_max = np.asarray(offset_max, dtype=float)
         self.clip = clip
+        self.scale = np.r_[np.full(3, base_scale), np.ones(18)]  # S: the base dimensions scaled by k
         self.planner = planner
         self.decoder = decoder
 
@@ -95,13 +118,14 @@ class BaseDecode:
         return np.array([xy[0], xy[1], reference_pose[2] + offset[2]])
 
     def __call__(self, action: np.ndarray, reference_pose: np.ndarray, reference_twist: np.ndarray,
-                 base_pose: np.ndarray, state: BaseState) -> tuple[Command, BaseState]:
-        """Decode ``action`` (21,) for a base at ``base_pose`` tracking ``reference_pose`` / ``reference_twist``."""
-        action = saturate(action, self.clip)
+                 reference_joints: np.ndarray, base_pose: np.ndarray, state: BaseState) -> tuple[Command, BaseState]:
+        """Decode the policy's ``action`` (21,) for a base at ``base_pose`` tracking ``reference_pose`` /
+        ``reference_twist`` and the body tracking ``reference_joints`` (18,)."""
+        action = saturate(self.scale * action, self.clip)
         error = pose_error(self.commanded_pose(action[:3], reference_pose), base_pose)
         filtered, applied = self.planner.twist_step(tuple(error.tolist()), list(reference_twist), state.filtered,
                                                     state.applied)
         twist = np.array(applied)
         wheels = self.decoder.decode(twist[None], state.wheels)
-        command = Command(action, self.scaling(action[3:]), twist, wheels.steer[0], wheels.rate[0])
+        command = Command(action, self.body(action[3:], reference_joints), twist, wheels.steer[0], wheels.rate[0])
         return command, BaseState(filtered, applied, wheels.state())

@@ -45,8 +45,10 @@ class PPOConfig(Section):
 
     iterations: int = Field(ge=1)  # K: default training iterations (``--iterations``)
     steps_per_env: int = Field(ge=1)  # rollout length per iteration
-    init_noise_std: float = Field(gt=0.0)  # initial action std of the 18 body dimensions
-    base_init_noise_std: float = Field(gt=0.0)  # ... and of the 3 base dimensions (Table training: base noise std)
+    init_noise_std: float = Field(gt=0.0)  # initial action std of every policy dimension
+    # the base's exploration std (Table training: base noise std): the base actions are scaled by
+    # k = base_init_noise_std / init_noise_std, so the base's KL weighs like the body's (r1opt.track.action)
+    base_init_noise_std: float = Field(gt=0.0)
     learning_rate: float = Field(gt=0.0)
     entropy_coef: float = Field(ge=0.0)
     discount: float = Field(gt=0.0, le=1.0)  # γ of the return (not the joint-limit scale)
@@ -77,5 +79,8 @@ class TrackConfig(Section):
     action_clip: float = Field(gt=0.0)  # ā = clip(a, ±action_clip)
     joint_limit_scale: float = Field(gt=0.0, le=1.0)  # γ of the directional joint-limit scaling
     base_offset_max: Positive3  # virtual base target offset (m, m, rad) at ā = ±1, in the reference base frame
+    action_mode: Literal["residual", "absolute"]  # body targets: reference + residual, or the paper's around q_def
+    residual_scale: float = Field(gt=0.0)  # σ_r (rad): residual mode's joint offset at ā = ±1
+    threads: int = Field(ge=1)  # threads stepping the environments' physics in parallel (MuJoCo releases the GIL)
     reward: TrackRewardConfig
     ppo: PPOConfig

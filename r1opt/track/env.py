@@ -1,8 +1,10 @@
 """``TrackingEnv``: N MuJoCo copies of the R1 Pro tracking one reference with the BaseDecode action (paper §12).
 
-One ``MjModel``, one ``MjData`` per environment, stepped in a Python loop (CPU). Each policy step decodes the
-21-D action (:class:`~r1opt.track.action.BaseDecode`), holds the actuator targets for
-``substeps`` physics steps of ``1 / (policy_hz · substeps)`` s and advances the reference by ``fps / policy_hz`` frames.
+One ``MjModel``, one ``MjData`` per environment (CPU). Each policy step decodes the 21-D action of every
+environment (:class:`~r1opt.track.action.BaseDecode`; residual mode targets the reference joints of the frame the
+step ends on), holds the actuator targets for ``substeps`` physics steps of ``1 / (policy_hz · substeps)`` s,
+stepped on ``track.threads`` threads (``mj_step`` releases the GIL), and advances the reference by
+``fps / policy_hz`` frames.
 
 * **reset** (reference-state initialisation): a random frame ``f`` of the reference (``0 ≤ f < T − 1``); the
   robot takes that frame's MuJoCo state (:class:`~r1opt.feasibility.mujoco_state.MujocoStates`: base on the
@@ -12,13 +14,15 @@ One ``MjModel``, one ``MjData`` per environment, stepped in a Python loop (CPU).
   pose error to the reference ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]``; the base-frame twist; gravity in the
   base frame; the previous (clipped) action (21).
 * **termination**: a fall as the rollout layer defines it (``[feasibility.rollout]``: base tilt above
-  ``max_tilt_deg``, base xy error above ``max_base_error``) or a non-finite state;
+  ``max_tilt_deg``, base xy error above ``max_base_error``), anything but a wheel touching the floor (BeyondMimic
+  ends an episode on an undesired ground contact) or a non-finite state;
   **time-out**: the reference's last frame or ``episode_seconds``. A finished environment is reset at once.
 """
 
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco
@@ -30,7 +34,7 @@ from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.kinematics.planar import pose_error
 from r1opt.planner import ReactivePlanner, WheelDecoder, WheelGeometry
-from r1opt.track.action import BaseDecode, BaseState, DirectionalScaling
+from r1opt.track.action import BaseDecode, BaseState, DirectionalScaling, ResidualJoints
 from r1opt.track.rewards import RewardTerms, TrackingReward
 from r1opt.track.sim import BaseReading, RobotSensors
 
@@ -45,7 +49,7 @@ class StepResult:
 
     obs: np.ndarray  # (N, OBS_SIZE) float32
     reward: np.ndarray  # (N,)
-    terminated: np.ndarray  # (N,) bool: a fall or a lost base
+    terminated: np.ndarray  # (N,) bool: a fall, a lost base or a non-wheel floor contact
     timed_out: np.ndarray  # (N,) bool
     terms: np.ndarray  # (N, 4) r_base, r_joint, r_focus, r_contact
     position_error: np.ndarray  # (N,) m, base xy
@@ -62,12 +66,17 @@ class _Episode:
 
 
 def build_decoder(config: Config, model: mujoco.MjModel, robot: RobotModel, body_qpos: np.ndarray) -> BaseDecode:
-    """The BaseDecode pipeline for ``model``: limits and default pose from the MJCF, planner and decoder from config."""
+    """The BaseDecode pipeline for ``model``: limits and default pose from the MJCF, body mode, planner and decoder
+    from config; the base action scale ``k = base_init_noise_std / init_noise_std``."""
     track, dt = config.track, 1.0 / config.track.policy_hz
-    lower, upper = model.jnt_range[[model.joint(n).id for n in BODY_JOINTS]].T
-    scaling = DirectionalScaling(model.qpos0[body_qpos].copy(), lower.copy(), upper.copy(), track.joint_limit_scale)
+    lower, upper = (bound.copy() for bound in model.jnt_range[[model.joint(n).id for n in BODY_JOINTS]].T)
+    if track.action_mode == "absolute":
+        body = DirectionalScaling(model.qpos0[body_qpos].copy(), lower, upper, track.joint_limit_scale)
+    else:
+        body = ResidualJoints(track.residual_scale, lower, upper)
     decoder = WheelDecoder(WheelGeometry.from_model(robot), config.planner.decoder, dt)
-    return BaseDecode(scaling, np.array(track.base_offset_max), track.action_clip, ReactivePlanner(config.planner, dt),
+    return BaseDecode(body, np.array(track.base_offset_max), track.action_clip,
+                      track.ppo.base_init_noise_std / track.ppo.init_noise_std, ReactivePlanner(config.planner, dt),
                       decoder)
 
 
@@ -94,15 +103,25 @@ class TrackingEnv:
         self.contact_weight = 0.0  # w_c(k), set by the trainer's curriculum
         self.rng = np.random.default_rng(seed)
         self.episodes: list[_Episode] = [None] * num_envs  # type: ignore[list-item]
+        threads = min(track.threads, num_envs)
+        self._chunks = [chunk.tolist() for chunk in np.array_split(np.arange(num_envs), threads)]
+        self._pool = ThreadPoolExecutor(threads, thread_name_prefix="track-physics") if threads > 1 else None
+
+    def close(self) -> None:
+        """Stop the physics threads."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
 
     @property
     def last_frame(self) -> int:
         return self.reference.num_frames - 1
 
-    def frame(self, i: int) -> int:
+    def frame(self, i: int, ahead: int = 0) -> int:
+        """Reference frame of environment ``i`` after ``steps + ahead`` policy steps: the nearest frame to that time,
+        ties to the later one (Python's round() goes to even: 1.5 frames per step gave 0, 2, 3, 4, 6, ...)."""
         episode = self.episodes[i]
-        # half up, evenly spaced (Python's round() goes to even: 1.5 frames per step gave 0, 2, 3, 4, 6, ...)
-        return min(episode.start + math.floor(episode.steps * self.frames_per_step + 0.5), self.last_frame)
+        return min(episode.start + math.floor((episode.steps + ahead) * self.frames_per_step + 0.5), self.last_frame)
 
     # ----- reset -------------------------------------------------------------------------------------------
     def reset(self, seed: int | None = None, frame: int | None = None) -> np.ndarray:
@@ -151,24 +170,34 @@ class TrackingEnv:
     def evaluate(self, i: int) -> RewardTerms:
         """The reward terms of environment ``i``'s current state against its current reference frame."""
         position, yaw, joints, _ = self.errors(i)
-        return self._reward(i, position, yaw, joints)
-
-    def _reward(self, i: int, position: np.ndarray, yaw: float, joints: np.ndarray) -> RewardTerms:
-        return self.reward(position, yaw, joints, self.sensors.wheel_forces(self.data[i]), self.contact_weight)
+        forces, _ = self.sensors.floor_contacts(self.data[i])
+        return self.reward(position, yaw, joints, forces, self.contact_weight)
 
     # ----- step --------------------------------------------------------------------------------------------
-    def apply_action(self, i: int, action: np.ndarray) -> None:
-        """Decode ``action`` for environment ``i``, write the actuator targets and run the physics steps."""
+    def command(self, i: int, action: np.ndarray) -> None:
+        """Decode ``action`` for environment ``i`` and write its actuator targets."""
         episode, ref, data, s = self.episodes[i], self.reference, self.data[i], self.sensors
         f = self.frame(i)
-        command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f], self.read_base(i).pose,
+        command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f],
+                                            ref.joint_pos[self.frame(i, ahead=1), :NB], self.read_base(i).pose,
                                             episode.base)
         episode.action = command.action
         data.ctrl[s.actuator[:NB]] = command.body
         data.ctrl[s.actuator[NB : NB + 3]] = command.steer
         data.ctrl[s.actuator[NB + 3 :]] = command.rate
-        mujoco.mj_step(self.model, data, nstep=self.substeps)
-        episode.steps += 1
+
+    def _physics(self, envs: list[int]) -> None:
+        for i in envs:
+            mujoco.mj_step(self.model, self.data[i], nstep=self.substeps)
+
+    def physics(self) -> None:
+        """``substeps`` physics steps of every environment, the chunks of environments on parallel threads."""
+        if self._pool is None:
+            self._physics(list(range(self.num_envs)))
+        else:
+            list(self._pool.map(self._physics, self._chunks))
+        for episode in self.episodes:
+            episode.steps += 1
 
     def step(self, actions: np.ndarray) -> StepResult:
         """One policy step of every environment; finished ones are reset (their observation is the new episode's)."""
@@ -177,14 +206,19 @@ class TrackingEnv:
         terminated, timed_out = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
         position, yaw, rmse = np.zeros(n), np.zeros(n), np.zeros(n)
         observations = np.empty((n, OBS_SIZE), dtype=np.float32)
+        actions = np.asarray(actions, dtype=float)
         for i in range(n):
-            self.apply_action(i, np.asarray(actions[i], dtype=float))
+            self.command(i, actions[i])
+        self.physics()
+        for i in range(n):
             position_error, yaw[i], joints, base = self.errors(i)
             position[i], yaw[i], rmse[i] = np.linalg.norm(position_error), abs(yaw[i]), np.sqrt(np.mean(joints**2))
             finite = bool(np.isfinite(self.data[i].qpos).all())
-            terminated[i] = not finite or base.tilt > self.max_tilt or position[i] > self.fall.max_base_error
+            forces, other_contact = self.sensors.floor_contacts(self.data[i])
+            terminated[i] = (not finite or base.tilt > self.max_tilt or position[i] > self.fall.max_base_error
+                             or other_contact)
             if finite:
-                r = self._reward(i, position_error, yaw[i], joints)
+                r = self.reward(position_error, yaw[i], joints, forces, self.contact_weight)
                 reward[i], terms[i] = r.total, (r.base, r.joint, r.focus, r.contact)
             timed_out[i] = not terminated[i] and (self.frame(i) >= self.last_frame
                                                   or self.episodes[i].steps >= self.max_steps)

@@ -55,18 +55,22 @@ class RobotSensors:
         return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]),
                            np.array([velocity[0], velocity[1], data.qvel[d + 5]]), self.states.tilt(data.qpos), gravity)
 
-    def wheel_forces(self, data: mujoco.MjData) -> np.ndarray:
-        """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts."""
-        force = np.zeros(3)
-        for i in range(data.ncon):
-            geom = data.contact.geom[i]
-            if self.floor not in geom:
+    def floor_contacts(self, data: mujoco.MjData) -> tuple[np.ndarray, bool]:
+        """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts, and whether anything
+        but a wheel touches the floor (BeyondMimic's termination on an undesired ground contact)."""
+        force, other = [0.0, 0.0, 0.0], False
+        floor = self.floor
+        for i, (a, b) in enumerate(data.contact.geom.tolist()):
+            if floor != a and floor != b:
                 continue
-            wheel = self.wheel_of_geom[geom[1] if geom[0] == self.floor else geom[0]]
-            if wheel >= 0:
-                mujoco.mj_contactForce(self.model, data, i, self._force)
-                force[wheel] += np.linalg.norm(self._force[:3])
-        return force
+            wheel = self.wheel_of_geom[b if a == floor else a]
+            if wheel < 0:
+                other = True
+                continue
+            mujoco.mj_contactForce(self.model, data, i, self._force)
+            fx, fy, fz = self._force[:3].tolist()
+            force[wheel] += math.sqrt(fx * fx + fy * fy + fz * fz)
+        return np.array(force), other
 
     def set_state(self, data: mujoco.MjData, qpos: np.ndarray, qvel: np.ndarray) -> None:
         """Reset ``data`` to a state (e.g. a reference frame's row) and run ``mj_forward``."""

@@ -1,10 +1,13 @@
 """PPO training (rsl-rl ``OnPolicyRunner``) of the BaseDecode tracking policy and a one-pass evaluation rollout.
 
 ``train`` writes into the run folder the runner's checkpoints ``model_<it>.pt`` (atomically, loadable with
-``torch.load(weights_only=True)``), its TensorBoard events, and ``track.json``: the run's meta (code version,
-config hash, reference source), env steps per second and the mean per-step reward of each iteration.
-``play`` rolls the deterministic policy out once from the reference's first frame and returns the tracking
-errors; ``python -m r1opt.track --play`` writes them as JSON.
+``torch.load(weights_only=True)``), its TensorBoard events, ``track.json`` (the run's meta — code version, config
+hash, reference source — env steps per second and ``history``: per iteration the rollout's reward terms, errors,
+episode length and fall rate, the learning rate, and the KL and entropy of each action group, base and body) and
+``learning_curves.png`` (that history drawn). ``play`` rolls the deterministic policy out once from the
+reference's first frame and returns the tracking errors; ``play_pd`` does the same with no policy (the PD replay
+baseline: residual mode, zero action, so the servos get the reference joints and the reference base goes through the
+planner's reactive law and the decoder); ``python -m r1opt.track --play CHECKPOINT|pd`` writes them as JSON.
 """
 
 from __future__ import annotations
@@ -23,11 +26,15 @@ from rsl_rl.runners import OnPolicyRunner
 from r1opt.config import Config, config_hash
 from r1opt.track.config import PPOConfig
 from r1opt.io import Reference, atomic_write_bytes, code_version
-from r1opt.track.env import TrackingEnv
+from r1opt.track.curves import plot_learning_curves
+from r1opt.track.env import NUM_ACTIONS, TrackingEnv
 from r1opt.track.rewards import ContactCurriculum
 from r1opt.track.vecenv import OBS_GROUP, TrackingVecEnv
 
 RUN_META = "track.json"
+CURVES = "learning_curves.png"
+#: the action groups whose KL and entropy are logged: the 3 base dimensions, the 18 body ones
+ACTION_GROUPS = {"base": slice(0, 3), "body": slice(3, NUM_ACTIONS)}
 
 
 class CheckpointError(ValueError):
@@ -78,11 +85,30 @@ class TrackRunner(OnPolicyRunner):
         return loaded.get("infos")
 
 
-def set_initial_noise(runner: OnPolicyRunner, ppo: PPOConfig) -> None:
-    """Initial action std: ``base_init_noise_std`` on the 3 base dimensions, ``init_noise_std`` on the 18 body ones
-    (rsl-rl's ``GaussianDistribution`` takes one ``init_std``; its per-dimension ``std_param`` is set here)."""
+def action_group_stats(old_mean: torch.Tensor, old_std: torch.Tensor, mean: torch.Tensor,
+                       std: torch.Tensor) -> dict[str, float]:
+    """``kl_<group>`` and ``entropy_<group>`` for each of :data:`ACTION_GROUPS`, from (B, 21) Gaussian parameters:
+    the KL from the old policy to the new, averaged over the batch, and the new policy's entropy (batch mean),
+    each summed over the group's dimensions. Per dimension ``KL = log(σ'/σ) + (σ² + (μ − μ')²) / (2σ'²) − ½`` and
+    ``H = ½ log(2πe σ'²)``."""
+    kl = torch.log(std / old_std) + (old_std**2 + (old_mean - mean) ** 2) / (2 * std**2) - 0.5
+    entropy = 0.5 * torch.log(2 * math.pi * math.e * std**2)
+    stats = {}
+    for name, dims in ACTION_GROUPS.items():
+        stats[f"kl_{name}"] = float(kl[:, dims].sum(dim=1).mean())
+        stats[f"entropy_{name}"] = float(entropy[:, dims].sum(dim=1).mean())
+    return stats
+
+
+def group_statistics(runner: OnPolicyRunner) -> dict[str, float]:
+    """:func:`action_group_stats` of the last update: the rollout's stored policy against the updated one on the
+    rollout's observations."""
+    actor, storage = runner.alg.get_policy(), runner.alg.storage
+    old_mean, old_std = (p.flatten(0, 1) for p in storage.distribution_params)
     with torch.no_grad():
-        runner.alg.get_policy().distribution.std_param[:3] = ppo.base_init_noise_std
+        mean = actor(storage.observations.flatten(0, 1))
+        std = actor.distribution.std_param.clamp(*actor.distribution.std_range).expand_as(mean)
+    return action_group_stats(old_mean, old_std, mean, std)
 
 
 def make_vecenv(reference: Reference, config: Config, num_envs: int, iterations: int, seed: int) -> TrackingVecEnv:
@@ -102,17 +128,27 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
     torch.manual_seed(seed)
     vecenv = make_vecenv(reference, config, num_envs, iterations, seed)
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=str(run_dir))
-    set_initial_noise(runner, config.track.ppo)
-    rewards: list[float] = []
-    runner.iteration_callbacks.append(lambda *_: rewards.append(vecenv.pop_mean_reward()))
+    history: list[dict[str, float]] = []
+
+    def record(runner: OnPolicyRunner, it: int, loss: dict, stats: dict) -> None:
+        groups = group_statistics(runner)
+        stats.update({f"Policy/{key}": value for key, value in groups.items()})  # into TensorBoard
+        history.append({**vecenv.pop_iteration_stats(), **groups, "learning_rate": runner.alg.learning_rate})
+
+    runner.iteration_callbacks.append(record)
     start = time.perf_counter()
-    runner.learn(iterations)
+    try:
+        runner.learn(iterations)
+    finally:
+        vecenv.env.close()
     seconds = time.perf_counter() - start
     summary = {**run_meta(reference, config), "iterations": iterations, "num_envs": num_envs, "seed": seed,
                "env_steps": vecenv.steps * num_envs, "wall_s": seconds,
                "env_steps_per_s_with_updates": vecenv.steps * num_envs / seconds,
-               "mean_step_reward": rewards, "checkpoint": f"model_{runner.current_learning_iteration}.pt"}
+               "mean_step_reward": [row["reward"] for row in history], "history": history,
+               "checkpoint": f"model_{runner.current_learning_iteration}.pt"}
     atomic_write_bytes(run_dir / RUN_META, json.dumps(summary, indent=2).encode())
+    plot_learning_curves(history, run_dir / CURVES)
     return summary
 
 
@@ -120,25 +156,40 @@ def play(reference: Reference, config: Config, checkpoint: Path) -> dict:
     """Roll the deterministic policy out once from frame 0 over the whole reference (no ``episode_seconds``
     time-out) until its last frame or a termination."""
     vecenv = make_vecenv(reference, config, 1, config.track.ppo.iterations, 0)
-    env = vecenv.env
-    env.contact_weight = config.track.reward.contact_weight
-    env.max_steps = math.ceil(env.last_frame / env.frames_per_step) + 1
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=None)
     runner.load(str(checkpoint))
     policy = runner.get_inference_policy()
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        with torch.inference_mode():
+            return policy(vecenv.wrap(obs)).numpy()
+
+    return {**run_meta(reference, config), "checkpoint": str(checkpoint), **_rollout(vecenv.env, act)}
+
+
+def play_pd(reference: Reference, config: Config) -> dict:
+    """The PD replay baseline: the :func:`play` rollout with no policy, in residual mode with the zero action."""
+    config = config.override("track.action_mode", "residual")
+    env = TrackingEnv(reference, config, 1, 0)
+    return {**run_meta(reference, config), "checkpoint": "pd",
+            **_rollout(env, lambda obs: np.zeros((1, NUM_ACTIONS)))}
+
+
+def _rollout(env: TrackingEnv, act) -> dict:
+    """One episode of environment 0 from frame 0 to the reference's end or a termination; its errors."""
+    env.contact_weight = env.config.track.reward.contact_weight
+    env.max_steps = math.ceil(env.last_frame / env.frames_per_step) + 1
     env.reset_env(0, frame=0)
     obs, rows = env.observations(), []
     for _ in range(env.max_steps):
-        with torch.inference_mode():
-            action = policy(vecenv.wrap(obs)).numpy()
-        result = env.step(action)
+        result = env.step(act(obs))
         rows.append((result.position_error[0], result.yaw_error[0], result.joint_rmse[0], result.reward[0]))
         obs = result.obs
         if result.terminated[0] or result.timed_out[0]:
             break
+    env.close()
     position, yaw, rmse, reward = np.array(rows).T
-    return {**run_meta(reference, config), "checkpoint": str(checkpoint), "steps": len(rows),
-            "fell": bool(result.terminated[0]), "reached_end": bool(result.timed_out[0]),
+    return {"steps": len(rows), "fell": bool(result.terminated[0]), "reached_end": bool(result.timed_out[0]),
             "base_position_error_m": {"mean": float(position.mean()), "max": float(position.max())},
             "yaw_error_rad": {"mean": float(yaw.mean()), "max": float(yaw.max())},
             "joint_rmse_rad": float(np.sqrt(np.mean(rmse**2))), "mean_step_reward": float(reward.mean())}

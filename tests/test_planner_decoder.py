@@ -130,3 +130,28 @@ def test_decoding_continues_from_a_state_as_if_the_clip_were_whole(decoder):
     for key in ("steer", "rate", "moving", "target"):
         joined = np.concatenate([getattr(first, key)] + [getattr(p, key) for p in parts])
         assert np.array_equal(joined, getattr(whole, key)), key
+
+
+def test_a_clip_that_starts_at_rest_begins_with_the_wheels_on_its_first_heading(decoder, cfg):
+    """The initial steering target is each wheel's heading at its first moving frame (mutation trial: taking the
+    argmax over the flattened frames, or ``>`` for ``≥ s_on``, survived every other test)."""
+    s_on = cfg.planner.decoder.s_on
+    twist = np.zeros((40, 3))
+    twist[:12, 1] = s_on  # frames 0-11 creep sideways at exactly s_on (moving: s ≥ s_on), then forward
+    twist[12:, 0] = 0.5
+    wheels = decoder.decode(twist)
+    assert np.allclose(np.abs(wheels.target[0]), np.pi / 2)  # moving along +y from frame 0: steered sideways
+    assert np.allclose(wheels.steer[0], wheels.target[0])  # started aligned: no steering at the first frame
+    late = np.zeros((40, 3))
+    late[10:15, 1] = 0.4  # at rest for ten frames, sideways for five, then forward
+    late[15:, 0] = 0.4
+    late_wheels = decoder.decode(late)
+    assert np.allclose(np.abs(late_wheels.steer[:11]), np.pi / 2)  # aligned with the first move while at rest
+
+
+def test_roll_angle_integrates_the_rolling_rate(decoder):
+    wheels = decoder.decode(np.tile([0.4, 0.0, 0.3], (30, 1)))
+    angle = wheels.roll_angle(DT)
+    assert angle.shape == wheels.rate.shape and np.array_equal(angle[0], np.zeros(3))
+    assert np.allclose(np.diff(angle, axis=0), wheels.rate[:-1] * DT)  # per wheel, frame to frame
+    assert not np.allclose(wheels.rate[:, 0], wheels.rate[:, 1])  # the wheels differ: the axis matters

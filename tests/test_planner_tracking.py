@@ -157,3 +157,19 @@ def test_planners_track_the_cmu_clips(cfg, full_robot, kind):
         motion = resample(load_bvh(path, cfg.human), FPS)
         raw = RawMotion(FPS, base_from_human(motion), np.zeros((motion.positions.shape[0], 18)), {"path": path.name})
         _assert_tracks(plan_reference(raw, cfg, kind, robot=full_robot))
+
+
+def test_plans_start_on_the_first_reference_pose_with_its_saturated_twist(cfg, planners):
+    """The base starts on the first reference pose and the filters on ``Sat(ξ_ref,0)`` (mutation trial: starting
+    from the second frame survived)."""
+    t = np.arange(30) * DT
+    pose = np.c_[0.8 * t + 0.3, np.sin(t), 0.5 * t * t]
+    twist = reference_twist(pose, DT)
+    twist[0] = [3.0, 0.1, 0.2]  # beyond v_x's bound at the first frame, and unlike frame 1
+    for kind, planner in planners.items():
+        plan = planner.plan(pose, twist)
+        assert np.array_equal(plan.pose[0], pose[0])
+        assert np.isfinite(plan.step_seconds).all() and (plan.step_seconds >= 0).all()
+    # the reactive law on the reference has no error at frame 0: its first twist is the filters' start
+    first = np.clip(twist[0], -np.array(cfg.planner.twist_max), np.array(cfg.planner.twist_max))
+    assert np.allclose(planners["reactive"].plan(pose, twist).twist[0], first, atol=1e-12)

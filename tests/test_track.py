@@ -412,3 +412,20 @@ def test_pd_replay_writes_the_errors_json_of_a_policy_rollout(reference_file, sm
     assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(policy),
                        "--config", str(smoke_config)]) == 0
     assert set(json.loads(policy.read_text())) == set(errors)  # the same errors JSON
+
+
+def test_vecenv_iteration_stats_count_the_episodes_that_ended(moving, cfg, full_robot):
+    from r1opt.track.vecenv import TrackingVecEnv
+
+    env = TrackingEnv(moving, cfg, 2, robot=full_robot)
+    vecenv = TrackingVecEnv(env, ContactCurriculum(0.2, 0.5, 10), 4)
+    for i in range(2):
+        env.reset_env(i, frame=moving.num_frames - 4)  # three steps to the last frame
+    vecenv.episode_length_buf[:] = 0
+    for _ in range(3):
+        _, _, dones, extras = vecenv.step(torch.zeros(2, NUM_ACTIONS))
+    assert dones.all() and extras["time_outs"].all()
+    stats = vecenv.pop_iteration_stats()
+    assert stats["episode_length"] == 3 and stats["fall_rate"] == 0.0
+    assert 0 < stats["r_joint"] <= 1 and stats["reward"] > 0 and stats["joint_rmse_rad"] >= 0
+    assert np.isnan(vecenv.pop_iteration_stats()["episode_length"])  # the tally restarted

@@ -63,6 +63,7 @@ class PPOConfig(Section):
     obs_normalization: bool  # running mean/std normalisation of the observations (actor and critic)
     hidden_dims: list[int] = Field(min_length=1)  # actor and critic MLP widths
     save_interval: int = Field(ge=1)  # iterations between checkpoints
+    torch_threads: int = Field(ge=1)  # torch's intra-op threads for the policy and the updates
 
 
 class TrackConfig(Section):

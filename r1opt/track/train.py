@@ -126,6 +126,7 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
           seed: int = 0) -> dict:
     """Train for ``iterations`` PPO iterations on ``num_envs`` environments; returns (and writes) ``track.json``."""
     torch.manual_seed(seed)
+    torch.set_num_threads(config.track.ppo.torch_threads)
     vecenv = make_vecenv(reference, config, num_envs, iterations, seed)
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=str(run_dir))
     history: list[dict[str, float]] = []

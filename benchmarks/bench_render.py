@@ -1,4 +1,5 @@
-"""Render benchmark: frames per second of ``r1opt.view`` at 640x480 (target >= 100, shadows and reflections off).
+"""Render benchmark: frames per second of ``r1opt.view`` at 640x480 (target >= 60 with the render meshes, shadows and
+reflections off).
 
     MUJOCO_GL=egl python benchmarks/bench_render.py [--frames N] [--repeats R] [--width W --height H] [--mesh-dir D]
 
@@ -10,9 +11,10 @@ The demo clip is retargeted once (``r1opt.retarget``); then, on the same ``ClipR
 * ``MSAA 4``: the bare render again with 4x multisampling, for comparison;
 * ``+ overlay + mp4``: the full frame piped into imageio/ffmpeg (libx264).
 
-``--mesh-dir`` renders with the official ``<link>.STL`` meshes instead of the primitives.
-Rates are the best of ``--repeats`` runs over ``--frames`` frames (wall clock, one process), printed with the
-GL backend and the renderer string so numbers from different machines are not confused.
+Each row is measured twice, with the render meshes (``robot.mesh_dir``, the decimated ``models/r1pro/meshes``
+by default; ``--mesh-dir`` e.g. the full official meshes) and with the primitives (``python -m r1opt.view
+--primitives``). Rates are the best of ``--repeats`` runs over ``--frames`` frames (wall clock, one process),
+printed with the GL backend and the renderer string so numbers from different machines are not confused.
 """
 
 from __future__ import annotations
@@ -39,13 +41,17 @@ from r1opt.view import ClipRenderer, camera_right, human_skeleton, triads_from_r
 from r1opt.view.clip import clip_from_raw  # noqa: E402
 
 
-def best_rate(run, frames: int, repeats: int) -> float:
-    best = float("inf")
+def best_rate(run, frames: int, repeats: int) -> tuple[float, float]:
+    """Best frames per wall-clock second and per CPU second (all threads of this process) over ``repeats`` runs.
+
+    The CPU rate does not drop when other processes share the cores; on an idle machine the wall rate is at
+    least the CPU rate (the work runs in this process, on one or more threads)."""
+    wall = cpu = float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         run()
-        best = min(best, time.perf_counter() - start)
-    return frames / best
+        wall, cpu = min(wall, time.perf_counter() - start), min(cpu, time.process_time() - start_cpu)
+    return frames / wall, frames / cpu
 
 
 def gl_renderer_string() -> str:
@@ -57,23 +63,14 @@ def gl_renderer_string() -> str:
         return "unknown"
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=200)
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--width", type=int, default=640)
-    parser.add_argument("--height", type=int, default=480)
-    parser.add_argument("--mesh-dir", help="official <link>.STL meshes (default: the MJCF's primitives)")
-    args = parser.parse_args()
-    cfg = load_config()
-    motion = make_demo_motion(config=cfg.human)
-    raw = retarget_motion(motion, cfg)
-    model = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir)
+def geometry_rows(cfg, raw, motion, mesh_dir, args, size) -> tuple[list[tuple[str, tuple[float, float]]], str, int]:
+    """The four rates with one geometry (``mesh_dir`` meshes, or the primitives when ``None``), the GL renderer
+    string and the model's mesh triangles."""
+    model = load_mujoco_model(cfg.robot.mjcf, mesh_dir)
     clip = clip_from_raw(raw, model, Path("demo.pkl"))
     frames = [k % clip.num_frames for k in range(args.frames)]
     skeleton = human_skeleton(motion, cfg.view.human_offset * camera_right(cfg.view.camera_azimuth))
     triads = triads_from_raw(raw.targets, raw.fps)
-    size = (args.width, args.height)
     rows = []
 
     def bare(renderer: ClipRenderer) -> None:
@@ -93,19 +90,37 @@ def main() -> None:
             rows.append(("+ overlay + mp4 (libx264)", best_rate(
                 lambda: write_video(Path(folder) / "bench.mp4", (renderer.render(k) for k in frames), cfg.view.fps),
                 len(frames), args.repeats)))
-    msaa = cfg.view.replace(multisamples=4)
-    with ClipRenderer(load_mujoco_model(cfg.robot.mjcf, args.mesh_dir), clip, msaa, *size) as renderer:
+    msaa = cfg.view.model_copy(update={"multisamples": 4})
+    with ClipRenderer(load_mujoco_model(cfg.robot.mjcf, mesh_dir), clip, msaa, *size) as renderer:
         bare(renderer)
         rows.append(("scene + render (MSAA 4)", best_rate(lambda: bare(renderer), len(frames), args.repeats)))
+    return rows, gl, int(model.mesh_facenum.sum())
 
-    geometry = "official meshes" if args.mesh_dir else "primitives"
-    table = Table(title=f"r1opt.view at {args.width}x{args.height} ({geometry}), {len(frames)} frames, best of {args.repeats}")
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=200)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--width", type=int, default=640)
+    parser.add_argument("--height", type=int, default=480)
+    parser.add_argument("--mesh-dir", help="<link>.STL render meshes (default robot.mesh_dir: models/r1pro/meshes)")
+    args = parser.parse_args()
+    cfg = load_config()
+    motion = make_demo_motion(config=cfg.human)
+    raw = retarget_motion(motion, cfg)
+    size = (args.width, args.height)
+    mesh_dir = args.mesh_dir or cfg.robot.mesh_dir
+    (meshes, gl, triangles), (primitives, _, _) = (geometry_rows(cfg, raw, motion, geometry, args, size)
+                                                     for geometry in (mesh_dir, None))
+    table = Table(title=f"r1opt.view at {args.width}x{args.height}, {args.frames} frames, best of {args.repeats}")
     table.add_column("stage")
-    table.add_column("frames/s", justify="right")
-    for name, rate in rows:
-        table.add_row(name, f"{rate:.0f}")
+    for column in ("meshes: frames/s wall", "per CPU s", "primitives: wall", "per CPU s"):
+        table.add_column(column, justify="right")
+    for (name, with_meshes), (_, with_primitives) in zip(meshes, primitives):
+        table.add_row(name, *(f"{rate:.0f}" for rate in (*with_meshes, *with_primitives)))
     console = Console()
     console.print(table)
+    console.print(f"meshes: {mesh_dir} ({triangles} triangles)")
     console.print(f"MUJOCO_GL={os.environ['MUJOCO_GL']}, GL_RENDERER={gl}, mujoco {mujoco.__version__}, "
                   f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tomllib
+
 import mujoco
 import numpy as np
 import pytest
@@ -131,3 +133,24 @@ def test_missing_mesh_dir_is_a_clear_error(cfg, tmp_path):
         load_mujoco_model(cfg.robot.mjcf, tmp_path / "nope")
     with pytest.raises(FileNotFoundError, match="no <link>.STL mesh"):
         load_mujoco_model(cfg.robot.mjcf, tmp_path)
+
+
+def test_bundled_render_meshes_are_the_default_and_fit_their_links(cfg, sim):
+    """robot.mesh_dir defaults to models/r1pro/meshes: every link but base_link gets a visual-only mesh, and
+    its vertices in the link frame span the bounding box of the official mesh (facts.toml) within 4 mm."""
+    assert cfg.robot.mesh_dir == cfg.robot.mjcf.parent / "meshes"
+    dressed = load_mujoco_model(cfg.robot.mjcf, cfg.robot.mesh_dir)
+    meshes = [i for i in range(dressed.ngeom) if dressed.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH]
+    assert len(meshes) == 32 and all(dressed.geom_contype[i] == 0 for i in meshes)
+    assert float(np.sum(dressed.body_mass)) == pytest.approx(float(np.sum(sim.body_mass)), abs=1e-9)
+    facts = {link["name"]: link for link in tomllib.loads((cfg.robot.mjcf.parent / "facts.toml").read_text())["link"]}
+    data = mujoco.MjData(dressed)
+    mujoco.mj_kinematics(dressed, data)
+    for i in meshes:
+        body, mesh = dressed.geom_bodyid[i], dressed.geom_dataid[i]
+        start, count = dressed.mesh_vertadr[mesh], dressed.mesh_vertnum[mesh]
+        world = data.geom_xpos[i] + dressed.mesh_vert[start:start + count] @ data.geom_xmat[i].reshape(3, 3).T
+        local = (world - data.xpos[body]) @ data.xmat[body].reshape(3, 3)
+        link = facts[dressed.body(body).name]
+        np.testing.assert_allclose(local.min(axis=0), link["mesh_bbox_min"], atol=4e-3, err_msg=link["name"])
+        np.testing.assert_allclose(local.max(axis=0), link["mesh_bbox_max"], atol=4e-3, err_msg=link["name"])

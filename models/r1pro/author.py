@@ -32,8 +32,11 @@ HERE = Path(__file__).resolve().parent
 #: Galaxea's meshes (GalaxeaManipSim, Apache-2.0) in the reference data beside the project
 MESH_SOURCE = HERE.parents[2] / "shared" / "models" / "r1pro" / "meshes"
 #: triangles of all render meshes together; 640x480 software (llvmpipe) renders stay above 60 frames/s
-MESH_FACE_BUDGET = 24000
+MESH_FACE_BUDGET = 20000
 MESH_MIN_FACES = 100
+#: fast-simplification's aggressiveness: its default 7 collapses thin parts (an arm link lost 5 cm of extent),
+#: 3 keeps every link's extent within 2 mm of the official mesh at these counts
+MESH_AGGRESSION = 3
 MESH_NOTICE = """Render meshes of the Galaxea R1 Pro: modified copies of Galaxea's meshes.
 
 Source: OpenGalaxea/GalaxeaManipSim, galaxea_sim/assets/r1_pro/meshes/ (binary STL),
@@ -222,8 +225,8 @@ def _self_collision_pairs(table: dict) -> list[tuple[str, str]]:
 def decimated_meshes(facts: dict, source: Path) -> dict[str, bytes]:
     """``{file name: binary STL}`` of the decimated link meshes, plus ``NOTICE`` (source, changes, face counts).
 
-    Link ``i`` keeps ``max(MESH_MIN_FACES, round(MESH_FACE_BUDGET · A_i / Σ A))`` faces (``A`` = surface area),
-    or all of its own when it has fewer.
+    Link ``i`` is decimated to about ``max(MESH_MIN_FACES, round(MESH_FACE_BUDGET · A_i / Σ A))`` faces
+    (``A`` = surface area; the gentler :data:`MESH_AGGRESSION` may keep a few more), or keeps all of its own.
     """
     import trimesh  # the authoring extra: not needed at run time
 
@@ -236,7 +239,7 @@ def decimated_meshes(facts: dict, source: Path) -> dict[str, bytes]:
     for name, mesh in meshes.items():
         faces = max(MESH_MIN_FACES, round(MESH_FACE_BUDGET * mesh.area / total))
         if len(mesh.faces) > faces:
-            mesh = mesh.simplify_quadric_decimation(face_count=faces)
+            mesh = mesh.simplify_quadric_decimation(face_count=faces, aggression=MESH_AGGRESSION)
         files[f"{name}.STL"] = mesh.export(file_type="stl")
         counts.append(f"{name}.STL: {len(mesh.faces)} triangles")
     files["NOTICE"] = (MESH_NOTICE + "\n".join(counts) + "\n").encode()

@@ -1,4 +1,4 @@
-"""Loading the project's MJCF into MuJoCo, optionally dressed with the official meshes for rendering."""
+"""Loading the project's MJCF into MuJoCo, optionally dressed with render meshes (``models/r1pro/meshes``)."""
 
 from __future__ import annotations
 
@@ -17,6 +17,10 @@ PRIMITIVE_GROUP = 3
 MESH_GROUP = 1
 #: the MJCF's free joint carrying the planar base
 FREE_BASE = "floating_base"
+#: render colours: the R1 Pro's light shells, and its dark chassis, wheel modules and grippers
+SHELL_RGBA = (0.86, 0.87, 0.89, 1.0)
+DARK_RGBA = (0.24, 0.25, 0.27, 1.0)
+DARK_LINKS = ("base_link", "steer_motor", "wheel_motor", "left_gripper", "right_gripper")
 
 
 def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> mujoco.MjModel:
@@ -24,6 +28,8 @@ def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> m
 
     The mesh geoms have no contacts and no mass (``contype = conaffinity = 0``, density 0), so dynamics
     and collisions are those of the primitive model; the primitives move to group 3 (hidden by default).
+    Meshes take :data:`SHELL_RGBA`, or :data:`DARK_RGBA` for :data:`DARK_LINKS`, whose primitives (the base box,
+    which has no mesh) take it too.
     """
     mjcf = Path(mjcf)
     if not mjcf.is_file():
@@ -37,13 +43,16 @@ def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> m
     found = 0
     for body in spec.bodies[1:]:
         path = mesh_dir / f"{body.name}.STL"
+        rgba = DARK_RGBA if body.name.startswith(DARK_LINKS) else SHELL_RGBA
         if not path.is_file():
+            for geom in body.geoms:
+                geom.rgba = rgba
             continue
         spec.add_mesh(name=f"{body.name}_mesh", file=str(path.resolve()))
         for geom in body.geoms:
             geom.group = PRIMITIVE_GROUP
         body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"{body.name}_mesh", contype=0,
-                      conaffinity=0, group=MESH_GROUP, density=0, rgba=[0.82, 0.82, 1.0, 1.0])
+                      conaffinity=0, group=MESH_GROUP, density=0, rgba=list(rgba))
         found += 1
     if found == 0:
         raise FileNotFoundError(f"{mesh_dir}: no <link>.STL mesh matches a link of {mjcf}")

@@ -47,7 +47,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--width", type=int, help="px per frame / sheet cell (default [view] width)")
     parser.add_argument("--height", type=int, help="px per frame / sheet cell (default [view] height)")
     parser.add_argument("--fps", type=float, help="video frame rate (default [view] fps)")
-    parser.add_argument("--mesh-dir", help="official <link>.STL meshes (default robot.mesh_dir; primitives if unset)")
+    geometry = parser.add_mutually_exclusive_group()
+    geometry.add_argument("--mesh-dir", help="<link>.STL render meshes (default robot.mesh_dir: models/r1pro/meshes)")
+    geometry.add_argument("--primitives", action="store_true",
+                          help="draw the primitive collision geometry instead of the meshes")
     parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
     parser.add_argument("--interactive", action="store_true", help="open MuJoCo's viewer instead (needs a display)")
     return parser.parse_args(argv)
@@ -129,7 +132,7 @@ def render_files(args: argparse.Namespace, cfg: Config) -> str:
     rows, cols = parse_grid(args.sheet) if args.sheet else (1, 1)
     if len(args.files) > rows * cols:
         raise ValueError(f"--sheet {args.sheet}: {len(args.files)} files do not fit {rows * cols} cells")
-    model = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir or cfg.robot.mesh_dir)
+    model = load_mujoco_model(cfg.robot.mjcf, None if args.primitives else args.mesh_dir or cfg.robot.mesh_dir)
     letters = [None] if len(args.files) == 1 else string.ascii_uppercase
     views = [prepare(model, file, cfg, args, letter) for file, letter in zip(args.files, letters)]
     if args.interactive:

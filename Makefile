@@ -22,6 +22,7 @@ setup: $(STAMP)
 demo: setup
 	$(PY) -m r1opt.retarget --demo -o out/demo_r1pro.pkl --reference out/demo_ref.npz
 	$(PY) -m r1opt.eval out/demo_r1pro.pkl -o out/demo_metrics
+	$(PY) -m r1opt.export out/demo_r1pro.pkl --format gmr -o out/demo_gmr.pkl
 	$(PY) -m r1opt.view out/demo_r1pro.pkl --human demo --sheet 3x4 --width 320 --height 240 -o out/demo_sheet.png
 
 test: setup

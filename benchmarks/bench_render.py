@@ -82,7 +82,8 @@ def geometry_rows(cfg, raw, motion, mesh_dir, args, size) -> tuple[list[tuple[st
     with ClipRenderer(model, clip, cfg.view, *size) as renderer:
         bare(renderer)  # warm-up: first frames compile shaders / upload meshes
         gl = gl_renderer_string()
-        rows.append((f"scene + render (MSAA {cfg.view.multisamples})", best_rate(lambda: bare(renderer), len(frames), args.repeats)))
+        rows.append((f"scene + render (MSAA {cfg.view.multisamples})",
+                     best_rate(lambda: bare(renderer), len(frames), args.repeats)))
     with ClipRenderer(model, clip, cfg.view, *size, human=skeleton, triads=triads) as renderer:
         rows.append(("+ overlay (skeleton, triads, label)",
                      best_rate(lambda: [renderer.render(k) for k in frames], len(frames), args.repeats)))

@@ -7,13 +7,15 @@ import pickle
 import mujoco
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from r1opt.eval.__main__ import main as eval_main
+from r1opt.eval.metrics import LinkTrajectories, register_planar
 from r1opt.export import CSV_JOINTS, load_export_input, mjcf_orders
 from r1opt.export.__main__ import main as export_main
 from r1opt.io import ContractError, RawMotion, RawTargets, load_raw, save_raw, save_reference
 from r1opt.io.gmr import GMR_KEYS, GMR_R1PRO_QPOS
-from r1opt.kinematics import ACTIVE_JOINTS, BODY_JOINTS, GRIPPER_JOINTS
+from r1opt.kinematics import ACTIVE_JOINTS, GRIPPER_JOINTS
 from r1opt.planner import plan_reference
 
 FPS = 30.0
@@ -89,7 +91,8 @@ def test_gmr_pickle_of_another_robot_is_a_clear_error(tmp_path):
     g1 = {"fps": 30, "root_pos": np.zeros((T, 3)), "root_rot": np.tile([0, 0, 0, 1.0], (T, 1)),
           "dof_pos": np.zeros((T, 29)), "local_body_pos": None, "link_body_list": None}
     (tmp_path / "g1.pkl").write_bytes(pickle.dumps(g1))
-    with pytest.raises(ContractError, match=r"g1.pkl: key .dof_pos.: expected .* shape \(5, 20\) \(GMR.s galaxea_r1pro model: steer_motor_joint3.*got float64 \(5, 29\)"):
+    expected = r"g1.pkl: key .dof_pos.: expected .* shape \(5, 20\) \(GMR.s galaxea_r1pro model: steer_motor_joint3"
+    with pytest.raises(ContractError, match=expected + r".*got float64 \(5, 29\)"):
         load_raw(tmp_path / "g1.pkl")
     (tmp_path / "nofps.pkl").write_bytes(pickle.dumps(dict(g1, fps=-1.0, dof_pos=np.zeros((T, 20)))))
     with pytest.raises(ContractError, match="key 'fps'"):
@@ -149,3 +152,18 @@ def test_eval_scores_a_gmr_pickle_against_our_targets(files, tmp_path, capsys):
     assert eval_main([str(tmp_path / "gmr.pkl")]) == 2  # no targets of its own
     assert eval_main([str(tmp_path / "gmr.pkl"), "--targets", str(files / "clip.pkl"), "--targets-start", "1"]) == 2
     assert "frames 1..40" in capsys.readouterr().err
+
+
+def test_planar_registration_undoes_a_world_offset():
+    """Another tool's world frame differs by a yaw and a floor shift: --register recovers the targets exactly."""
+    rng = np.random.default_rng(5)
+    T, L = 6, 4
+    target_pos = rng.normal(size=(T, L, 3))
+    target_rot = Rotation.random(T * L, random_state=1).as_matrix().reshape(T, L, 3, 3)
+    world = Rotation.from_rotvec([0, 0, 0.7])
+    moved_pos = (target_pos - [1.5, -0.4, 0.0]) @ world.as_matrix()  # R⁻¹ (p − t)
+    moved_rot = world.inv().as_matrix() @ target_rot
+    traj = LinkTrajectories(tuple(f"l{k}" for k in range(L)), moved_pos, moved_rot, target_pos, target_rot)
+    back = register_planar(traj)
+    np.testing.assert_allclose(back.robot_pos, target_pos, atol=1e-12)
+    np.testing.assert_allclose(back.robot_rot, target_rot, atol=1e-12)

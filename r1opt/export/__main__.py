@@ -21,7 +21,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("input", type=Path, help="raw .pkl or reference .npz")
     parser.add_argument("--format", required=True, choices=FORMATS)
     parser.add_argument("-o", "--output", type=Path, required=True, help="file to write (.pkl, .csv, .npz)")
-    parser.add_argument("--config", type=Path, help="config TOML, for the MJCF of --format mjlab (default configs/r1pro.toml)")
+    parser.add_argument("--config", type=Path,
+                        help="config TOML, for the MJCF of --format mjlab (default configs/r1pro.toml)")
     args = parser.parse_args(argv)
     try:
         motion, summary = export_file(args.input, args.format, args.output, load_config(args.config).robot.mjcf)

@@ -1,6 +1,6 @@
 """GMR's robot-motion pickle of the Galaxea R1 Pro (``galaxea_r1pro``), both ways.
 
-GMR (github.com/YanjieZe/GMR) saves a clip as a pickled dict ``fps``, ``root_pos (T,3)``, ``root_rot (T,4)``,
+GMR (YanjieZe/GMR) saves a clip as a pickled dict ``fps``, ``root_pos (T,3)``, ``root_rot (T,4)``,
 ``dof_pos (T,n)``, ``local_body_pos`` and ``link_body_list`` (``None`` from its single-clip scripts) by splitting
 each frame's MuJoCo ``qpos`` of its robot model at 3 and 7::
 
@@ -96,7 +96,7 @@ def _array(data: dict, key: str, columns: int, path, T: int | None = None, note:
 
 
 def parse_gmr(data: dict, path) -> GmrMotion:
-    """Check a GMR robot-motion dict of the R1 Pro and rebuild its ``qpos`` (the inverse of :meth:`GmrMotion.to_dict`)."""
+    """Check a GMR robot-motion dict of the R1 Pro and rebuild its ``qpos`` (inverse of :meth:`GmrMotion.to_dict`)."""
     fps = data.get("fps")
     if isinstance(fps, np.ndarray) and fps.size == 1:
         fps = fps.item()

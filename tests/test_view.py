@@ -279,3 +279,18 @@ def test_human_source_uses_the_clip_recorded_in_the_file(cfg, tmp_path, capsys):
     assert _green_columns(iio.imread(drawn)).size > _green_columns(iio.imread(plain)).size + 50
     assert main([str(without), "--human", "source", "-o", str(plain), *size]) == 2
     assert "source.path" in capsys.readouterr().err
+
+
+def test_meshes_by_default_primitives_on_request(raw_file, tmp_path):
+    """The default render draws the dark wheel-module meshes and light shells; --primitives the collision shapes."""
+    meshes, primitives = tmp_path / "m.png", tmp_path / "p.png"
+    size = ["--width", "160", "--height", "120", "--frame", "3"]
+    assert main([str(raw_file), "-o", str(meshes), *size]) == 0
+    assert main([str(raw_file), "-o", str(primitives), "--primitives", *size]) == 0
+    a, b = iio.imread(meshes).astype(int), iio.imread(primitives).astype(int)
+    assert np.mean(np.any(a != b, axis=-1)) > 0.01
+    def dark(img):  # share of dark pixels: the chassis is dark with meshes, light as a primitive
+        return np.mean(np.all(img < 80, axis=-1))
+    assert dark(a) > dark(b)
+    with pytest.raises(SystemExit):
+        main([str(raw_file), "-o", str(meshes), "--primitives", "--mesh-dir", str(tmp_path)])

@@ -32,7 +32,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--width", type=int, help="px per frame / sheet cell (default [view] width)")
     parser.add_argument("--height", type=int, help="px per frame / sheet cell (default [view] height)")
     parser.add_argument("--fps", type=float, help="video frame rate (default [view] fps)")
-    parser.add_argument("--mesh-dir", help="official <link>.STL meshes (default robot.mesh_dir; primitives if unset)")
+    geometry = parser.add_mutually_exclusive_group()
+    geometry.add_argument("--mesh-dir", help="<link>.STL render meshes (default robot.mesh_dir: models/r1pro/meshes)")
+    geometry.add_argument("--primitives", action="store_true",
+                          help="draw the primitive collision geometry instead of the meshes")
     parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
     parser.add_argument("--interactive", action="store_true", help="open MuJoCo's viewer instead (needs a display)")
     return parser.parse_args(argv)

@@ -99,7 +99,7 @@ def render_files(args: argparse.Namespace, cfg: Config) -> str:
     rows, cols = parse_grid(args.sheet) if args.sheet else (1, 1)
     if len(args.files) > rows * cols:
         raise R1optError(f"--sheet {args.sheet}: {len(args.files)} files do not fit {rows * cols} cells")
-    model = load_mujoco_model(cfg.robot.mjcf, args.mesh_dir or cfg.robot.mesh_dir)
+    model = load_mujoco_model(cfg.robot.mjcf, None if args.primitives else args.mesh_dir or cfg.robot.mesh_dir)
     letters = [None] if len(args.files) == 1 else string.ascii_uppercase
     views = [prepare(model, file, cfg, args, letter) for file, letter in zip(args.files, letters)]
     if args.interactive:

@@ -37,18 +37,31 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.signal import lfilter
 from tqdm import tqdm
 
 from r1opt.config import Config
-from r1opt.qp.config import QPConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.kinematics import IK_COORDS, LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, TORSO_JOINTS, RobotModel
+from r1opt.kinematics import (
+    IK_COORDS,
+    LEFT_ARM_JOINTS,
+    RIGHT_ARM_JOINTS,
+    TORSO_JOINTS,
+    RobotModel,
+)
+from r1opt.kinematics.planar import low_pass, wrap_angle
 from r1opt.qp import (
-    TASK_ROWS, ConfigurationLimit, CoordinateBand, FrameTask, FrameTaskBatch, IKSolver, PostureTask, VelocityLimit,
+    TASK_ROWS,
+    ConfigurationLimit,
+    CoordinateBand,
+    FrameTask,
+    FrameTaskBatch,
+    IKSolver,
+    PostureTask,
+    VelocityLimit,
     coordinate_mask,
 )
+from r1opt.qp.config import QPConfig
 from r1opt.retarget.heading import heading_yaw
 from r1opt.retarget.seeding import ArmChain, ArmSeeder
 from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
@@ -128,10 +141,10 @@ def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
 
 
 def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
-    """(T,) heading of spine3 relative to the pelvis's (:func:`r1opt.retarget.heading.heading_yaw`), in (−π, π]."""
+    """(T,) heading of spine3 relative to the pelvis's (:func:`r1opt.retarget.heading.heading_yaw`), in [−π, π)."""
     def yaw(joint: str) -> np.ndarray:
         return heading_yaw(wxyz_to_matrices(motion.rotations[:, motion.index(joint)]))
-    return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))
+    return wrap_angle(yaw("spine3") - yaw("pelvis"))
 
 
 class Retargeter:
@@ -409,8 +422,4 @@ def _output_ema(qs: np.ndarray, weight: float) -> np.ndarray:
     A convex combination of in-limit configurations stays in the (box) limits, and it never moves a
     frame more than the raw sequence did, so the velocity bound holds too.
     """
-    if weight >= 1.0:
-        return qs
-    zi = (1.0 - weight) * qs[:1]
-    out, _ = lfilter([weight], [1.0, weight - 1.0], qs, axis=0, zi=zi)
-    return out
+    return qs if weight >= 1.0 else low_pass(qs, weight)

@@ -14,11 +14,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
 
-from r1opt.retarget.config import SquatConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import wxyz_to_matrices
+from r1opt.kinematics.planar import low_pass
+from r1opt.retarget.config import SquatConfig
 
 
 @dataclass(frozen=True)
@@ -36,8 +36,7 @@ class SquatGate:
         h = z[:, motion.index("pelvis")] - 0.5 * (z[:, motion.index("left_knee")] + z[:, motion.index("right_knee")])
         raw = 1.0 / (1.0 + np.exp(np.clip((h - cfg.h_mid) / cfg.sigma, -60.0, 60.0)))
         raw[pelvis_tilt(motion) > cfg.max_pelvis_tilt] = 0.0
-        beta = cfg.ema_beta
-        alpha, _ = lfilter([beta], [1.0, beta - 1.0], raw, zi=[(1.0 - beta) * raw[0]])
+        alpha = low_pass(raw, cfg.ema_beta)
         rho = np.clip((alpha - cfg.guard) / cfg.ramp, 0.0, 1.0)
         return cls(h, raw, alpha, rho)
 

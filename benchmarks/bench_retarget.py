@@ -41,6 +41,7 @@ from r1opt.pipeline import Pipeline  # noqa: E402
 from r1opt.qp import BACKENDS  # noqa: E402
 from r1opt.retarget import Retargeter, TargetSequence, build_targets  # noqa: E402
 
+
 def clips(names: list[str], cfg: Config, frames: int | None) -> dict[str, HumanMotion]:
     out = benchmark_clips(names, cfg)
     return {k: _truncate(m, frames) for k, m in out.items()} if frames else out

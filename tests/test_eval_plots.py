@@ -7,13 +7,19 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from r1opt.eval.__main__ import main
-from r1opt.eval.metrics import METRICS, LinkTrajectories
+from r1opt.eval.metrics import METRICS, LinkTrajectories, macro_average
 from r1opt.eval.plots import (
-    ARM_BARS, LinkError, PlotInputError, arm_ablation_values, improvement, link_errors, link_errors_csv,
-    read_link_errors, read_metrics_csv,
+    ARM_BARS,
+    LinkError,
+    PlotInputError,
+    arm_ablation_values,
+    improvement,
+    link_errors,
+    link_errors_csv,
+    read_link_errors,
+    read_metrics_csv,
 )
 from r1opt.eval.report import per_motion_csv
-from r1opt.eval.metrics import macro_average
 from r1opt.io.raw import RawMotion, RawTargets, save_raw
 
 LINKS = ("base_link", "torso_link4", "left_arm_link2", "left_arm_link4", "left_arm_link7",

@@ -3,12 +3,11 @@ poses in both modes, limits, the coordinate mask, runtime weight switches and QP
 
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 import pinocchio as pin
 import pytest
 import tomli_w
+import tomllib
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepSolver, TaskStack, make_backend
 from r1opt.qp.step import BOX_ACTIVE_SET, box_active_set
 from r1opt.section import ConfigError
-from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepSolver, TaskStack, make_backend
 
 NV = 21
 SEEDS = st.integers(0, 2**32 - 1)

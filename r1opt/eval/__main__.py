@@ -50,9 +50,15 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("give RAW files, or --plot DIR with --metrics-csv / --arm-ablation / --canonical-ablation")
     if args.raw and args.metrics_csv:
         parser.error("--metrics-csv replaces RAW files: give one or the other")
-    from r1opt.eval.metrics import (METRICS, link_trajectories, macro_average, motion_metrics,  # after parsing:
-                                    register_planar, with_targets)
     from r1opt.eval.executability import executability
+    from r1opt.eval.metrics import (  # after parsing:
+        METRICS,
+        link_trajectories,
+        macro_average,
+        motion_metrics,
+        register_planar,
+        with_targets,
+    )
     from r1opt.eval.report import executability_markdown, per_motion_csv, summary_markdown  # --help: no Pinocchio
     from r1opt.io.atomic import atomic_write_bytes
     from r1opt.io.raw import load_raw

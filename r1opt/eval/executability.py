@@ -19,8 +19,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from r1opt.eval.metrics import LinkTrajectories
-from r1opt.kinematics.planar import wrap_angle
 from r1opt.io.raw import RawMotion
+from r1opt.kinematics.planar import wrap_angle
 from r1opt.retarget.heading import heading_yaw
 
 #: a one-frame joint step above this is a branch switch (rad)

@@ -19,9 +19,9 @@ from collections.abc import Callable
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.human.config import HumanConfig
-from r1opt.human.demo import _HANG, make_demo_motion, _pose, _rot, _ry, clip_times, key_pose_rotations, standing_motion
 from r1opt.errors import R1optError
+from r1opt.human.config import HumanConfig
+from r1opt.human.demo import _HANG, _pose, _rot, _ry, clip_times, key_pose_rotations, make_demo_motion, standing_motion
 from r1opt.human.motion import HumanMotion
 
 KeyPoses = list[tuple[float, dict[str, Rotation]]]

@@ -10,8 +10,8 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from r1opt.qp.config import QPConfig
 from r1opt.kinematics import RobotModel
+from r1opt.qp.config import QPConfig
 
 
 class Limit(Protocol):

@@ -29,9 +29,9 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from r1opt.qp.config import QPConfig
 from r1opt.kinematics import RobotModel
 from r1opt.qp.backends import make_backend
+from r1opt.qp.config import QPConfig
 from r1opt.qp.limits import Limit, default_limits, step_bounds
 from r1opt.qp.problem import StackErrors, TaskStack
 from r1opt.qp.step import StepSolver

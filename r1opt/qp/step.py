@@ -42,9 +42,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import qr
 
-from r1opt.qp.config import QPConfig
 from r1opt.qp import kernels
 from r1opt.qp.backends import QPBackend, QPSolution
+from r1opt.qp.config import QPConfig
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 
 _NO_ROWS = np.zeros((0, 0))

@@ -10,7 +10,7 @@ from r1opt.config import Config, stage_hash
 from r1opt.human.motion import HumanMotion
 from r1opt.io.atomic import code_version
 from r1opt.io.raw import RawMotion, RawTargets
-from r1opt.retarget.retargeter import RetargetResult, Retargeter
+from r1opt.retarget.retargeter import Retargeter, RetargetResult
 
 
 def solver_name(cfg: Config) -> str:

@@ -29,10 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.qp.config import QPConfig
-from r1opt.retarget.config import SeedingConfig
 from r1opt.kinematics import RobotModel
 from r1opt.qp import ConfigurationLimit, FrameTask, IKSolver, VelocityLimit, coordinate_mask
+from r1opt.qp.config import QPConfig
+from r1opt.retarget.config import SeedingConfig
 
 _LIBRARY_SEED = 20261221
 

@@ -23,11 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.section import ConfigError
-from r1opt.retarget.config import RetargetConfig, TaskConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import matrices_to_wxyz, wxyz_to_matrices
+from r1opt.retarget.config import RetargetConfig, TaskConfig
 from r1opt.retarget.heading import sequence_heading
+from r1opt.section import ConfigError
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_robustness.py [--clips demo cmu synthetic] [--markdown OUT.md] [--config F]
 
-For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat of
+For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat / drink of
 :mod:`r1opt.human.synthetic`) the full Algorithm 1 runs once with the configured solver; the table has the
 paper's fidelity columns (mean ground-referenced position error over the task links, shoulder-relative elbow /
 wrist; against the targets as built) next to the columns of

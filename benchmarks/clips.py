@@ -13,7 +13,7 @@ CMU_DIR = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
 
 def benchmark_clips(names: list[str], cfg: Config) -> dict[str, HumanMotion]:
     """``"demo"``, ``"cmu"`` (every ``*.bvh`` of ``CMU_DIR``, skipped when it is absent) and/or ``"synthetic"`` (the
-    bend / overhead / squat clips of :mod:`r1opt.human.synthetic`), loaded as the IK sees them."""
+    bend / overhead / squat / drink clips of :mod:`r1opt.human.synthetic`), loaded as the IK sees them."""
     out: dict[str, HumanMotion] = {}
     if "demo" in names:
         out["demo"] = make_demo_motion(config=cfg.human)

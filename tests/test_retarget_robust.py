@@ -50,7 +50,7 @@ def _max_step_ratio(retargeter: Retargeter, result, fps: float) -> float:
     return float((np.abs(np.diff(result.joint_pos, axis=0)) / bound).max())
 
 
-@pytest.mark.parametrize("name", ["bend", "overhead", "squat"])
+@pytest.mark.parametrize("name", ["bend", "overhead", "squat", "drink"])
 def test_smooth_human_motion_gives_no_branch_switch(cfg, retargeter, name):
     """On smooth synthetic motion every one-frame joint step stays within the frame velocity bound (the squat's torso
     blend and the yaw safeguard included), hence below 0.3 rad at 30 Hz."""

@@ -1,12 +1,14 @@
 """Synthetic clips of the behaviours a local IK gets wrong (issue #11), made by our own code.
 
-Each clip stands in place (no walk, no turn: the person's heading is constant) and eases between key poses
+Each clip stands in place (no walk, no turn) and eases between key poses
 with :func:`r1opt.human.demo.key_pose_rotations`, so positions and rotations are consistent by construction:
 
 * ``bend``: two bends from the waist, the chest's and then the pelvis's own x-axis past the vertical (legs vertical);
 * ``overhead``: both arms raised sideways from rest to straight overhead, held, lowered, then raised forward
   to overhead and lowered (the corner where the shoulder and elbow limits meet);
-* ``squat``: a deep squat (pelvis down ~0.4 m, knees forward, arms reaching forward) and standing up.
+* ``squat``: a deep squat (pelvis down ~0.4 m, knees forward, arms reaching forward) and standing up;
+* ``drink``: a standing gesture, the right hand to the mouth twice, the pelvis swaying ±1.5 cm / ±1° with 2 mm /
+  0.3° of frame-to-frame jitter (a still person whose base must stay still).
 
 ``python -m r1opt.retarget --demo bend`` retargets one (``--demo`` alone: the demo clip of
 :mod:`r1opt.human.demo`); :func:`builtin_motion` makes any of them by name.
@@ -55,11 +57,31 @@ def _squat_keys() -> KeyPoses:
     return [(0.0, stand), (0.15, stand), (0.45, squat), (0.6, squat), (0.9, stand), (1.0, stand)]
 
 
+def _drink_keys() -> KeyPoses:
+    """Standing, the right hand brought to the mouth (a cup) twice and lowered."""
+    stand = _pose()
+    cup = _pose(right_shoulder=_rot("z", 40) * _rot("x", _HANG - 10), right_elbow=_rot("z", 130))
+    return [(0.0, stand), (0.1, stand), (0.3, cup), (0.4, cup), (0.55, stand), (0.7, cup), (0.8, cup), (0.95, stand),
+            (1.0, stand)]
+
+
+def _standing_sway(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A standing person's pelvis sway: ±1.5 cm at 0.3 Hz and ±1° of yaw at 0.2 Hz, plus 2 mm / 0.3° of seeded
+    frame-to-frame jitter (the mocap noise a still base must not follow)."""
+    rng = np.random.default_rng(7)
+    xy = 0.015 * np.stack([np.sin(2 * np.pi * 0.3 * t), np.sin(2 * np.pi * 0.23 * t + 1.0)], axis=1)
+    yaw = np.radians(1.0) * np.sin(2 * np.pi * 0.2 * t)
+    return xy + rng.normal(0.0, 0.002, xy.shape), yaw + rng.normal(0.0, np.radians(0.3), yaw.shape)
+
+
 SYNTHETIC_CLIPS: dict[str, tuple[Callable[[], KeyPoses], float, str]] = {
     "bend": (_bend_keys, 10.0, "bend-from-waist_chest-past-vertical_pelvis-pitch-96"),
     "overhead": (_overhead_keys, 8.0, "arms-sideways-overhead_arms-forward-overhead"),
     "squat": (_squat_keys, 5.0, "deep-squat_stand"),
+    "drink": (_drink_keys, 8.0, "stand-swaying_hand-to-mouth-twice"),
 }
+#: clips whose pelvis sways in place (the others stand exactly still)
+_SWAYING = ("drink",)
 
 
 def make_synthetic_motion(name: str, fps: float = 30.0, config: HumanConfig | None = None,
@@ -72,7 +94,8 @@ def make_synthetic_motion(name: str, fps: float = 30.0, config: HumanConfig | No
     local = key_pose_rotations(t / t[-1], keys())
     source = {"format": "demo", "dataset": "r1opt-synthetic", "subject": "synthetic", "action": action,
               "path": "", "seconds": float(seconds), "rest_pose": "T-pose"}
-    return standing_motion(local, np.zeros((len(t), 2)), np.zeros(len(t)), fps, source, config, center)
+    xy, yaw = _standing_sway(t) if name in _SWAYING else (np.zeros((len(t), 2)), np.zeros(len(t)))
+    return standing_motion(local, xy, yaw, fps, source, config, center)
 
 
 #: names of every built-in clip: the demo and the synthetic ones

@@ -31,7 +31,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                         help="FK with the clip's own β / measured BVH lengths (sets human.canonical_shape = false; ablation)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--demo", nargs="?", const="demo", metavar="NAME",
-                        help="retarget a built-in clip: the demo (default) or a synthetic one: bend, overhead, squat")
+                        help="retarget a built-in clip: the demo (default) or a synthetic one: bend, overhead, squat, drink")
     parser.add_argument("--reference", help="also plan the base and wheels and write this reference .npz (as r1opt.plan)")
     parser.add_argument("--planner", choices=("reactive", "mpc"), help="with --reference: overrides planner.kind")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -1,89 +1,132 @@
-"""Batch throughput: clips/s and frames/s of ``python -m r1opt.batch`` (load → retarget → plan → filter,
-outputs written) with 1 and 2 local workers, and the projected time for the paper's 16,268 sequences.
+"""Batch throughput: input frames/s of ``python -m r1opt.batch`` (load → retarget → plan → filter, outputs written)
+on real BVH segments, with 1 and/or 2 local workers, and the projected time for the paper's 16,268 sequences.
 
-    python benchmarks/bench_batch.py [--clips N] [--seconds S] [--workers 1 2] [--mean-seconds M]
+    python benchmarks/bench_batch.py [--clips 40] [--seconds 13] [--workers 2] [--demo-clips 0] [--repeats 1]
 
-Inputs: N human ``.npz`` clips of S seconds cut from the demo motion (walk, reach, bend, squat) plus the
-CMU BVH clips of ../shared/motions/cmu_bvh when present. Every run starts from an empty output folder
-(no resume); wall time includes the worker start-up; frames are the retargeted input frames at
-[human] target_fps (the raw files), before any TOPP-RA slowdown; "ms/frame in worker" is the summed per-clip
-processing time (load to report) over the frames, i.e. the steady-state cost of one frame on one worker.
-The projection scales the measured frames/s to 16,268 clips of M seconds each (default 13 s: AMASS has
-> 40 h in > 11,000 motions); it assumes the machine is otherwise idle.
+Inputs: ``--clips`` BVH files of ``--seconds`` each cut from the CMU clips of ../shared/motions/cmu_bvh (the
+original header, a window of the motion table): clip k comes from file k mod 4 at a start spread over the
+file; a file shorter than the window is extended by playing it back and forth (forward, reversed, forward, …:
+the motion stays continuous), so every clip is real captured motion. Plus ``--demo-clips`` human ``.npz``
+clips of the demo motion. Every run is one ``python -m r1opt.batch`` process started from the shell on an
+empty output folder: wall time includes interpreter and worker start-up, imports, model loading and the
+summary. Frames are input frames at [human] target_fps (the retargeted raw files), before any TOPP-RA
+slowdown. "ms/frame in worker" is the summed per-clip processing time (load to report) over the frames: the
+steady-state cost of one frame on one worker. The projection scales the measured frames/s to 16,268
+sequences of ``--mean-seconds`` (13 s); it assumes the machine is otherwise idle (this VM's 2 cores are
+shared: best of ``--repeats``).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import os
-import sys
 import platform
-import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from r1opt.batch import discover_clips, run_batch
 from r1opt.config import load_config
 from r1opt.human import make_demo_motion, save_human
-from r1opt.io import load_raw
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from clips import CMU_DIR  # noqa: E402
+
 PAPER_SEQUENCES = 16_268
 
 
-def write_inputs(root: Path, clips: int, seconds: float) -> None:
-    cfg = load_config()
-    demo = make_demo_motion(config=cfg.human)
-    length = int(round(seconds * demo.fps))
-    starts = [round(k * (demo.num_frames - length) / max(clips - 1, 1)) for k in range(clips)]
-    for k, start in enumerate(starts):
-        part = dataclasses.replace(demo, positions=demo.positions[start : start + length],
-                                   rotations=demo.rotations[start : start + length])
+def _split_bvh(path: Path) -> tuple[str, float, list[str]]:
+    """Header (through ``MOTION``), frame time and the motion lines of a BVH file."""
+    lines = path.read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip() == "MOTION")
+    frame_time = float(lines[start + 2].split(":")[1])
+    rows = [line for line in lines[start + 3:] if line.strip()]
+    return "\n".join(lines[: start + 1]), frame_time, rows
+
+
+def write_bvh_segments(root: Path, clips: int, seconds: float) -> None:
+    """``clips`` BVH windows of ``seconds`` from the CMU files (see the module docstring)."""
+    sources = sorted(CMU_DIR.glob("*.bvh"))
+    if not sources:
+        raise SystemExit(f"{CMU_DIR}: no CMU BVH clips (../shared is absent); use --clips 0 --demo-clips N")
+    parsed = [_split_bvh(path) for path in sources]
+    per_file = -(-clips // len(sources))
+    for k in range(clips):
+        header, frame_time, rows = parsed[k % len(sources)]
+        length = int(round(seconds / frame_time))
+        cycle = rows + rows[-2:0:-1]  # back and forth: continuous at both turns
+        uses = k // len(sources)  # the how-many-th clip of this file: starts evenly spread over the file
+        start = uses * len(rows) // per_file
+        window = [cycle[(start + i) % len(cycle)] for i in range(length)]
+        text = f"{header}\nFrames: {length}\nFrame Time: {frame_time:.7f}\n" + "\n".join(window) + "\n"
+        out = root / "CMU" / f"{sources[k % len(sources)].stem}_seg{uses:02d}.bvh"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text)
+
+
+def write_demo_clips(root: Path, clips: int, seconds: float) -> None:
+    demo = make_demo_motion(config=load_config().human)
+    length = min(int(round(seconds * demo.fps)), demo.num_frames)
+    for k in range(clips):
+        start = round(k * (demo.num_frames - length) / max(clips - 1, 1))
+        part = dataclasses.replace(demo, positions=demo.positions[start:start + length],
+                                   rotations=demo.rotations[start:start + length])
         save_human(root / "demo" / f"clip_{k:03d}.npz", part)
-    if CMU_DIR.is_dir():
-        (root / "CMU").mkdir()
-        for path in sorted(CMU_DIR.glob("*.bvh")):
-            shutil.copy(path, root / "CMU" / path.name)
+
+
+def run_once(root: Path, out: Path, workers: int) -> tuple[float, dict]:
+    """One ``python -m r1opt.batch`` process: wall seconds and its manifest."""
+    command = [sys.executable, "-m", "r1opt.batch", str(root), "-o", str(out), "--workers", str(workers),
+               "--no-progress"]
+    start = time.perf_counter()
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, cwd=Path(__file__).resolve().parents[1])
+    wall = time.perf_counter() - start
+    return wall, json.loads((out / "manifest.json").read_text())
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--clips", type=int, default=8, help="demo clips")
-    parser.add_argument("--seconds", type=float, default=3.0, help="length of each demo clip")
-    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--mean-seconds", type=float, default=13.0, help="assumed mean sequence length for the projection")
+    parser.add_argument("--clips", type=int, default=40, help="BVH segments cut from the CMU clips")
+    parser.add_argument("--seconds", type=float, default=13.0, help="length of each clip")
+    parser.add_argument("--demo-clips", type=int, default=0, help="demo-motion clips added to the BVH segments")
+    parser.add_argument("--workers", type=int, nargs="+", default=[2])
+    parser.add_argument("--repeats", type=int, default=1, help="runs per worker count; the fastest is reported")
+    parser.add_argument("--mean-seconds", type=float, default=13.0, help="assumed mean sequence length (projection)")
     args = parser.parse_args()
-    cfg = load_config()
-    table = Table(title=f"r1opt.batch on {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
-    for name in ("workers", "clips", "frames", "wall s", "clips/s", "frames/s", "ms/frame in worker", "passed",
-                 f"{PAPER_SEQUENCES} seqs (h)"):
+    target_fps = load_config().human.target_fps
+    table = Table(title=f"r1opt.batch on {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs: "
+                        f"{args.clips} BVH segments + {args.demo_clips} demo clips of {args.seconds:g} s")
+    for name in ("workers", "clips", "frames", "wall s", "frames/s", "ms/frame in worker", "passed",
+                 f"{PAPER_SEQUENCES} x {args.mean_seconds:g} s (h)"):
         table.add_column(name, justify="right")
     failures = []
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp) / "in"
-        write_inputs(root, args.clips, args.seconds)
-        clips = discover_clips(root, cfg.batch.exclude_suffixes)
+        write_bvh_segments(root, args.clips, args.seconds)
+        write_demo_clips(root, args.demo_clips, args.seconds)
         for workers in args.workers:
-            start = time.perf_counter()
-            records = run_batch(clips, Path(tmp) / f"out{workers}", cfg, workers, progress=False)
-            wall = time.perf_counter() - start
-            out = Path(tmp) / f"out{workers}"
-            frames = sum(load_raw(out / r.outputs["raw"]).num_frames for r in records if "raw" in r.outputs)
-            busy = sum(r.processing_time_s for r in records)
-            failures += [(workers, r) for r in records if r.status == "failed"]
-            projected_h = PAPER_SEQUENCES * args.mean_seconds * 30.0 / (frames / wall) / 3600
-            table.add_row(str(workers), str(len(records)), str(frames), f"{wall:.1f}", f"{len(records) / wall:.2f}",
-                          f"{frames / wall:.0f}", f"{1000 * busy / frames:.2f}", str(sum(r.status == "passed" for r in records)), f"{projected_h:.1f}")
+            runs = [run_once(root, Path(tmp) / f"out{workers}_{r}", workers) for r in range(args.repeats)]
+            best = int(np.argmin([wall for wall, _ in runs]))
+            wall, manifest = runs[best]
+            clips = manifest["clips"]
+            frames = sum(c["input_frames"] for c in clips)
+            busy = sum(c["processing_time_s"] for c in clips)
+            failures += [(workers, c) for c in clips if c["status"] == "failed"]
+            projected_h = PAPER_SEQUENCES * args.mean_seconds * target_fps / (frames / wall) / 3600
+            table.add_row(str(workers), str(len(clips)), str(frames), f"{wall:.1f}", f"{frames / wall:.0f}",
+                          f"{1000 * busy / frames:.2f}", str(sum(c["status"] == "passed" for c in clips)),
+                          f"{projected_h:.2f}")
     console = Console(width=None if sys.stdout.isatty() else 160)
     console.print(table)
-    for workers, record in failures:
-        console.print(f"{workers} workers: {record.path} failed: {record.reason}")
+    for workers, clip in failures:
+        console.print(f"{workers} workers: {clip['path']} failed: {clip['reason']}")
 
 
 if __name__ == "__main__":

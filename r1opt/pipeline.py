@@ -20,6 +20,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from r1opt.config import Config
@@ -86,6 +87,11 @@ class Pipeline:
         for stage in STAGES[: STAGES.index(until) + 1]:
             getattr(self, {"retarget": "retargeter", "plan": "planner", "filter": "filter"}[stage])
         return self
+
+    def load(self, path: str | Path, body_model: str | Path | None = None) -> HumanMotion:
+        """A clip of any supported format, resampled and centred per ``[human]`` (:func:`r1opt.human.load_motion`)."""
+        from r1opt.human import load_motion
+        return load_motion(path, self.config.human, body_model=body_model)
 
     def retarget(self, motion: HumanMotion, progress: bool = False) -> RawMotion:
         """Algorithm 1 on a canonical, resampled, centred clip, packaged as the raw contract."""

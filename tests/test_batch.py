@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from r1opt.batch import Clip, ClipJob, ClipOutputs, discover_clips, load_motion_set, process_clip, run_batch
+from r1opt.batch.clips import select_clips
 from r1opt.batch.__main__ import main as batch_main
 from r1opt.human import make_demo_motion, save_human
 from r1opt.io import ContractError, load_raw, load_reference, load_report
@@ -175,6 +176,30 @@ def test_a_changed_input_config_or_lost_output_is_redone(dataset, cfg, tmp_path)
     with open(tmp_path / "clip.npz", "ab") as handle:
         handle.write(b"\0")  # a changed input (size) is redone; the zip still reads
     assert not run(other) and run(other)
+
+
+@pytest.mark.parametrize("count, n", [(0, 3), (1, 3), (7, 3), (8, 4), (5, 8)])
+def test_shards_partition_the_clips(count, n):
+    clips = [Clip(f"d/{k:02d}.npz", None) for k in range(count)]
+    shards = [select_clips(clips, (k, n)) for k in range(1, n + 1)]
+    assert sorted(c.relpath for s in shards for c in s) == [c.relpath for c in clips]  # each clip exactly once
+    assert max(map(len, shards)) - min(map(len, shards)) <= 1
+    assert select_clips(clips, (1, n), limit=1) == shards[0][:1] and select_clips(clips, limit=2) == clips[:2]
+
+
+def test_a_shard_run_resumes_and_writes_its_own_manifest(first_run, dataset, cfg, capsys):
+    out, records = first_run
+    root, _ = dataset
+    assert batch_main([str(root), "-o", str(out), "--shard", "2/2", "--limit", "1", "--workers", "1",
+                       "--no-progress"]) == 0
+    shard = json.loads((out / "manifest.shard-2-of-2.json").read_text())
+    assert [c["path"] for c in shard["clips"]] == [records[1].path] and shard["clips"][0]["resumed"]
+    assert shard["shard"] == [2, 2] and shard["limit"] == 1
+    assert "shard" not in _manifest(out)  # the whole run's manifest is untouched
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        batch_main([str(root), "-o", str(out), "--shard", "3/2"])
+    assert "1 <= K <= N" in capsys.readouterr().err
 
 
 def test_motion_set_manifests_of_the_paper():

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from r1opt.config import load_config
-from r1opt.human import SMPLX_BODY_JOINTS, HumanInputError, load_bvh, load_motion
+from r1opt.human import SMPLX_BODY_JOINTS, HumanInputError, load_bvh, load_motion, resample
 from r1opt.human.skeleton import SMPLX_BODY_PARENTS
 
 CMU = Path(__file__).resolve().parents[2] / "shared" / "motions" / "cmu_bvh"
@@ -231,6 +231,16 @@ def test_unreadable_bvh(tmp_path):
         load_bvh(tmp_path / "absent.bvh", CFG)
 
 
+@pytest.mark.parametrize("content", [bytes(range(256)) * 20, b"HIERARCHY\nROOT " + b"a" * 4000 + b"\n",
+                                     b"HIERARCHY ROOT Hips { OFFSET 0 0 " + b"9" * 3000 + b"x }"])
+def test_errors_about_large_inputs_stay_one_short_line(tmp_path, content):
+    (tmp_path / "big.bvh").write_bytes(content)
+    with pytest.raises(HumanInputError) as info:
+        load_bvh(tmp_path / "big.bvh", CFG)
+    message = str(info.value)
+    assert "\n" not in message and len(message) <= 300 and "big.bvh: field '" in message
+
+
 VALID = synthetic_bvh(frames=3)
 TOKENS = VALID.split()
 
@@ -252,3 +262,16 @@ def test_fuzzed_bvh_never_crashes(tmp_path, cut, swaps):
         assert str(path) in str(exc)
     else:
         assert np.isfinite(motion.positions).all()
+
+
+@pytest.mark.parametrize("frames, frame_time, tpose", [(40, 1 / 120.0, False), (41, 1 / 100.0, True), (9, 1 / 24, False)])
+def test_loading_at_a_rate_equals_loading_then_resampling(tmp_path, frames, frame_time, tpose):
+    """FK runs only on the source frames the resampling reads: the same motion as FK on all, then resampling."""
+    text = synthetic_bvh(frames=frames, seed=5, tpose_frame=tpose).replace("Frame Time: 0.0333333",
+                                                                           f"Frame Time: {frame_time}")
+    assert f"Frame Time: {frame_time}" in text
+    (tmp_path / "r.bvh").write_text(text)
+    direct, full = load_bvh(tmp_path / "r.bvh", CFG, fps=30.0), resample(load_bvh(tmp_path / "r.bvh", CFG), 30.0)
+    assert direct.fps == full.fps == 30.0 and direct.source == full.source
+    np.testing.assert_allclose(direct.positions, full.positions, atol=1e-12)
+    np.testing.assert_allclose(direct.rotations, full.rotations, atol=1e-12)

@@ -2,9 +2,13 @@
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation, Slerp
 
 from r1opt.human import SMPLX_BODY_JOINTS, HumanMotion, center_planar, resample
+from r1opt.human.preprocess import ResamplePlan, slerp
+from r1opt.human.skeleton import euler_to_wxyz
 
 AXES = np.random.default_rng(0).normal(size=(22, 3))
 AXES /= np.linalg.norm(AXES, axis=1, keepdims=True)
@@ -85,3 +89,40 @@ def test_repeated_processing_keeps_the_original_rate_and_offset():
     assert twice.source["resampling"] == {"source_fps": 120.0, "fps": 15.0, "source_frames": 121, "frames": 16}
     np.testing.assert_allclose(twice.source["centering_offset"], m.positions[0, 0], atol=1e-12)
     np.testing.assert_allclose(twice.positions[-1] + twice.source["centering_offset"], m.positions[-1], atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(order=st.sampled_from(["ZYX", "XYZ", "YXZ", "ZXY", "XZY", "YZX", "ZX", "Y"]),
+       seed=st.integers(0, 2**31 - 1))
+def test_euler_to_wxyz_matches_scipy(order, seed):
+    degrees = np.random.default_rng(seed).uniform(-720, 720, (50, len(order)))
+    ours = euler_to_wxyz(order, degrees)
+    assert _angle(ours, Rotation.from_euler(order, degrees, degrees=True).as_quat(scalar_first=True)).max() < 1e-9
+    np.testing.assert_allclose(np.linalg.norm(ours, axis=-1), 1.0, atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), scale=st.sampled_from([1e-9, 1e-3, 1.0, 3.1]))
+def test_slerp_matches_scipy(seed, scale):
+    """Against scipy's Slerp, from tiny to nearly half-turn relative rotations and both quaternion signs."""
+    rng = np.random.default_rng(seed)
+    q0 = Rotation.random(64, random_state=seed)
+    q1 = q0 * Rotation.from_rotvec(rng.normal(size=(64, 3)) * scale / np.sqrt(3))
+    u = rng.uniform(0, 1, 64)
+    flip = np.where(rng.uniform(size=(64, 1)) < 0.5, -1.0, 1.0)  # q and −q are the same rotation
+    ours = slerp(q0.as_quat(scalar_first=True), flip * q1.as_quat(scalar_first=True), u)
+    expected = [Slerp([0, 1], Rotation.concatenate([a, b]))(w).as_quat(scalar_first=True) for a, b, w in zip(q0, q1, u)]
+    assert _angle(ours, np.array(expected)).max() < 1e-9
+
+
+@pytest.mark.parametrize("src_fps, frames, fps", [(120.00048, 524, 30.0), (100.0, 201, 30.0), (24.0, 49, 30.0)])
+def test_a_plan_on_only_the_frames_it_reads_gives_the_same_motion(src_fps, frames, fps):
+    """What the BVH loader does: compute only ``plan.frames()`` and apply the plan to those."""
+    m = motion_at(src_fps, frames)
+    full = resample(m, fps)
+    plan = ResamplePlan.of(frames, src_fps, fps)
+    read = plan.frames()
+    assert len(read) <= min(frames, 2 * len(plan.u))
+    positions, rotations = plan.on(read).apply(m.positions[read], m.rotations[read])
+    np.testing.assert_array_equal(positions, full.positions)
+    np.testing.assert_array_equal(rotations, full.rotations)

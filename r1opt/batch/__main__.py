@@ -4,6 +4,10 @@ Retarget, plan and screen every clip under INPUT_DIR (AMASS ``.npz`` except ``*_
 ``.npz``), or exactly the clips of a fixed motion set (``--manifest``, paths relative to INPUT_DIR). Writes per
 clip ``<path>.raw.pkl``, ``<path>.ref.npz``, ``<path>.report.json`` under OUT_DIR, then ``summary.csv``,
 ``summary.md`` and ``manifest.json``. Finished clips (same config hash, same input) are skipped on a rerun.
+
+Across machines sharing one filesystem: run ``--shard K/N`` on machine K (each writes its clips and
+``manifest.shard-K-of-N.json``); once all are done, one run without ``--shard`` resumes every clip (nothing is
+redone) and writes the summary and manifest of the whole set.
 """
 
 from __future__ import annotations
@@ -23,7 +27,25 @@ if TYPE_CHECKING:
     from r1opt.batch.worker import ClipRecord
 
 
-def _print_summary(out_dir: Path, records: list[ClipRecord]) -> None:
+def _shard(text: str) -> tuple[int, int]:
+    """``K/N`` with ``1 <= K <= N``."""
+    try:
+        k, n = (int(part) for part in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected K/N such as 2/8, got {text!r}") from None
+    if not 1 <= k <= n:
+        raise argparse.ArgumentTypeError(f"expected 1 <= K <= N, got {text!r}")
+    return k, n
+
+
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1, got {value}")
+    return value
+
+
+def _print_summary(out_dir: Path, records: list[ClipRecord], tag: str) -> None:
     from r1opt.batch.summary import HEADER, row_cells, summarize
 
     table = Table(title=f"feasibility screening: {out_dir}")
@@ -34,7 +56,7 @@ def _print_summary(out_dir: Path, records: list[ClipRecord]) -> None:
     console = Console(width=None if sys.stdout.isatty() else 160)
     console.print(table)
     resumed = sum(r.resumed for r in records)
-    console.print(f"{len(records)} inputs ({resumed} resumed); manifest: {out_dir / 'manifest.json'}")
+    console.print(f"{len(records)} inputs ({resumed} resumed); manifest: {out_dir / f'manifest{tag}.json'}")
 
 
 @command
@@ -50,9 +72,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--config", type=Path, help="config TOML (default: configs/r1pro.toml)")
     parser.add_argument("--force", action="store_true", help="redo every clip (no resume)")
+    parser.add_argument("--shard", type=_shard, metavar="K/N",
+                        help="run only shard K of N (every N-th clip from the K-th; summary/manifest tagged "
+                             ".shard-K-of-N): one per machine on a shared output folder")
+    parser.add_argument("--limit", type=_positive, metavar="N", help="run only the first N clips (of the shard)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
-    from r1opt.batch.clips import discover_clips  # after parsing: --help loads no numerical library
+    from r1opt.batch.clips import discover_clips, select_clips  # after parsing: --help loads nothing heavy
     from r1opt.batch.manifest import load_motion_set
     from r1opt.batch.pipeline import run_batch
     from r1opt.feasibility import with_rollout
@@ -70,9 +96,12 @@ def main(argv: list[str] | None = None) -> int:
     if workers < 1:
         print(f"error: --workers: expected at least 1, got {workers}", file=sys.stderr)
         return 2
+    clips = select_clips(clips, args.shard, args.limit)
+    tag = f".shard-{args.shard[0]}-of-{args.shard[1]}" if args.shard else ""
+    run_info |= {"shard": list(args.shard) if args.shard else None, "limit": args.limit}
     records = run_batch(clips, args.output_dir, config, workers, args.backend, args.address, args.body_model,
-                        progress=not args.no_progress, run_info=run_info, force=args.force)
-    _print_summary(args.output_dir, records)
+                        progress=not args.no_progress, run_info=run_info, force=args.force, tag=tag)
+    _print_summary(args.output_dir, records, tag)
     return 0
 
 

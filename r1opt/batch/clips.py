@@ -67,3 +67,13 @@ def discover_clips(input_dir: Path, exclude_suffixes: list[str], skip: tuple[Pat
             continue
         clips.append(Clip(path.relative_to(input_dir).as_posix(), path))
     return clips
+
+
+def select_clips(clips: list[Clip], shard: tuple[int, int] | None = None, limit: int | None = None) -> list[Clip]:
+    """Shard ``(k, n)`` of the clips: every ``n``-th one from the ``k``-th (``1 <= k <= n``; round robin over the
+    sorted list, so the ``n`` shards differ by at most one clip and together hold each clip once); then, with
+    ``limit``, the first ``limit`` of those."""
+    if shard is not None:
+        k, n = shard
+        clips = clips[k - 1::n]
+    return clips if limit is None else clips[:limit]

@@ -30,8 +30,9 @@ def _collisions(clips: list[Clip]) -> tuple[list[Clip], list[tuple[int, ClipReco
 
 def run_batch(clips: list[Clip], out_dir: Path, config: Config, workers: int, backend: Backend = "local",
               address: str | None = None, body_model: str | None = None, progress: bool = True,
-              run_info: dict | None = None, force: bool = False) -> list[ClipRecord]:
-    """Run the clips, write the summary and manifest, return every clip's record in input order."""
+              run_info: dict | None = None, force: bool = False, tag: str = "") -> list[ClipRecord]:
+    """Run the clips, write the summary and manifest (their names tagged with ``tag``), return every clip's
+    record in input order."""
     start = time.perf_counter()
     runnable, collided = _collisions(clips)
     jobs = [ClipJob(clip, out_dir, config, body_model, force) for clip in runnable]
@@ -40,7 +41,7 @@ def run_batch(clips: list[Clip], out_dir: Path, config: Config, workers: int, ba
         records.insert(k, record)
     info = {"code_version": code_version(), "config_hash": config_hash(config), "backend": backend,
             "workers": workers, "wall_time_s": time.perf_counter() - start, **(run_info or {})}
-    write_outputs(out_dir, records, info)
+    write_outputs(out_dir, records, info, tag)
     return records
 
 

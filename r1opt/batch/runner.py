@@ -1,14 +1,17 @@
 """Running clip jobs: a local process pool (``concurrent.futures``) or Ray, with a progress bar.
 
 Both backends run :func:`~r1opt.batch.worker.process_clip` on the same jobs and return the records in job
-order, so the manifest does not depend on the backend or on completion order. The local pool is given at
-most one clip per worker at a time, so a worker process that dies (segfault, OOM kill) breaks the pool with
-only the clips in flight: those are recorded as failed (stage ``worker``, no report, so a rerun redoes them)
-and a fresh pool carries on with the rest.
+order, so the manifest does not depend on the backend or on completion order. Local workers start once, build
+their pipeline as they start (:func:`~r1opt.batch.worker.warm_up`: models, compiled kernels) and then take clip
+after clip; each is given at most one clip at a time, so a worker process that dies (segfault, OOM kill) breaks
+the pool with only the clips in flight: those are recorded as failed (stage ``worker``, no report, so a rerun
+redoes them) and a fresh pool carries on with the rest. The progress bar counts clips (with the ETA) and shows
+the input frames per second and the passes so far.
 """
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 from collections import deque
 from collections.abc import Callable, Iterator
@@ -19,7 +22,7 @@ from typing import Literal
 from tqdm import tqdm
 
 from r1opt.errors import R1optError
-from r1opt.batch.worker import SKIP, ClipJob, ClipRecord, process_clip
+from r1opt.batch.worker import SKIP, ClipJob, ClipRecord, process_clip, warm_up
 
 Backend = Literal["local", "ray"]
 
@@ -29,12 +32,14 @@ def _crashed(job: ClipJob, exc: BaseException) -> ClipRecord:
                       f"worker: {type(exc).__name__}: {exc}", 0, 0.0, False, {})
 
 
-def _local(jobs: list[ClipJob], workers: int, function: Callable[[ClipJob], ClipRecord] = process_clip
-           ) -> Iterator[tuple[int, ClipRecord]]:
+def _local(jobs: list[ClipJob], workers: int, function: Callable[[ClipJob], ClipRecord] = process_clip,
+           warm: Callable[[], None] | None = None) -> Iterator[tuple[int, ClipRecord]]:
+    """Records as clips finish; ``warm`` runs once in each worker process as it starts."""
     queue = deque(range(len(jobs)))
     while queue:
         # spawn: fresh interpreters, no forked MuJoCo / OpenMP state
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=warm) as pool:
             running: dict[Future, int] = {}
             broken = False
             while (queue or running) and not broken:
@@ -79,14 +84,19 @@ def _ray(jobs: list[ClipJob], workers: int, address: str | None) -> Iterator[tup
 
 def run_jobs(jobs: list[ClipJob], workers: int, backend: Backend = "local", address: str | None = None,
              progress: bool = True) -> list[ClipRecord]:
-    """Every job's record, in job order; a progress bar counts clips (and passes) as they finish."""
+    """Every job's record, in job order; a progress bar counts clips (ETA), input frames/s and passes."""
     records: list[ClipRecord | None] = [None] * len(jobs)
-    stream = _local(jobs, workers) if backend == "local" else _ray(jobs, workers, address)
-    passed = 0
+    if backend == "local":
+        stream = _local(jobs, workers, warm=functools.partial(warm_up, jobs[0].config) if jobs else None)
+    else:
+        stream = _ray(jobs, workers, address)
+    passed = frames = 0
     with tqdm(total=len(jobs), disable=not progress, unit="clip", desc=f"batch ({backend})") as bar:
         for k, record in stream:
             records[k] = record
             passed += record.status == "passed"
-            bar.set_postfix(passed=passed, refresh=False)
+            frames += record.input_frames
+            elapsed = bar.format_dict["elapsed"]
+            bar.set_postfix_str(f"{frames / elapsed if elapsed else 0:.0f} frames/s, {passed} passed", refresh=False)
             bar.update()
     return records

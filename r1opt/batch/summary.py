@@ -76,12 +76,13 @@ def to_markdown(rows: list[SummaryRow]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_outputs(out_dir: Path, records: list[ClipRecord], run: dict) -> list[SummaryRow]:
-    """``summary.csv``, ``summary.md`` and ``manifest.json`` (run info + every clip record) under ``out_dir``."""
+def write_outputs(out_dir: Path, records: list[ClipRecord], run: dict, tag: str = "") -> list[SummaryRow]:
+    """``summary{tag}.csv``, ``summary{tag}.md`` and ``manifest{tag}.json`` (run info + every clip record) under
+    ``out_dir`` (``tag``: ``.shard-K-of-N`` for a shard, so that shards sharing a folder keep their own)."""
     rows = summarize(records)
-    atomic_write_bytes(out_dir / "summary.csv", to_csv(rows).encode())
-    atomic_write_bytes(out_dir / "summary.md", to_markdown(rows).encode())
+    atomic_write_bytes(out_dir / f"summary{tag}.csv", to_csv(rows).encode())
+    atomic_write_bytes(out_dir / f"summary{tag}.md", to_markdown(rows).encode())
     manifest = {**run, "totals": {"inputs": len(records), **Counter(r.status for r in records)},
                 "clips": [r.to_dict() for r in records]}
-    atomic_write_bytes(out_dir / "manifest.json", json.dumps(manifest, indent=1, sort_keys=True).encode())
+    atomic_write_bytes(out_dir / f"manifest{tag}.json", json.dumps(manifest, indent=1, sort_keys=True).encode())
     return rows

@@ -19,13 +19,17 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from r1opt.batch.clips import Clip, ClipOutputs
 from r1opt.config import Config, stage_hash
 from r1opt.errors import one_line
-from r1opt.feasibility import FeasibilityFilter
-from r1opt.human import HumanMotion, load_motion
 from r1opt.io import ContractError, FeasibilityReport, load_report, save_raw, save_reference, save_report
 from r1opt.pipeline import Pipeline
+
+if TYPE_CHECKING:  # the scheduling process imports no stage: the pipeline loads them in the workers
+    from r1opt.feasibility import FeasibilityFilter
+    from r1opt.human import HumanMotion
 
 #: the first-failure category of a clip that was never screened (paper: "skipped/failed retargeting or length limits")
 SKIP = "skip"
@@ -55,10 +59,11 @@ class ClipRecord:
     first_failure: str | None  # layer name, or the stage that failed
     category: str | None  # summary category: the layer name, "skip" for failed / missing, None if passed
     reason: str
-    frames: int
+    frames: int  # of the report: the re-timed reference's once planned, else the input's
     processing_time_s: float
     resumed: bool
     outputs: dict
+    input_frames: int = 0  # at [human] target_fps, as loaded (0: never loaded)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -72,7 +77,8 @@ def _input_identity(clip: Clip) -> dict:
 def _record(clip: Clip, report: FeasibilityReport, outputs: dict, resumed: bool) -> ClipRecord:
     category = None if report.passed else (report.first_failure if report.status == "rejected" else SKIP)
     return ClipRecord(clip.relpath, clip.dataset, clip.label, report.status, report.first_failure, category,
-                      report.reason, report.num_frames, report.processing_time_s, resumed, outputs)
+                      report.reason, report.num_frames, report.processing_time_s, resumed, outputs,
+                      report.batch.get("input_frames", 0))
 
 
 def missing_record(clip: Clip) -> ClipRecord:
@@ -113,6 +119,15 @@ def pipeline_for(config: Config) -> Pipeline:
     return _PIPELINES[digest]
 
 
+def warm_up(config: Config) -> None:
+    """Build this process's pipeline now (a worker's start-up), so that no clip's time includes it. A stage
+    that cannot be built is left to the clips: each records the error as its failure."""
+    try:
+        pipeline_for(config).build()
+    except Exception:  # noqa: BLE001 -- reported by every clip that needs the stage
+        pass
+
+
 def _failed_report(screen: FeasibilityFilter, stage: str, exc: Exception, frames: int, fps: float) -> FeasibilityReport:
     s = screen.settings
     reason = one_line(f"{stage}: {type(exc).__name__}: {exc}")
@@ -134,7 +149,7 @@ def process_clip(job: ClipJob) -> ClipRecord:
         return done
     start = time.perf_counter()
     identity = _input_identity(clip)
-    stage, frames, fps = "load", 0, 0.0
+    stage, frames, fps, input_frames = "load", 0, 0.0, 0
     written: dict[str, str] = {}
     files = {"retarget": ("raw", outputs.raw, save_raw), "plan": ("reference", outputs.reference, save_reference)}
 
@@ -152,8 +167,9 @@ def process_clip(job: ClipJob) -> ClipRecord:
             frames = output.num_frames
 
     try:
-        motion = _frame_range(load_motion(clip.path, config.human, body_model=job.body_model), clip)
-        frames, fps = motion.num_frames, motion.fps
+        motion = _frame_range(pipeline.load(clip.path, job.body_model), clip)
+        frames = input_frames = motion.num_frames
+        fps = motion.fps
         stage = "length"
         limits = config.batch
         if not limits.min_frames <= frames <= limits.max_frames:
@@ -166,7 +182,8 @@ def process_clip(job: ClipJob) -> ClipRecord:
         if key not in written:  # an earlier run's file, not this config's: the report would not list it
             path.unlink(missing_ok=True)
     written["report"] = outputs.report.relative_to(out_dir).as_posix()
-    batch = {"input": identity, "relative_path": clip.relpath, "label": clip.label, "outputs": written}
+    batch = {"input": identity, "relative_path": clip.relpath, "label": clip.label, "outputs": written,
+             "input_frames": input_frames}
     report = dataclasses.replace(report, processing_time_s=time.perf_counter() - start, batch=batch,
                                  config_hash=digest)
     save_report(outputs.report, report)

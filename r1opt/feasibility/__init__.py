@@ -9,7 +9,8 @@ rollout and returns the :class:`~r1opt.io.FeasibilityReport`; each layer is usab
 from r1opt._lazy import lazy_exports
 
 _EXPORTS = {
-    "chain": ["FeasibilityFilter", "with_rollout"],
+    "chain": ["FeasibilityFilter"],
+    "config": ["with_rollout"],
     "collision": ["CollisionLayer"],
     "com": ["ComLayer"],
     "mujoco_state": ["MujocoStates"],

@@ -22,14 +22,6 @@ from r1opt.io import FeasibilityReport, Reference, code_version
 from r1opt.kinematics import RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 
-def with_rollout(config: Config) -> Config:
-    """``config`` with the MuJoCo rollout appended to ``[feasibility] layers`` (``--rollout`` of filter and batch)."""
-    layers = config.feasibility.layers
-    if "rollout" in layers:
-        return config
-    return config.override("feasibility.layers", [*layers, "rollout"])
-
-
 class FeasibilityFilter:
     """Build the configured layers once (robot models, MuJoCo data) and screen any number of references."""
 

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from pydantic import Field, field_validator
 
 from r1opt.section import Section
+
+if TYPE_CHECKING:
+    from r1opt.config import Config
 
 
 class RolloutConfig(Section):
@@ -41,3 +44,11 @@ class FeasibilityConfig(Section):
         if len(set(value)) != len(value):
             raise ValueError(f"each layer may appear once, got {value}")
         return value
+
+
+def with_rollout(config: Config) -> Config:
+    """``config`` with the MuJoCo rollout appended to ``[feasibility] layers`` (``--rollout`` of filter and batch)."""
+    layers = config.feasibility.layers
+    if "rollout" in layers:
+        return config
+    return config.override("feasibility.layers", [*layers, "rollout"])

@@ -15,7 +15,8 @@ import numpy as np
 import pinocchio as pin
 
 from r1opt.io import Reference
-from r1opt.kinematics import RobotModel
+from r1opt.kinematics import WHEEL_LINKS, RobotModel
+from r1opt.kinematics.robot import counter_clockwise
 from r1opt.planner import full_model_state
 from r1opt.planner.twist import world_velocity
 
@@ -38,19 +39,23 @@ class RobotTrajectory:
 
     @classmethod
     def from_reference(cls, robot: RobotModel, reference: Reference) -> "RobotTrajectory":
-        """Assemble ``q, v`` from the reference and run Pinocchio once per frame (COM, momentum, wheel contacts)."""
+        """Assemble ``q, v`` from the reference and run Pinocchio once per frame: one forward pass (joint
+        placements, COM, centroidal momentum) and the placements of the three wheel frames only (no Jacobians,
+        no other frames: nothing the layers do not read)."""
         rate = world_velocity(reference.base_pose, reference.base_twist)
         q, v = full_model_state(robot, reference.base_pose, rate, reference.joint_pos, reference.joint_vel)
         model, data = robot.model, robot.data
+        wheels = [robot.frame_id(name) for name in WHEEL_LINKS]
         T = len(q)
-        com, momentum, support = np.empty((T, 3)), np.empty((T, 3)), np.empty((T, 3, 2))
+        com, momentum, contacts = np.empty((T, 3)), np.empty((T, 3)), np.empty((T, len(wheels), 2))
         for t in range(T):
-            pin.computeCentroidalMomentum(model, data, q[t], v[t])
+            pin.computeCentroidalMomentum(model, data, q[t], v[t])  # forward kinematics of (q, v) included
             com[t] = data.com[0]
             momentum[t] = data.hg.angular
-            robot.update(q[t])
-            support[t] = robot.support_polygon()
-        return cls(reference.fps, q, v, com, momentum, support, robot.total_mass)
+            for k, frame in enumerate(wheels):
+                contacts[t, k] = pin.updateFramePlacement(model, data, frame).translation[:2]
+        # wheel contact = wheel centre − radius · z: the same xy as the centre
+        return cls(reference.fps, q, v, com, momentum, counter_clockwise(contacts), robot.total_mass)
 
     @property
     def num_frames(self) -> int:

@@ -30,13 +30,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
 from scipy.spatial.transform import Rotation
 
 from r1opt.human.config import HumanConfig
 from r1opt.human.bvh_parser import BvhClip, read_bvh
 from r1opt.human.errors import HumanInputError, require
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
+from r1opt.human.preprocess import ResamplePlan, resampling_record
 from r1opt.human.skeleton import SMPLX_BODY_PARENTS, chain_fk, matrices_to_wxyz, place_joints
 
 _AXES = {"x": 0, "y": 1, "z": 2}
@@ -139,17 +139,34 @@ def _rest_corrections(clip: BvhClip, rest: np.ndarray, index: np.ndarray, templa
     return corrections
 
 
-def _calibration_frame(world: np.ndarray, threshold_deg: float) -> bool:
-    """Whether frame 0 jumps by more than ``threshold_deg`` to frame 1 at some joint (geodesic angle)."""
+def _calibration_frame(world: np.ndarray, threshold_deg: float, index: np.ndarray) -> bool:
+    """Whether frame 0 jumps by more than ``threshold_deg`` to frame 1 at some mapped joint (geodesic angle)."""
     if world.shape[0] < 2:
         return False
+    world = world[:, index]
     relative = np.einsum("jba,jbc->jac", world[0], world[1])
     cosine = np.clip((np.trace(relative, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
     return bool(np.degrees(np.arccos(cosine)).max() > threshold_deg)
 
 
-def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
-    """Convert a parsed BVH clip to a (not yet resampled or centred) :class:`HumanMotion`."""
+def _frames(clip: BvhClip, index: np.ndarray, config: HumanConfig,
+            fps: float | None) -> tuple[bool, np.ndarray, ResamplePlan | None]:
+    """Whether frame 0 is a calibration frame, the source frames to run FK on and, with ``fps``, the resampling
+    plan over the frames after the calibration frame, expressed on those FK frames."""
+    skip = _calibration_frame(clip.forward_kinematics(np.arange(min(2, clip.num_frames)))[1],
+                              config.calibration_jump_deg, index)
+    kept = clip.num_frames - int(skip)
+    require(kept >= 1, clip.path, "Frames", "at least one frame after the calibration frame", 0)
+    if fps is None:
+        return skip, np.arange(int(skip), clip.num_frames), None
+    plan = ResamplePlan.of(kept, 1.0 / clip.frame_time, fps)
+    frames = plan.frames()
+    return skip, frames + int(skip), plan.on(frames)
+
+
+def bvh_to_motion(clip: BvhClip, config: HumanConfig, fps: float | None = None) -> HumanMotion:
+    """Convert a parsed BVH clip to an uncentred :class:`HumanMotion` at the file's rate or, with ``fps``,
+    resampled to ``fps`` (:class:`ResamplePlan`; FK runs only on the source frames the resampling reads)."""
     map_name, index = _select_map(clip, config)
     _check_tree(clip, index, map_name)
     W = _canonical_axes(config.bvh_up_axis)
@@ -159,10 +176,8 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
     template = np.array([[0.0, 0.0, 0.0]] + [config.canonical_offsets[n] for n in SMPLX_BODY_JOINTS[1:]])
     corrections = _rest_corrections(clip, rest, index, template)
 
-    positions, world = clip.forward_kinematics()
-    skip = _calibration_frame(world[:, index], config.calibration_jump_deg)
-    positions, world = positions[int(skip):], world[int(skip):]
-    require(positions.shape[0] >= 1, clip.path, "Frames", "at least one frame after the calibration frame", 0)
+    skip, frames, plan = _frames(clip, index, config, fps)
+    positions, world = clip.forward_kinematics(frames)
 
     canonical = W @ world @ W.T                                   # (F, Jb, 3, 3)
     owner = np.array([max(clip.parents[i], 0) for i in index])
@@ -184,11 +199,14 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig) -> HumanMotion:
         "measured_lengths": {n: float(v) for n, v in zip(SMPLX_BODY_JOINTS[1:], lengths[1:])},
         "measured_standing_chain": height * metres,
     }
-    return HumanMotion(fps=1.0 / clip.frame_time, joint_names=SMPLX_BODY_JOINTS, positions=joints,
-                       rotations=matrices_to_wxyz(canonical[:, index] @ corrections.transpose(0, 2, 1)),
-                       source=source)
+    rotations = matrices_to_wxyz(canonical[:, index] @ corrections.transpose(0, 2, 1))
+    if plan is not None:
+        joints, rotations = plan.apply(joints, rotations)
+        source = resampling_record(source, 1.0 / clip.frame_time, clip.num_frames - int(skip), fps, len(plan.u))
+    return HumanMotion(fps=1.0 / clip.frame_time if plan is None else float(fps), joint_names=SMPLX_BODY_JOINTS,
+                       positions=joints, rotations=rotations, source=source)
 
 
-def load_bvh(path: str | Path, config: HumanConfig) -> HumanMotion:
-    """Read a BVH file into a :class:`HumanMotion` at the file's own frame rate (uncentred)."""
-    return bvh_to_motion(read_bvh(path), config)
+def load_bvh(path: str | Path, config: HumanConfig, fps: float | None = None) -> HumanMotion:
+    """Read a BVH file into an uncentred :class:`HumanMotion` at the file's own frame rate or at ``fps``."""
+    return bvh_to_motion(read_bvh(path), config, fps)

@@ -13,18 +13,21 @@ exhaust the stack.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
+from r1opt.errors import one_line
 from r1opt.human.errors import HumanInputError, require, require_frame_rate
-from r1opt.human.skeleton import chain_fk
+from r1opt.human.skeleton import chain_fk, euler_to_wxyz, wxyz_to_matrices
 
 _ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 _POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
 _MAX_JOINTS = 1024
+_MOTION = re.compile(r"(?<!\S)MOTION(?!\S)")  # the keyword as a whole token
 
 
 @dataclass(frozen=True)
@@ -48,35 +51,50 @@ class BvhClip:
         J = len(self.names)
         return chain_fk(np.tile(np.eye(3), (1, J, 1, 1)), self.offsets, np.zeros((1, 3)), self.parents)[0][0]
 
-    def forward_kinematics(self) -> tuple[np.ndarray, np.ndarray]:
-        """Positions (F, J, 3) in file units and global rotations (F, J, 3, 3) of every frame.
+    @cached_property
+    def _channel_layout(self) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], tuple[np.ndarray, ...]]:
+        """Rotation channels grouped by Euler order (``order -> (joints, (n, k) columns)``) and the position
+        channels as ``(joints, axes, columns)``."""
+        rotations: dict[str, tuple[list[int], list[list[int]]]] = {}
+        positions: tuple[list[int], list[int], list[int]] = ([], [], [])
+        column = 0
+        for j, chans in enumerate(self.channels):
+            rot = [i for i, c in enumerate(chans) if c in _ROTATION_CHANNELS]
+            if rot:
+                joints, columns = rotations.setdefault("".join(chans[i][0] for i in rot), ([], []))
+                joints.append(j)
+                columns.append([column + i for i in rot])
+            for i, c in enumerate(chans):
+                if c in _POSITION_CHANNELS:
+                    for part, value in zip(positions, (j, _POSITION_CHANNELS.index(c), column + i)):
+                        part.append(value)
+            column += len(chans)
+        groups = {order: (np.array(joints), np.array(columns)) for order, (joints, columns) in rotations.items()}
+        return groups, tuple(np.array(part, dtype=int) for part in positions)
+
+    def forward_kinematics(self, frames: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (F, J, 3) in file units and global rotations (F, J, 3, 3) of every frame (or of ``frames``).
 
         Local rotation of a joint: its rotation channels in file order as *intrinsic* rotations
         (``Zrotation Yrotation Xrotation`` = R_z·R_y·R_x); local translation: offset + position channels.
+        Vectorised over frames and joints: one conversion per Euler order in the file.
         """
-        F, J = self.num_frames, len(self.names)
+        motion = self.motion if frames is None else self.motion[frames]
+        F, J = motion.shape[0], len(self.names)
+        groups, (pos_joints, pos_axes, pos_columns) = self._channel_layout
         local = np.tile(np.eye(3), (F, J, 1, 1))
+        for order, (joints, columns) in groups.items():
+            local[:, joints] = wxyz_to_matrices(euler_to_wxyz(order, motion[:, columns]))
         translation = np.broadcast_to(self.offsets, (F, J, 3)).copy()
-        column = 0
-        for j, chans in enumerate(self.channels):
-            values = self.motion[:, column:column + len(chans)]
-            column += len(chans)
-            rot = [i for i, c in enumerate(chans) if c in _ROTATION_CHANNELS]
-            if rot:
-                order = "".join(chans[i][0] for i in rot)
-                local[:, j] = Rotation.from_euler(order, values[:, rot], degrees=True).as_matrix()
-            for i, c in enumerate(chans):
-                if c in _POSITION_CHANNELS:
-                    translation[:, j, _POSITION_CHANNELS.index(c)] += values[:, i]
-        root = translation[:, 0]
-        return chain_fk(local, translation, root, self.parents)
+        translation[:, pos_joints, pos_axes] += motion[:, pos_columns]
+        return chain_fk(local, translation, translation[:, 0], self.parents)
 
 
 class _Tokens:
     """Whitespace tokens with a cursor; ``take`` raises the clear error at end of file."""
 
-    def __init__(self, path: Path, text: str) -> None:
-        self.path, self.items, self.pos = path, text.split(), 0
+    def __init__(self, path: Path, text: str, more: list[str]) -> None:
+        self.path, self.items, self.pos = path, text.split() + more, 0
 
     def take(self, field: str, expected: str) -> str:
         require(self.pos < len(self.items), self.path, field, expected, "end of file (truncated)")
@@ -92,7 +110,8 @@ class _Tokens:
         try:
             value = float(token)
         except ValueError:
-            raise HumanInputError(f"{self.path}: field '{field}': expected a number, got {token!r}") from None
+            raise HumanInputError(f"{self.path}: field '{one_line(field, 80)}': expected a number, "
+                                  f"got {one_line(repr(token), 60)}") from None
         require(np.isfinite(value), self.path, field, "a finite number", token)
         return value
 
@@ -146,10 +165,12 @@ def _read_hierarchy(tok: _Tokens):
                 end_site = False  # End Sites have no children: the block now innermost is a joint
             else:
                 raise HumanInputError(f"{tok.path}: field 'HIERARCHY': expected 'JOINT', 'End Site' or '}}' "
-                                      f"inside {names[open_blocks[-1]]!r}, got {word!r}")
+                                      f"inside {one_line(repr(names[open_blocks[-1]]), 60)}, "
+                                      f"got {one_line(repr(word), 60)}")
 
 
-def _read_motion(tok: _Tokens, num_channels: int) -> tuple[float, np.ndarray]:
+def _read_motion(tok: _Tokens, table: str, num_channels: int) -> tuple[float, np.ndarray]:
+    """``MOTION Frames: F Frame Time: dt`` from ``tok`` (nothing else left in it), then the ``table`` text."""
     tok.expect("MOTION", "MOTION")
     tok.expect("Frames:", "Frames")
     frames = tok.number("Frames")
@@ -159,16 +180,15 @@ def _read_motion(tok: _Tokens, num_channels: int) -> tuple[float, np.ndarray]:
     frame_time = tok.number("Frame Time")
     require(frame_time > 0, tok.path, "Frame Time", "a positive frame time (s)", frame_time)
     require_frame_rate(1.0 / frame_time, tok.path, "Frame Time")
-    values = tok.items[tok.pos:]
-    expected = int(frames) * num_channels
-    require(len(values) == expected, tok.path, "MOTION", f"{int(frames)} frames x {num_channels} channels = "
-            f"{expected} values", f"{len(values)} values (truncated or malformed)")
     try:
-        motion = np.array(values, dtype=float).reshape(int(frames), num_channels)
+        values = np.fromstring(table, sep=" ")  # C-speed parse of the whole table (any whitespace)
     except ValueError:
         raise HumanInputError(f"{tok.path}: field 'MOTION': expected numbers, got a non-numeric value") from None
-    require(bool(np.isfinite(motion).all()), tok.path, "MOTION", "finite channel values", "NaN or inf")
-    return frame_time, motion
+    expected = int(frames) * num_channels
+    require(values.size == expected, tok.path, "MOTION", f"{int(frames)} frames x {num_channels} channels = "
+            f"{expected} values", f"{values.size} values (truncated or malformed)")
+    require(bool(np.isfinite(values).all()), tok.path, "MOTION", "finite channel values", "NaN or inf")
+    return frame_time, values.reshape(int(frames), num_channels)
 
 
 def read_bvh(path: str | Path) -> BvhClip:
@@ -179,11 +199,16 @@ def read_bvh(path: str | Path) -> BvhClip:
     except FileNotFoundError:
         raise HumanInputError(f"{path}: field '<file>': expected an existing file, got no such file") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise HumanInputError(f"{path}: field '<file>': expected a readable text BVH file, got {exc!r}") from None
-    tok = _Tokens(path, text)
+        raise HumanInputError(f"{path}: field '<file>': expected a readable text BVH file, got "
+                              f"{type(exc).__name__}: {one_line(exc, 120)}") from None
+    # the hierarchy and the six tokens "MOTION Frames: F Frame Time: dt" as tokens, the table as one string
+    found = _MOTION.search(text)
+    head = text if found is None else text[:found.start()]
+    tail = [] if found is None else text[found.start():].split(maxsplit=6)
+    tok = _Tokens(path, head, tail[:6])
     names, parents, offsets, channels = _read_hierarchy(tok)
     require(len(set(names)) == len(names), path, "HIERARCHY", "unique joint names",
             sorted({n for n in names if names.count(n) > 1}))
-    frame_time, motion = _read_motion(tok, sum(len(c) for c in channels))
+    frame_time, motion = _read_motion(tok, tail[6] if len(tail) > 6 else "", sum(len(c) for c in channels))
     return BvhClip(path=path, names=tuple(names), parents=tuple(parents), offsets=offsets,
                    channels=tuple(channels), frame_time=frame_time, motion=motion)

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from r1opt.errors import one_line
 from r1opt.io import ContractError
 
 
@@ -14,9 +15,10 @@ class HumanInputError(ContractError):
 
 
 def require(condition: bool, path: str | Path, field: str, expected: str, got: object) -> None:
-    """Unless ``condition``: raise :class:`HumanInputError` ``"<path>: field '<field>': expected …, got …"``."""
+    """Unless ``condition``: raise :class:`HumanInputError` ``"<path>: field '<field>': expected …, got …"`` (the
+    field and what was got, both read from the file, cut to 80 characters: the message stays one short line)."""
     if not condition:
-        raise HumanInputError(f"{path}: field '{field}': expected {expected}, got {got}")
+        raise HumanInputError(f"{path}: field '{one_line(field, 80)}': expected {expected}, got {one_line(got, 80)}")
 
 
 #: frame rates (Hz) a motion file may declare: beyond them a file is corrupt, not a capture

@@ -59,6 +59,27 @@ def matrices_to_wxyz(matrices: np.ndarray) -> np.ndarray:
     return quat.reshape(*shape, 4)
 
 
+def quaternion_product(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton product ``p ⊗ q`` of (..., 4) wxyz quaternions:
+    ``(p_w q_w − p_v·q_v, p_w q_v + q_w p_v + p_v × q_v)``."""
+    pw, pv, qw, qv = p[..., :1], p[..., 1:], q[..., :1], q[..., 1:]
+    return np.concatenate([pw * qw - np.sum(pv * qv, axis=-1, keepdims=True),
+                           pw * qv + qw * pv + np.cross(pv, qv)], axis=-1)
+
+
+def euler_to_wxyz(order: str, degrees: np.ndarray) -> np.ndarray:
+    """Intrinsic Euler angles (..., k) in degrees about the axes of ``order`` (``"ZYX"``: ``R = R_z·R_y·R_x``)
+    -> (..., 4) wxyz: ``q = q_1 ⊗ q_2 ⊗ …``, ``q_i = (cos θ_i/2, sin θ_i/2 · e_i)``. Elementwise over every
+    frame and joint at once (scipy's ``from_euler`` costs ~2 µs a rotation)."""
+    half = np.radians(degrees) / 2
+    result = None
+    for i, axis in enumerate(order):
+        q = np.zeros(half.shape[:-1] + (4,))
+        q[..., 0], q[..., 1 + "XYZ".index(axis)] = np.cos(half[..., i]), np.sin(half[..., i])
+        result = q if result is None else quaternion_product(result, q)
+    return result
+
+
 def wxyz_to_matrices(quat: np.ndarray) -> np.ndarray:
     """(..., 4) wxyz quaternions -> (..., 3, 3) rotation matrices."""
     shape = quat.shape[:-1]

@@ -195,10 +195,14 @@ class RobotModel:
 
     def support_polygon(self) -> np.ndarray:
         """(3, 2) world xy of the three wheel contacts, counter-clockwise (after :meth:`update`)."""
-        xy = self.wheel_contact_points()[:, :2]
-        centre = xy.mean(axis=0)
-        order = np.argsort(np.arctan2(xy[:, 1] - centre[1], xy[:, 0] - centre[0]))
-        return xy[order]
+        return counter_clockwise(self.wheel_contact_points()[:, :2])
+
+
+def counter_clockwise(xy: np.ndarray) -> np.ndarray:
+    """(..., n, 2) polygon vertices sorted counter-clockwise by their angle about the centroid."""
+    centre = xy.mean(axis=-2, keepdims=True)
+    angle = np.arctan2(xy[..., 1] - centre[..., 1], xy[..., 0] - centre[..., 0])
+    return np.take_along_axis(xy, np.argsort(angle, axis=-1)[..., None], axis=-2)
 
 
 def _wheel_radius(model: pin.Model, urdf: Path) -> float:

@@ -10,10 +10,12 @@ the motion stays continuous), so every clip is real captured motion. Plus ``--de
 clips of the demo motion. Every run is one ``python -m r1opt.batch`` process started from the shell on an
 empty output folder: wall time includes interpreter and worker start-up, imports, model loading and the
 summary. Frames are input frames at [human] target_fps (the retargeted raw files), before any TOPP-RA
-slowdown. "ms/frame in worker" is the summed per-clip processing time (load to report) over the frames: the
-steady-state cost of one frame on one worker. The projection scales the measured frames/s to 16,268
-sequences of ``--mean-seconds`` (13 s); it assumes the machine is otherwise idle (this VM's 2 cores are
-shared: best of ``--repeats``).
+slowdown. "CPU s" is the CPU time of the batch process and its workers (start-up included): on a shared
+machine it moves less than the wall time, and ``frames / (CPU s / workers)`` is the wall rate the same work
+would reach on as many idle cores. "ms/frame in worker" is the summed per-clip processing time (load to
+report) over the frames: the steady-state cost of one frame on one worker. The projection scales the measured
+frames/s to 16,268 sequences of ``--mean-seconds`` (13 s); it assumes the machine is otherwise idle (this VM's
+2 cores are shared: best of ``--repeats``).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import dataclasses
 import json
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -81,14 +84,19 @@ def write_demo_clips(root: Path, clips: int, seconds: float) -> None:
         save_human(root / "demo" / f"clip_{k:03d}.npz", part)
 
 
-def run_once(root: Path, out: Path, workers: int) -> tuple[float, dict]:
-    """One ``python -m r1opt.batch`` process: wall seconds and its manifest."""
+def _cpu_seconds() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)  # every waited-for descendant: the workers too
+    return usage.ru_utime + usage.ru_stime
+
+
+def run_once(root: Path, out: Path, workers: int) -> tuple[float, float, dict]:
+    """One ``python -m r1opt.batch`` process: wall seconds, CPU seconds of it and its workers, its manifest."""
     command = [sys.executable, "-m", "r1opt.batch", str(root), "-o", str(out), "--workers", str(workers),
                "--no-progress"]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _cpu_seconds()
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL, cwd=Path(__file__).resolve().parents[1])
     wall = time.perf_counter() - start
-    return wall, json.loads((out / "manifest.json").read_text())
+    return wall, _cpu_seconds() - cpu, json.loads((out / "manifest.json").read_text())
 
 
 def main() -> None:
@@ -103,8 +111,8 @@ def main() -> None:
     target_fps = load_config().human.target_fps
     table = Table(title=f"r1opt.batch on {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs: "
                         f"{args.clips} BVH segments + {args.demo_clips} demo clips of {args.seconds:g} s")
-    for name in ("workers", "clips", "frames", "wall s", "frames/s", "ms/frame in worker", "passed",
-                 f"{PAPER_SEQUENCES} x {args.mean_seconds:g} s (h)"):
+    for name in ("workers", "clips", "frames", "wall s", "frames/s", "CPU s", "frames/CPU-s", "ms/frame in worker",
+                 "passed", f"{PAPER_SEQUENCES} x {args.mean_seconds:g} s (h)"):
         table.add_column(name, justify="right")
     failures = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -113,15 +121,15 @@ def main() -> None:
         write_demo_clips(root, args.demo_clips, args.seconds)
         for workers in args.workers:
             runs = [run_once(root, Path(tmp) / f"out{workers}_{r}", workers) for r in range(args.repeats)]
-            best = int(np.argmin([wall for wall, _ in runs]))
-            wall, manifest = runs[best]
+            best = int(np.argmin([wall for wall, _, _ in runs]))
+            wall, cpu, manifest = runs[best]
             clips = manifest["clips"]
             frames = sum(c["input_frames"] for c in clips)
             busy = sum(c["processing_time_s"] for c in clips)
             failures += [(workers, c) for c in clips if c["status"] == "failed"]
             projected_h = PAPER_SEQUENCES * args.mean_seconds * target_fps / (frames / wall) / 3600
             table.add_row(str(workers), str(len(clips)), str(frames), f"{wall:.1f}", f"{frames / wall:.0f}",
-                          f"{1000 * busy / frames:.2f}", str(sum(c["status"] == "passed" for c in clips)),
+                          f"{cpu:.1f}", f"{frames / cpu:.0f}", f"{1000 * busy / frames:.2f}", str(sum(c["status"] == "passed" for c in clips)),
                           f"{projected_h:.2f}")
     console = Console(width=None if sys.stdout.isatty() else 160)
     console.print(table)

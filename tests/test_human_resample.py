@@ -126,3 +126,12 @@ def test_a_plan_on_only_the_frames_it_reads_gives_the_same_motion(src_fps, frame
     positions, rotations = plan.on(read).apply(m.positions[read], m.rotations[read])
     np.testing.assert_array_equal(positions, full.positions)
     np.testing.assert_array_equal(rotations, full.rotations)
+
+
+def test_rotation_matrices_are_those_of_the_motions_own_quaternions():
+    m = motion_at(30.0, 12)
+    expected = Rotation.from_quat(m.rotations.reshape(-1, 4), scalar_first=True).as_matrix().reshape(12, 22, 3, 3)
+    np.testing.assert_allclose(m.rotation_matrices, expected, atol=1e-12)
+    assert m.rotation_matrices is m.rotation_matrices  # converted once
+    later = resample(m, 15.0)  # a new motion (dataclasses.replace) converts its own rotations, not the cached ones
+    assert later.rotation_matrices.shape[0] == later.num_frames != m.num_frames

@@ -8,6 +8,7 @@ SMPL-X joint names, the frame rate and the source's identity.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -39,6 +40,13 @@ class HumanMotion:
             raise ValueError(f"HumanMotion.rotations: expected ({T}, {J}, 4), got {self.rotations.shape}")
         if not (np.isfinite(self.fps) and self.fps > 0):
             raise ValueError(f"HumanMotion.fps: expected a positive frame rate, got {self.fps}")
+
+    @cached_property
+    def rotation_matrices(self) -> np.ndarray:
+        """(T, J, 3, 3) global rotation matrices of ``rotations``, converted once per clip (every stage that
+        needs matrices reads these: targets, the squat gate's pelvis tilt, headings)."""
+        from r1opt.human.skeleton import wxyz_to_matrices  # skeleton imports SciPy; the contract alone does not
+        return wxyz_to_matrices(self.rotations)
 
     @property
     def num_frames(self) -> int:

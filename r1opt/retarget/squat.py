@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from r1opt.human.motion import HumanMotion
-from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.kinematics.planar import low_pass
 from r1opt.retarget.config import SquatConfig
 
@@ -48,7 +47,7 @@ class SquatGate:
 
 def pelvis_tilt(motion: HumanMotion) -> np.ndarray:
     """(T,) angle (rad) between the pelvis z-axis and the world vertical."""
-    R = wxyz_to_matrices(motion.rotations[:, motion.index("pelvis")])
+    R = motion.rotation_matrices[:, motion.index("pelvis")]
     return np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0))
 
 

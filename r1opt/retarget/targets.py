@@ -43,10 +43,9 @@ class TargetSequence:
         return np.concatenate([self.positions, matrices_to_wxyz(self.rotations)], axis=-1)
 
 
-def motion_heading(motion: HumanMotion, R: np.ndarray | None = None) -> np.ndarray:
-    """(T,) the person's continuous heading: :func:`r1opt.retarget.heading.sequence_heading` of pelvis and chest
-    (``R``: the clip's global rotation matrices (T, J, 3, 3), when already converted)."""
-    R = wxyz_to_matrices(motion.rotations) if R is None else R
+def motion_heading(motion: HumanMotion) -> np.ndarray:
+    """(T,) the person's continuous heading: :func:`r1opt.retarget.heading.sequence_heading` of pelvis and chest."""
+    R = motion.rotation_matrices
     return sequence_heading(R[:, motion.index("pelvis")], R[:, motion.index("spine3")])
 
 
@@ -72,11 +71,11 @@ def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:
 def build_targets(motion: HumanMotion, cfg: RetargetConfig) -> TargetSequence:
     """Target positions and orientations of every task link, for every frame of ``motion``."""
     P = motion.positions
-    R = wxyz_to_matrices(motion.rotations)
+    R = motion.rotation_matrices
     root = motion.index(cfg.root_human)
     root_task = next((t for t in cfg.tasks if t.human == cfg.root_human), None)
     p_root = P[:, root] * (root_task.human_scale if root_task else 1.0)
-    heading = Rotation.from_euler("z", motion_heading(motion, R)[:, None]).as_matrix()  # H_t
+    heading = Rotation.from_euler("z", motion_heading(motion)[:, None]).as_matrix()  # H_t
     positions: dict[str, np.ndarray] = {}
     for task in _ordered(cfg.tasks):
         j = motion.index(task.human)

@@ -62,9 +62,10 @@ def matrices_to_wxyz(matrices: np.ndarray) -> np.ndarray:
 def quaternion_product(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton product ``p ⊗ q`` of (..., 4) wxyz quaternions:
     ``(p_w q_w − p_v·q_v, p_w q_v + q_w p_v + p_v × q_v)``."""
-    pw, pv, qw, qv = p[..., :1], p[..., 1:], q[..., :1], q[..., 1:]
-    return np.concatenate([pw * qw - np.sum(pv * qv, axis=-1, keepdims=True),
-                           pw * qv + qw * pv + np.cross(pv, qv)], axis=-1)
+    pw, px, py, pz = np.moveaxis(p, -1, 0)
+    qw, qx, qy, qz = np.moveaxis(q, -1, 0)  # written out per component: np.cross costs more than all of it
+    return np.stack([pw * qw - px * qx - py * qy - pz * qz, pw * qx + px * qw + py * qz - pz * qy,
+                     pw * qy - px * qz + py * qw + pz * qx, pw * qz + px * qy - py * qx + pz * qw], axis=-1)
 
 
 def euler_to_wxyz(order: str, degrees: np.ndarray) -> np.ndarray:

@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 
-from r1opt.errors import R1optError
 from r1opt.io.atomic import atomic_write_bytes
 from r1opt.io.errors import ContractError
 from r1opt.io.gmr import is_gmr_motion, parse_gmr

@@ -9,10 +9,10 @@ file; a file shorter than the window is extended by playing it back and forth (f
 the motion stays continuous), so every clip is real captured motion. Plus ``--demo-clips`` human ``.npz``
 clips of the demo motion. Every run is one ``python -m r1opt.batch`` process started from the shell on an
 empty output folder: wall time includes interpreter and worker start-up, imports, model loading and the
-summary. Frames are input frames at [human] target_fps (each clip's ``input_frames`` in the manifest), before
-any TOPP-RA slowdown. "CPU s" is the CPU time of the batch process and its workers (start-up included): on a shared
-machine it moves less than the wall time, and ``frames / (CPU s / workers)`` is the wall rate the same work
-would reach on as many idle cores. "ms/frame in worker" is the summed per-clip processing time (load to
+summary. Frames are input frames at [human] target_fps (each clip's ``input_frames`` in the manifest),
+before any TOPP-RA slowdown. "CPU s" is the CPU time of the batch process and its workers (start-up
+included): on a shared machine it moves less than the wall time, and ``frames / (CPU s / workers)`` is about
+the wall rate of the same work on as many idle cores. "ms/frame in worker" is the summed per-clip processing time (load to
 report) over the frames: the steady-state cost of one frame on one worker. The projection scales the measured
 frames/s to 16,268 sequences of ``--mean-seconds`` (13 s); it assumes the machine is otherwise idle (this VM's
 2 cores are shared: best of ``--repeats``).

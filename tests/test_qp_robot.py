@@ -13,11 +13,14 @@ from hypothesis import strategies as st
 
 from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
-from r1opt.qp import FrameTask, IKSolver, PostureTask, QPSolution, coordinate_mask, solve_ik
+from r1opt.qp import (
+    ConfigurationLimit, FrameTask, IKSolver, PostureTask, QPSolution, VelocityLimit, coordinate_mask, solve_ik,
+)
 from r1opt.qp.solve import _BETTER, _STALLED, _WORSE, _compare
 
 LINKS = ("base_link", "torso_link4", "left_arm_link4", "left_arm_link7", "right_arm_link7")
 SEEDS = st.integers(0, 2**32 - 1)
+FRAME_DT = 1.0 / 30.0  # s: one frame at the retargeting rate
 
 
 def _random_q(robot, rng, spread: float) -> np.ndarray:
@@ -38,7 +41,7 @@ def _targets_at(robot, q, links) -> list[FrameTask]:
 
 
 def _config(cfg, **changes):
-    precise = {"damping": 1e-6, "dt": 1.0, "max_iterations": 60, "convergence_tolerance": 1e-10}
+    precise = {"damping": 1e-6, "max_iterations": 60, "convergence_tolerance": 1e-10}
     return cfg.qp.replace(**precise | changes)
 
 
@@ -110,9 +113,10 @@ def test_limits_hold_on_targets_beyond_the_joint_limits(cfg, ik_robot, mode):
     goal = _random_q(ik_robot, rng, 0.3)
     goal[arm] = upper[arm] + 0.3
     tasks = _targets_at(ik_robot, goal, ("left_arm_link4", "left_arm_link7"))
-    config = _config(cfg, mode=mode, dt=cfg.qp.dt, max_iterations=1)
-    solver = IKSolver(ik_robot, config)
-    max_step = ik_robot.velocity_limits() * config.dt
+    config = _config(cfg, mode=mode, max_iterations=1)
+    velocity = VelocityLimit(ik_robot, FRAME_DT)
+    solver = IKSolver(ik_robot, config, limits=[ConfigurationLimit(ik_robot, config.limit_gain), velocity])
+    max_step = velocity.max_step
     q = _random_q(ik_robot, rng, 0.0)
     for _ in range(60):
         new_q = solver.solve(q, [tasks[:1], tasks[1:]]).q
@@ -158,7 +162,7 @@ def test_weights_switch_at_runtime(cfg, ik_robot):
 
 def test_warm_started_solver_matches_a_fresh_one(cfg, ik_robot):
     rng = np.random.default_rng(6)
-    solver = IKSolver(ik_robot, _config(cfg, dt=cfg.qp.dt, max_iterations=3))
+    solver = IKSolver(ik_robot, _config(cfg, max_iterations=3))
     q = _random_q(ik_robot, rng, 0.0)
     for _ in range(3):
         tasks = _targets_at(ik_robot, _random_q(ik_robot, rng, 0.3), LINKS)
@@ -179,12 +183,15 @@ class _FailingBackend:
 def test_qp_failure_falls_back_and_is_counted(cfg, ik_robot, mode):
     rng = np.random.default_rng(7)
     tasks = _targets_at(ik_robot, _random_q(ik_robot, rng, 0.4), LINKS)
-    solver = IKSolver(ik_robot, _config(cfg, mode=mode, dt=cfg.qp.dt, max_iterations=5, box_active_set_changes=0))
+    config = _config(cfg, mode=mode, max_iterations=5, box_active_set_changes=0)
+    limits = [ConfigurationLimit(ik_robot, config.limit_gain), VelocityLimit(ik_robot, FRAME_DT)]
+    solver = IKSolver(ik_robot, config, limits)
     solver.step_solver.backend = _FailingBackend()  # asked for every QP (no exact solve without it)
     start = _random_q(ik_robot, rng, 0.0)
     result = solver.solve(start, [tasks[:2], tasks[2:]])
     assert result.fallbacks == len(result.statuses) > 0
-    assert result.level_errors.sum() < solve_ik(ik_robot, start, [tasks[:2], tasks[2:]], solver.config, free=None).level_errors.sum() * 10
+    exact = solve_ik(ik_robot, start, [tasks[:2], tasks[2:]], solver.config, limits)
+    assert result.level_errors.sum() < exact.level_errors.sum() * 10
     lower, upper = ik_robot.position_limits()
     assert np.all(result.q >= lower) and np.all(result.q <= upper)
 
@@ -291,7 +298,9 @@ def test_stall_factor_stops_earlier_near_the_same_pose(cfg, ik_robot, mode):
     goal = _random_q(ik_robot, rng, 0.3)
     tasks = _targets_at(ik_robot, goal, LINKS)
     start = goal + 0.1 * rng.standard_normal(ik_robot.nv)
-    shipped = {"damping": cfg.qp.damping, "dt": cfg.qp.dt, "convergence_tolerance": cfg.qp.convergence_tolerance}
-    runs = {k: solve_ik(ik_robot, start, [tasks], _config(cfg, mode=mode, stall_factor=k, **shipped)) for k in (1.0, 3.0)}
+    shipped = {"damping": cfg.qp.damping, "convergence_tolerance": cfg.qp.convergence_tolerance}
+    limits = [ConfigurationLimit(ik_robot, cfg.qp.limit_gain), VelocityLimit(ik_robot, FRAME_DT)]
+    runs = {k: solve_ik(ik_robot, start, [tasks], _config(cfg, mode=mode, stall_factor=k, **shipped), limits)
+            for k in (1.0, 3.0)}
     assert runs[3.0].iterations < runs[1.0].iterations
     assert runs[3.0].task_errors[:, 0].max() < 0.01

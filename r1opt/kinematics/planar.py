@@ -13,7 +13,6 @@ import math
 from types import ModuleType
 
 import numpy as np
-from scipy.signal import lfilter
 
 TWO_PI = 2.0 * math.pi
 
@@ -107,6 +106,8 @@ def low_pass(signal: np.ndarray, alpha: float, initial=None, axis: int = 0) -> n
     """The first-order low-pass over a whole signal along ``axis``: ``y_t = y_{t−1} + α (u_t − y_{t−1})`` with
     ``y_{−1} = initial`` (default the first sample, so a constant signal passes unchanged), i.e. the IIR filter
     ``b = [α]``, ``a = [1, α − 1]`` run by :func:`scipy.signal.lfilter`."""
+    from scipy.signal import lfilter  # here: scipy.signal costs ~1 s to import, and only whole signals need it
+
     signal = np.asarray(signal, dtype=float)
     start = np.take(signal, 0, axis=axis) if initial is None else np.broadcast_to(initial, np.take(signal, 0,
                                                                                                    axis=axis).shape)

@@ -25,10 +25,6 @@ class QPConfig(Section):
     # relative rank cut (QR pivot) below which a higher level leaves a direction free
     hierarchy_tolerance: float = Field(gt=0.0, lt=1.0)
     limit_gain: float = Field(gt=0.0, le=1.0)  # ConfigurationLimit: fraction of the distance to a bound per step
-    # s: step duration that turns velocity limits into step bounds in IKSolver's default limits (standalone use
-    # of r1opt.qp). The retargeter passes its own limits (per frame: 1 / [human] target_fps), so there it
-    # reaches only the kernel warm-up solve.
-    dt: float = Field(gt=0.0)
     max_iterations: int = Field(ge=1)  # step-and-integrate iterations per solve_ik call
     convergence_tolerance: float = Field(ge=0.0)  # stop once no level's error improves by more than this
     # what "improves" means: "weighted" = sqrt(Σ w‖e‖²) (the QP objective), "task_norms" = Σ ‖e_i‖ (GMR's loop)

@@ -103,8 +103,9 @@ class CoordinateBand:
 
 
 def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:
-    """Configuration limits with ``qp.limit_gain`` and velocity limits over ``qp.dt``."""
-    return [ConfigurationLimit(robot, config.limit_gain), VelocityLimit(robot, config.dt)]
+    """Configuration limits with ``qp.limit_gain``: what an :class:`~r1opt.qp.IKSolver` bounds without ``limits``
+    (velocity limits need the caller's step duration: ``VelocityLimit(robot, dt)``, the retargeter's is one frame)."""
+    return [ConfigurationLimit(robot, config.limit_gain)]
 
 
 def step_bounds(limits: Sequence[Limit], q: np.ndarray, nv: int) -> tuple[np.ndarray, np.ndarray]:

@@ -8,7 +8,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.r1opt-installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo test lint bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,9 @@ demo: setup
 
 test: setup
 	$(PY) -m pytest -q
+
+lint: setup  # ruff check (pycodestyle, pyflakes, isort; settings in pyproject.toml); prints nothing when clean
+	$(VENV)/bin/ruff check --quiet .
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

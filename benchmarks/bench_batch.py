@@ -12,8 +12,8 @@ empty output folder: wall time includes interpreter and worker start-up, imports
 summary. Frames are input frames at [human] target_fps (each clip's ``input_frames`` in the manifest),
 before any TOPP-RA slowdown. "CPU s" is the CPU time of the batch process and its workers (start-up
 included): on a shared machine it moves less than the wall time, and ``frames / (CPU s / workers)`` is about
-the wall rate of the same work on as many idle cores. "ms/frame in worker" is the summed per-clip processing time (load to
-report) over the frames: the steady-state cost of one frame on one worker. The projection scales the measured
+the wall rate of the same work on as many idle cores. "ms/frame in worker" is the summed per-clip processing time
+(load to report) over the frames: the steady-state cost of one frame on one worker. The projection scales the measured
 frames/s to 16,268 sequences of ``--mean-seconds`` (13 s); it assumes the machine is otherwise idle (this VM's
 2 cores are shared: best of ``--repeats``).
 """
@@ -129,7 +129,8 @@ def main() -> None:
             failures += [(workers, c) for c in clips if c["status"] == "failed"]
             projected_h = PAPER_SEQUENCES * args.mean_seconds * target_fps / (frames / wall) / 3600
             table.add_row(str(workers), str(len(clips)), str(frames), f"{wall:.1f}", f"{frames / wall:.0f}",
-                          f"{cpu:.1f}", f"{frames / cpu:.0f}", f"{1000 * busy / frames:.2f}", str(sum(c["status"] == "passed" for c in clips)),
+                          f"{cpu:.1f}", f"{frames / cpu:.0f}", f"{1000 * busy / frames:.2f}",
+                          str(sum(c["status"] == "passed" for c in clips)),
                           f"{projected_h:.2f}")
     console = Console(width=None if sys.stdout.isatty() else 160)
     console.print(table)

@@ -10,8 +10,8 @@ the real array layout; model loading is timed separately). Wall time of one proc
 from __future__ import annotations
 
 import argparse
-import sys
 import platform
+import sys
 import tempfile
 import time
 from pathlib import Path

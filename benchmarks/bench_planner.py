@@ -35,7 +35,8 @@ from r1opt.planner import BodyKinematics, ReferencePlanner  # noqa: E402
 from r1opt.retarget.pipeline import retarget_motion  # noqa: E402
 
 COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", "decoder µs/frame",
-           "TOPP-RA ms", "FK ms", "plan ms", "plan µs/frame", "plan / retarget", "max err m", "rms err m", "max yaw err rad")
+           "TOPP-RA ms", "FK ms", "plan ms", "plan µs/frame", "plan / retarget", "max err m", "rms err m",
+           "max yaw err rad")
 
 
 def with_mpc(cfg: Config, solver: str, replan_every: int) -> Config:

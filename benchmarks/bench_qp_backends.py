@@ -3,8 +3,8 @@
 Part 1, fixed random IK-shaped problems (no robot): 21 coordinates, 8 frame tasks with stage-2-like
 weights (base (100, 5), the others (10, 5)), step bounds like the limits at 30 Hz, and a sequence of
 slowly drifting problems, as consecutive frames are, so that warm starts matter. Hierarchical mode
-uses three levels: base | wrists | torso, shoulders and elbows (6 + 12 rows leave 3 free coordinates). Reports µs per step (assembly + QPs),
-µs per QP, the largest deviation from the ProxSuite step and the fallbacks.
+uses three levels: base | wrists | torso, shoulders and elbows (6 + 12 rows leave 3 free coordinates). Reports µs
+per step (assembly + QPs), µs per QP, the largest deviation from the ProxSuite step and the fallbacks.
 
 Part 2, :class:`IKSolver` on the R1 Pro IK model tracking a smooth trajectory of reachable targets
 (FK of a sinusoidal joint trajectory), one ``solve`` per frame: µs per iteration (FK + tasks + QPs)
@@ -60,7 +60,9 @@ def fastest(run, repeats: int) -> tuple:
     return min(rows, key=lambda row: row[1])
 
 
-def random_problems(frames: int, seed: int = 0) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray, np.ndarray, np.ndarray]:
+def random_problems(
+    frames: int, seed: int = 0,
+) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray, np.ndarray, np.ndarray]:
     """Drifting Jacobians and residuals (one per frame), weights and step bounds."""
     rng = np.random.default_rng(seed)
     rows = 6 * len(LINKS)
@@ -109,7 +111,8 @@ def bench_steps(config, backends: list[str], frames: int, repeats: int) -> list[
             steps, elapsed, qps, fallbacks = fastest(run, repeats)
             reference.setdefault(mode, steps)
             deviation = np.abs(steps - reference[mode]).max()
-            table.append((mode, name, 1e6 * elapsed / frames, 1e6 * elapsed / max(qps, 1), qps / frames, deviation, fallbacks))
+            table.append((mode, name, 1e6 * elapsed / frames, 1e6 * elapsed / max(qps, 1), qps / frames, deviation,
+                          fallbacks))
     return table
 
 
@@ -150,7 +153,8 @@ def bench_robot(config, backends: list[str], frames: int, repeats: int) -> list[
                 return iterations, elapsed, fallbacks, float(np.mean(position_error))
 
             iterations, elapsed, fallbacks, error = fastest(run, repeats)
-            table.append((mode, name, 1e6 * elapsed / iterations, iterations / frames, frames / elapsed, error, fallbacks))
+            table.append((mode, name, 1e6 * elapsed / iterations, iterations / frames, frames / elapsed, error,
+                          fallbacks))
     return table
 
 
@@ -171,15 +175,20 @@ def main() -> None:
     backends = ["proxsuite"] + [b for b in args.backends if b != "proxsuite"]
     config = load_config().qp
     warnings.simplefilter("ignore")  # qpsolvers' sparse-conversion and solver deprecation notices
-    print(f"machine: {_cpu_name()}, {os.cpu_count()} cores, {platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
+    print(f"machine: {_cpu_name()}, {os.cpu_count()} cores, "
+          f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
     print(f"qp config: damping={config.damping} eps={config.solver_eps} max_iterations={config.max_iterations}\n")
     print(f"Part 1: random IK-shaped steps, n=21, 8 tasks, {args.frames} drifting problems")
-    print(f"{'mode':13s} {'backend':9s} {'µs/step':>9s} {'µs/QP':>8s} {'QPs/step':>8s} {'max |Δ| vs proxsuite':>21s} {'fallbacks':>9s}")
-    for mode, name, per_step, per_qp, qps, deviation, fallbacks in bench_steps(config, backends, args.frames, args.repeats):
+    print(f"{'mode':13s} {'backend':9s} {'µs/step':>9s} {'µs/QP':>8s} {'QPs/step':>8s} "
+          f"{'max |Δ| vs proxsuite':>21s} {'fallbacks':>9s}")
+    steps = bench_steps(config, backends, args.frames, args.repeats)
+    for mode, name, per_step, per_qp, qps, deviation, fallbacks in steps:
         print(f"{mode:13s} {name:9s} {per_step:9.1f} {per_qp:8.1f} {qps:8.2f} {deviation:21.2e} {fallbacks:9d}")
     print(f"\nPart 2: IKSolver on the R1 Pro IK model, 8 frame tasks, {args.frames} frames of a smooth trajectory")
-    print(f"{'mode':13s} {'backend':9s} {'µs/iter':>9s} {'iter/frame':>10s} {'solves/s':>9s} {'mean max pos err (m)':>21s} {'fallbacks':>9s}")
-    for mode, name, per_iteration, iterations, rate, error, fallbacks in bench_robot(config, backends, args.frames, args.repeats):
+    print(f"{'mode':13s} {'backend':9s} {'µs/iter':>9s} {'iter/frame':>10s} {'solves/s':>9s} "
+          f"{'mean max pos err (m)':>21s} {'fallbacks':>9s}")
+    solves = bench_robot(config, backends, args.frames, args.repeats)
+    for mode, name, per_iteration, iterations, rate, error, fallbacks in solves:
         print(f"{mode:13s} {name:9s} {per_iteration:9.1f} {iterations:10.2f} {rate:9.0f} {error:21.2e} {fallbacks:9d}")
 
 

@@ -11,7 +11,8 @@ The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, 
 regularisation); the "IK only" row runs the configured solver on GMR's problem (no posture, yaw or squat
 step); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs, taken
 round-robin over a clip's rows (:func:`best_of`).
-With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set solve does not settle.
+With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set
+solve does not settle.
 """
 
 from __future__ import annotations
@@ -120,7 +121,8 @@ def mink_row(cfg: Config, targets: TargetSequence) -> Row:
     def describe(run, seconds: float) -> dict:
         T = run.q.shape[0]
         return {"solver": solver, "fps": T / seconds, "q": run.q, "targets": targets,
-                "stages": {"ik (both tables)": 1e3 * seconds / T}, "fallbacks": 0, "iterations": float(run.iterations.mean())}
+                "stages": {"ik (both tables)": 1e3 * seconds / T}, "fallbacks": 0,
+                "iterations": float(run.iterations.mean())}
 
     return Row(solver, run_once, describe)
 
@@ -144,14 +146,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--modes", nargs="+", default=["weighted", "hierarchical"])
     parser.add_argument("--frames", type=int, help="truncate every clip to this many frames")
     parser.add_argument("--no-mink", action="store_true")
-    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs per row (round-robin over the rows)")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="best of this many runs per row (round-robin over the rows)")
     parser.add_argument("--markdown", help="also write the table as Markdown here")
     args = parser.parse_args(argv)
     cfg = load_config()
     robot = RobotModel.ik(cfg.robot.urdf)
     console = Console()
-    table = Table(title=f"Retargeting on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, one process")
-    columns = ["clip", "solver", "frames/s", "ms/frame by stage", "pos err m", "rot err deg", "max limit viol", "fallbacks", "iter/frame"]
+    cpu = platform.processor() or platform.machine()
+    table = Table(title=f"Retargeting on {cpu}, {os.cpu_count()} cores, one process")
+    columns = ["clip", "solver", "frames/s", "ms/frame by stage", "pos err m", "rot err deg", "max limit viol",
+               "fallbacks", "iter/frame"]
     for c in columns:
         table.add_column(c)
     rows = []
@@ -164,13 +169,15 @@ def main(argv: list[str] | None = None) -> int:
             pos, rot = task_errors(robot, run["q"], run["targets"])
             stages = ", ".join(f"{k} {v:.2f}" for k, v in run["stages"].items())
             row = [f"{name} ({motion.num_frames})", run["solver"], f"{run['fps']:.0f}", stages, f"{pos:.4f}",
-                   f"{rot:.2f}", f"{limit_violation(robot, run['q']):.1e}", str(run["fallbacks"]), f"{run['iterations']:.1f}"]
+                   f"{rot:.2f}", f"{limit_violation(robot, run['q']):.1e}", str(run["fallbacks"]),
+                   f"{run['iterations']:.1f}"]
             rows.append(row)
             table.add_row(*row)
             console.print(" | ".join(row))
     console.print(table)
     if args.markdown:
-        lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)] + ["| " + " | ".join(r) + " |" for r in rows]
+        lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
         Path(args.markdown).write_text("\n".join(lines) + "\n")
     return 0
 

@@ -43,10 +43,12 @@ def row(name: str, motion, retargeter: Retargeter, robot: RobotModel, cfg) -> li
     fidelity = motion_metrics(traj, cfg.eval)
     ex = executability(raw, traj, robot.velocity_limits()[3:], cfg.eval)
     return [f"{name} ({raw.num_frames})", f"{raw.num_frames / seconds:.0f}",
-            f"{np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1).mean():.4f}", f"{fidelity['elbow_shoulder_pos']:.3f}",
+            f"{np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1).mean():.4f}",
+            f"{fidelity['elbow_shoulder_pos']:.3f}",
             f"{fidelity['wrist_shoulder_pos']:.3f}", f"{ex.max_joint_step:.2f}", f"{ex.frames_step_over}",
             f"{ex.max_speed_ratio:.1f}", f"{ex.base_heading_drift:.2f}",
-            f"{ex.worst_elbow_mean:.3f} / {ex.worst_elbow_max:.3f}", f"{ex.worst_wrist_mean:.3f} / {ex.worst_wrist_max:.3f}",
+            f"{ex.worst_elbow_mean:.3f} / {ex.worst_elbow_max:.3f}",
+            f"{ex.worst_wrist_mean:.3f} / {ex.worst_wrist_max:.3f}",
             f"{ex.seeded_frames}"]
 
 

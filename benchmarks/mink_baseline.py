@@ -57,7 +57,8 @@ class MinkRetargeter:
         self.configuration = mink.Configuration(self.model)
         self.cfg, self.damping, self.max_iter, self.improvement = cfg, damping, max_iter, improvement
         self.tables = [
-            {t.link: mink.FrameTask(t.link, "body", position_cost=getattr(t, s)[0], orientation_cost=getattr(t, s)[1], lm_damping=1.0)
+            {t.link: mink.FrameTask(t.link, "body", position_cost=getattr(t, s)[0], orientation_cost=getattr(t, s)[1],
+                                    lm_damping=1.0)
              for t in cfg.retarget.tasks}
             for s in ("stage1", "stage2")
         ]
@@ -91,7 +92,8 @@ class MinkRetargeter:
         for t in range(T):
             for tasks in self.tables:
                 for k, link in enumerate(targets.link_names):
-                    pose = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(targets.rotations[t, k]), targets.positions[t, k])
+                    rotation = mink.SO3.from_matrix(targets.rotations[t, k])
+                    pose = mink.SE3.from_rotation_and_translation(rotation, targets.positions[t, k])
                     tasks[link].set_target(pose)
                 iterations[t] += self._solve_table(list(tasks.values()))
             out[t] = self.configuration.q[self.qpos_index]

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from r1opt.batch import Clip, ClipJob, ClipOutputs, discover_clips, load_motion_set, process_clip, run_batch
-from r1opt.batch.clips import select_clips
 from r1opt.batch.__main__ import main as batch_main
+from r1opt.batch.clips import select_clips
 from r1opt.human import make_demo_motion, save_human
 from r1opt.io import ContractError, load_raw, load_reference, load_report
 from r1opt.pipeline import Pipeline
@@ -100,7 +100,8 @@ def test_good_clips_have_complete_outputs(first_run, cfg):
         record = by_path[path]
         assert record.status in ("passed", "rejected"), record.reason
         _complete_outputs(out, path, record)
-        assert {layer["name"] for layer in load_report(out / record.outputs["report"]).layers} == set(cfg.feasibility.layers)
+        layers = load_report(out / record.outputs["report"]).layers
+        assert {layer["name"] for layer in layers} == set(cfg.feasibility.layers)
     assert by_path[GOOD[0]].status == "passed" and by_path[GOOD[0]].category is None
 
 
@@ -142,7 +143,8 @@ def test_summary_table_counts_every_input(first_run, dataset):
     total = rows["Total"]
     assert int(total["Input"]) == len(dataset[1])
     assert int(total["Pass"]) == sum(r.status == "passed" for r in records)
-    assert rows["broken"]["Input"] == "2" and rows["broken"]["Pass"] == "0" and rows["broken"]["Dominant rejection"] == "skip"
+    broken = rows["broken"]
+    assert broken["Input"] == "2" and broken["Pass"] == "0" and broken["Dominant rejection"] == "skip"
     categories = [c for c in total if c.startswith("first failure")]
     assert sum(int(total[c]) for c in categories) + int(total["Pass"]) == len(dataset[1])
     markdown = (out / "summary.md").read_text()

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
 import tomli_w
+import tomllib
 
 from r1opt.config import DEFAULT_CONFIG, ConfigError, config_hash, load_config, stage_hash
 

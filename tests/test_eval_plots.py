@@ -93,9 +93,9 @@ def test_arm_ablation_values_follow_the_paper_axis(cfg, tmp_path):
 
 def test_improvement_is_relative_error_reduction(tmp_path):
     no_norm, canonical = (read_link_errors(_link_file(tmp_path, n, s)) for n, s in (("nn", 1.0), ("can", 0.75)))
-    motions, links, I = improvement(no_norm, canonical, "pos")
+    motions, links, percent = improvement(no_norm, canonical, "pos")
     assert motions == ["A", "B"] and links == list(LINKS[1:])
-    np.testing.assert_allclose(I, 25.0)  # 100 (1 - 0.75) / 1
+    np.testing.assert_allclose(percent, 25.0)  # 100 (1 - 0.75) / 1
     _, _, worse = improvement(canonical, no_norm, "rot")
     assert (worse < 0).all()
 
@@ -110,7 +110,8 @@ def test_plot_commands_write_pngs_from_small_files(tmp_path):
     metrics = tmp_path / "metrics.csv"
     metrics.write_text(per_motion_csv(["A", "B", "C"], per_motion, macro_average(per_motion)))
     names, values, summary = read_metrics_csv(metrics)
-    assert names == ["A", "B", "C"] and values.shape == (3, len(METRICS)) and set(summary) == {"mean", "std", "min", "max"}
+    assert names == ["A", "B", "C"] and values.shape == (3, len(METRICS))
+    assert set(summary) == {"mean", "std", "min", "max"}
     out = tmp_path / "plots"
     base, abl = _link_file(tmp_path, "base", 1.0), _link_file(tmp_path, "abl", 2.0)
     assert main(["--plot", str(out), "--metrics-csv", str(metrics), "--arm-ablation", str(base), str(abl),

@@ -9,15 +9,21 @@ import numpy as np
 import pytest
 
 from r1opt.feasibility import (
-    CollisionLayer, ComLayer, FeasibilityFilter, RobotTrajectory, RolloutLayer, ZmpLayer, scale_polygon,
+    CollisionLayer,
+    ComLayer,
+    FeasibilityFilter,
+    RobotTrajectory,
+    RolloutLayer,
+    ZmpLayer,
+    scale_polygon,
     signed_distance,
 )
 from r1opt.filter import main as filter_main
 from r1opt.io import ContractError, RawMotion, Reference, load_report, save_reference, save_report
 from r1opt.kinematics import BODY_JOINTS
 from r1opt.kinematics.mujoco_model import load_mujoco_model
-from r1opt.planner import plan_reference
 from r1opt.kinematics.planar import world_to_base
+from r1opt.planner import plan_reference
 
 FPS = 30.0
 #: torso folded forward (joint 1) and leaning (joint 2): COM ≈ 6 cm in front of the wheel triangle, nothing touches
@@ -149,8 +155,8 @@ def test_zmp_leaves_the_polygon_under_a_sharp_acceleration(full_robot, cfg):
 def test_zmp_fails_when_the_wheels_would_leave_the_floor(full_robot, cfg):
     reference = still(body_pose(), frames=10)
     traj = trajectory(full_robot, reference)
-    falling = RobotTrajectory(traj.fps, traj.q, traj.v, traj.com + np.array([0, 0, -6.0]) * (np.arange(10)[:, None] / FPS) ** 2,
-                              traj.angular_momentum, traj.support, traj.mass)  # c̈_z = −12 m/s² < −g
+    drop = np.array([0, 0, -6.0]) * (np.arange(10)[:, None] / FPS) ** 2  # c̈_z = −12 m/s² < −g
+    falling = RobotTrajectory(traj.fps, traj.q, traj.v, traj.com + drop, traj.angular_momentum, traj.support, traj.mass)
     result = ZmpLayer(1.0, 0.0, cfg.feasibility.gravity).check(falling)
     assert not result.passed and "lose contact" in result.reason
 
@@ -294,7 +300,7 @@ def test_a_one_frame_reference_is_screened(screen):
 def test_bad_feasibility_and_batch_config_names_the_field(cfg, tmp_path, section, change, field):
     import tomli_w
 
-    from r1opt.config import ConfigError, DEFAULT_CONFIG, load_config
+    from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 
     try:
         import tomllib

@@ -32,7 +32,8 @@ def write_official_pkl(npz_path, pkl_path, protocol=2):
                 posedirs=np.zeros((V, 3, 9 * (J - 1))), f=np.zeros((2, 3), dtype=np.uint32),
                 joint2num=np.array([0, 1]), part2num=np.array([0]), hands_meanl=np.zeros(45), hands_meanr=np.zeros(45))
     blob = pickle.dumps(data, protocol=protocol)
-    for new, old in ((b"scipy.sparse._csc", b"scipy.sparse.csc"), (b"numpy._core.multiarray", b"numpy.core.multiarray")):
+    renamed = ((b"scipy.sparse._csc", b"scipy.sparse.csc"), (b"numpy._core.multiarray", b"numpy.core.multiarray"))
+    for new, old in renamed:
         blob = blob.replace(new, old)
     pkl_path.parent.mkdir(parents=True, exist_ok=True)
     pkl_path.write_bytes(blob)

@@ -149,10 +149,12 @@ def test_without_canonical_shape_the_measured_lengths_are_kept():
     measured = load_bvh(path, CFG.replace(canonical_shape=False))
     canonical = load_bvh(path, CFG)
     knee, hip = measured.index("left_knee"), measured.index("left_hip")
-    thigh = lambda m: np.linalg.norm(m.positions[0, knee] - m.positions[0, hip])
+    def thigh(m):
+        return np.linalg.norm(m.positions[0, knee] - m.positions[0, hip])
     assert thigh(measured) == pytest.approx(measured.source["measured_lengths"]["left_knee"], abs=1e-9)
     assert thigh(canonical) == pytest.approx(np.linalg.norm(CFG.canonical_offsets["left_knee"]), abs=1e-9)
-    bones = lambda m: np.linalg.norm(m.positions[0, 1:] - m.positions[0, list(SMPLX_BODY_PARENTS[1:])], axis=1)
+    def bones(m):
+        return np.linalg.norm(m.positions[0, 1:] - m.positions[0, list(SMPLX_BODY_PARENTS[1:])], axis=1)
     np.testing.assert_allclose(bones(measured), list(measured.source["measured_lengths"].values()), atol=1e-9)
     assert np.abs(bones(measured) - bones(canonical)).max() > 0.02  # this subject is not the canonical body
 
@@ -188,7 +190,8 @@ def test_a_zero_pose_that_is_not_a_t_pose_gives_the_same_motion(tmp_path):
     offsets2 = np.einsum("jba,jb->ja", parent_q, offsets)
     tips2 = np.einsum("jba,jb->ja", Q, tips)
     local2 = parent_q.transpose(0, 2, 1)[None] @ local @ Q[None]
-    euler = lambda m: Rotation.from_matrix(m.reshape(-1, 3, 3)).as_euler("ZYX", degrees=True).reshape(frames, 22, 3)
+    def euler(m):
+        return Rotation.from_matrix(m.reshape(-1, 3, 3)).as_euler("ZYX", degrees=True).reshape(frames, 22, 3)
     (tmp_path / "tpose.bvh").write_text(bvh_text(offsets, tips, euler(local), root))
     (tmp_path / "odd.bvh").write_text(bvh_text(offsets2, tips2, euler(local2), root))
     a, b = load_bvh(tmp_path / "tpose.bvh", CFG), load_bvh(tmp_path / "odd.bvh", CFG)
@@ -264,7 +267,8 @@ def test_fuzzed_bvh_never_crashes(tmp_path, cut, swaps):
         assert np.isfinite(motion.positions).all()
 
 
-@pytest.mark.parametrize("frames, frame_time, tpose", [(40, 1 / 120.0, False), (41, 1 / 100.0, True), (9, 1 / 24, False)])
+@pytest.mark.parametrize("frames, frame_time, tpose",
+                         [(40, 1 / 120.0, False), (41, 1 / 100.0, True), (9, 1 / 24, False)])
 def test_loading_at_a_rate_equals_loading_then_resampling(tmp_path, frames, frame_time, tpose):
     """FK runs only on the source frames the resampling reads: the same motion as FK on all, then resampling."""
     text = synthetic_bvh(frames=frames, seed=5, tpose_frame=tpose).replace("Frame Time: 0.0333333",

@@ -1,10 +1,9 @@
 """The [human] config section: complete canonical skeleton and joint maps, or a ConfigError naming the field."""
 
-import tomllib
-
 import numpy as np
 import pytest
 import tomli_w
+import tomllib
 
 from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 from r1opt.human import SMPLX_BODY_JOINTS

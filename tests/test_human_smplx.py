@@ -118,7 +118,8 @@ def test_canonical_shape_ignores_the_clip_betas_but_follows_beta_can(tmp_path, m
     assert b.source["betas"] == [2.0] * 16
     bent = CFG.replace(canonical_beta=[3.0] + [0.0] * 9)
     c = load_amass(tmp_path / "a.npz", bent, body_model=model)
-    bone = lambda m: np.linalg.norm(m.positions[0, J["left_knee"]] - m.positions[0, J["left_hip"]])
+    def bone(m):
+        return np.linalg.norm(m.positions[0, J["left_knee"]] - m.positions[0, J["left_hip"]])
     assert abs(bone(c) - bone(a)) > 1e-4
 
 
@@ -126,7 +127,8 @@ def test_without_canonical_shape_the_clip_betas_shape_the_skeleton(tmp_path, mod
     own = CFG.replace(canonical_shape=False)
     a = load_amass(make_clip(tmp_path / "a.npz", betas=np.zeros(16))[0], own, body_model=model)
     b = load_amass(make_clip(tmp_path / "b.npz", betas=np.full(16, 2.0))[0], own, body_model=model)
-    bone = lambda m: np.linalg.norm(m.positions[0, J["left_knee"]] - m.positions[0, J["left_hip"]])
+    def bone(m):
+        return np.linalg.norm(m.positions[0, J["left_knee"]] - m.positions[0, J["left_hip"]])
     assert abs(bone(a) - bone(b)) > 1e-4
     canonical = load_amass(tmp_path / "a.npz", CFG, body_model=model)  # β = 0 = β_can: the same skeleton
     np.testing.assert_allclose(a.positions, canonical.positions, atol=1e-12)

@@ -20,7 +20,8 @@ class _Exploit:
 def _raw(T=4) -> RawMotion:
     rng = np.random.default_rng(0)
     targets = RawTargets(("base_link", "left_arm_link7"), rng.normal(size=(T, 2, 7)))
-    return RawMotion(30.0, rng.normal(size=(T, 3)), rng.normal(size=(T, 18)), {"path": "x"}, {"solver": "proxsuite"}, targets)
+    return RawMotion(30.0, rng.normal(size=(T, 3)), rng.normal(size=(T, 18)), {"path": "x"}, {"solver": "proxsuite"},
+                     targets)
 
 
 def test_atomic_writer_leaves_nothing_on_failure(tmp_path):

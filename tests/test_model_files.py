@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import importlib.util
-import tomllib
 
 import pytest
+import tomllib
 
 from r1opt.config import PROJECT_ROOT
 

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import tomllib
-
 import mujoco
 import numpy as np
 import pytest
+import tomllib
 from scipy.spatial.transform import Rotation
 
 from r1opt.kinematics import BODY_JOINTS, ROLL_JOINTS, STEER_JOINTS
@@ -87,7 +86,8 @@ def test_rest_pose_touches_the_floor_with_wheels_only(sim):
 
 
 def test_self_collision_pairs_fire_only_among_declared_pairs(sim):
-    declared = {frozenset((sim.geom(int(sim.pair_geom1[i])).name, sim.geom(int(sim.pair_geom2[i])).name)) for i in range(sim.npair)}
+    declared = {frozenset((sim.geom(int(sim.pair_geom1[i])).name, sim.geom(int(sim.pair_geom2[i])).name))
+                for i in range(sim.npair)}
     data = mujoco.MjData(sim)
     rng = np.random.default_rng(8)
     arm = [sim.joint(n) for n in BODY_JOINTS[4:]]
@@ -124,7 +124,8 @@ def test_official_meshes_are_visual_only(cfg, sim):
     dressed = load_mujoco_model(cfg.robot.mjcf, mesh_dir)
     assert dressed.nmesh >= 30
     mesh_geoms = [i for i in range(dressed.ngeom) if dressed.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH]
-    assert all(dressed.geom_group[i] == MESH_GROUP and dressed.geom_contype[i] == 0 and dressed.geom_conaffinity[i] == 0 for i in mesh_geoms)
+    assert all(dressed.geom_group[i] == MESH_GROUP and dressed.geom_contype[i] == 0 and dressed.geom_conaffinity[i] == 0
+               for i in mesh_geoms)
     assert float(np.sum(dressed.body_mass)) == pytest.approx(float(np.sum(sim.body_mass)), abs=1e-9)
 
 

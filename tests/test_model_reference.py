@@ -34,7 +34,7 @@ def _random_configurations(model: pin.Model, count: int, seed: int) -> list[np.n
 
 def test_same_links_and_joints(cfg, reference_urdf):
     ours, ref = ET.parse(cfg.robot.urdf).getroot(), ET.parse(reference_urdf).getroot()
-    assert {l.get("name") for l in ours.findall("link")} == {l.get("name") for l in ref.findall("link")}
+    assert {link.get("name") for link in ours.findall("link")} == {link.get("name") for link in ref.findall("link")}
     assert _joints(cfg.robot.urdf).keys() == _joints(reference_urdf).keys()
 
 
@@ -43,12 +43,14 @@ def test_limits_axes_and_origins_match_reference(cfg, reference_urdf):
     for name, r in ref.items():
         o = ours[name]
         assert o.get("type") == r.get("type"), name
-        assert (o.find("parent").get("link"), o.find("child").get("link")) == (r.find("parent").get("link"), r.find("child").get("link"))
+        for end in ("parent", "child"):
+            assert o.find(end).get("link") == r.find(end).get("link"), name
         for tag, attr in (("origin", "xyz"), ("origin", "rpy"), ("axis", "xyz")):
             if r.get("type") == "fixed" and tag == "axis":
                 continue
             np.testing.assert_allclose([float(v) for v in o.find(tag).get(attr).split()],
-                                       [float(v) for v in r.find(tag).get(attr).split()], atol=0, err_msg=f"{name} {tag}")
+                                       [float(v) for v in r.find(tag).get(attr).split()], atol=0,
+                                       err_msg=f"{name} {tag}")
         if r.find("limit") is not None:
             for key in ("lower", "upper", "velocity", "effort"):
                 assert float(o.find("limit").get(key)) == float(r.find("limit").get(key)), f"{name}.{key}"
@@ -56,7 +58,7 @@ def test_limits_axes_and_origins_match_reference(cfg, reference_urdf):
 
 def test_masses_and_inertias_match_reference(cfg, reference_urdf):
     def inertials(path):
-        return {l.get("name"): l.find("inertial") for l in ET.parse(path).getroot().findall("link")}
+        return {link.get("name"): link.find("inertial") for link in ET.parse(path).getroot().findall("link")}
     ours, ref = inertials(cfg.robot.urdf), inertials(reference_urdf)
     for name, r in ref.items():
         assert float(ours[name].find("mass").get("value")) == float(r.find("mass").get("value")), name
@@ -94,7 +96,7 @@ def test_ik_model_joint_order_and_limits(ik_robot, reference_urdf):
     vmax = ik_robot.velocity_limits()
     for i, name in enumerate(BODY_JOINTS, start=3):
         limit = ref[name].find("limit")
-        assert (lower[i], upper[i], vmax[i]) == (float(limit.get("lower")), float(limit.get("upper")), float(limit.get("velocity")))
+        assert (lower[i], upper[i], vmax[i]) == tuple(float(limit.get(key)) for key in ("lower", "upper", "velocity"))
     assert np.all(np.isinf(lower[:3])) and np.all(np.isinf(vmax[:3]))
 
 

@@ -13,8 +13,18 @@ from hypothesis.extra.numpy import arrays
 from scipy.signal import cont2discrete
 
 from r1opt.kinematics.planar import (
-    base_to_world, clamp, low_pass, low_pass_gain, low_pass_step, pose_error, rate_limit, reference_heading_error,
-    saturate, to_heading_frame, world_to_base, wrap_angle,
+    base_to_world,
+    clamp,
+    low_pass,
+    low_pass_gain,
+    low_pass_step,
+    pose_error,
+    rate_limit,
+    reference_heading_error,
+    saturate,
+    to_heading_frame,
+    world_to_base,
+    wrap_angle,
 )
 
 angle = st.floats(-50.0, 50.0)
@@ -91,7 +101,8 @@ def test_world_and_base_rotations_are_inverse_complex_rotations(vec, yaw):
 @given(st.floats(-1e3, 1e3), st.floats(0.0, 1e3))
 def test_saturate_bounds_and_passes_inside(u, b):
     out = saturate(u, b)
-    assert abs(out) <= b and (out == u if abs(u) <= b else abs(out) == b and math.copysign(1, out) == math.copysign(1, u))
+    assert abs(out) <= b
+    assert out == u if abs(u) <= b else abs(out) == b and math.copysign(1, out) == math.copysign(1, u)
     assert saturate(np.array([u]), np.array([b]))[0] == out
 
 

@@ -25,7 +25,8 @@ def test_log3_and_jlog3_equal_pinocchio(seed, angle):
     R = _rotation(np.random.default_rng(seed), angle)
     log = kernels.log3(R)
     np.testing.assert_allclose(log, pin.log3(R), atol=1e-12)
-    np.testing.assert_allclose(kernels.jlog3(log), pin.Jlog3(R), atol=1e-8)  # Pinocchio's own series is off by ~1e-9 near 2e-4 rad
+    # Pinocchio's own series is off by ~1e-9 near 2e-4 rad
+    np.testing.assert_allclose(kernels.jlog3(log), pin.Jlog3(R), atol=1e-8)
 
 
 @settings(max_examples=50, deadline=None)
@@ -34,7 +35,8 @@ def test_jlog3_is_the_derivative_of_log3(seed, angle):
     """Jlog3 = ∂ log3(R exp(δ)) / ∂δ by central differences (at small angles more precisely than Pinocchio's)."""
     R = _rotation(np.random.default_rng(seed), angle)
     h = 1e-7
-    numeric = np.column_stack([(kernels.log3(R @ pin.exp3(h * e)) - kernels.log3(R @ pin.exp3(-h * e))) / (2 * h) for e in np.eye(3)])
+    numeric = np.column_stack([(kernels.log3(R @ pin.exp3(h * e)) - kernels.log3(R @ pin.exp3(-h * e))) / (2 * h)
+                               for e in np.eye(3)])
     np.testing.assert_allclose(kernels.jlog3(kernels.log3(R)), numeric, atol=1e-8)
 
 

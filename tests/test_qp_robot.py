@@ -14,7 +14,14 @@ from hypothesis import strategies as st
 from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
 from r1opt.qp import (
-    ConfigurationLimit, FrameTask, IKSolver, PostureTask, QPSolution, VelocityLimit, coordinate_mask, solve_ik,
+    ConfigurationLimit,
+    FrameTask,
+    IKSolver,
+    PostureTask,
+    QPSolution,
+    VelocityLimit,
+    coordinate_mask,
+    solve_ik,
 )
 from r1opt.qp.solve import _BETTER, _STALLED, _WORSE, _compare
 
@@ -274,7 +281,8 @@ def test_posture_task_holds_the_redundant_torso(cfg, ik_robot, mode):
 def test_posture_task_only_in_the_last_level(cfg, ik_robot):
     posture = PostureTask(np.ones(ik_robot.nv), ik_robot.neutral())
     with pytest.raises(ValueError, match="PostureTasks in the last level only"):
-        solve_ik(ik_robot, ik_robot.neutral(), [[posture], [FrameTask("base_link", 1.0, 1.0)]], _config(cfg, mode="hierarchical"))
+        solve_ik(ik_robot, ik_robot.neutral(), [[posture], [FrameTask("base_link", 1.0, 1.0)]],
+                 _config(cfg, mode="hierarchical"))
 
 
 def test_a_step_better_by_no_more_than_the_stall_factor_ends_the_solve():

@@ -108,7 +108,8 @@ def test_hierarchy_lower_levels_do_not_change_higher_residuals(cfg, seed, zero_r
         for block in stack.level_rows[:depth]:
             moved = stack.jacobian[block] @ (full.dq - partial)
             assert np.abs(moved[stack.weights[block] > 0]).max(initial=0.0) <= 1e-6
-            assert _weighted_residual(stack, block, full.dq) == pytest.approx(_weighted_residual(stack, block, partial), abs=1e-6)
+            assert _weighted_residual(stack, block, full.dq) == pytest.approx(
+                _weighted_residual(stack, block, partial), abs=1e-6)
 
 
 def test_weighted_mode_lets_lower_tasks_degrade_the_top_one(cfg):
@@ -183,7 +184,8 @@ def test_box_active_set_equals_the_backend(cfg, seed, width):
     stack = _stack(rng, (1, 2))
     lower, upper = _box(rng, width)
     fast = _solver(cfg, mode="weighted", box_active_set_changes=50).solve(stack, lower, upper, None)
-    assume(fast.statuses == (BOX_ACTIVE_SET,))  # it may cycle and hand over (1 in ~2,000 here): then the backend solved it
+    # it may cycle and hand over (1 in ~2,000 here): then the backend solved it
+    assume(fast.statuses == (BOX_ACTIVE_SET,))
     for backend, tolerance in (("quadprog", 1e-8), ("proxsuite", 1e-6)):
         reference = _solver(cfg, mode="weighted", backend=backend).solve(stack, lower, upper, None).dq
         np.testing.assert_allclose(fast.dq, reference, atol=tolerance, err_msg=backend)

@@ -32,7 +32,8 @@ def _rotate_about_z(motion: HumanMotion, angle: float) -> HumanMotion:
     T, J = motion.positions.shape[:2]
     positions = R.apply(motion.positions.reshape(-1, 3)).reshape(T, J, 3)
     rotations = (R * Rotation.from_quat(np.roll(motion.rotations.reshape(-1, 4), -1, axis=-1))).as_quat()
-    return HumanMotion(motion.fps, motion.joint_names, positions, np.roll(rotations, 1, axis=-1).reshape(T, J, 4), motion.source)
+    return HumanMotion(motion.fps, motion.joint_names, positions, np.roll(rotations, 1, axis=-1).reshape(T, J, 4),
+                       motion.source)
 
 
 def _synthetic_squat(standing: HumanMotion, frames: int = 60, drop: float = 0.4) -> HumanMotion:
@@ -56,7 +57,8 @@ def test_targets_follow_the_shoulder_rooted_chain(cfg, demo):
                                    1.24 * (human["elbow"] - human["shoulder"]), atol=1e-12)
         np.testing.assert_allclose(targets.positions[:, wrist] - targets.positions[:, elbow],
                                    1.09 * (human["wrist"] - human["elbow"]), atol=1e-12)
-    np.testing.assert_allclose(targets.positions[:, _column(targets, "base_link")], P[:, demo.index("pelvis")], atol=1e-12)
+    np.testing.assert_allclose(targets.positions[:, _column(targets, "base_link")], P[:, demo.index("pelvis")],
+                               atol=1e-12)
     # orientation targets: R_human · R_rest; in frame 0 the arms hang down, so the targets are the robot's rest
     np.testing.assert_allclose(targets.rotations[0, _column(targets, "left_arm_link7")], np.eye(3), atol=0.2)
 
@@ -66,7 +68,8 @@ def test_uniform_variant_scales_every_target_from_the_pelvis(cfg, demo):
     targets = build_targets(demo, uniform)
     pelvis = demo.positions[:, demo.index("pelvis")]
     wrist = demo.positions[:, demo.index("left_wrist")]
-    np.testing.assert_allclose(targets.positions[:, _column(targets, "left_arm_link7")], pelvis + 3.0 * (wrist - pelvis), atol=1e-12)
+    np.testing.assert_allclose(targets.positions[:, _column(targets, "left_arm_link7")],
+                               pelvis + 3.0 * (wrist - pelvis), atol=1e-12)
 
 
 def test_targets_turn_with_the_human(cfg, demo):
@@ -98,7 +101,8 @@ def test_gate_ignores_a_tilted_pelvis(cfg, demo):
     squat = _synthetic_squat(demo)
     assert SquatGate.from_motion(squat, cfg.retarget.squat).override.max() > 0.99
     tilt = cfg.retarget.squat.max_pelvis_tilt + 0.1
-    pitched = (Rotation.from_euler("y", tilt) * Rotation.from_quat(np.roll(squat.rotations[:, squat.index("pelvis")], -1, axis=-1))).as_quat()
+    pelvis = Rotation.from_quat(np.roll(squat.rotations[:, squat.index("pelvis")], -1, axis=-1))
+    pitched = (Rotation.from_euler("y", tilt) * pelvis).as_quat()
     rotations = squat.rotations.copy()
     rotations[:, squat.index("pelvis")] = np.roll(pitched, 1, axis=-1)
     tilted = HumanMotion(squat.fps, squat.joint_names, squat.positions, rotations, squat.source)
@@ -128,7 +132,8 @@ def test_synthetic_squat_folds_the_torso_and_keeps_the_wrists(cfg, demo):
         errors = []
         for side in ("left", "right"):
             s, w = _column(result.targets, f"{side}_arm_link2"), _column(result.targets, f"{side}_arm_link7")
-            robot_rel = robot.frame_placement(f"{side}_arm_link7").translation - robot.frame_placement(f"{side}_arm_link2").translation
+            robot_rel = (robot.frame_placement(f"{side}_arm_link7").translation
+                         - robot.frame_placement(f"{side}_arm_link2").translation)
             errors.append(np.linalg.norm(robot_rel - (result.targets.positions[t, w] - result.targets.positions[t, s])))
         return max(errors)
 

@@ -78,8 +78,8 @@ def _frame_targets(robot, links, q):
 
 def test_seeding_leaves_the_limit_corner(cfg):
     """The left arm in the corner of joints 3, 4 and 5 (at 2.36, 0.35, 2.36 rad) with a raised-arm target it can
-    reach (a local IK from there does not move: measured, 0.229 m after 40 frames); the seeder finds the branch, and with the frame velocity bound the arm gets
-    there over a few frames, no step beyond the bound."""
+    reach (a local IK from there does not move: measured, 0.229 m after 40 frames); the seeder finds the branch, and
+    with the frame velocity bound the arm gets there over a few frames, no step beyond the bound."""
     retargeter = Retargeter(cfg)
     robot, seeder = retargeter.robot, retargeter.seeder
     links = [t.link for t in cfg.retarget.tasks]

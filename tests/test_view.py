@@ -43,8 +43,8 @@ def _raw(gate: np.ndarray | None = None) -> RawMotion:
     poses[..., :3] = [[0.2, 0.3, 1.0], [0.2, -0.3, 1.0]]
     poses[..., 3] = 1.0
     per_frame = {"gate_override": np.zeros(T) if gate is None else gate}
-    return RawMotion(30.0, base, joints, source={"dataset": "synthetic", "action": "drive"}, meta={"per_frame": per_frame},
-                     targets=RawTargets(("left_arm_link7", "right_arm_link7"), poses))
+    return RawMotion(30.0, base, joints, source={"dataset": "synthetic", "action": "drive"},
+                     meta={"per_frame": per_frame}, targets=RawTargets(("left_arm_link7", "right_arm_link7"), poses))
 
 
 @pytest.fixture
@@ -166,9 +166,11 @@ def test_cli_png_sheet_and_video(raw_file, tmp_path, capsys):
 
 @pytest.mark.parametrize("make_bad, message", [
     (lambda p: p.with_name("missing.pkl"), "file not found"),
-    (lambda p: p.write_bytes(pickle.dumps({**_raw().to_dict(), "joint_pos": np.zeros((T, 17))})) and p, "key 'joint_pos'"),
+    (lambda p: p.write_bytes(pickle.dumps({**_raw().to_dict(), "joint_pos": np.zeros((T, 17))})) and p,
+     "key 'joint_pos'"),
     (lambda p: p.with_suffix(".npz").write_bytes(b"not a zip") and p.with_suffix(".npz"), "not a readable reference"),
-    (lambda p: p.with_suffix(".txt").write_text("x") and p.with_suffix(".txt"), "expected a raw .pkl or a reference .npz"),
+    (lambda p: p.with_suffix(".txt").write_text("x") and p.with_suffix(".txt"),
+     "expected a raw .pkl or a reference .npz"),
 ])
 def test_bad_input_is_a_clear_error(tmp_path, capsys, make_bad, message):
     path = make_bad(tmp_path / "bad.pkl")
@@ -233,7 +235,10 @@ def test_interactive_plays_every_frame_with_the_overlay(model, cfg, raw_file, mo
 
     viewers = []
     monkeypatch.setenv("DISPLAY", ":99")
-    monkeypatch.setattr(interactive.mujoco.viewer, "launch_passive", lambda m, d: viewers.append(FakeViewer(m, d)) or viewers[-1])
+    def launch_passive(model, data):
+        viewers.append(FakeViewer(model, data))
+        return viewers[-1]
+    monkeypatch.setattr(interactive.mujoco.viewer, "launch_passive", launch_passive)
     monkeypatch.setattr(interactive.time, "sleep", lambda s: None)
     clip = load_clip(raw_file, model)
     interactive.play(model, clip, cfg.view, np.arange(T), None, triads_from_raw(clip.targets, clip.fps))
@@ -249,7 +254,8 @@ def test_several_files_make_a_lettered_grid_with_blank_cells(raw_file, tmp_path)
     other = tmp_path / "other.pkl"
     save_raw(other, _raw())
     grid = tmp_path / "grid.png"
-    assert main([str(raw_file), str(other), "--sheet", "2x2", "--width", str(W), "--height", str(H), "-o", str(grid)]) == 0
+    size = ["--width", str(W), "--height", str(H)]
+    assert main([str(raw_file), str(other), "--sheet", "2x2", *size, "-o", str(grid)]) == 0
     image = iio.imread(grid)
     assert image.shape == (2 * H, 2 * W, 3)
     assert image[:H, :W].std() > 10.0 and image[:H, W:].std() > 10.0  # two rendered cells
@@ -269,8 +275,8 @@ def test_human_source_uses_the_clip_recorded_in_the_file(cfg, tmp_path, capsys):
     save_human(clip, make_demo_motion(fps=30.0, seconds=0.3, config=cfg.human))
     raw = _raw()
     with_source, without = tmp_path / "with.pkl", tmp_path / "without.pkl"
-    save_raw(with_source, RawMotion(raw.fps, raw.base_pose, raw.joint_pos, source={"format": "human", "path": str(clip)},
-                                    meta=raw.meta, targets=raw.targets))
+    save_raw(with_source, RawMotion(raw.fps, raw.base_pose, raw.joint_pos,
+                                    source={"format": "human", "path": str(clip)}, meta=raw.meta, targets=raw.targets))
     save_raw(without, raw)
     plain, drawn = tmp_path / "plain.png", tmp_path / "drawn.png"
     size = ["--width", "160", "--height", "120", "--frame", "0"]

@@ -22,10 +22,10 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import tomllib
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import tomllib
 from scipy.spatial.transform import Rotation
 
 HERE = Path(__file__).resolve().parent
@@ -60,8 +60,8 @@ def _primitive(link: dict, wheel: dict) -> tuple[str, dict, str] | None:
     if "mesh_bbox_min" not in link:
         return None
     lo, hi = link["mesh_bbox_min"], link["mesh_bbox_max"]
-    size = [round(h - l, 6) for l, h in zip(lo, hi)]
-    centre = [round((h + l) / 2, 6) for l, h in zip(lo, hi)]
+    size = [round(b - a, 6) for a, b in zip(lo, hi)]
+    centre = [round((b + a) / 2, 6) for a, b in zip(lo, hi)]
     return "box", {"size": _vec(size)}, _vec(centre)
 
 
@@ -138,7 +138,8 @@ def _mjcf_body(parent: ET.Element, link: dict, joint: dict | None, facts: dict, 
         tag, attrs, xyz = shape
         geom = {"name": f"{link['name']}_collision", "type": tag, "pos": xyz}
         if tag == "cylinder":
-            geom.update(size=_vec([float(attrs["radius"]), float(attrs["length"]) / 2]), quat=_vec(_quat_wxyz([math.pi / 2, 0, 0])))
+            geom.update(size=_vec([float(attrs["radius"]), float(attrs["length"]) / 2]),
+                        quat=_vec(_quat_wxyz([math.pi / 2, 0, 0])))
             geom["class"] = "wheel_geom"
         else:
             geom.update(size=_vec([round(v / 2, 6) for v in map(float, attrs["size"].split())]))

@@ -56,7 +56,7 @@ class MotionSet:
 
 
 def resolve_entry(root: Path, relpath: str, suffixes: list[str]) -> Path | None:
-    """The file a manifest path names: itself if it has a motion suffix, else the first ``relpath + suffix`` that exists."""
+    """The file a manifest path names: itself with a motion suffix, else the first existing ``relpath + suffix``."""
     candidates = [relpath] if Path(relpath).suffix.lower() in MOTION_SUFFIXES else [relpath + s for s in suffixes]
     return next((root / c for c in candidates if (root / c).is_file()), None)
 

@@ -21,8 +21,8 @@ from typing import Literal
 
 from tqdm import tqdm
 
-from r1opt.errors import R1optError
 from r1opt.batch.worker import SKIP, ClipJob, ClipRecord, process_clip, warm_up
+from r1opt.errors import R1optError
 
 Backend = Literal["local", "ray"]
 

@@ -18,7 +18,6 @@ import dataclasses
 import time
 from dataclasses import dataclass
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 from r1opt.batch.clips import Clip, ClipOutputs

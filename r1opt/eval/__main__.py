@@ -30,7 +30,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("raw", nargs="*", help="raw .pkl files written by python -m r1opt.retarget")
     parser.add_argument("-o", "--out-dir", help="write metrics.csv and metrics.md here")
     parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
-    parser.add_argument("--plot", metavar="DIR", help="write metrics.png and link_errors.csv (and the ablation figures) here")
+    parser.add_argument("--plot", metavar="DIR",
+                        help="write metrics.png and link_errors.csv (and the ablation figures) here")
     parser.add_argument("--metrics-csv", help="with --plot and no RAW: plot this metrics.csv")
     parser.add_argument("--arm-ablation", nargs=2, metavar=("BASELINE", "ABLATION"),
                         help="with --plot: link_errors.csv of the shoulder-rooted and uniform-root runs (paper Fig. 3)")

@@ -106,7 +106,7 @@ def rotation_error_deg(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
 def motion_metrics(traj: LinkTrajectories, cfg: EvalConfig) -> dict[str, float]:
     """The eight per-motion category means of :data:`METRICS`."""
     def cols(links):
-        return [traj.column(l) for l in links]
+        return [traj.column(link) for link in links]
     pos_err = np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1)  # (T, L)
     rot_err = rotation_error_deg(traj.robot_rot, traj.target_rot)  # (T, L)
     shoulders = cols(cfg.shoulder_links)
@@ -146,5 +146,6 @@ def macro_average(per_motion: list[dict[str, float]]) -> list[MetricSummary]:
     out = []
     for name, unit in METRICS.items():
         values = np.array([m[name] for m in per_motion])
-        out.append(MetricSummary(name, unit, float(values.mean()), float(values.std()), float(values.min()), float(values.max())))
+        out.append(MetricSummary(name, unit, float(values.mean()), float(values.std()), float(values.min()),
+                                 float(values.max())))
     return out

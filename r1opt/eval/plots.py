@@ -94,7 +94,8 @@ def _read_csv(path: Path, header: list[str]) -> list[dict[str, str]]:
             reader = csv.DictReader(handle)
             missing = [k for k in header if k not in (reader.fieldnames or [])]
             if missing:
-                raise PlotInputError(f"{path}: columns {missing}: expected present (header {header}), got {reader.fieldnames}")
+                raise PlotInputError(f"{path}: columns {missing}: expected present (header {header}), "
+                                     f"got {reader.fieldnames}")
             rows = list(reader)
     except FileNotFoundError:
         raise PlotInputError(f"{path}: file not found") from None
@@ -107,7 +108,8 @@ def _number(path: Path, row: dict[str, str], key: str) -> float:
     try:
         return float(row[key])
     except (TypeError, ValueError):
-        raise PlotInputError(f"{path}: column '{key}' of row {row.get('motion', row.get('link'))!r}: expected a number, got {row[key]!r}") from None
+        raise PlotInputError(f"{path}: column '{key}' of row {row.get('motion', row.get('link'))!r}: "
+                             f"expected a number, got {row[key]!r}") from None
 
 
 def read_link_errors(path: str | Path) -> list[LinkError]:
@@ -171,7 +173,8 @@ def _paired_motions(base: list[LinkError], other: list[LinkError], what: str) ->
     return common
 
 
-def arm_ablation_values(base: list[LinkError], ablation: list[LinkError], cfg: EvalConfig) -> tuple[list[str], np.ndarray, np.ndarray]:
+def arm_ablation_values(base: list[LinkError], ablation: list[LinkError],
+                        cfg: EvalConfig) -> tuple[list[str], np.ndarray, np.ndarray]:
     """Motions, baseline and ablation values (N, 8) in :data:`ARM_BARS` order (position in m, rotation in deg)."""
     motions = _paired_motions(base, ablation, "--arm-ablation")
     side = dict(zip(("L", "R"), range(len(cfg.shoulder_links))))
@@ -179,7 +182,8 @@ def arm_ablation_values(base: list[LinkError], ablation: list[LinkError], cfg: E
     def table(rows):
         pos, rot = _by_key(rows, "shoulder", "pos"), _by_key(rows, "ground", "rot")
         try:
-            return np.array([[(pos if kind == "pos" else rot)[(m, group[joint][side[s]])] for _, joint, s, kind in ARM_BARS]
+            return np.array([[(pos if kind == "pos" else rot)[(m, group[joint][side[s]])]
+                              for _, joint, s, kind in ARM_BARS]
                              for m in motions])
         except KeyError as exc:
             raise PlotInputError(f"--arm-ablation: no per-side value for (motion, link) {exc.args[0]}") from None
@@ -212,15 +216,16 @@ def plot_arm_ablation(motions: list[str], base: np.ndarray, ablation: np.ndarray
     save_figure(fig, path)
 
 
-def improvement(no_norm: list[LinkError], canonical: list[LinkError], kind: str) -> tuple[list[str], list[str], np.ndarray]:
+def improvement(no_norm: list[LinkError], canonical: list[LinkError],
+                kind: str) -> tuple[list[str], list[str], np.ndarray]:
     """Motions, links and ``I = 100 (E_no-norm − E_can) / E_no-norm`` (M, L) of the pelvis-relative errors."""
     motions = _paired_motions(no_norm, canonical, "--canonical-ablation")
     e0, e1 = _by_key(no_norm, "pelvis", kind), _by_key(canonical, "pelvis", kind)
     links = list(dict.fromkeys(link for (m, link) in e0 if (m, link) in e1))
     if not links:
         raise PlotInputError(f"--canonical-ablation: no pelvis-relative '{kind}' errors common to both files")
-    E0 = np.array([[e0.get((m, l), np.nan) for l in links] for m in motions])
-    E1 = np.array([[e1.get((m, l), np.nan) for l in links] for m in motions])
+    E0 = np.array([[e0.get((m, link), np.nan) for link in links] for m in motions])
+    E1 = np.array([[e1.get((m, link), np.nan) for link in links] for m in motions])
     return motions, links, 100.0 * np.divide(E0 - E1, E0, out=np.full_like(E0, np.nan), where=E0 > 0)
 
 
@@ -228,11 +233,11 @@ def plot_improvement_heatmap(no_norm: list[LinkError], canonical: list[LinkError
     """Paper Fig. 5: position and rotation improvement heatmaps side by side, cells annotated in %."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 0.5 * len({r.motion for r in no_norm}) + 2.5))
     for ax, kind, title in zip(axes, ("pos", "rot"), ("position", "rotation")):
-        motions, links, I = improvement(no_norm, canonical, kind)
-        limit = max(1.0, float(np.nanmax(np.abs(I))))
-        image = ax.imshow(I, cmap="RdYlGn", vmin=-limit, vmax=limit, aspect="auto")
-        for (m, l), value in np.ndenumerate(I):
-            ax.text(l, m, f"{value:.0f}", ha="center", va="center", fontsize=7)
+        motions, links, percent = improvement(no_norm, canonical, kind)
+        limit = max(1.0, float(np.nanmax(np.abs(percent))))
+        image = ax.imshow(percent, cmap="RdYlGn", vmin=-limit, vmax=limit, aspect="auto")
+        for (row, col), value in np.ndenumerate(percent):
+            ax.text(col, row, f"{value:.0f}", ha="center", va="center", fontsize=7)
         ax.set_xticks(range(len(links)), links, rotation=45, ha="right", fontsize=7)
         ax.set_yticks(range(len(motions)), motions, fontsize=8)
         ax.set_title(f"pelvis-relative {title}: I (%)", fontsize=10)
@@ -267,6 +272,7 @@ def write_plots(out: Path, cfg, names: list[str], values: np.ndarray | None, tra
         plot_arm_ablation(motions, base, abl, out / "arm_root_ablation.png")
         written.append(out / "arm_root_ablation.png")
     if canonical_ablation is not None:
-        plot_improvement_heatmap(*(read_link_errors(p) for p in canonical_ablation), out / "canonical_shape_improvement.png")
+        plot_improvement_heatmap(*(read_link_errors(p) for p in canonical_ablation),
+                                 out / "canonical_shape_improvement.png")
         written.append(out / "canonical_shape_improvement.png")
     return written

@@ -10,10 +10,12 @@ from r1opt.eval.metrics import METRICS, MetricSummary
 
 
 def summary_markdown(summary: list[MetricSummary], n: int) -> str:
-    lines = [f"Macro-average over {n} motion(s)", "", "| Metric | Mean | Std. | Range | Unit |", "|---|---:|---:|---|---|"]
+    lines = [f"Macro-average over {n} motion(s)", "", "| Metric | Mean | Std. | Range | Unit |",
+             "|---|---:|---:|---|---|"]
     for m in summary:
         digits = 4 if m.unit == "m" else 2
-        lines.append(f"| {m.name} | {m.mean:.{digits}f} | {m.std:.{digits}f} | {m.low:.{digits}f}–{m.high:.{digits}f} | {m.unit} |")
+        lines.append(f"| {m.name} | {m.mean:.{digits}f} | {m.std:.{digits}f} | "
+                     f"{m.low:.{digits}f}–{m.high:.{digits}f} | {m.unit} |")
     return "\n".join(lines) + "\n"
 
 

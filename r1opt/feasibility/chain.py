@@ -22,6 +22,7 @@ from r1opt.io import FeasibilityReport, Reference, code_version
 from r1opt.kinematics import RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 
+
 class FeasibilityFilter:
     """Build the configured layers once (robot models, MuJoCo data) and screen any number of references."""
 

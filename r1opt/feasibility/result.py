@@ -39,4 +39,5 @@ class LayerResult:
         return cls(name, total - len(indices), len(indices), indices, text, passed, metrics or {})
 
     def to_dict(self) -> dict:
-        return {**asdict(self), "failure_indices": list(self.failure_indices), "status": "passed" if self.passed else "failed"}
+        return {**asdict(self), "failure_indices": list(self.failure_indices),
+                "status": "passed" if self.passed else "failed"}

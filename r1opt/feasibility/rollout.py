@@ -4,9 +4,10 @@ The robot starts at frame 0's state on the floor and the MJCF's actuators track 
 servos (PD) on the torso, arm and steering joints take ``joint_pos``, velocity servos on the rolling joints
 take the decoder's ``wheel_rate``; each reference frame holds its command for ``n = round(1 / (fps Δt_sim))``
 physics steps of ``1 / (fps n)`` s, so simulated and reference time agree (n steps of the MJCF's own Δt_sim
-would drift by up to a half step per frame: 2 % at 30 fps and 2 ms). The base moves only through the wheel–floor contacts. Frame ``t`` fails when the robot falls —
-the base tilt ``θ = arccos(1 − 2 (q_x² + q_y²))`` (angle of the base z axis from world z) exceeds
-``max_tilt_deg``, or a body other than the wheels touches the floor (a torso the servos cannot hold up) —
+would drift by up to a half step per frame: 2 % at 30 fps and 2 ms). The base moves only through the wheel–floor
+contacts. Frame ``t`` fails when the robot falls — the base tilt ``θ = arccos(1 − 2 (q_x² + q_y²))`` (angle of
+the base z axis from world z) exceeds ``max_tilt_deg``, or a body other than the wheels touches the floor (a torso
+the servos cannot hold up) —
 or when the simulated base is farther than ``max_base_error`` (xy) from the reference base. The robot
 cannot get up: after a fall the rollout stops and every later frame fails.
 """
@@ -18,8 +19,8 @@ import copy
 import mujoco
 import numpy as np
 
-from r1opt.feasibility.config import RolloutConfig
 from r1opt.feasibility.collision import RobotContacts
+from r1opt.feasibility.config import RolloutConfig
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.feasibility.result import LayerResult
 from r1opt.io import Reference
@@ -80,7 +81,8 @@ class RolloutLayer:
             reason = (f"the robot falls (tilt {np.degrees(tilt[first]):.1f} deg, a body on the floor or tilt > "
                       f"{self.config.max_tilt_deg:g} deg) at frame {first}")
         else:
-            reason = f"the base drifts {error[first]:.2f} m (> {self.config.max_base_error:g} m) from the reference at frame {first}"
+            reason = (f"the base drifts {error[first]:.2f} m (> {self.config.max_base_error:g} m) from the reference "
+                      f"at frame {first}")
         finite = np.isfinite(tilt)
         metrics = {"max_tilt_deg": float(np.degrees(tilt[finite].max(initial=0.0))),
                    "max_base_error_m": float(error[finite].max(initial=0.0)), "simulated_frames": int(finite.sum())}

@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from r1opt.human.config import HumanConfig
 from r1opt.human.bvh_parser import BvhClip, read_bvh
+from r1opt.human.config import HumanConfig
 from r1opt.human.errors import HumanInputError, require
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.preprocess import ResamplePlan, resampling_record
@@ -195,7 +195,8 @@ def bvh_to_motion(clip: BvhClip, config: HumanConfig, fps: float | None = None) 
     source = {
         "format": "bvh", "path": str(clip.path), "dataset": clip.path.parent.name, "action": clip.path.stem,
         "joint_map": map_name, "unit": unit, "metres_per_unit": metres, "up_axis": config.bvh_up_axis,
-        "canonical_lengths": config.canonical_shape, "calibration_frame_skipped": skip, "source_frames": clip.num_frames,
+        "canonical_lengths": config.canonical_shape, "calibration_frame_skipped": skip,
+        "source_frames": clip.num_frames,
         "measured_lengths": {n: float(v) for n, v in zip(SMPLX_BODY_JOINTS[1:], lengths[1:])},
         "measured_standing_chain": height * metres,
     }

@@ -44,7 +44,8 @@ def _bend_keys() -> KeyPoses:
 def _overhead_keys() -> KeyPoses:
     stand = _pose()
     side_up = _pose(left_shoulder=_rot("x", 80), right_shoulder=_rot("x", -80))
-    front_up = _pose(left_shoulder=_rot("y", -170) * _rot("x", -_HANG), right_shoulder=_rot("y", -170) * _rot("x", _HANG))
+    front_up = _pose(left_shoulder=_rot("y", -170) * _rot("x", -_HANG),
+                     right_shoulder=_rot("y", -170) * _rot("x", _HANG))
     return [(0.0, stand), (0.08, stand), (0.3, side_up), (0.4, side_up), (0.55, stand), (0.8, front_up),
             (0.9, front_up), (1.0, stand)]
 

@@ -76,7 +76,8 @@ def validate_raw(data: dict, path: Path | str = "<raw>") -> RawMotion:
     fps = data["fps"]
     _require(isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0, path, "fps", "a positive number", fps)
     base = np.asarray(data["base_pose"], dtype=float)
-    _require(base.ndim == 2 and base.shape[1] == 3 and base.shape[0] >= 1, path, "base_pose", "shape (T>=1, 3)", base.shape)
+    _require(base.ndim == 2 and base.shape[1] == 3 and base.shape[0] >= 1, path, "base_pose", "shape (T>=1, 3)",
+             base.shape)
     T = base.shape[0]
     names = tuple(data["joint_names"])
     _require(names == BODY_JOINTS, path, "joint_names", f"the 18 body joints {BODY_JOINTS}", names)
@@ -87,7 +88,8 @@ def validate_raw(data: dict, path: Path | str = "<raw>") -> RawMotion:
     targets = None
     if data.get("targets") is not None:
         t = data["targets"]
-        _require(isinstance(t, dict) and "link_names" in t and "poses" in t, path, "targets", "a dict with link_names and poses", type(t).__name__)
+        _require(isinstance(t, dict) and "link_names" in t and "poses" in t, path, "targets",
+                 "a dict with link_names and poses", type(t).__name__)
         poses = np.asarray(t["poses"], dtype=float)
         L = len(t["link_names"])
         _require(poses.shape == (T, L, 7), path, "targets.poses", f"shape ({T}, {L}, 7)", poses.shape)

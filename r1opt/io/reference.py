@@ -95,7 +95,7 @@ def _require(cond: bool, path, key: str, expected: str, got) -> None:
 
 
 def validate_reference(arrays, path: Path | str = "<reference>") -> Reference:
-    """Check a mapping of arrays (an ``np.load`` result or :meth:`Reference.to_arrays`) and build the :class:`Reference`."""
+    """Check a mapping of arrays (``np.load``'s result or :meth:`Reference.to_arrays`); build the :class:`Reference`."""
     for key in KEYS:
         _require(key in arrays, path, key, "present", "missing")
     try:

@@ -47,9 +47,10 @@ def main(argv: list[str] | None = None) -> int:
     q = robot.neutral()
     robot.update(q)
     console.print(f"R1 Pro model {cfg.robot.urdf}")
-    console.print(f"  links {len(robot.link_names)}, total mass {robot.total_mass:.4f} kg, wheel radius {robot.wheel_radius} m")
-    console.print(f"  full model nq = {full.nq}, nv = {full.nv}; MuJoCo nq = {sim.nq}, nv = {sim.nv}, actuators {sim.nu}, "
-                  f"self-collision pairs {sim.npair}, mass {float(np.sum(sim.body_mass)):.4f} kg")
+    console.print(f"  links {len(robot.link_names)}, total mass {robot.total_mass:.4f} kg, "
+                  f"wheel radius {robot.wheel_radius} m")
+    console.print(f"  full model nq = {full.nq}, nv = {full.nv}; MuJoCo nq = {sim.nq}, nv = {sim.nv}, "
+                  f"actuators {sim.nu}, self-collision pairs {sim.npair}, mass {float(np.sum(sim.body_mass)):.4f} kg")
     console.print(f"  COM at q = 0: {np.round(robot.com(q), 4)}")
     console.print(f"  support polygon (wheel contacts, xy): {np.round(robot.support_polygon(), 5).tolist()}")
     for link in ("torso_link4", "left_arm_link2", "left_arm_link4", "left_arm_link7"):

@@ -21,7 +21,13 @@ import pinocchio as pin
 
 from r1opt.errors import MissingFileError, ModelError
 from r1opt.kinematics.joints import (
-    BODY_JOINTS, GRIPPER_JOINTS, IK_COORDS, ROLL_JOINTS, STEER_JOINTS, WHEEL_JOINTS, WHEEL_LINKS,
+    BODY_JOINTS,
+    GRIPPER_JOINTS,
+    IK_COORDS,
+    ROLL_JOINTS,
+    STEER_JOINTS,
+    WHEEL_JOINTS,
+    WHEEL_LINKS,
 )
 
 BASE_JOINT = "base"
@@ -109,7 +115,8 @@ class RobotModel:
             if not self.model.existFrame(name):
                 raise ModelError(f"{self.urdf}: no link or frame named {name!r}")
             body = pin.FrameType.BODY
-            fid = self.model.getFrameId(name, body) if self.model.existFrame(name, body) else self.model.getFrameId(name)
+            fid = (self.model.getFrameId(name, body) if self.model.existFrame(name, body)
+                   else self.model.getFrameId(name))
             self._frame_ids[name] = fid
         return fid
 

@@ -34,7 +34,8 @@ _ACCURACY_OPTIONS: dict[str, Callable[[float, int], dict]] = {
     "highs": lambda eps, iters: {"primal_feasibility_tolerance": eps, "dual_feasibility_tolerance": eps},
     # proxqp sees l ≤ Cx ≤ u as [C; −C] x ≤ [u; −l] through qpsolvers and can then flag a feasible
     # problem infeasible; solving for the closest feasible point returns the solution (status SOLVED)
-    "proxqp": lambda eps, iters: {"eps_abs": eps, "eps_rel": 0.0, "max_iter": iters, "primal_infeasibility_solving": True},
+    "proxqp": lambda eps, iters: {"eps_abs": eps, "eps_rel": 0.0, "max_iter": iters,
+                                  "primal_infeasibility_solving": True},
 }
 assert tuple(_ACCURACY_OPTIONS) == QPSOLVERS_BACKENDS, "r1opt.qp.config.QPSOLVERS_BACKENDS lists the same names"
 #: qpsolvers backends that use a primal initial guess (the others ignore it or warn)

@@ -131,7 +131,7 @@ def normal_equations(jacobian, weights, error, posture_weights, posture_errors, 
 
 @njit(**_COMPILE)
 def _spd_solve(H, b, free):
-    """``x_F = H_FF⁻¹ b_F`` by Cholesky (``free`` a boolean mask); ``ok`` False when ``H_FF`` is not positive definite."""
+    """``x_F = H_FF⁻¹ b_F`` by Cholesky (``free`` a boolean mask); ``ok`` False when ``H_FF`` is not pos. definite."""
     index = np.flatnonzero(free)
     n = index.shape[0]
     L = np.zeros((n, n))

@@ -31,7 +31,8 @@ class ConfigurationLimit:
 
     def __init__(self, robot: RobotModel, gain: float):
         if robot.nq != robot.nv:
-            raise ValueError(f"{robot.urdf}: ConfigurationLimit needs a model with nq == nv (the IK model), got nq={robot.nq}, nv={robot.nv}")
+            raise ValueError(f"{robot.urdf}: ConfigurationLimit needs a model with nq == nv (the IK model), "
+                             f"got nq={robot.nq}, nv={robot.nv}")
         if not 0.0 < gain <= 1.0:
             raise ValueError(f"ConfigurationLimit: gain must be in (0, 1], got {gain!r}")
         self.lower, self.upper = robot.position_limits()

@@ -83,11 +83,13 @@ class TaskStack:
     def __init__(self, levels: Sequence[Sequence[Task]], nv: int):
         frames = [[t for t in level if isinstance(t, FrameTask)] for level in levels]
         others = [[t for t in level if not isinstance(t, (FrameTask, PostureTask))] for level in levels]
-        self.postures: tuple[PostureTask, ...] = tuple(t for t in levels[-1] if isinstance(t, PostureTask)) if levels else ()
+        self.postures: tuple[PostureTask, ...] = (tuple(t for t in levels[-1] if isinstance(t, PostureTask))
+                                                  if levels else ())
         misplaced = [t for level in levels[:-1] for t in level if isinstance(t, PostureTask)]
         unknown = [t for level in others for t in level if not isinstance(t, Task)]
         if misplaced or unknown:
-            raise ValueError(f"solve_ik: levels hold Tasks, PostureTasks in the last level only; got {misplaced + unknown}")
+            raise ValueError("solve_ik: levels hold Tasks, PostureTasks in the last level only; "
+                             f"got {misplaced + unknown}")
         self.tasks: tuple[FrameTask, ...] = tuple(task for level in frames for task in level)
         self.task_names: tuple[str, ...] = tuple(task.frame for task in self.tasks)
         self.others: tuple[Task, ...] = tuple(task for level in others for task in level)
@@ -117,7 +119,8 @@ class TaskStack:
         self._all_columns = np.arange(nv)
         # views the kernels take (the buffers are only ever written in place)
         self._dense_views = (self.jacobian[dense], self.weights[dense], self.error[dense])
-        self._posture_views = (self.weights[self._posture_block].reshape(-1, nv), self.error[self._posture_block].reshape(-1, nv))
+        self._posture_views = (self.weights[self._posture_block].reshape(-1, nv),
+                               self.error[self._posture_block].reshape(-1, nv))
         if np.array_equal(self._frame_index, np.arange(len(self._frame_index))):  # the frame rows come first
             block = slice(0, len(self._frame_index))
             self._frame_views = (self.jacobian[block], self.weights[block], self.error[block])
@@ -175,7 +178,8 @@ class TaskStack:
         return (self.evaluated_q is not None and np.array_equal(self.evaluated_q, q)
                 and robot.updated_q is not None and np.array_equal(robot.updated_q, q))
 
-    def normal_equations(self, damping: float, error_damping: float, free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    def normal_equations(self, damping: float, error_damping: float,
+                         free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """``H = Jᵀ W J + λ_e I``, ``g = Jᵀ W e`` of every row of the stack (the weighted QP of paper eq. 3),
         columns restricted to ``free`` (indices), with ``λ_e = λ + μ Σ w e²``. The same as :meth:`rows` of
         :attr:`all_rows` then :meth:`TaskRows.objective`, without gathering rows: the dense rows (frame and
@@ -220,7 +224,8 @@ class TaskStack:
         if metric == "weighted":
             return self.level_errors(dq)
         jacobian, _, error = self._frame_views
-        norms = kernels.task_norms(error, jacobian, _NO_STEP if dq is None else dq, self._task_level, len(self.level_rows))
+        norms = kernels.task_norms(error, jacobian, _NO_STEP if dq is None else dq, self._task_level,
+                                   len(self.level_rows))
         for block, level in zip(self._other_rows, self._other_level):
             residual = self.error[block] if dq is None else self.error[block] + self.jacobian[block] @ dq
             norms[level] += np.linalg.norm(residual)
@@ -228,7 +233,8 @@ class TaskStack:
 
     def snapshot(self) -> StackErrors:
         """The residuals and weights now (copies), for reading task and level errors later."""
-        return StackErrors(self.error.copy(), self.weights.copy(), self._row_level, len(self.level_rows), self._frame_index)
+        return StackErrors(self.error.copy(), self.weights.copy(), self._row_level, len(self.level_rows),
+                           self._frame_index)
 
 
 @dataclass(frozen=True)

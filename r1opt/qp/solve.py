@@ -145,7 +145,8 @@ class IKSolver:
         if q.shape != (robot.nq,) or not np.isfinite(q).all():
             raise ValueError(f"solve_ik: q must be {robot.nq} finite numbers, got shape {q.shape}: {q}")
         if free is not None and (free.shape != (robot.nv,) or free.dtype != bool):
-            raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), got {free.dtype} {free.shape}")
+            raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "
+                             f"got {free.dtype} {free.shape}")
         stack = self._stack(levels)
         free_index = None if free is None or free.all() else np.flatnonzero(free)
         stack.refresh()
@@ -169,7 +170,9 @@ class IKSolver:
                 dq = step.dq
             else:
                 dq[free_index] = step.dq
-            if _compare(errors, stack.progress(metric, dq), config.convergence_tolerance, self._lexicographic, metric) != _BETTER:
+            verdict = _compare(errors, stack.progress(metric, dq), config.convergence_tolerance, self._lexicographic,
+                               metric)
+            if verdict != _BETTER:
                 converged = True
                 break
             error_at_q = stack.error.copy()

@@ -71,8 +71,9 @@ def box_active_set(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.nd
     """``argmin ½ xᵀHx + gᵀx  s.t.  lower ≤ x ≤ upper`` for ``H ≻ 0`` by a primal active-set method.
 
     Start with every bound free; solve the free block ``H_FF x_F = −(g_F + H_FA x_A)`` (Cholesky) with the
-    active coordinates ``A`` at their bounds; fix the free coordinates that violate a bound, release the active ones whose multiplier has the wrong sign (``λ = −(Hx + g)_i`` must push
-    into the box: ``∇_i ≥ 0`` at a lower bound, ``≤ 0`` at an upper one), and repeat. When no change is
+    active coordinates ``A`` at their bounds; fix the free coordinates that violate a bound, release the active
+    ones whose multiplier has the wrong sign (``λ = −(Hx + g)_i`` must push into the box: ``∇_i ≥ 0`` at a lower
+    bound, ``≤ 0`` at an upper one), and repeat. When no change is
     needed the KKT conditions hold and ``x`` is the exact solution. Returns None when it has not settled
     after ``max_changes`` rounds or ``H`` is not positive definite: the caller then asks the backend.
     Compiled: :func:`r1opt.qp.kernels.box_active_set`.
@@ -164,7 +165,8 @@ class StepSolver:
         if x is None:
             return None
         rows = problem.C @ x
-        inside = (rows >= problem.l).all() and (rows <= problem.u).all() and (x >= problem.lb).all() and (x <= problem.ub).all()
+        inside = ((rows >= problem.l).all() and (rows <= problem.u).all()
+                  and (x >= problem.lb).all() and (x <= problem.ub).all())
         return QPSolution(x, True, UNCONSTRAINED) if inside else None
 
     def _level_problem(self, rows: TaskRows, x: np.ndarray, projector: np.ndarray | None, lower, upper) -> QPProblem:

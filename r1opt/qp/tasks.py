@@ -78,8 +78,8 @@ class FrameTask:
     def set_weights(self, position_weight: float, orientation_weight: float) -> None:
         """Set ``(w_p, w_R)``; both must be finite and non-negative."""
         if not (0.0 <= position_weight < math.inf and 0.0 <= orientation_weight < math.inf):  # NaN fails too
-            raise ValueError(f"FrameTask {self.frame!r}: position_weight and orientation_weight must be finite and >= 0, "
-                             f"got {position_weight!r}, {orientation_weight!r}")
+            raise ValueError(f"FrameTask {self.frame!r}: position_weight and orientation_weight must be finite and "
+                             f">= 0, got {position_weight!r}, {orientation_weight!r}")
         self.weights[:3] = position_weight
         self.weights[3:] = orientation_weight
 
@@ -210,7 +210,8 @@ class FrameTaskBatch:
         placement = np.array([joints[j].homogeneous for j in layout.parents])  # (T, 4, 4) oMi[parent]
         if layout.offsets is not None:
             placement = placement @ layout.offsets
-        kernels.frame_task_rows(placement, data.J, layout.support, self._target_rotation, self._target_translation, error, jacobian)
+        kernels.frame_task_rows(placement, data.J, layout.support, self._target_rotation, self._target_translation,
+                                error, jacobian)
 
 
 @dataclass(frozen=True)

@@ -28,11 +28,14 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--mode", choices=("weighted", "hierarchical"), help="overrides qp.mode")
     parser.add_argument("--arm-scaling", choices=("shoulder_rooted", "uniform"), help="overrides retarget.arm_scaling")
     parser.add_argument("--no-canonical-shape", action="store_true",
-                        help="FK with the clip's own β / measured BVH lengths (sets human.canonical_shape = false; ablation)")
+                        help="FK with the clip's own β / measured BVH lengths "
+                             "(sets human.canonical_shape = false; ablation)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model file for AMASS clips")
     parser.add_argument("--demo", nargs="?", const="demo", metavar="NAME",
-                        help="retarget a built-in clip: the demo (default) or a synthetic one: bend, overhead, squat, drink")
-    parser.add_argument("--reference", help="also plan the base and wheels and write this reference .npz (as r1opt.plan)")
+                        help="retarget a built-in clip: the demo (default) or a synthetic one: "
+                             "bend, overhead, squat, drink")
+    parser.add_argument("--reference",
+                        help="also plan the base and wheels and write this reference .npz (as r1opt.plan)")
     parser.add_argument("--planner", choices=("reactive", "mpc"), help="with --reference: overrides planner.kind")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)

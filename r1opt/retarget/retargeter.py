@@ -42,13 +42,7 @@ from tqdm import tqdm
 from r1opt.config import Config
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.kinematics import (
-    IK_COORDS,
-    LEFT_ARM_JOINTS,
-    RIGHT_ARM_JOINTS,
-    TORSO_JOINTS,
-    RobotModel,
-)
+from r1opt.kinematics import IK_COORDS, LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, TORSO_JOINTS, RobotModel
 from r1opt.kinematics.planar import low_pass, wrap_angle
 from r1opt.qp import (
     TASK_ROWS,
@@ -213,7 +207,8 @@ class Retargeter:
         """Blend torso joints 1–3 toward the squat posture by the gate's ρ_t (paper §7.3), within the frame's
         velocity bound."""
         q = q.copy()
-        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], np.asarray(self.cfg.retarget.squat.torso_posture))
+        squat_posture = np.asarray(self.cfg.retarget.squat.torso_posture)
+        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
         return np.clip(clip.rate_limit.clip(q), self.lower, self.upper)
 
     def _reroot_weights(self, clip: _Clip, t: int) -> dict[str, float]:
@@ -331,12 +326,14 @@ class Retargeter:
         if self.seeder is not None:
             with self.timer("arm_seeding"):
                 before = q.copy()
-                clip.seeded[t] = self.seeder.apply(q, clip.targets.positions[t], clip.targets.rotations[t], clip.rate_limit)
+                clip.seeded[t] = self.seeder.apply(q, clip.targets.positions[t], clip.targets.rotations[t],
+                                                   clip.rate_limit)
                 seeded = not np.array_equal(before, q)
         else:
             seeded = False
         with self.timer("yaw_and_bookkeeping"):
-            clip.yaw_moved[t] = self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit) if clip.guarded[t] else 0.0
+            clip.yaw_moved[t] = (self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit)
+                                 if clip.guarded[t] else 0.0)
             changed = rerooted or clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # not stage 2's q
             clip.task_errors[t] = self._frame_errors(results[-1], q, clip.targets, t, recompute=changed)
             clip.iterations[t] = sum(r.iterations for r in results)
@@ -378,7 +375,8 @@ def _posture_task(robot: RobotModel, cfg: Config) -> tuple[PostureTask, np.ndarr
     weights = np.zeros(robot.nv)
     weights[3:] = posture.smoothness_weight
     weights[TORSO_BLEND] += posture.torso_weight
-    pull = np.divide(np.where(weights > 0, posture.smoothness_weight, 0.0), weights, out=np.zeros(robot.nv), where=weights > 0)
+    pull = np.divide(np.where(weights > 0, posture.smoothness_weight, 0.0), weights, out=np.zeros(robot.nv),
+                     where=weights > 0)
     return PostureTask(weights, robot.neutral()), pull
 
 
@@ -412,7 +410,7 @@ def _seeded_arms(cfg: Config, links: list[str]) -> list[ArmChain]:
     for chain in _arm_chains(cfg).values():
         side = next(name for name in joints if chain[0].startswith(name))
         shoulder, elbow, wrist = chain
-        chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(l) for l in chain)))
+        chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))
     return chains
 
 

@@ -58,7 +58,8 @@ def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:
             return
         if task.parent is not None:
             if task.parent not in by_human:
-                raise ConfigError(f"retarget.tasks: parent {task.parent!r} of {task.link!r} is not a task's human joint")
+                raise ConfigError(f"retarget.tasks: parent {task.parent!r} of {task.link!r} "
+                                  "is not a task's human joint")
             if task.parent in trail:
                 raise ConfigError(f"retarget.tasks: parent cycle through {task.parent!r}")
             visit(by_human[task.parent], trail + (task.human,))

@@ -4,6 +4,7 @@ Headless by default: without a display, ``MUJOCO_GL`` defaults to ``egl`` (set b
 """
 
 import os
+
 if "MUJOCO_GL" not in os.environ and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
     os.environ["MUJOCO_GL"] = "egl"
 

@@ -25,8 +25,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--human", help="human clip to draw beside the robot (.bvh, .npz), 'source' (the clip "
                                         "named in the file's source) or 'demo' (the demo clip)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model for an AMASS human clip")
-    parser.add_argument("--sheet", help="ROWSxCOLS: contact sheet of equally spaced frames, or one cell per FILE (.png)")
-    parser.add_argument("--frame", type=int, help="the frame of a single .png or of each grid cell (default: the middle one)")
+    parser.add_argument("--sheet",
+                        help="ROWSxCOLS: contact sheet of equally spaced frames, or one cell per FILE (.png)")
+    parser.add_argument("--frame", type=int,
+                        help="the frame of a single .png or of each grid cell (default: the middle one)")
     parser.add_argument("--start", type=int, default=0, help="first frame (default 0)")
     parser.add_argument("--stop", type=int, help="one past the last frame (default: the clip's end)")
     parser.add_argument("--width", type=int, help="px per frame / sheet cell (default [view] width)")

@@ -20,6 +20,7 @@ from r1opt.io.raw import ContractError, RawMotion, RawTargets, load_raw
 from r1opt.io.reference import Reference, load_reference
 from r1opt.kinematics.mujoco_model import PlanarBaseStates
 
+
 @dataclass(frozen=True)
 class ViewClip:
     """A clip ready to draw: T frames at ``fps``."""
@@ -57,7 +58,8 @@ def clip_from_raw(raw: RawMotion, model: mujoco.MjModel, path: Path) -> ViewClip
     """A raw file: wheels at their default angles, the gate from ``meta.per_frame.gate_override``."""
     gate = np.asarray(raw.meta.get("per_frame", {}).get("gate_override", np.zeros(raw.num_frames)), dtype=float)
     if gate.shape != (raw.num_frames,):
-        raise ContractError(f"{path}: key 'meta.per_frame.gate_override': expected shape ({raw.num_frames},), got {gate.shape}")
+        raise ContractError(f"{path}: key 'meta.per_frame.gate_override': expected shape ({raw.num_frames},), "
+                            f"got {gate.shape}")
     return ViewClip(
         fps=raw.fps, qpos=joint_qpos(model, raw.base_pose, raw.joint_names, raw.joint_pos), base_pose=raw.base_pose,
         squat_gate=gate, clip_time=np.arange(raw.num_frames) / raw.fps, targets=raw.targets,

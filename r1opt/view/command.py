@@ -38,7 +38,8 @@ def load_human(spec: str, clip: ViewClip, file: str, cfg: Config, body_model: st
     return load_motion(spec, cfg.human, body_model=body_model)
 
 
-def overlays(clip: ViewClip, file: str, cfg: Config, args: argparse.Namespace) -> tuple[HumanSkeleton | None, TargetTriads | None]:
+def overlays(clip: ViewClip, file: str, cfg: Config,
+             args: argparse.Namespace) -> tuple[HumanSkeleton | None, TargetTriads | None]:
     """The skeleton (with ``--human``) beside the robot, and the triads: the file's own targets, else rebuilt."""
     motion = load_human(args.human, clip, file, cfg, args.body_model) if args.human else None
     skeleton = human_skeleton(motion, cfg.view.human_offset * camera_right(cfg.view.camera_azimuth)) if motion else None
@@ -81,7 +82,8 @@ def prepare(model: mujoco.MjModel, file: str, cfg: Config, args: argparse.Namesp
     return (clip, *overlays(clip, file, cfg, args))
 
 
-def rendered(model: mujoco.MjModel, view: tuple, cfg: Config, size: tuple[int, int], frames: list[int]) -> Iterator[np.ndarray]:
+def rendered(model: mujoco.MjModel, view: tuple, cfg: Config, size: tuple[int, int],
+             frames: list[int]) -> Iterator[np.ndarray]:
     """The images of ``frames``, one at a time (the renderer lives while they are consumed)."""
     with ClipRenderer(model, view[0], cfg.view, *size, *view[1:]) as renderer:
         for k in frames:
@@ -104,7 +106,8 @@ def render_files(args: argparse.Namespace, cfg: Config) -> str:
     views = [prepare(model, file, cfg, args, letter) for file, letter in zip(args.files, letters)]
     if args.interactive:
         clip = views[0][0]
-        play(model, clip, cfg.view, video_frames(clip.num_frames, clip.fps, clip.fps, args.start, args.stop), *views[0][1:])
+        frames = video_frames(clip.num_frames, clip.fps, clip.fps, args.start, args.stop)
+        play(model, clip, cfg.view, frames, *views[0][1:])
         return f"{args.files[0]}: viewer closed"
     video_fps = args.fps or cfg.view.fps
     tick = time.perf_counter()

@@ -13,8 +13,8 @@ import mujoco.viewer
 import numpy as np
 
 from r1opt.errors import R1optError
-from r1opt.view.config import ViewConfig
 from r1opt.view.clip import ViewClip
+from r1opt.view.config import ViewConfig
 from r1opt.view.overlay import HumanSkeleton, TargetTriads
 from r1opt.view.scene import draw_overlay
 

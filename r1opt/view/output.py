@@ -19,7 +19,8 @@ from r1opt.errors import R1optError
 from r1opt.io.atomic import atomic_write_bytes
 
 
-def video_frames(num_frames: int, clip_fps: float, video_fps: float, start: int = 0, stop: int | None = None) -> np.ndarray:
+def video_frames(num_frames: int, clip_fps: float, video_fps: float, start: int = 0,
+                 stop: int | None = None) -> np.ndarray:
     """Clip frames shown at ``video_fps`` over ``[start, stop)``: ``k_i = start + round(i · clip_fps / video_fps)``."""
     start, stop = frame_range(num_frames, start, stop)
     count = int(np.floor((stop - 1 - start) * video_fps / clip_fps)) + 1
@@ -31,7 +32,8 @@ def frame_range(num_frames: int, start: int = 0, stop: int | None = None) -> tup
     stop = num_frames if stop is None else stop
     start, stop = (v + num_frames if v < 0 else v for v in (start, stop))
     if not 0 <= start < stop <= num_frames:
-        raise R1optError(f"frame range [{start}, {stop}): expected 0 <= start < stop <= {num_frames} (the clip's frames)")
+        raise R1optError(f"frame range [{start}, {stop}): expected 0 <= start < stop <= {num_frames} "
+                         "(the clip's frames)")
     return start, stop
 
 

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.retarget.config import RetargetConfig
 from r1opt.human.motion import SMPLX_BODY_JOINTS, HumanMotion
 from r1opt.human.skeleton import SMPLX_BODY_PARENTS, wxyz_to_matrices
 from r1opt.io.raw import RawTargets
+from r1opt.retarget.config import RetargetConfig
 from r1opt.retarget.targets import build_targets
 
 
@@ -51,7 +51,7 @@ class HumanSkeleton:
 
 
 def human_skeleton(motion: HumanMotion, offset: np.ndarray) -> HumanSkeleton:
-    """The skeleton of ``motion`` on the floor (``source.centering_offset`` height added back), shifted by ``offset``."""
+    """The skeleton of ``motion`` on the floor (``source.centering_offset`` height added back), moved by ``offset``."""
     lift = np.array([0.0, 0.0, float(motion.source.get("centering_offset", (0.0, 0.0, 0.0))[2])])
     offset = np.asarray(offset, dtype=float)
     return HumanSkeleton(motion.fps, motion.positions + lift + offset, skeleton_bones(motion.joint_names), offset)

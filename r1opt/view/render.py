@@ -14,8 +14,8 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from r1opt.view.config import ViewConfig
 from r1opt.view.clip import ViewClip
+from r1opt.view.config import ViewConfig
 from r1opt.view.overlay import HumanSkeleton, TargetTriads
 from r1opt.view.scene import draw_overlay
 
@@ -55,7 +55,8 @@ class ClipRenderer:
         self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
         self.camera.distance, self.camera.elevation = cfg.camera_distance, cfg.camera_elevation
         self.camera.azimuth = cfg.camera_azimuth
-        self.font = ImageFont.load_default(size=max(8, round(cfg.font_size * height / cfg.height)))  # font_size is for [view] height
+        # font_size is for the [view] height
+        self.font = ImageFont.load_default(size=max(8, round(cfg.font_size * height / cfg.height)))
         # with the skeleton beside the robot, look at the middle of the pair
         self.lookat_shift = 0.5 * human.offset if human is not None else np.zeros(3)
 
@@ -97,7 +98,8 @@ class ClipRenderer:
         """
         clip, cfg = self.clip, self.cfg
         lines = [(clip.label, cfg.text_rgb),
-                 (f"frame {frame}/{clip.num_frames - 1}  t = {frame / clip.fps:.2f} s" + self.clip_time_note(frame), cfg.text_rgb)]
+                 (f"frame {frame}/{clip.num_frames - 1}  t = {frame / clip.fps:.2f} s" + self.clip_time_note(frame),
+                  cfg.text_rgb)]
         if clip.squat_gate[frame] > 0.0:
             lines.append((f"squat rho = {clip.squat_gate[frame]:.2f}", tuple(int(255 * c) for c in cfg.squat_rgba[:3])))
         step = int(self.font.size * 1.25)

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import tomllib
-
 import pytest
+import tomllib
 
 from r1opt.config import DEFAULT_CONFIG, ConfigError, parse_config
 

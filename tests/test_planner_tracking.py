@@ -7,8 +7,8 @@ import pytest
 from scipy.ndimage import gaussian_filter1d
 from scipy.spatial.transform import Rotation
 
-from r1opt.planner import MpcPlanner, ReactivePlanner, integrate_twist, plan_reference, reference_twist
 from r1opt.io import RawMotion
+from r1opt.planner import MpcPlanner, ReactivePlanner, integrate_twist, plan_reference, reference_twist
 from tests.conftest import CMU_BVH
 
 FPS = 30.0

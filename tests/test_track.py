@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import tomllib
 
 import mujoco
 import numpy as np
 import pytest
 import tomli_w
+import tomllib
 import torch
 
 from r1opt.config import DEFAULT_CONFIG, load_config
@@ -190,7 +190,8 @@ def test_episode_times_out_at_the_last_reference_frame(moving, cfg, full_robot):
 def test_leaving_the_reference_base_terminates(moving, cfg, full_robot):
     env = TrackingEnv(moving, cfg, 1, robot=full_robot)
     env.reset(frame=0)
-    env.data[0].qpos[env.sensors.base_qpos] += cfg.feasibility.rollout.max_base_error + 0.1  # a base far from its reference
+    # a base far from its reference
+    env.data[0].qpos[env.sensors.base_qpos] += cfg.feasibility.rollout.max_base_error + 0.1
     assert env.step(np.zeros((1, NUM_ACTIONS))).terminated[0]
 
 
@@ -263,7 +264,8 @@ def test_bad_input_is_a_one_line_error_naming_the_file(case, reference_file, tmp
         save_raw(raw, _raw(10, False))
         argv, expected = [str(raw), "-o", out], f"{raw}: not a readable reference npz"
     elif case == "missing_checkpoint":
-        argv, expected = [ref, "--play", str(tmp_path / "none.pt"), "-o", out], f"{tmp_path / 'none.pt'}: checkpoint not found"
+        missing = tmp_path / "none.pt"
+        argv, expected = [ref, "--play", str(missing), "-o", out], f"{missing}: checkpoint not found"
     elif case == "garbage_checkpoint":
         bad = tmp_path / "bad.pt"
         bad.write_bytes(b"not a checkpoint")

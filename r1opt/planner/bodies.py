@@ -28,6 +28,7 @@ import numpy as np
 from r1opt.kinematics import ACTIVE_JOINTS, ROLL_JOINTS, RobotModel
 from r1opt.kinematics.mujoco_model import PlanarBaseStates, load_mujoco_model
 
+
 @dataclass(frozen=True)
 class BodyStates:
     """Per-frame world states of named links: positions (T, B, 3), wxyz quaternions (T, B, 4), velocities."""

@@ -31,9 +31,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from r1opt.errors import ModelError
-from r1opt.planner.config import DecoderConfig
 from r1opt.kinematics import STEER_JOINTS, RobotModel
 from r1opt.kinematics.planar import clamp, rate_limit, saturate
+from r1opt.planner.config import DecoderConfig
+
 
 @dataclass(frozen=True)
 class WheelGeometry:
@@ -185,7 +186,8 @@ class WheelDecoder:
         return out
 
     def _rolling_rate(self, velocity: np.ndarray, steer: np.ndarray) -> np.ndarray:
-        """Contact velocity (..., 3, 2) projected on the wheel heading, over the radius: ``(v_i · [cos φ, sin φ]) / r_w``."""
+        """Contact velocity (..., 3, 2) projected on the wheel heading, over the radius:
+        ``(v_i · [cos φ, sin φ]) / r_w``."""
         return (velocity[..., 0] * np.cos(steer) + velocity[..., 1] * np.sin(steer)) / self.geometry.radius
 
     def initial_state(self, velocity: np.ndarray, speed: np.ndarray) -> DecoderState:

@@ -37,10 +37,10 @@ import casadi as ca
 import numpy as np
 
 from r1opt.kinematics.planar import rate_limit, reference_heading_error, saturate, to_heading_frame
-from r1opt.section import ConfigError
-from r1opt.planner.config import MpcConfig, PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
+from r1opt.planner.config import MpcConfig, PlannerConfig
 from r1opt.planner.twist import euler_step, integrate_twist
+from r1opt.section import ConfigError
 
 #: options of each conic plugin: quiet, tight tolerances
 _CONIC_OPTIONS = {
@@ -66,7 +66,8 @@ def _residuals(config: MpcConfig, horizon: int, dt: float) -> ca.Function:
         residuals += [q * error, r * (twist - twist_ref[3 * k : 3 * k + 3]), s * (twist - previous) / dt]
         previous = twist
     residual = ca.vertcat(*residuals)
-    return ca.Function("mpc_residuals", [xi, start, applied, pose_ref, twist_ref], [residual, ca.jacobian(residual, xi)])
+    inputs = [xi, start, applied, pose_ref, twist_ref]
+    return ca.Function("mpc_residuals", inputs, [residual, ca.jacobian(residual, xi)])
 
 
 def _shifted(vector: np.ndarray, stages: int) -> np.ndarray:
@@ -125,10 +126,12 @@ class MpcPlanner:
         """A planned twist projected onto ``|ξ − ξ_{−1}| ≤ a Δt`` then ``|ξ| ≤ ξ_max``, in that order (the
         second clip only moves towards ``ξ_{−1}``, so both hold): removes the ~1e-5 excursions of
         first-order solvers such as OSQP, so every applied twist meets the bounds exactly."""
-        return [saturate(rate_limit(p, w, d), m) for p, w, d, m in zip(previous, twist, self._step_max, self._twist_max)]
+        bounds = zip(previous, twist, self._step_max, self._twist_max)
+        return [saturate(rate_limit(p, w, d), m) for p, w, d, m in bounds]
 
     def plan(self, reference_pose: np.ndarray, reference_twist: np.ndarray) -> BasePlan:
-        """Track (T, 3) reference poses (continuous yaw) and (T, 3) base-frame twists, one QP per ``replan_every`` frames."""
+        """Track (T, 3) reference poses (continuous yaw) and (T, 3) base-frame twists, one QP per ``replan_every``
+        frames."""
         T, N, n, k = len(reference_pose), self.horizon, 3 * self.horizon, self.replan_every
         twist, seconds = [], np.empty(T)
         pose = [reference_pose[0].tolist()]

@@ -20,8 +20,8 @@ import time
 import numpy as np
 
 from r1opt.kinematics.planar import low_pass_gain, low_pass_step, pose_error, rate_limit, saturate
-from r1opt.planner.config import PlannerConfig
 from r1opt.planner.base_plan import BasePlan, TwistLimits
+from r1opt.planner.config import PlannerConfig
 from r1opt.planner.twist import euler_step
 
 

@@ -36,14 +36,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import toppra
-from toppra.constraint import (
-    DiscretizationType, JointAccelerationConstraint, JointVelocityConstraint, LinearConstraint,
-)
-from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 from scipy.signal import butter, sosfiltfilt
+from toppra.constraint import DiscretizationType, JointAccelerationConstraint, JointVelocityConstraint, LinearConstraint
+from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
-from r1opt.planner.config import PlannerConfig
 from r1opt.kinematics import BODY_JOINTS
+from r1opt.planner.config import PlannerConfig
 from r1opt.planner.decoder import WheelGeometry
 
 toppra.setup_logging("WARNING")
@@ -221,13 +219,15 @@ class TimeScaler:
 
     def __init__(self, config: PlannerConfig, geometry: WheelGeometry, body_velocity_limit: np.ndarray):
         if len(body_velocity_limit) != len(BODY_JOINTS):
-            raise ValueError(f"body_velocity_limit: {len(body_velocity_limit)} limits for {len(BODY_JOINTS)} body joints")
+            raise ValueError(f"body_velocity_limit: {len(body_velocity_limit)} limits for "
+                             f"{len(BODY_JOINTS)} body joints")
         cfg, dof = config.toppra, PATH_DOF
         twist_max = np.array(config.twist_max)
         velocity_limit, acceleration_limit = np.full(dof, np.inf), np.full(dof, np.inf)
         velocity_limit[BODY], acceleration_limit[BODY] = body_velocity_limit, cfg.body_acc_max
         self.config = cfg
-        self.constraints = [  # the body's limits first: most often the ones a clip breaks (nominal_violation stops there)
+        # the body's limits first: most often the ones a clip breaks (nominal_violation stops there)
+        self.constraints = [
             JointVelocityConstraint(velocity_limit),
             JointAccelerationConstraint(acceleration_limit),
             BaseSpeedConstraint(twist_max, dof, RAW_BASE),

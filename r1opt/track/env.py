@@ -91,7 +91,8 @@ class TrackingEnv:
         self.model.opt.timestep = 1.0 / (track.policy_hz * track.substeps)
         self.data = [mujoco.MjData(self.model) for _ in range(num_envs)]
         self.sensors = RobotSensors(self.model)
-        self.qpos_ref, self.qvel_ref = self.sensors.states.reference_qpos(reference), self.sensors.states.reference_qvel(reference)
+        states = self.sensors.states
+        self.qpos_ref, self.qvel_ref = states.reference_qpos(reference), states.reference_qvel(reference)
         robot = robot if robot is not None else RobotModel.full(config.robot.urdf)
         self.decode = build_decoder(config, self.model, robot, self.sensors.joint_qpos[:NB])
         self.reward = TrackingReward(track.reward, 1.0 / track.policy_hz)
@@ -125,7 +126,8 @@ class TrackingEnv:
 
     # ----- reset -------------------------------------------------------------------------------------------
     def reset(self, seed: int | None = None, frame: int | None = None) -> np.ndarray:
-        """Reset every environment (at ``frame``, or at random frames drawn from ``seed``); (N, OBS_SIZE) observations."""
+        """Reset every environment (at ``frame``, or at random frames drawn from ``seed``); (N, OBS_SIZE)
+        observations."""
         if seed is not None:
             self.rng = np.random.default_rng(seed)
         for i in range(self.num_envs):
@@ -160,7 +162,8 @@ class TrackingEnv:
         return np.stack([self.observation(i) for i in range(self.num_envs)])
 
     def errors(self, i: int) -> tuple[np.ndarray, float, np.ndarray, BaseReading]:
-        """World xy position error (2,), wrapped yaw error, body joint error (18,) to the current frame, and the base."""
+        """World xy position error (2,), wrapped yaw error, body joint error (18,) to the current frame, and the
+        base."""
         f, base = self.frame(i), self.read_base(i)
         ref = self.reference
         error = pose_error(ref.base_pose[f], base.pose)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.track.config import TrackRewardConfig
 from r1opt.kinematics import BODY_JOINTS
+from r1opt.track.config import TrackRewardConfig
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,8 @@ class BaseReading:
 
 
 class RobotSensors:
-    """Index maps of one MjModel (free base, 24 active joints, actuators, wheel geoms) and the readings built on them."""
+    """Index maps of one MjModel (free base, 24 active joints, actuators, wheel geoms) and the readings built on
+    them."""
 
     def __init__(self, model: mujoco.MjModel):
         self.model = model

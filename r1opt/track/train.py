@@ -25,8 +25,8 @@ from rsl_rl.runners import OnPolicyRunner
 
 from r1opt.config import Config, stage_hash
 from r1opt.errors import R1optError
-from r1opt.track.config import PPOConfig
 from r1opt.io import Reference, atomic_write_bytes, code_version
+from r1opt.track.config import PPOConfig
 from r1opt.track.curves import plot_learning_curves
 from r1opt.track.env import NUM_ACTIONS, TrackingEnv
 from r1opt.track.rewards import ContactCurriculum

@@ -8,7 +8,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.r1opt-installed
 export MUJOCO_GL ?= egl
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo test lint bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,10 +22,14 @@ setup: $(STAMP)
 demo: setup
 	$(PY) -m r1opt.retarget --demo -o out/demo_r1pro.pkl --reference out/demo_ref.npz
 	$(PY) -m r1opt.eval out/demo_r1pro.pkl -o out/demo_metrics
+	$(PY) -m r1opt.export out/demo_r1pro.pkl --format gmr -o out/demo_gmr.pkl
 	$(PY) -m r1opt.view out/demo_r1pro.pkl --human demo --sheet 3x4 --width 320 --height 240 -o out/demo_sheet.png
 
 test: setup
 	$(PY) -m pytest -q
+
+lint: setup  # ruff check (pycodestyle, pyflakes, isort; settings in pyproject.toml); prints nothing when clean
+	$(VENV)/bin/ruff check --quiet .
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

@@ -11,7 +11,8 @@ The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, 
 regularisation); the "IK only" row runs the configured solver on GMR's problem (no posture, yaw or squat
 step); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs, taken
 round-robin over a clip's rows (:func:`best_of`).
-With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set solve does not settle.
+With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set
+solve does not settle.
 """
 
 from __future__ import annotations
@@ -37,8 +38,10 @@ from mink_baseline import MinkRetargeter  # noqa: E402
 from r1opt.config import Config, load_config  # noqa: E402
 from r1opt.human import HumanMotion  # noqa: E402
 from r1opt.kinematics import RobotModel  # noqa: E402
+from r1opt.pipeline import Pipeline  # noqa: E402
 from r1opt.qp import BACKENDS  # noqa: E402
 from r1opt.retarget import Retargeter, TargetSequence, build_targets  # noqa: E402
+
 
 def clips(names: list[str], cfg: Config, frames: int | None) -> dict[str, HumanMotion]:
     out = benchmark_clips(names, cfg)
@@ -68,12 +71,15 @@ def limit_violation(robot: RobotModel, q: np.ndarray) -> float:
 
 def ik_only(cfg: Config) -> Config:
     """The problem GMR solves: Algorithm 1 without its additions to the IK (posture regularisation, yaw
-    safeguard, squat substitution), so that solver speed and task error compare like for like."""
+    safeguard, squat substitution, shoulder re-rooting, arm seeding, frame velocity bound), so that solver speed
+    and task error compare like for like."""
     rt = cfg.retarget
     return cfg.replace(retarget=rt.replace(
         yaw=rt.yaw.replace(enabled=False),
         squat=rt.squat.replace(h_mid=-100.0),  # α ≈ 0 < α_guard: ρ = 0 on every frame
-        posture=rt.posture.replace(torso_weight=0.0, smoothness_weight=0.0)))
+        posture=rt.posture.replace(torso_weight=0.0, smoothness_weight=0.0),
+        reroot=rt.reroot.replace(enabled=False), seeding=rt.seeding.replace(enabled=False),
+        frame_velocity_limit=False))
 
 
 @dataclass(frozen=True)
@@ -87,8 +93,7 @@ class Row:
 
 
 def r1opt_row(cfg: Config, motion: HumanMotion, backend: str, mode: str, label: str = "") -> Row:
-    qp = cfg.qp.replace(backend=backend, mode=mode)
-    retargeter = Retargeter(cfg, qp)
+    retargeter = Pipeline(cfg.replace(qp=cfg.qp.replace(backend=backend, mode=mode))).retargeter
     solver = f"r1opt {backend}/{mode}{label}"
 
     def run_once() -> tuple[float, object]:
@@ -116,7 +121,8 @@ def mink_row(cfg: Config, targets: TargetSequence) -> Row:
     def describe(run, seconds: float) -> dict:
         T = run.q.shape[0]
         return {"solver": solver, "fps": T / seconds, "q": run.q, "targets": targets,
-                "stages": {"ik (both tables)": 1e3 * seconds / T}, "fallbacks": 0, "iterations": float(run.iterations.mean())}
+                "stages": {"ik (both tables)": 1e3 * seconds / T}, "fallbacks": 0,
+                "iterations": float(run.iterations.mean())}
 
     return Row(solver, run_once, describe)
 
@@ -140,14 +146,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--modes", nargs="+", default=["weighted", "hierarchical"])
     parser.add_argument("--frames", type=int, help="truncate every clip to this many frames")
     parser.add_argument("--no-mink", action="store_true")
-    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs per row (round-robin over the rows)")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="best of this many runs per row (round-robin over the rows)")
     parser.add_argument("--markdown", help="also write the table as Markdown here")
     args = parser.parse_args(argv)
     cfg = load_config()
     robot = RobotModel.ik(cfg.robot.urdf)
     console = Console()
-    table = Table(title=f"Retargeting on {platform.processor() or platform.machine()}, {os.cpu_count()} cores, one process")
-    columns = ["clip", "solver", "frames/s", "ms/frame by stage", "pos err m", "rot err deg", "max limit viol", "fallbacks", "iter/frame"]
+    cpu = platform.processor() or platform.machine()
+    table = Table(title=f"Retargeting on {cpu}, {os.cpu_count()} cores, one process")
+    columns = ["clip", "solver", "frames/s", "ms/frame by stage", "pos err m", "rot err deg", "max limit viol",
+               "fallbacks", "iter/frame"]
     for c in columns:
         table.add_column(c)
     rows = []
@@ -160,13 +169,15 @@ def main(argv: list[str] | None = None) -> int:
             pos, rot = task_errors(robot, run["q"], run["targets"])
             stages = ", ".join(f"{k} {v:.2f}" for k, v in run["stages"].items())
             row = [f"{name} ({motion.num_frames})", run["solver"], f"{run['fps']:.0f}", stages, f"{pos:.4f}",
-                   f"{rot:.2f}", f"{limit_violation(robot, run['q']):.1e}", str(run["fallbacks"]), f"{run['iterations']:.1f}"]
+                   f"{rot:.2f}", f"{limit_violation(robot, run['q']):.1e}", str(run["fallbacks"]),
+                   f"{run['iterations']:.1f}"]
             rows.append(row)
             table.add_row(*row)
             console.print(" | ".join(row))
     console.print(table)
     if args.markdown:
-        lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)] + ["| " + " | ".join(r) + " |" for r in rows]
+        lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
         Path(args.markdown).write_text("\n".join(lines) + "\n")
     return 0
 

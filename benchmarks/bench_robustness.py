@@ -2,7 +2,7 @@
 
     python benchmarks/bench_robustness.py [--clips demo cmu synthetic] [--markdown OUT.md] [--config F]
 
-For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat of
+For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat / drink of
 :mod:`r1opt.human.synthetic`) the full Algorithm 1 runs once with the configured solver; the table has the
 paper's fidelity columns (mean ground-referenced position error over the task links, shoulder-relative elbow /
 wrist; against the targets as built) next to the columns of
@@ -43,10 +43,12 @@ def row(name: str, motion, retargeter: Retargeter, robot: RobotModel, cfg) -> li
     fidelity = motion_metrics(traj, cfg.eval)
     ex = executability(raw, traj, robot.velocity_limits()[3:], cfg.eval)
     return [f"{name} ({raw.num_frames})", f"{raw.num_frames / seconds:.0f}",
-            f"{np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1).mean():.4f}", f"{fidelity['elbow_shoulder_pos']:.3f}",
+            f"{np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1).mean():.4f}",
+            f"{fidelity['elbow_shoulder_pos']:.3f}",
             f"{fidelity['wrist_shoulder_pos']:.3f}", f"{ex.max_joint_step:.2f}", f"{ex.frames_step_over}",
             f"{ex.max_speed_ratio:.1f}", f"{ex.base_heading_drift:.2f}",
-            f"{ex.worst_elbow_mean:.3f} / {ex.worst_elbow_max:.3f}", f"{ex.worst_wrist_mean:.3f} / {ex.worst_wrist_max:.3f}",
+            f"{ex.worst_elbow_mean:.3f} / {ex.worst_elbow_max:.3f}",
+            f"{ex.worst_wrist_mean:.3f} / {ex.worst_wrist_max:.3f}",
             f"{ex.seeded_frames}"]
 
 

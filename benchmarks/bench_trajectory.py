@@ -5,7 +5,8 @@
 
 For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat,
 and ``standing``: the overhead reach with mocap-like jitter on the pelvis, σ 0.03 rad of yaw and 3 mm of
-sway per frame — a standing person whose base should stay still) the per-frame IK runs once; the "IK only" row is its output as it is (``--no-trajectory``), every other row
+sway per frame — a standing person whose base should stay still) the per-frame IK runs once; the "IK only"
+row is its output as it is (``--no-trajectory``), every other row
 the trajectory stage on it with one solver (ours, ``banded_admm``, or a sparse qpsolvers backend). Columns:
 frames in → out, mean task position error (m, FK against the targets at the row's own timing), max joint
 speed / URDF limit, max joint acceleration / ``body_acc_max``, max base twist-rate / limit, the stage's
@@ -35,7 +36,7 @@ from r1opt.feasibility import FeasibilityFilter  # noqa: E402
 from r1opt.human import HumanMotion  # noqa: E402
 from r1opt.human.synthetic import make_synthetic_motion  # noqa: E402
 from r1opt.planner import ReferencePlanner  # noqa: E402
-from r1opt.retarget import RetargetResult, Retargeter  # noqa: E402
+from r1opt.retarget import Retargeter, RetargetResult  # noqa: E402
 from r1opt.retarget.pipeline import to_raw  # noqa: E402
 from r1opt.retarget.trajectory import TRAJECTORY_SOLVERS, TrajectoryStage  # noqa: E402
 

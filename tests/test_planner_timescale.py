@@ -150,7 +150,7 @@ def test_too_short_a_clip_is_not_filtered(scaler):
 
 # ----- the wheel constraint binding (twist and acceleration bounds lifted, so only the wheels limit the base) -------
 def _wheel_only_scaler(cfg, geometry, body_velocity_limit):
-    planner = cfg.planner.model_copy(update={"twist_max": (100.0, 100.0, 100.0), "accel_max": (1e4, 1e4, 1e4)})
+    planner = cfg.planner.replace(twist_max=(100.0, 100.0, 100.0), accel_max=(1e4, 1e4, 1e4))
     return TimeScaler(planner, geometry, body_velocity_limit)
 
 

@@ -10,7 +10,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from r1opt.retarget.trajectory import (
-    SPARSE_BACKENDS, ADMMSettings, BandedADMM, BandedCholesky, TrajectorySolver, solve_with_qpsolvers,
+    SPARSE_BACKENDS,
+    ADMMSettings,
+    BandedADMM,
+    BandedCholesky,
+    TrajectorySolver,
+    solve_with_qpsolvers,
 )
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, window_qp
 
@@ -72,7 +77,8 @@ def test_sparse_backends_agree_with_ours(backend):
     assert qp.violation(ours.x) < 1e-5 and qp.violation(theirs.x) < 1e-5
     assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-5 * max(1.0, abs(qp.objective(theirs.x)))
     np.testing.assert_allclose(ours.x, theirs.x, atol=1e-3)
-    active = (np.abs(qp.A @ theirs.x - qp.u) < 1e-6) | (np.abs(qp.A @ theirs.x - qp.l) < 1e-6)
+    rows = qp.A @ theirs.x
+    active = (np.abs(rows - qp.upper) < 1e-6) | (np.abs(rows - qp.lower) < 1e-6)
     assert active.sum() > 3 * NV  # the fixed frames and some limits bind: a test of the constrained solve
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
+from r1opt.errors import MissingFileError
+
 #: input suffixes the loaders read (``r1opt.human.load_motion``)
 MOTION_SUFFIXES = (".npz", ".bvh")
 
@@ -55,7 +57,7 @@ def discover_clips(input_dir: Path, exclude_suffixes: list[str], skip: tuple[Pat
     (AMASS ``_stagei.npz`` shape files), hidden files and temporaries, and anything under ``skip`` (the output root)."""
     input_dir = input_dir.resolve()
     if not input_dir.is_dir():
-        raise FileNotFoundError(f"{input_dir}: input folder not found")
+        raise MissingFileError(f"{input_dir}: input folder not found")
     skip = tuple(p.resolve() for p in skip)
     clips = []
     for path in sorted(input_dir.rglob("*")):
@@ -65,3 +67,13 @@ def discover_clips(input_dir: Path, exclude_suffixes: list[str], skip: tuple[Pat
             continue
         clips.append(Clip(path.relative_to(input_dir).as_posix(), path))
     return clips
+
+
+def select_clips(clips: list[Clip], shard: tuple[int, int] | None = None, limit: int | None = None) -> list[Clip]:
+    """Shard ``(k, n)`` of the clips: every ``n``-th one from the ``k``-th (``1 <= k <= n``; round robin over the
+    sorted list, so the ``n`` shards differ by at most one clip and together hold each clip once); then, with
+    ``limit``, the first ``limit`` of those."""
+    if shard is not None:
+        k, n = shard
+        clips = clips[k - 1::n]
+    return clips if limit is None else clips[:limit]

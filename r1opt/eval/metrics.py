@@ -13,14 +13,16 @@ motion contributes its own mean, and mean / std / range are over the per-motion 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from r1opt.errors import R1optError
 from r1opt.eval.config import EvalConfig
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.io.raw import RawMotion
+from r1opt.io.raw import ContractError, RawMotion
 from r1opt.kinematics.robot import RobotModel
 
 #: metric name -> unit, in the order of the paper's table
@@ -49,7 +51,7 @@ class LinkTrajectories:
 def link_trajectories(raw: RawMotion, robot: RobotModel) -> LinkTrajectories:
     """FK of every target link of ``raw`` at every frame, next to its targets."""
     if raw.targets is None:
-        raise ValueError("raw motion has no 'targets': metrics need the targets the IK solved for")
+        raise ContractError("raw motion has no 'targets': metrics need the targets the IK solved for")
     links = raw.targets.link_names
     T, L = raw.num_frames, len(links)
     pos, rot = np.empty((T, L, 3)), np.empty((T, L, 3, 3))
@@ -63,6 +65,38 @@ def link_trajectories(raw: RawMotion, robot: RobotModel) -> LinkTrajectories:
     return LinkTrajectories(links, pos, rot, poses[..., :3], target_rot)
 
 
+def with_targets(raw: RawMotion, source: RawMotion, start: int, name: str) -> RawMotion:
+    """``raw`` scored against ``source``'s IK targets, frames ``start .. start + T − 1`` (same rate): how another
+    retargeter's output of the same clip (GMR's pickle, which has none) is compared with ours."""
+    T = raw.num_frames
+    if source.targets is None:
+        raise ContractError(f"{name}: key 'targets': expected the IK targets of an r1opt raw file, got none")
+    if abs(source.fps - raw.fps) > 1e-9 or not 0 <= start <= source.num_frames - T:
+        raise ContractError(f"{name}: key 'targets': expected frames {start}..{start + T - 1} at {raw.fps:g} fps, "
+                            f"got {source.num_frames} frames at {source.fps:g} fps")
+    targets = dataclasses.replace(source.targets, poses=source.targets.poses[start:start + T])
+    return dataclasses.replace(raw, targets=targets)
+
+
+def register_planar(traj: LinkTrajectories) -> LinkTrajectories:
+    """The robot trajectory moved by the planar rigid motion (yaw θ about z, then shift t) that best fits its link
+    positions to the targets in the floor plane (2-D Kabsch over all frames and links)::
+
+        θ = atan2(Σ a × b, Σ a · b),  a = p_xy − p̄_xy,  b = p*_xy − p̄*_xy;   t = p̄*_xy − R(θ) p̄_xy
+
+    For files whose world frames differ by a planar offset (GMR keeps the capture's world, r1opt centres it).
+    """
+    a = traj.robot_pos[..., :2].reshape(-1, 2)
+    b = traj.target_pos[..., :2].reshape(-1, 2)
+    a_mean, b_mean = a.mean(axis=0), b.mean(axis=0)
+    a, b = a - a_mean, b - b_mean
+    theta = np.arctan2(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]), np.sum(a * b))
+    R = Rotation.from_rotvec([0.0, 0.0, theta]).as_matrix()
+    shift = np.zeros(3)
+    shift[:2] = b_mean - R[:2, :2] @ a_mean
+    return dataclasses.replace(traj, robot_pos=traj.robot_pos @ R.T + shift, robot_rot=R @ traj.robot_rot)
+
+
 def rotation_error_deg(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
     """Angle of ``Rᵀ R*`` in degrees, elementwise over leading axes."""
     rel = np.einsum("...ji,...jk->...ik", R, R_target)
@@ -72,7 +106,7 @@ def rotation_error_deg(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
 def motion_metrics(traj: LinkTrajectories, cfg: EvalConfig) -> dict[str, float]:
     """The eight per-motion category means of :data:`METRICS`."""
     def cols(links):
-        return [traj.column(l) for l in links]
+        return [traj.column(link) for link in links]
     pos_err = np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1)  # (T, L)
     rot_err = rotation_error_deg(traj.robot_rot, traj.target_rot)  # (T, L)
     shoulders = cols(cfg.shoulder_links)
@@ -108,9 +142,10 @@ class MetricSummary:
 def macro_average(per_motion: list[dict[str, float]]) -> list[MetricSummary]:
     """Mean, population std and range over the per-motion means (each motion weighs the same)."""
     if not per_motion:
-        raise ValueError("no motions to average")
+        raise R1optError("no motions to average")
     out = []
     for name, unit in METRICS.items():
         values = np.array([m[name] for m in per_motion])
-        out.append(MetricSummary(name, unit, float(values.mean()), float(values.std()), float(values.min()), float(values.max())))
+        out.append(MetricSummary(name, unit, float(values.mean()), float(values.std()), float(values.min()),
+                                 float(values.max())))
     return out

@@ -30,9 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.planner.config import DecoderConfig
+from r1opt.errors import ModelError
 from r1opt.kinematics import STEER_JOINTS, RobotModel
 from r1opt.kinematics.planar import clamp, rate_limit, saturate
+from r1opt.planner.config import DecoderConfig
+
 
 @dataclass(frozen=True)
 class WheelGeometry:
@@ -52,7 +54,7 @@ class WheelGeometry:
         v_index = [robot.joint_v_index(name) for name in STEER_JOINTS]
         lower, upper = robot.position_limits()
         if np.any(upper[q_index] - lower[q_index] < np.pi):
-            raise ValueError(f"{robot.urdf}: steering joints {STEER_JOINTS} must turn through at least π "
+            raise ModelError(f"{robot.urdf}: steering joints {STEER_JOINTS} must turn through at least π "
                              f"(limits {lower[q_index]} .. {upper[q_index]}) for every heading to be reachable")
         return cls(robot.wheel_contact_points()[:, :2].copy(), robot.wheel_radius,
                    lower[q_index], upper[q_index], robot.velocity_limits()[v_index])
@@ -184,7 +186,8 @@ class WheelDecoder:
         return out
 
     def _rolling_rate(self, velocity: np.ndarray, steer: np.ndarray) -> np.ndarray:
-        """Contact velocity (..., 3, 2) projected on the wheel heading, over the radius: ``(v_i · [cos φ, sin φ]) / r_w``."""
+        """Contact velocity (..., 3, 2) projected on the wheel heading, over the radius:
+        ``(v_i · [cos φ, sin φ]) / r_w``."""
         return (velocity[..., 0] * np.cos(steer) + velocity[..., 1] * np.sin(steer)) / self.geometry.radius
 
     def initial_state(self, velocity: np.ndarray, speed: np.ndarray) -> DecoderState:

@@ -10,8 +10,8 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from r1opt.qp.config import QPConfig
 from r1opt.kinematics import RobotModel
+from r1opt.qp.config import QPConfig
 
 
 class Limit(Protocol):
@@ -31,7 +31,8 @@ class ConfigurationLimit:
 
     def __init__(self, robot: RobotModel, gain: float):
         if robot.nq != robot.nv:
-            raise ValueError(f"{robot.urdf}: ConfigurationLimit needs a model with nq == nv (the IK model), got nq={robot.nq}, nv={robot.nv}")
+            raise ValueError(f"{robot.urdf}: ConfigurationLimit needs a model with nq == nv (the IK model), "
+                             f"got nq={robot.nq}, nv={robot.nv}")
         if not 0.0 < gain <= 1.0:
             raise ValueError(f"ConfigurationLimit: gain must be in (0, 1], got {gain!r}")
         self.lower, self.upper = robot.position_limits()
@@ -103,8 +104,9 @@ class CoordinateBand:
 
 
 def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:
-    """Configuration limits with ``qp.limit_gain`` and velocity limits over ``qp.dt``."""
-    return [ConfigurationLimit(robot, config.limit_gain), VelocityLimit(robot, config.dt)]
+    """Configuration limits with ``qp.limit_gain``: what an :class:`~r1opt.qp.IKSolver` bounds without ``limits``
+    (velocity limits need the caller's step duration: ``VelocityLimit(robot, dt)``, the retargeter's is one frame)."""
+    return [ConfigurationLimit(robot, config.limit_gain)]
 
 
 def step_bounds(limits: Sequence[Limit], q: np.ndarray, nv: int) -> tuple[np.ndarray, np.ndarray]:

@@ -29,13 +29,13 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from r1opt.qp.config import QPConfig
 from r1opt.kinematics import RobotModel
 from r1opt.qp.backends import make_backend
+from r1opt.qp.config import QPConfig
 from r1opt.qp.limits import Limit, default_limits, step_bounds
 from r1opt.qp.problem import StackErrors, TaskStack
 from r1opt.qp.step import StepSolver
-from r1opt.qp.tasks import FrameTask
+from r1opt.qp.tasks import Task
 
 _BETTER, _WORSE, _STALLED = 1, -1, 0
 
@@ -109,7 +109,7 @@ class IKSolver:
         self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
 
-    def _stack(self, levels: Sequence[Sequence[FrameTask]]) -> TaskStack:
+    def _stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
         key = tuple(tuple(id(task) for task in level) for level in levels)
         stack = self._stacks.get(key)
         if stack is None:
@@ -133,7 +133,7 @@ class IKSolver:
         return q_next, errors_next, verdict
 
     def solve(
-        self, q: np.ndarray, levels: Sequence[Sequence[FrameTask]], free: np.ndarray | None = None
+        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None
     ) -> IKResult:
         """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode).
 
@@ -145,7 +145,8 @@ class IKSolver:
         if q.shape != (robot.nq,) or not np.isfinite(q).all():
             raise ValueError(f"solve_ik: q must be {robot.nq} finite numbers, got shape {q.shape}: {q}")
         if free is not None and (free.shape != (robot.nv,) or free.dtype != bool):
-            raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), got {free.dtype} {free.shape}")
+            raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "
+                             f"got {free.dtype} {free.shape}")
         stack = self._stack(levels)
         free_index = None if free is None or free.all() else np.flatnonzero(free)
         stack.refresh()
@@ -169,7 +170,9 @@ class IKSolver:
                 dq = step.dq
             else:
                 dq[free_index] = step.dq
-            if _compare(errors, stack.progress(metric, dq), config.convergence_tolerance, self._lexicographic, metric) != _BETTER:
+            verdict = _compare(errors, stack.progress(metric, dq), config.convergence_tolerance, self._lexicographic,
+                               metric)
+            if verdict != _BETTER:
                 converged = True
                 break
             error_at_q = stack.error.copy()
@@ -193,7 +196,7 @@ class IKSolver:
 def solve_ik(
     robot: RobotModel,
     q: np.ndarray,
-    levels: Sequence[Sequence[FrameTask]],
+    levels: Sequence[Sequence[Task]],
     config: QPConfig,
     limits: Sequence[Limit] | None = None,
     free: np.ndarray | None = None,

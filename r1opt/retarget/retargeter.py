@@ -37,18 +37,25 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.signal import lfilter
 from tqdm import tqdm
 
 from r1opt.config import Config
-from r1opt.qp.config import QPConfig
 from r1opt.human.motion import HumanMotion
 from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.kinematics import IK_COORDS, LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, TORSO_JOINTS, RobotModel
+from r1opt.kinematics.planar import low_pass, wrap_angle
 from r1opt.qp import (
-    TASK_ROWS, ConfigurationLimit, CoordinateBand, FrameTask, FrameTaskBatch, IKSolver, PostureTask, VelocityLimit,
+    TASK_ROWS,
+    ConfigurationLimit,
+    CoordinateBand,
+    FrameTask,
+    FrameTaskBatch,
+    IKSolver,
+    PostureTask,
+    VelocityLimit,
     coordinate_mask,
 )
+from r1opt.qp.config import QPConfig
 from r1opt.retarget.heading import heading_yaw
 from r1opt.retarget.seeding import ArmChain, ArmSeeder
 from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
@@ -108,6 +115,7 @@ class _Clip:
     rate_limit: VelocityLimit  # anchored at the previous frame when retarget.frame_velocity_limit
     yaw_band: CoordinateBand
     solver: IKSolver
+    arm_solver: IKSolver  # the same limits, at most [retarget.reroot] iterations steps a frame
     qs: np.ndarray  # (T, nq)
     task_errors: np.ndarray
     iterations: np.ndarray
@@ -127,10 +135,10 @@ def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
 
 
 def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
-    """(T,) heading of spine3 relative to the pelvis's (:func:`r1opt.retarget.heading.heading_yaw`), in (−π, π]."""
+    """(T,) heading of spine3 relative to the pelvis's (:func:`r1opt.retarget.heading.heading_yaw`), in [−π, π)."""
     def yaw(joint: str) -> np.ndarray:
         return heading_yaw(wxyz_to_matrices(motion.rotations[:, motion.index(joint)]))
-    return np.angle(np.exp(1j * (yaw("spine3") - yaw("pelvis"))))
+    return wrap_angle(yaw("spine3") - yaw("pelvis"))
 
 
 class Retargeter:
@@ -154,6 +162,7 @@ class Retargeter:
         IKSolver(self.robot, self.qp).solve(self.robot.neutral(), self.levels)
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
+        self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
@@ -198,34 +207,35 @@ class Retargeter:
         """Blend torso joints 1–3 toward the squat posture by the gate's ρ_t (paper §7.3), within the frame's
         velocity bound."""
         q = q.copy()
-        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], np.asarray(self.cfg.retarget.squat.torso_posture))
+        squat_posture = np.asarray(self.cfg.retarget.squat.torso_posture)
+        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
         return np.clip(clip.rate_limit.clip(q), self.lower, self.upper)
 
     def _reroot_weights(self, clip: _Clip, t: int) -> dict[str, float]:
         """Per arm chain root, the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))``:
         the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring
         to its target); at the last ``robot.update``."""
-        cfg = self.cfg.retarget.reroot
-        columns = {link: k for k, link in enumerate(clip.targets.link_names)}
+        cfg, rho = self.cfg.retarget.reroot, float(clip.gate.override[t])
         weights = {}
         for root in self.arm_chains:
-            miss = float(np.linalg.norm(self.robot.frame_placement(root).translation - clip.targets.positions[t, columns[root]]))
-            own = min(max((miss - cfg.start) / cfg.ramp, 0.0), 1.0) if cfg.enabled else 0.0
-            weights[root] = max(float(clip.gate.override[t]), own)
+            own = 0.0
+            if cfg.enabled:
+                miss = self.robot.frame_placement(root).translation - clip.targets.positions[t, self._columns[root]]
+                own = min(max((float(np.linalg.norm(miss)) - cfg.start) / cfg.ramp, 0.0), 1.0)
+            weights[root] = max(rho, own)
         return weights
 
     def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float]):
         """Re-solve the arm tasks with only the arm joints free, each arm chain's targets moved by
         ``ρ_c (p_s(q) − p*_s)`` (paper §7.3, and every frame a shoulder misses): the chain keeps its shoulder-relative
         geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder."""
-        positions = clip.targets.positions[t].copy()
-        columns = {link: k for k, link in enumerate(clip.targets.link_names)}
+        positions, columns = clip.targets.positions[t].copy(), self._columns
         for root, chain in self.arm_chains.items():
             shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
             for link in chain:
                 positions[columns[link]] += shift
                 self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]])
-        result = clip.solver.solve(q, self.arm_level, free=self.arm_mask)
+        result = clip.arm_solver.solve(q, self.arm_level, free=self.arm_mask)
         return result.q, result
 
     def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
@@ -285,6 +295,7 @@ class Retargeter:
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
             rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
+            arm_solver=IKSolver(robot, self.qp.replace(max_iterations=cfg.retarget.reroot.iterations), limits=limits),
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
 
@@ -315,12 +326,14 @@ class Retargeter:
         if self.seeder is not None:
             with self.timer("arm_seeding"):
                 before = q.copy()
-                clip.seeded[t] = self.seeder.apply(q, clip.targets.positions[t], clip.targets.rotations[t], clip.rate_limit)
+                clip.seeded[t] = self.seeder.apply(q, clip.targets.positions[t], clip.targets.rotations[t],
+                                                   clip.rate_limit)
                 seeded = not np.array_equal(before, q)
         else:
             seeded = False
         with self.timer("yaw_and_bookkeeping"):
-            clip.yaw_moved[t] = self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit) if clip.guarded[t] else 0.0
+            clip.yaw_moved[t] = (self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit)
+                                 if clip.guarded[t] else 0.0)
             changed = rerooted or clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # not stage 2's q
             clip.task_errors[t] = self._frame_errors(results[-1], q, clip.targets, t, recompute=changed)
             clip.iterations[t] = sum(r.iterations for r in results)
@@ -362,7 +375,8 @@ def _posture_task(robot: RobotModel, cfg: Config) -> tuple[PostureTask, np.ndarr
     weights = np.zeros(robot.nv)
     weights[3:] = posture.smoothness_weight
     weights[TORSO_BLEND] += posture.torso_weight
-    pull = np.divide(np.where(weights > 0, posture.smoothness_weight, 0.0), weights, out=np.zeros(robot.nv), where=weights > 0)
+    pull = np.divide(np.where(weights > 0, posture.smoothness_weight, 0.0), weights, out=np.zeros(robot.nv),
+                     where=weights > 0)
     return PostureTask(weights, robot.neutral()), pull
 
 
@@ -396,7 +410,7 @@ def _seeded_arms(cfg: Config, links: list[str]) -> list[ArmChain]:
     for chain in _arm_chains(cfg).values():
         side = next(name for name in joints if chain[0].startswith(name))
         shoulder, elbow, wrist = chain
-        chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(l) for l in chain)))
+        chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))
     return chains
 
 
@@ -406,8 +420,4 @@ def _output_ema(qs: np.ndarray, weight: float) -> np.ndarray:
     A convex combination of in-limit configurations stays in the (box) limits, and it never moves a
     frame more than the raw sequence did, so the velocity bound holds too.
     """
-    if weight >= 1.0:
-        return qs
-    zi = (1.0 - weight) * qs[:1]
-    out, _ = lfilter([weight], [1.0, weight - 1.0], qs, axis=0, zi=zi)
-    return out
+    return qs if weight >= 1.0 else low_pass(qs, weight)

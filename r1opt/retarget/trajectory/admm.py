@@ -42,8 +42,8 @@ class SparseQP:
     P: sp.csc_matrix
     q: np.ndarray
     A: sp.csc_matrix
-    l: np.ndarray
-    u: np.ndarray
+    lower: np.ndarray  # l
+    upper: np.ndarray  # u
 
     @property
     def n(self) -> int:
@@ -52,7 +52,7 @@ class SparseQP:
     def violation(self, x: np.ndarray) -> float:
         """``max(l − Ax, Ax − u, 0)`` (∞-norm) at ``x``."""
         Ax = self.A @ x
-        return float(max(np.max(self.l - Ax, initial=0.0), np.max(Ax - self.u, initial=0.0)))
+        return float(max(np.max(self.lower - Ax, initial=0.0), np.max(Ax - self.upper, initial=0.0)))
 
     def objective(self, x: np.ndarray) -> float:
         return float(0.5 * x @ (self.P @ x) + self.q @ x)
@@ -60,7 +60,7 @@ class SparseQP:
     def shifted(self, x0: np.ndarray) -> "SparseQP":
         """The same problem in ``δ = x − x0``: ``q + P x0`` and ``l − A x0 ≤ A δ ≤ u − A x0``."""
         Ax0 = self.A @ x0
-        return SparseQP(self.P, self.q + self.P @ x0, self.A, self.l - Ax0, self.u - Ax0)
+        return SparseQP(self.P, self.q + self.P @ x0, self.A, self.lower - Ax0, self.upper - Ax0)
 
 
 @dataclass(frozen=True)
@@ -156,10 +156,10 @@ class BandedADMM:
         P = (c * (sp.diags(D) @ qp.P @ sp.diags(D))).tocsc()
         A = (sp.diags(E) @ qp.A @ sp.diags(D)).tocsc()
         AT = A.T.tocsc()
-        q, l, u = c * D * qp.q, E * qp.l, E * qp.u
-        equality = (u - l) < 1e-9 * np.maximum(1.0, np.abs(l))
+        q, lo, up = c * D * qp.q, E * qp.lower, E * qp.upper
+        equality = (up - lo) < 1e-9 * np.maximum(1.0, np.abs(lo))
         x = np.zeros(qp.n) if x0 is None else x0 / D
-        z = np.clip(A @ x, l, u)
+        z = np.clip(A @ x, lo, up)
         y = np.zeros(A.shape[0]) if y0 is None else y0 * c / E
         rho = s.rho
         rho_vec, factor = self._factor(P, A, rho, equality)
@@ -170,14 +170,14 @@ class BandedADMM:
             z_tilde = A @ x_tilde
             x = s.alpha * x_tilde + (1.0 - s.alpha) * x
             z_relaxed = s.alpha * z_tilde + (1.0 - s.alpha) * z
-            z_next = np.clip(z_relaxed + y / rho_vec, l, u)
+            z_next = np.clip(z_relaxed + y / rho_vec, lo, up)
             y = y + rho_vec * (z_relaxed - z_next)
             z = z_next
             if k % s.check_interval and k != s.max_iter:
                 continue
             done, primal, dual, ratio = self._residuals(P, A, AT, q, x, y, z, scale)
             if s.polish and not done and primal <= s.polish_primal and k >= next_polish:
-                polished = self._polish(P, A_rows, q, l, u, x, y, z)
+                polished = self._polish(P, A_rows, q, lo, up, x, y, z)
                 factorizations += s.polish_rounds
                 if polished is not None:
                     return ADMMResult(D * polished[0], E * polished[1] / c, k, factorizations, True, 0.0, 0.0)
@@ -192,7 +192,7 @@ class BandedADMM:
                     factorizations += 1
         return ADMMResult(D * x, E * y / c, k, factorizations, False, primal, dual)
 
-    def _polish(self, P, A, q, l, u, x, y, z) -> tuple[np.ndarray, np.ndarray] | None:
+    def _polish(self, P, A, q, lo, up, x, y, z) -> tuple[np.ndarray, np.ndarray] | None:
         """The exact solution on ADMM's active set, corrected by a few primal–dual active-set rounds, or
         None where they do not settle (OSQP's polishing, with rounds).
 
@@ -205,11 +205,11 @@ class BandedADMM:
         the wrong sign leave it; when no row moves, every row holds and every multiplier has its bound's
         sign (``polish_tolerance``): the KKT conditions hold and ``x`` is optimal."""
         s, tol = self.settings, self.settings.polish_tolerance
-        lower, upper = z - l < -y, u - z < y
+        lower, upper = z - lo < -y, up - z < y
         multiplier = y.copy()
         for _ in range(s.polish_rounds):
             active = lower | upper
-            rows, b = A[active], np.where(lower, l, u)[active]
+            rows, b = A[active], np.where(lower, lo, up)[active]
             K = P + s.polish_delta * sp.identity(P.shape[0], format="csc") + s.polish_rho * (rows.T @ rows)
             try:
                 factor = BandedCholesky(K)
@@ -223,7 +223,7 @@ class BandedADMM:
             multiplier[active] = lam
             Ax = A @ x
             wrong = (lower & ~upper & (multiplier > tol)) | (upper & ~lower & (multiplier < -tol))
-            below, above = ~active & (Ax < l - tol), ~active & (Ax > u + tol)
+            below, above = ~active & (Ax < lo - tol), ~active & (Ax > up + tol)
             if not (wrong.any() or below.any() or above.any()):
                 return (x, multiplier) if np.isfinite(x).all() else None
             lower, upper = (lower & ~wrong) | below, (upper & ~wrong) | above

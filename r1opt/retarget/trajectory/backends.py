@@ -44,13 +44,13 @@ def _canonical(matrix: sp.spmatrix) -> sp.csc_matrix:
 def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix, np.ndarray, sp.csc_matrix | None, np.ndarray | None]:
     """``G x ≤ h`` from the finite sides of the inequality rows, ``A_eq x = b`` from the rows with ``l = u``."""
     A = qp.A.tocsr()
-    equality = qp.u - qp.l <= 1e-12 * np.maximum(1.0, np.abs(qp.l))
-    upper = ~equality & np.isfinite(qp.u)
-    lower = ~equality & np.isfinite(qp.l)
+    equality = qp.upper - qp.lower <= 1e-12 * np.maximum(1.0, np.abs(qp.lower))
+    upper = ~equality & np.isfinite(qp.upper)
+    lower = ~equality & np.isfinite(qp.lower)
     G = _canonical(sp.vstack([A[upper], -A[lower]]))
-    h = np.concatenate([qp.u[upper], -qp.l[lower]])
+    h = np.concatenate([qp.upper[upper], -qp.lower[lower]])
     if equality.any():
-        return G, h, _canonical(A[equality]), qp.l[equality]
+        return G, h, _canonical(A[equality]), qp.lower[equality]
     return G, h, None, None
 
 

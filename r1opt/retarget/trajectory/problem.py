@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from r1opt.kinematics.planar import world_to_base
 from r1opt.retarget.trajectory.admm import SparseQP
 
 NV = 21  # coordinates per frame
@@ -210,13 +211,11 @@ def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: fl
     """The window's :class:`SparseQP`; with ``yaw_trust`` δ the twist rows carry the yaw term and the yaw is
     held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`)."""
     P, q = cost(data, smoothing, h)
-    A, l, u = constraints(data, limits, h, margin, yaw_trust)
-    return SparseQP(P, q, A.tocsc(), l, u)
+    A, lower, upper = constraints(data, limits, h, margin, yaw_trust)
+    return SparseQP(P, q, A.tocsc(), lower, upper)
 
 
 def base_twist(q: np.ndarray, h: float) -> np.ndarray:
     """(N−1, 3) exact base-frame forward-difference twist ``[R(ψ_t)ᵀ (p_{t+1} − p_t); ψ_{t+1} − ψ_t] / h``."""
-    yaw = q[:-1, BASE_YAW]
-    c, s = np.cos(yaw), np.sin(yaw)
-    dx, dy, dpsi = np.diff(q[:, 0]), np.diff(q[:, 1]), np.diff(q[:, BASE_YAW])
-    return np.stack([c * dx + s * dy, -s * dx + c * dy, dpsi], axis=1) / h
+    linear = world_to_base(q[:-1, BASE_YAW], np.diff(q[:, BASE_XY], axis=0))
+    return np.hstack([linear, np.diff(q[:, BASE_YAW:BASE_YAW + 1], axis=0)]) / h

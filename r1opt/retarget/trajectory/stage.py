@@ -38,11 +38,15 @@ from r1opt.retarget.targets import TargetSequence
 from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky
 from r1opt.retarget.trajectory.backends import TrajectorySolver
 from r1opt.retarget.trajectory.config import TrajectoryConfig
-from r1opt.retarget.trajectory.problem import (
-    NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp,
-)
+from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp
 from r1opt.retarget.trajectory.timescale import (
-    interpolate, interpolate_rotations, limit_ratios, local_slowdown, low_passed, nearest, path_times,
+    interpolate,
+    interpolate_rotations,
+    limit_ratios,
+    local_slowdown,
+    low_passed,
+    nearest,
+    path_times,
 )
 
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration

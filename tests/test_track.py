@@ -412,6 +412,9 @@ def test_pd_replay_writes_the_errors_json_of_a_policy_rollout(reference_file, sm
     assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(policy),
                        "--config", str(smoke_config)]) == 0
     assert set(json.loads(policy.read_text())) == set(errors)  # the same errors JSON
+    # the actor's output layer starts scaled by actor_output_scale: the untrained policy replays the reference
+    untrained = json.loads(policy.read_text())
+    assert untrained["reached_end"] and abs(untrained["joint_rmse_rad"] - errors["joint_rmse_rad"]) < 0.01
 
 
 def test_vecenv_iteration_stats_count_the_episodes_that_ended(moving, cfg, full_robot):

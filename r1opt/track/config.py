@@ -64,6 +64,7 @@ class PPOConfig(Section):
     hidden_dims: list[int] = Field(min_length=1)  # actor and critic MLP widths
     save_interval: int = Field(ge=1)  # iterations between checkpoints
     torch_threads: int = Field(ge=1)  # torch's intra-op threads for the policy and the updates
+    actor_output_scale: float = Field(gt=0.0, le=1.0)  # the actor's output layer scaled at the start of training
 
 
 class TrackConfig(Section):

@@ -100,6 +100,15 @@ def action_group_stats(old_mean: torch.Tensor, old_std: torch.Tensor, mean: torc
     return stats
 
 
+def shrink_actor_output(runner: OnPolicyRunner, factor: float) -> None:
+    """Scale the actor's output layer by ``factor``: the untrained policy's mean action is then near zero, so a
+    residual-mode run starts from the PD replay instead of random joint offsets (an MLP's initial outputs are ~0.3)."""
+    with torch.no_grad():
+        layer = [m for m in runner.alg.get_policy().mlp.modules() if isinstance(m, torch.nn.Linear)][-1]
+        layer.weight.mul_(factor)
+        layer.bias.mul_(factor)
+
+
 def group_statistics(runner: OnPolicyRunner) -> dict[str, float]:
     """:func:`action_group_stats` of the last update: the rollout's stored policy against the updated one on the
     rollout's observations."""
@@ -129,6 +138,7 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
     torch.set_num_threads(config.track.ppo.torch_threads)
     vecenv = make_vecenv(reference, config, num_envs, iterations, seed)
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=str(run_dir))
+    shrink_actor_output(runner, config.track.ppo.actor_output_scale)
     history: list[dict[str, float]] = []
 
     def record(runner: OnPolicyRunner, it: int, loss: dict, stats: dict) -> None:

@@ -1,10 +1,12 @@
 """Tracking-environment benchmark: env steps per second of ``TrackingEnv`` and where a step's time goes.
 
-    python benchmarks/bench_track.py REF.npz [--envs 1 4] [--steps 200] [--seed 0]
+    PYTHONPATH=. python benchmarks/bench_track.py REF.npz [--envs 1 4 16] [--threads 1 2] [--steps 200] [--repeat 3]
 
 Each configuration resets all environments from ``--seed`` and takes ``--steps`` policy steps with uniform
-random actions in [-0.3, 0.3] (no policy, no PPO update): env steps/s = envs × steps / wall seconds. The
-decode and physics shares come from timing :meth:`BaseDecode.__call__` and ``mj_step`` inside the same run.
+random actions in [-0.3, 0.3] (no policy, no PPO update): env steps/s = envs × steps / wall seconds, the best of
+``--repeat`` runs (the machine is shared: best-of-N is the least noisy figure). The decode and physics shares come
+from timing :meth:`BaseDecode.__call__` and :meth:`TrackingEnv.physics` (wall time of the threaded physics)
+inside the same run.
 """
 
 from __future__ import annotations
@@ -14,7 +16,6 @@ import platform
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from r1opt.config import load_config
@@ -43,16 +44,15 @@ class _Timed:
 def measure(env: TrackingEnv, steps: int, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     env.reset(seed)
-    decode, physics = _Timed(env.decode), _Timed(mujoco.mj_step)
-    env.decode, real_step = decode, mujoco.mj_step
-    mujoco.mj_step = physics
+    decode, physics = _Timed(env.decode), _Timed(env.physics)
+    env.decode, env.physics = decode, physics
     try:
         start = time.perf_counter()
         for _ in range(steps):
             env.step(rng.uniform(-0.3, 0.3, (env.num_envs, NUM_ACTIONS)))
         seconds = time.perf_counter() - start
     finally:
-        mujoco.mj_step, env.decode = real_step, decode.fn
+        env.decode, env.physics = decode.fn, physics.fn
     return {"envs": env.num_envs, "steps/s": env.num_envs * steps / seconds,
             "decode %": 100 * decode.seconds / seconds, "physics %": 100 * physics.seconds / seconds}
 
@@ -60,18 +60,23 @@ def measure(env: TrackingEnv, steps: int, seed: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("reference", type=Path)
-    parser.add_argument("--envs", type=int, nargs="+", default=[1, 4])
+    parser.add_argument("--envs", type=int, nargs="+", default=[1, 4, 16])
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--steps", type=int, default=200)
+    parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     config, reference = load_config(), load_reference(args.reference)
     robot = RobotModel.full(config.robot.urdf)
     print(f"{platform.processor() or platform.machine()}, {reference.num_frames} frames, "
-          f"{config.track.substeps} physics steps per action at {config.track.policy_hz:g} Hz")
-    print("| envs | env steps/s | decode % | physics % |\n|---|---|---|---|")
+          f"{config.track.substeps} physics steps per action at {config.track.policy_hz:g} Hz, best of {args.repeat}")
+    print("| envs | threads | env steps/s | decode % | physics % |\n|---|---|---|---|---|")
     for n in args.envs:
-        row = measure(TrackingEnv(reference, config, n, args.seed, robot), args.steps, args.seed)
-        print(f"| {row['envs']} | {row['steps/s']:.0f} | {row['decode %']:.0f} | {row['physics %']:.0f} |")
+        for threads in args.threads:
+            env = TrackingEnv(reference, config.override("track.threads", threads), n, args.seed, robot)
+            row = max((measure(env, args.steps, args.seed) for _ in range(args.repeat)), key=lambda r: r["steps/s"])
+            env.close()
+            print(f"| {n} | {threads} | {row['steps/s']:.0f} | {row['decode %']:.0f} | {row['physics %']:.0f} |")
 
 
 if __name__ == "__main__":

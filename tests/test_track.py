@@ -432,3 +432,38 @@ def test_vecenv_iteration_stats_count_the_episodes_that_ended(moving, cfg, full_
     assert stats["episode_length"] == 3 and stats["fall_rate"] == 0.0
     assert 0 < stats["r_joint"] <= 1 and stats["reward"] > 0 and stats["joint_rmse_rad"] >= 0
     assert np.isnan(vecenv.pop_iteration_stats()["episode_length"])  # the tally restarted
+
+
+def test_a_checkpoint_of_another_action_mode_is_a_clear_error(reference_file, smoke_config, tmp_path, capsys):
+    run = tmp_path / "run"
+    assert track_main([str(reference_file), "-o", str(run), "--iterations", "1", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    data = tomllib.loads(smoke_config.read_text())
+    data["track"]["action_mode"] = "absolute"
+    absolute = tmp_path / "absolute.toml"
+    absolute.write_text(tomli_w.dumps(data))
+    capsys.readouterr()
+    out = tmp_path / "p.json"
+    assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(out),
+                       "--config", str(absolute)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == (f"error: {run / 'model_0.pt'}: trained with action_mode 'residual'; "
+                       "this config decodes action_mode 'absolute'")
+    assert not out.exists()
+
+
+def test_a_run_resumes_from_its_last_checkpoint(reference_file, smoke_config, tmp_path, capsys):
+    run = tmp_path / "run"
+    assert track_main([str(reference_file), "-o", str(run), "--iterations", "2", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    first = json.loads((run / "track.json").read_text())
+    (run / "track.json").unlink()  # as if killed before the end
+    assert track_main([str(reference_file), "--resume", str(run), "--iterations", "3", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    resumed = json.loads((run / "track.json").read_text())
+    assert resumed["checkpoint"] == "model_2.pt" and len(resumed["history"]) == 3
+    assert resumed["history"][:2] == first["history"]  # the earlier iterations' history came with the checkpoint
+    assert resumed["env_steps"] == 3 * 4 * 2  # steps of all three iterations (the curriculum's clock)
+    capsys.readouterr()
+    assert track_main([str(reference_file), "--resume", str(tmp_path / "empty"), "--config", str(smoke_config)]) == 2
+    assert "no model_<iteration>.pt checkpoint to resume from" in capsys.readouterr().err

@@ -1,4 +1,5 @@
-"""``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training;
+"""``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training
+(``--resume RUN_DIR`` instead of ``-o``: continue a run from its last checkpoint);
 ``python -m r1opt.track REF.npz --play CHECKPOINT -o ERRORS.json``: one rollout of a trained policy, its errors as JSON;
 ``--play pd``: the same rollout with no policy (PD replay of the reference: the baseline)."""
 
@@ -17,8 +18,9 @@ from r1opt.track.train import CheckpointError, play, play_pd, train
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m r1opt.track", description=__doc__)
     parser.add_argument("reference", type=Path, help="reference .npz written by r1opt.plan")
-    parser.add_argument("-o", "--output", type=Path, required=True,
+    parser.add_argument("-o", "--output", type=Path,
                         help="run folder to train into, or (with --play) the errors JSON to write")
+    parser.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue training RUN_DIR from its last checkpoint")
     parser.add_argument("--play", type=Path, metavar="CHECKPOINT",
                         help="evaluate this checkpoint instead of training; 'pd': the PD replay baseline (no policy)")
     parser.add_argument("--iterations", type=int, help="PPO iterations (default: track.ppo.iterations)")
@@ -30,6 +32,9 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if (args.output is None) == (args.resume is None) or (args.resume is not None and args.play is not None):
+        print("error: give -o OUTPUT (training or --play) or --resume RUN_DIR (training), not both", file=sys.stderr)
+        return 2
     for name in ("iterations", "envs"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             print(f"error: --{name} must be at least 1, got {getattr(args, name)}", file=sys.stderr)
@@ -42,8 +47,8 @@ def main(argv: list[str] | None = None) -> int:
         elif args.play is not None:
             errors = play(reference, config, args.play)
         else:
-            summary = train(reference, config, args.output, args.iterations or config.track.ppo.iterations,
-                            args.envs or config.track.num_envs, args.seed)
+            summary = train(reference, config, args.output or args.resume, args.iterations or config.track.ppo.iterations,
+                            args.envs or config.track.num_envs, args.seed, resume=args.resume is not None)
     except (ConfigError, ContractError, CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -52,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{args.output}: {errors['steps']} steps, fell {errors['fell']}, base error mean "
               f"{errors['base_position_error_m']['mean']:.3f} m, joint RMSE {errors['joint_rmse_rad']:.3f} rad")
     else:
-        print(f"{args.output}: {summary['iterations']} iterations on {summary['num_envs']} envs, "
+        print(f"{args.output or args.resume}: {summary['iterations']} iterations on {summary['num_envs']} envs, "
               f"{summary['env_steps_per_s_with_updates']:.0f} env steps/s, last checkpoint {summary['checkpoint']}")
     return 0
 

@@ -14,8 +14,10 @@ stepped on ``track.threads`` threads (``mj_step`` releases the GIL), and advance
   pose error to the reference ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]``; the base-frame twist; gravity in the
   base frame; the previous (clipped) action (21).
 * **termination**: a fall as the rollout layer defines it (``[feasibility.rollout]``: base tilt above
-  ``max_tilt_deg``, base xy error above ``max_base_error``), anything but a wheel touching the floor (BeyondMimic
-  ends an episode on an undesired ground contact) or a non-finite state;
+  ``max_tilt_deg``, base xy error above ``max_base_error``), anything but a wheel touching the floor, or a
+  non-finite state. BeyondMimic's tracking task ends an episode on the anchor body's position error (0.5 m, as
+  ``max_base_error`` here) and orientation error (0.8 rad; the 15° tilt here is stricter) and penalises undesired
+  contacts; a wheeled base has no feet to replace, so any other body on the floor is a fall;
   **time-out**: the reference's last frame or ``episode_seconds``. A finished environment is reset at once.
 """
 

@@ -58,13 +58,28 @@ def runner_config(ppo: PPOConfig) -> dict:
     }
 
 
+def action_contract(config: Config) -> dict:
+    """What a policy's 21 outputs mean: the decoding settings a checkpoint was trained with and must be played with."""
+    track = config.track
+    return {"action_mode": track.action_mode, "residual_scale": track.residual_scale,
+            "joint_limit_scale": track.joint_limit_scale, "base_offset_max": list(track.base_offset_max),
+            "action_clip": track.action_clip, "policy_hz": track.policy_hz,
+            "base_scale": track.ppo.base_init_noise_std / track.ppo.init_noise_std}
+
+
 class TrackRunner(OnPolicyRunner):
-    """``OnPolicyRunner`` whose checkpoints are written atomically and read back without unpickling code."""
+    """``OnPolicyRunner`` whose checkpoints are written atomically, carry the :func:`action_contract` and the
+    training history so far (for ``--resume``), and are read back without unpickling code."""
+
+    def __init__(self, env: TrackingVecEnv, train_cfg: dict, log_dir: str | None, contract: dict):
+        super().__init__(env, train_cfg, log_dir=log_dir)
+        self.contract = contract
+        self.history: list[dict[str, float]] = []
 
     def save(self, path: str, infos: dict | None = None) -> None:
         saved = self.alg.save()
         saved["iter"] = self.current_learning_iteration
-        saved["infos"] = infos
+        saved["infos"] = {**(infos or {}), "action_contract": self.contract, "history": self.history}
         buffer = io.BytesIO()
         torch.save(saved, buffer)
         atomic_write_bytes(path, buffer.getvalue())
@@ -80,6 +95,14 @@ class TrackRunner(OnPolicyRunner):
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
             raise CheckpointError(f"{path}: not an r1opt.track PPO checkpoint for this config "
                                   f"(expected rsl-rl actor/critic state dicts; {first})") from None
+        contract = (loaded.get("infos") or {}).get("action_contract")
+        if contract is None:
+            raise CheckpointError(f"{path}: records no action contract (a checkpoint of an older r1opt.track)")
+        if contract != self.contract:
+            differing = sorted(k for k in self.contract if contract.get(k) != self.contract[k])
+            trained = ", ".join(f"{k} {contract.get(k)!r}" for k in differing)
+            wanted = ", ".join(f"{k} {self.contract[k]!r}" for k in differing)
+            raise CheckpointError(f"{path}: trained with {trained}; this config decodes {wanted}")
         if loaded.get("iter") is not None:
             self.current_learning_iteration = loaded["iter"]
         return loaded.get("infos")
@@ -131,15 +154,30 @@ def run_meta(reference: Reference, config: Config) -> dict:
             "source": reference.meta.get("source", {}), "reference_frames": reference.num_frames}
 
 
+def latest_checkpoint(run_dir: Path) -> Path:
+    """The run folder's ``model_<it>.pt`` of the highest iteration."""
+    checkpoints = sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    if not checkpoints:
+        raise CheckpointError(f"{run_dir}: no model_<iteration>.pt checkpoint to resume from")
+    return checkpoints[-1]
+
+
 def train(reference: Reference, config: Config, run_dir: Path, iterations: int, num_envs: int,
-          seed: int = 0) -> dict:
-    """Train for ``iterations`` PPO iterations on ``num_envs`` environments; returns (and writes) ``track.json``."""
+          seed: int = 0, resume: bool = False) -> dict:
+    """Train for ``iterations`` PPO iterations on ``num_envs`` environments; returns (and writes) ``track.json``.
+    With ``resume`` the run continues from the run folder's last checkpoint (policy, optimiser, normaliser,
+    history) to ``iterations`` in all."""
     torch.manual_seed(seed)
     torch.set_num_threads(config.track.ppo.torch_threads)
     vecenv = make_vecenv(reference, config, num_envs, iterations, seed)
-    runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=str(run_dir))
-    shrink_actor_output(runner, config.track.ppo.actor_output_scale)
-    history: list[dict[str, float]] = []
+    runner = TrackRunner(vecenv, runner_config(config.track.ppo), str(run_dir), action_contract(config))
+    history = runner.history
+    if resume:
+        infos = runner.load(str(latest_checkpoint(run_dir)))
+        history += infos.get("history", [])
+        vecenv.steps = (runner.current_learning_iteration + 1) * vecenv.steps_per_env  # the curriculum's iteration
+    else:
+        shrink_actor_output(runner, config.track.ppo.actor_output_scale)
 
     def record(runner: OnPolicyRunner, it: int, loss: dict, stats: dict) -> None:
         groups = group_statistics(runner)
@@ -147,15 +185,15 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
         history.append({**vecenv.pop_iteration_stats(), **groups, "learning_rate": runner.alg.learning_rate})
 
     runner.iteration_callbacks.append(record)
-    start = time.perf_counter()
+    start, first_step = time.perf_counter(), vecenv.steps
     try:
-        runner.learn(iterations)
+        runner.learn(iterations - len(history))
     finally:
         vecenv.env.close()
     seconds = time.perf_counter() - start
     summary = {**run_meta(reference, config), "iterations": iterations, "num_envs": num_envs, "seed": seed,
                "env_steps": vecenv.steps * num_envs, "wall_s": seconds,
-               "env_steps_per_s_with_updates": vecenv.steps * num_envs / seconds,
+               "env_steps_per_s_with_updates": (vecenv.steps - first_step) * num_envs / seconds,
                "mean_step_reward": [row["reward"] for row in history], "history": history,
                "checkpoint": f"model_{runner.current_learning_iteration}.pt"}
     atomic_write_bytes(run_dir / RUN_META, json.dumps(summary, indent=2).encode())
@@ -167,7 +205,7 @@ def play(reference: Reference, config: Config, checkpoint: Path) -> dict:
     """Roll the deterministic policy out once from frame 0 over the whole reference (no ``episode_seconds``
     time-out) until its last frame or a termination."""
     vecenv = make_vecenv(reference, config, 1, config.track.ppo.iterations, 0)
-    runner = TrackRunner(vecenv, runner_config(config.track.ppo), log_dir=None)
+    runner = TrackRunner(vecenv, runner_config(config.track.ppo), None, action_contract(config))
     runner.load(str(checkpoint))
     policy = runner.get_inference_policy()
 

@@ -17,6 +17,7 @@ from r1opt.kinematics import BODY_JOINTS
 from r1opt.planner import plan_reference
 from r1opt.track import NUM_ACTIONS, OBS_SIZE, ContactCurriculum, DirectionalScaling, TrackingEnv, TrackingReward
 from r1opt.track.__main__ import main as track_main
+from r1opt.track.vecenv import TrackingVecEnv
 
 FPS = 30.0
 
@@ -467,3 +468,27 @@ def test_a_run_resumes_from_its_last_checkpoint(reference_file, smoke_config, tm
     capsys.readouterr()
     assert track_main([str(reference_file), "--resume", str(tmp_path / "empty"), "--config", str(smoke_config)]) == 2
     assert "no model_<iteration>.pt checkpoint to resume from" in capsys.readouterr().err
+
+
+def test_the_onnx_actor_agrees_with_the_torch_actor(reference_file, smoke_config, moving, cfg, tmp_path):
+    import onnxruntime
+
+    from r1opt.config import load_config as load
+    from r1opt.track.train import _loaded_runner
+
+    run = tmp_path / "run"
+    assert track_main([str(reference_file), "-o", str(run), "--iterations", "1", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    onnx_path = tmp_path / "actor.onnx"
+    assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(tmp_path / "e.json"),
+                       "--export-onnx", str(onnx_path), "--config", str(smoke_config)]) == 0
+    session = onnxruntime.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    policy = _loaded_runner(moving, load(smoke_config), run / "model_0.pt").get_inference_policy()
+    env = TrackingEnv(moving, cfg, 1, robot=None)
+    for frame in (0, 20, 40):
+        env.reset(frame=frame)
+        obs = env.observations() + np.random.default_rng(frame).normal(0, 0.1, (1, OBS_SIZE)).astype(np.float32)
+        with torch.inference_mode():
+            expected = policy(TrackingVecEnv.wrap(obs)).numpy()
+        (actions,) = session.run(None, {"obs": obs})
+        assert actions.shape == (1, NUM_ACTIONS) and np.allclose(actions, expected, atol=1e-5)

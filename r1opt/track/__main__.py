@@ -1,7 +1,8 @@
 """``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training
 (``--resume RUN_DIR`` instead of ``-o``: continue a run from its last checkpoint);
 ``python -m r1opt.track REF.npz --play CHECKPOINT -o ERRORS.json``: one rollout of a trained policy, its errors as JSON;
-``--play pd``: the same rollout with no policy (PD replay of the reference: the baseline)."""
+``--play pd``: the same rollout with no policy (PD replay of the reference: the baseline); ``--export-onnx F.onnx``
+with ``--play CHECKPOINT``: also write the checkpoint's actor as ONNX."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from pathlib import Path
 
 from r1opt.config import ConfigError, load_config
 from r1opt.io import ContractError, atomic_write_bytes, load_reference
-from r1opt.track.train import CheckpointError, play, play_pd, train
+from r1opt.track.train import CheckpointError, export_onnx, play, play_pd, train
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -21,6 +22,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("-o", "--output", type=Path,
                         help="run folder to train into, or (with --play) the errors JSON to write")
     parser.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue training RUN_DIR from its last checkpoint")
+    parser.add_argument("--export-onnx", type=Path, metavar="ONNX", help="with --play CHECKPOINT: write its actor as ONNX")
     parser.add_argument("--play", type=Path, metavar="CHECKPOINT",
                         help="evaluate this checkpoint instead of training; 'pd': the PD replay baseline (no policy)")
     parser.add_argument("--iterations", type=int, help="PPO iterations (default: track.ppo.iterations)")
@@ -35,6 +37,9 @@ def main(argv: list[str] | None = None) -> int:
     if (args.output is None) == (args.resume is None) or (args.resume is not None and args.play is not None):
         print("error: give -o OUTPUT (training or --play) or --resume RUN_DIR (training), not both", file=sys.stderr)
         return 2
+    if args.export_onnx is not None and (args.play is None or args.play == Path("pd")):
+        print("error: --export-onnx needs --play CHECKPOINT (the policy to export)", file=sys.stderr)
+        return 2
     for name in ("iterations", "envs"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             print(f"error: --{name} must be at least 1, got {getattr(args, name)}", file=sys.stderr)
@@ -46,6 +51,8 @@ def main(argv: list[str] | None = None) -> int:
             errors = play_pd(reference, config)
         elif args.play is not None:
             errors = play(reference, config, args.play)
+            if args.export_onnx is not None:
+                export_onnx(reference, config, args.play, args.export_onnx)
         else:
             summary = train(reference, config, args.output or args.resume, args.iterations or config.track.ppo.iterations,
                             args.envs or config.track.num_envs, args.seed, resume=args.resume is not None)

@@ -16,6 +16,7 @@ import io
 import json
 import math
 import pickle
+import tempfile
 import time
 from pathlib import Path
 
@@ -201,12 +202,31 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
     return summary
 
 
-def play(reference: Reference, config: Config, checkpoint: Path) -> dict:
-    """Roll the deterministic policy out once from frame 0 over the whole reference (no ``episode_seconds``
-    time-out) until its last frame or a termination."""
+def _loaded_runner(reference: Reference, config: Config, checkpoint: Path) -> TrackRunner:
     vecenv = make_vecenv(reference, config, 1, config.track.ppo.iterations, 0)
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), None, action_contract(config))
     runner.load(str(checkpoint))
+    return runner
+
+
+def export_onnx(reference: Reference, config: Config, checkpoint: Path, path: Path) -> None:
+    """The checkpoint's deterministic actor — observation normaliser and MLP, ``obs`` (1, OBS_SIZE) float32 →
+    ``actions`` (1, 21), the policy's action before the base scale ``k`` and the clip — as ONNX (rsl-rl's exporter,
+    opset 18), written atomically to ``path`` as one file with its weights inside."""
+    import onnx  # rsl-rl's dependency for its exporter
+
+    runner = _loaded_runner(reference, config, checkpoint)
+    with tempfile.TemporaryDirectory() as folder:
+        runner.export_policy_to_onnx(folder, "policy.onnx")
+        model = onnx.load(str(Path(folder) / "policy.onnx"))  # the weights, saved beside it, are read back in
+        atomic_write_bytes(path, model.SerializeToString())  # one self-contained file
+
+
+def play(reference: Reference, config: Config, checkpoint: Path) -> dict:
+    """Roll the deterministic policy out once from frame 0 over the whole reference (no ``episode_seconds``
+    time-out) until its last frame or a termination."""
+    runner = _loaded_runner(reference, config, checkpoint)
+    vecenv = runner.env
     policy = runner.get_inference_policy()
 
     def act(obs: np.ndarray) -> np.ndarray:

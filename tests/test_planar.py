@@ -91,7 +91,8 @@ def test_world_and_base_rotations_are_inverse_complex_rotations(vec, yaw):
 @given(st.floats(-1e3, 1e3), st.floats(0.0, 1e3))
 def test_saturate_bounds_and_passes_inside(u, b):
     out = saturate(u, b)
-    assert abs(out) <= b and (out == u if abs(u) <= b else abs(out) == b and math.copysign(1, out) == math.copysign(1, u))
+    assert abs(out) <= b
+    assert out == u if abs(u) <= b else (abs(out) == b and math.copysign(1, out) == math.copysign(1, u))
     assert saturate(np.array([u]), np.array([b]))[0] == out
 
 

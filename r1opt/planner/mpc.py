@@ -124,7 +124,8 @@ class MpcPlanner:
         """A planned twist projected onto ``|ξ − ξ_{−1}| ≤ a Δt`` then ``|ξ| ≤ ξ_max``, in that order (the
         second clip only moves towards ``ξ_{−1}``, so both hold): removes the ~1e-5 excursions of
         first-order solvers such as OSQP, so every applied twist meets the bounds exactly."""
-        return [saturate(rate_limit(p, w, d), m) for p, w, d, m in zip(previous, twist, self._step_max, self._twist_max)]
+        return [saturate(rate_limit(p, w, d), m)
+                for p, w, d, m in zip(previous, twist, self._step_max, self._twist_max)]
 
     def plan(self, reference_pose: np.ndarray, reference_twist: np.ndarray) -> BasePlan:
         """Track (T, 3) reference poses (continuous yaw) and (T, 3) base-frame twists, one QP per ``replan_every`` frames."""

@@ -21,8 +21,10 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("reference", type=Path, help="reference .npz written by r1opt.plan")
     parser.add_argument("-o", "--output", type=Path,
                         help="run folder to train into, or (with --play) the errors JSON to write")
-    parser.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue training RUN_DIR from its last checkpoint")
-    parser.add_argument("--export-onnx", type=Path, metavar="ONNX", help="with --play CHECKPOINT: write its actor as ONNX")
+    parser.add_argument("--resume", type=Path, metavar="RUN_DIR",
+                        help="continue training RUN_DIR from its last checkpoint")
+    parser.add_argument("--export-onnx", type=Path, metavar="ONNX",
+                        help="with --play CHECKPOINT: write its actor as ONNX")
     parser.add_argument("--play", type=Path, metavar="CHECKPOINT",
                         help="evaluate this checkpoint instead of training; 'pd': the PD replay baseline (no policy)")
     parser.add_argument("--iterations", type=int, help="PPO iterations (default: track.ppo.iterations)")
@@ -54,8 +56,9 @@ def main(argv: list[str] | None = None) -> int:
             if args.export_onnx is not None:
                 export_onnx(reference, config, args.play, args.export_onnx)
         else:
-            summary = train(reference, config, args.output or args.resume, args.iterations or config.track.ppo.iterations,
-                            args.envs or config.track.num_envs, args.seed, resume=args.resume is not None)
+            summary = train(reference, config, args.output or args.resume,
+                            args.iterations or config.track.ppo.iterations, args.envs or config.track.num_envs,
+                            args.seed, resume=args.resume is not None)
     except (ConfigError, ContractError, CheckpointError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

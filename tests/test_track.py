@@ -13,7 +13,7 @@ import torch
 
 from r1opt.config import DEFAULT_CONFIG, load_config
 from r1opt.io import RawMotion, save_raw, save_reference
-from r1opt.kinematics import BODY_JOINTS
+from r1opt.kinematics import BODY_JOINTS, WHEEL_LINKS
 from r1opt.planner import plan_reference
 from r1opt.track import NUM_ACTIONS, OBS_SIZE, ContactCurriculum, DirectionalScaling, TrackingEnv, TrackingReward
 from r1opt.track.__main__ import main as track_main
@@ -492,3 +492,34 @@ def test_the_onnx_actor_agrees_with_the_torch_actor(reference_file, smoke_config
             expected = policy(TrackingVecEnv.wrap(obs)).numpy()
         (actions,) = session.run(None, {"obs": obs})
         assert actions.shape == (1, NUM_ACTIONS) and np.allclose(actions, expected, atol=1e-5)
+
+
+def test_reward_terms_are_the_paper_exponentials(cfg):
+    """r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean exp(−Δq²/σ_q²), evaluated by hand (mutmut: the σ
+    exponents and the division survived the coarser test above)."""
+    r = cfg.track.reward
+    reward = TrackingReward(r, 1.0)
+    joints = np.linspace(-0.3, 0.3, 18)
+    terms = reward(np.array([0.1, -0.05]), 0.2, joints, np.full(3, 200.0), 0.0)
+    assert terms.base == pytest.approx(np.exp(-0.0125 / r.base_position_sigma**2 - 0.04 / r.yaw_sigma**2), rel=1e-12)
+    assert reward(np.zeros(2), 0.2, joints, np.full(3, 200.0), 0.0).base == pytest.approx(np.exp(-0.04 / r.yaw_sigma**2))
+    assert reward(np.array([0.1, 0.0]), 0.0, joints, np.full(3, 200.0), 0.0).base == pytest.approx(
+        np.exp(-0.01 / r.base_position_sigma**2))
+    assert terms.joint == pytest.approx(np.mean(np.exp(-joints**2 / r.joint_sigma**2)), rel=1e-12)
+
+
+def test_wheel_forces_are_the_contact_forces_on_the_wheel_bodies(still, cfg, full_robot):
+    """The per-wheel sum over contacts against MuJoCo's own per-body external contact force (``cfrc_ext`` after
+    ``mj_rnePostConstraint``), and their total against the robot's weight when it stands still."""
+    env = TrackingEnv(still, cfg, 1, robot=full_robot)
+    env.reset(frame=0)
+    for _ in range(15):
+        env.step(np.zeros((1, NUM_ACTIONS)))
+    model, data = env.model, env.data[0]
+    forces, other = env.sensors.floor_contacts(data)
+    mujoco.mj_rnePostConstraint(model, data)
+    wheels = [model.body(name).id for name in WHEEL_LINKS]
+    per_body = np.linalg.norm(data.cfrc_ext[wheels, 3:], axis=1)
+    assert not other and np.allclose(forces, per_body, rtol=2e-3)
+    weight = model.body_subtreemass[0] * -model.opt.gravity[2]
+    assert forces.sum() == pytest.approx(weight, rel=0.01)

@@ -11,7 +11,7 @@ import numpy as np
 from r1opt.feasibility.collision import FLOOR_GEOM
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.kinematics import ACTIVE_JOINTS, WHEEL_LINKS
-from r1opt.kinematics.planar import world_to_base, wrap_angle
+from r1opt.kinematics.planar import to_heading_frame, wrap_angle
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,7 @@ class RobotSensors:
         w, x, y, z = data.qpos[b + 3 : b + 7]
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         yaw = near_yaw + wrap_angle(yaw - near_yaw)
-        velocity = world_to_base(np.array(yaw), data.qvel[d : d + 2])
+        velocity = to_heading_frame(yaw, float(data.qvel[d]), float(data.qvel[d + 1]), math)  # R(ψ)ᵀ v on floats
         gravity = np.array([-2.0 * (x * z - w * y), -2.0 * (y * z + w * x), -(1.0 - 2.0 * (x * x + y * y))])
         return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]),
                            np.array([velocity[0], velocity[1], data.qvel[d + 5]]), self.states.tilt(data.qpos), gravity)

@@ -90,6 +90,9 @@ def test_residual_body_action_is_the_reference_plus_the_scaled_residual(env, cfg
     beyond, _ = env.decode(np.r_[np.zeros(3), np.full(18, 5.0)], np.zeros(3), np.zeros(3), upper - 0.01, np.zeros(3),
                            state)
     assert np.array_equal(beyond.body, upper)  # clipped ā = 1, then to the joint range
+    below, _ = env.decode(np.r_[np.zeros(3), np.full(18, -5.0)], np.zeros(3), np.zeros(3), lower + 0.01, np.zeros(3),
+                          state)
+    assert np.array_equal(below.body, lower)
 
 
 def test_base_actions_are_scaled_to_the_base_noise(env, cfg):

@@ -13,8 +13,10 @@ import pytest
 
 from r1opt.batch import Clip, ClipJob, ClipOutputs, discover_clips, load_motion_set, process_clip, run_batch
 from r1opt.batch.__main__ import main as batch_main
+from r1opt.batch.clips import select_clips
 from r1opt.human import make_demo_motion, save_human
 from r1opt.io import ContractError, load_raw, load_reference, load_report
+from r1opt.pipeline import Pipeline
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 CMU_CLIP = SHARED / "motions" / "cmu_bvh" / "02_01.bvh"
@@ -98,7 +100,8 @@ def test_good_clips_have_complete_outputs(first_run, cfg):
         record = by_path[path]
         assert record.status in ("passed", "rejected"), record.reason
         _complete_outputs(out, path, record)
-        assert {layer["name"] for layer in load_report(out / record.outputs["report"]).layers} == set(cfg.feasibility.layers)
+        layers = load_report(out / record.outputs["report"]).layers
+        assert {layer["name"] for layer in layers} == set(cfg.feasibility.layers)
     assert by_path[GOOD[0]].status == "passed" and by_path[GOOD[0]].category is None
 
 
@@ -140,7 +143,8 @@ def test_summary_table_counts_every_input(first_run, dataset):
     total = rows["Total"]
     assert int(total["Input"]) == len(dataset[1])
     assert int(total["Pass"]) == sum(r.status == "passed" for r in records)
-    assert rows["broken"]["Input"] == "2" and rows["broken"]["Pass"] == "0" and rows["broken"]["Dominant rejection"] == "skip"
+    broken = rows["broken"]
+    assert broken["Input"] == "2" and broken["Pass"] == "0" and broken["Dominant rejection"] == "skip"
     categories = [c for c in total if c.startswith("first failure")]
     assert sum(int(total[c]) for c in categories) + int(total["Pass"]) == len(dataset[1])
     markdown = (out / "summary.md").read_text()
@@ -165,6 +169,8 @@ def test_a_changed_input_config_or_lost_output_is_redone(dataset, cfg, tmp_path)
     run = lambda config: process_clip(ClipJob(clip, out, config)).resumed  # noqa: E731 -- in-process, no pool
     assert process_clip(ClipJob(clip, out, cfg)).status == "passed"
     assert run(cfg)
+    unread = cfg.override("view.width", 320).override("track.num_envs", 2).override("eval.torso_links", ["base_link"])
+    assert run(unread)  # the batch reads neither [view], [track] nor [eval]
     other = cfg.override("feasibility.support_scale", 0.5)
     assert not run(other) and run(other)
     (out / "demo" / "clip.ref.npz").unlink()
@@ -172,6 +178,30 @@ def test_a_changed_input_config_or_lost_output_is_redone(dataset, cfg, tmp_path)
     with open(tmp_path / "clip.npz", "ab") as handle:
         handle.write(b"\0")  # a changed input (size) is redone; the zip still reads
     assert not run(other) and run(other)
+
+
+@pytest.mark.parametrize("count, n", [(0, 3), (1, 3), (7, 3), (8, 4), (5, 8)])
+def test_shards_partition_the_clips(count, n):
+    clips = [Clip(f"d/{k:02d}.npz", None) for k in range(count)]
+    shards = [select_clips(clips, (k, n)) for k in range(1, n + 1)]
+    assert sorted(c.relpath for s in shards for c in s) == [c.relpath for c in clips]  # each clip exactly once
+    assert max(map(len, shards)) - min(map(len, shards)) <= 1
+    assert select_clips(clips, (1, n), limit=1) == shards[0][:1] and select_clips(clips, limit=2) == clips[:2]
+
+
+def test_a_shard_run_resumes_and_writes_its_own_manifest(first_run, dataset, cfg, capsys):
+    out, records = first_run
+    root, _ = dataset
+    assert batch_main([str(root), "-o", str(out), "--shard", "2/2", "--limit", "1", "--workers", "1",
+                       "--no-progress"]) == 0
+    shard = json.loads((out / "manifest.shard-2-of-2.json").read_text())
+    assert [c["path"] for c in shard["clips"]] == [records[1].path] and shard["clips"][0]["resumed"]
+    assert shard["shard"] == [2, 2] and shard["limit"] == 1
+    assert "shard" not in _manifest(out)  # the whole run's manifest is untouched
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        batch_main([str(root), "-o", str(out), "--shard", "3/2"])
+    assert "1 <= K <= N" in capsys.readouterr().err
 
 
 def test_motion_set_manifests_of_the_paper():
@@ -228,15 +258,13 @@ def test_ray_backend_gives_the_same_manifest(first_run, dataset, cfg, tmp_path):
 
 
 def test_a_clip_killed_mid_way_is_redone(dataset, cfg, tmp_path, monkeypatch):
-    import r1opt.batch.worker as worker
-
     root, _ = dataset
     clip = Clip(GOOD[0], root / GOOD[0])
 
     def killed(*args, **kwargs):
         raise KeyboardInterrupt  # like a SIGINT / kill between the raw and the reference
 
-    monkeypatch.setattr(worker.ReferencePlanner, "plan", killed)
+    monkeypatch.setattr(Pipeline, "plan", killed)
     with pytest.raises(KeyboardInterrupt):
         process_clip(ClipJob(clip, tmp_path, cfg))
     outputs = ClipOutputs.of(clip, tmp_path)
@@ -272,8 +300,6 @@ def test_a_dying_worker_loses_only_the_clips_in_flight(cfg, tmp_path):
 
 def test_a_rerun_that_fails_early_leaves_no_stale_outputs(dataset, cfg, tmp_path, monkeypatch):
     """A clip redone (--force) that now fails at planning keeps its new raw but not the old reference."""
-    import r1opt.batch.worker as worker
-
     root, _ = dataset
     clip = Clip(GOOD[0], root / GOOD[0])
     assert process_clip(ClipJob(clip, tmp_path, cfg)).status == "passed"
@@ -283,7 +309,7 @@ def test_a_rerun_that_fails_early_leaves_no_stale_outputs(dataset, cfg, tmp_path
     def broken(*args, **kwargs):
         raise ValueError("planner broke")
 
-    monkeypatch.setattr(worker.ReferencePlanner, "plan", broken)
+    monkeypatch.setattr(Pipeline, "plan", broken)
     record = process_clip(ClipJob(clip, tmp_path, cfg, force=True))
     assert record.status == "failed" and record.first_failure == "plan"
     assert outputs.raw.is_file() and not outputs.reference.exists()

@@ -9,15 +9,21 @@ import numpy as np
 import pytest
 
 from r1opt.feasibility import (
-    CollisionLayer, ComLayer, FeasibilityFilter, RobotTrajectory, RolloutLayer, ZmpLayer, scale_polygon,
+    CollisionLayer,
+    ComLayer,
+    FeasibilityFilter,
+    RobotTrajectory,
+    RolloutLayer,
+    ZmpLayer,
+    scale_polygon,
     signed_distance,
 )
 from r1opt.filter import main as filter_main
 from r1opt.io import ContractError, RawMotion, Reference, load_report, save_reference, save_report
 from r1opt.kinematics import BODY_JOINTS
 from r1opt.kinematics.mujoco_model import load_mujoco_model
-from r1opt.planner import plan_reference
 from r1opt.kinematics.planar import world_to_base
+from r1opt.planner import plan_reference
 
 FPS = 30.0
 #: torso folded forward (joint 1) and leaning (joint 2): COM ≈ 6 cm in front of the wheel triangle, nothing touches
@@ -149,8 +155,8 @@ def test_zmp_leaves_the_polygon_under_a_sharp_acceleration(full_robot, cfg):
 def test_zmp_fails_when_the_wheels_would_leave_the_floor(full_robot, cfg):
     reference = still(body_pose(), frames=10)
     traj = trajectory(full_robot, reference)
-    falling = RobotTrajectory(traj.fps, traj.q, traj.v, traj.com + np.array([0, 0, -6.0]) * (np.arange(10)[:, None] / FPS) ** 2,
-                              traj.angular_momentum, traj.support, traj.mass)  # c̈_z = −12 m/s² < −g
+    drop = np.array([0, 0, -6.0]) * (np.arange(10)[:, None] / FPS) ** 2  # c̈_z = −12 m/s² < −g
+    falling = RobotTrajectory(traj.fps, traj.q, traj.v, traj.com + drop, traj.angular_momentum, traj.support, traj.mass)
     result = ZmpLayer(1.0, 0.0, cfg.feasibility.gravity).check(falling)
     assert not result.passed and "lose contact" in result.reason
 
@@ -270,8 +276,13 @@ def test_filter_command_prints_and_writes_reports(tmp_path, capsys):
     assert filter_main([str(good), str(bad), "-o", str(tmp_path / "out")]) == 1
     assert load_report(tmp_path / "out" / "lean.report.json").first_failure == "com"
     (tmp_path / "broken.npz").write_bytes(b"not a zip")
-    assert filter_main([str(tmp_path / "broken.npz")]) == 2
-    assert "broken.npz" in capsys.readouterr().err
+    capsys.readouterr()
+    (tmp_path / "out" / "good.report.json").unlink()
+    # an unreadable file is reported and the others are still screened and written
+    assert filter_main([str(tmp_path / "broken.npz"), str(good), "-o", str(tmp_path / "out")]) == 2
+    captured = capsys.readouterr()
+    assert "broken.npz" in captured.err and "1 of 2 references could not be read" in captured.err
+    assert '"status": "passed"' in captured.out and (tmp_path / "out" / "good.report.json").is_file()
 
 
 def test_a_one_frame_reference_is_screened(screen):
@@ -289,7 +300,7 @@ def test_a_one_frame_reference_is_screened(screen):
 def test_bad_feasibility_and_batch_config_names_the_field(cfg, tmp_path, section, change, field):
     import tomli_w
 
-    from r1opt.config import ConfigError, DEFAULT_CONFIG, load_config
+    from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 
     try:
         import tomllib

@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+import tomllib
 from scipy.spatial.transform import Rotation
 
 from r1opt.kinematics import BODY_JOINTS, ROLL_JOINTS, STEER_JOINTS
@@ -85,7 +86,8 @@ def test_rest_pose_touches_the_floor_with_wheels_only(sim):
 
 
 def test_self_collision_pairs_fire_only_among_declared_pairs(sim):
-    declared = {frozenset((sim.geom(int(sim.pair_geom1[i])).name, sim.geom(int(sim.pair_geom2[i])).name)) for i in range(sim.npair)}
+    declared = {frozenset((sim.geom(int(sim.pair_geom1[i])).name, sim.geom(int(sim.pair_geom2[i])).name))
+                for i in range(sim.npair)}
     data = mujoco.MjData(sim)
     rng = np.random.default_rng(8)
     arm = [sim.joint(n) for n in BODY_JOINTS[4:]]
@@ -122,7 +124,8 @@ def test_official_meshes_are_visual_only(cfg, sim):
     dressed = load_mujoco_model(cfg.robot.mjcf, mesh_dir)
     assert dressed.nmesh >= 30
     mesh_geoms = [i for i in range(dressed.ngeom) if dressed.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH]
-    assert all(dressed.geom_group[i] == MESH_GROUP and dressed.geom_contype[i] == 0 and dressed.geom_conaffinity[i] == 0 for i in mesh_geoms)
+    assert all(dressed.geom_group[i] == MESH_GROUP and dressed.geom_contype[i] == 0 and dressed.geom_conaffinity[i] == 0
+               for i in mesh_geoms)
     assert float(np.sum(dressed.body_mass)) == pytest.approx(float(np.sum(sim.body_mass)), abs=1e-9)
 
 
@@ -131,3 +134,24 @@ def test_missing_mesh_dir_is_a_clear_error(cfg, tmp_path):
         load_mujoco_model(cfg.robot.mjcf, tmp_path / "nope")
     with pytest.raises(FileNotFoundError, match="no <link>.STL mesh"):
         load_mujoco_model(cfg.robot.mjcf, tmp_path)
+
+
+def test_bundled_render_meshes_are_the_default_and_fit_their_links(cfg, sim):
+    """robot.mesh_dir defaults to models/r1pro/meshes: every link but base_link gets a visual-only mesh, and
+    its vertices in the link frame span the bounding box of the official mesh (facts.toml) within 4 mm."""
+    assert cfg.robot.mesh_dir == cfg.robot.mjcf.parent / "meshes"
+    dressed = load_mujoco_model(cfg.robot.mjcf, cfg.robot.mesh_dir)
+    meshes = [i for i in range(dressed.ngeom) if dressed.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH]
+    assert len(meshes) == 32 and all(dressed.geom_contype[i] == 0 for i in meshes)
+    assert float(np.sum(dressed.body_mass)) == pytest.approx(float(np.sum(sim.body_mass)), abs=1e-9)
+    facts = {link["name"]: link for link in tomllib.loads((cfg.robot.mjcf.parent / "facts.toml").read_text())["link"]}
+    data = mujoco.MjData(dressed)
+    mujoco.mj_kinematics(dressed, data)
+    for i in meshes:
+        body, mesh = dressed.geom_bodyid[i], dressed.geom_dataid[i]
+        start, count = dressed.mesh_vertadr[mesh], dressed.mesh_vertnum[mesh]
+        world = data.geom_xpos[i] + dressed.mesh_vert[start:start + count] @ data.geom_xmat[i].reshape(3, 3).T
+        local = (world - data.xpos[body]) @ data.xmat[body].reshape(3, 3)
+        link = facts[dressed.body(body).name]
+        np.testing.assert_allclose(local.min(axis=0), link["mesh_bbox_min"], atol=4e-3, err_msg=link["name"])
+        np.testing.assert_allclose(local.max(axis=0), link["mesh_bbox_max"], atol=4e-3, err_msg=link["name"])

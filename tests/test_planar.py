@@ -13,8 +13,18 @@ from hypothesis.extra.numpy import arrays
 from scipy.signal import cont2discrete
 
 from r1opt.kinematics.planar import (
-    base_to_world, clamp, low_pass, low_pass_gain, low_pass_step, pose_error, rate_limit, reference_heading_error,
-    saturate, to_heading_frame, world_to_base, wrap_angle,
+    base_to_world,
+    clamp,
+    low_pass,
+    low_pass_gain,
+    low_pass_step,
+    pose_error,
+    rate_limit,
+    reference_heading_error,
+    saturate,
+    to_heading_frame,
+    world_to_base,
+    wrap_angle,
 )
 
 angle = st.floats(-50.0, 50.0)

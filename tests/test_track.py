@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import tomllib
 
 import mujoco
 import numpy as np
 import pytest
 import tomli_w
+import tomllib
 import torch
 
 from r1opt.config import DEFAULT_CONFIG, load_config
@@ -194,7 +194,8 @@ def test_episode_times_out_at_the_last_reference_frame(moving, cfg, full_robot):
 def test_leaving_the_reference_base_terminates(moving, cfg, full_robot):
     env = TrackingEnv(moving, cfg, 1, robot=full_robot)
     env.reset(frame=0)
-    env.data[0].qpos[env.sensors.base_qpos] += cfg.feasibility.rollout.max_base_error + 0.1  # a base far from its reference
+    # a base far from its reference
+    env.data[0].qpos[env.sensors.base_qpos] += cfg.feasibility.rollout.max_base_error + 0.1
     assert env.step(np.zeros((1, NUM_ACTIONS))).terminated[0]
 
 
@@ -267,7 +268,8 @@ def test_bad_input_is_a_one_line_error_naming_the_file(case, reference_file, tmp
         save_raw(raw, _raw(10, False))
         argv, expected = [str(raw), "-o", out], f"{raw}: not a readable reference npz"
     elif case == "missing_checkpoint":
-        argv, expected = [ref, "--play", str(tmp_path / "none.pt"), "-o", out], f"{tmp_path / 'none.pt'}: checkpoint not found"
+        missing = tmp_path / "none.pt"
+        argv, expected = [ref, "--play", str(missing), "-o", out], f"{missing}: checkpoint not found"
     elif case == "garbage_checkpoint":
         bad = tmp_path / "bad.pt"
         bad.write_bytes(b"not a checkpoint")
@@ -505,7 +507,8 @@ def test_reward_terms_are_the_paper_exponentials(cfg):
     joints = np.linspace(-0.3, 0.3, 18)
     terms = reward(np.array([0.1, -0.05]), 0.2, joints, np.full(3, 200.0), 0.0)
     assert terms.base == pytest.approx(np.exp(-0.0125 / r.base_position_sigma**2 - 0.04 / r.yaw_sigma**2), rel=1e-12)
-    assert reward(np.zeros(2), 0.2, joints, np.full(3, 200.0), 0.0).base == pytest.approx(np.exp(-0.04 / r.yaw_sigma**2))
+    yaw_only = reward(np.zeros(2), 0.2, joints, np.full(3, 200.0), 0.0)
+    assert yaw_only.base == pytest.approx(np.exp(-0.04 / r.yaw_sigma**2))
     assert reward(np.array([0.1, 0.0]), 0.0, joints, np.full(3, 200.0), 0.0).base == pytest.approx(
         np.exp(-0.01 / r.base_position_sigma**2))
     assert terms.joint == pytest.approx(np.mean(np.exp(-joints**2 / r.joint_sigma**2)), rel=1e-12)

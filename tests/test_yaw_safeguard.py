@@ -11,10 +11,13 @@ import numpy as np
 import pytest
 
 from r1opt.human import make_demo_motion
+from r1opt.qp import VelocityLimit
 from r1opt.retarget import Retargeter
+from r1opt.retarget.heading import heading_yaw
 from r1opt.retarget.retargeter import TORSO_YAW, chest_relative_yaw
 
 CHEST = "torso_link4"
+BAND = 0.05  # rad: a band narrower than the demo's torso yaw
 
 
 def _heading(robot, q: np.ndarray, frame: str = CHEST) -> float:
@@ -42,7 +45,7 @@ def test_the_excess_moves_into_the_base_and_the_chest_keeps_its_heading(retarget
     assert abs(torso_yaw - chest_yaw) > band + 0.1  # outside the band: the safeguard acts
     before = _heading(robot, q)
     guarded = q.copy()
-    retargeter._yaw_safeguard(guarded, chest_yaw)
+    retargeter._yaw_safeguard(guarded, chest_yaw, VelocityLimit(robot, 1.0))
     assert abs(guarded[TORSO_YAW] - chest_yaw) == pytest.approx(band)  # torso back on the band's edge
     assert _wrapped(_heading(robot, guarded) - before) == pytest.approx(0.0, abs=1e-9)  # the chest did not turn
     # the base turned towards where the chest points, by the torso's excess
@@ -51,24 +54,15 @@ def test_the_excess_moves_into_the_base_and_the_chest_keeps_its_heading(retarget
     np.testing.assert_array_equal(np.delete(guarded, [2, TORSO_YAW]), np.delete(q, [2, TORSO_YAW]))
 
 
-def test_after_the_ik_the_safeguard_keeps_the_chest_on_the_ik_heading(cfg):
-    """With the band only after the IK (``yaw.in_ik = false``) the demo's chest turns beyond the band; the saved
-    frames keep the heading of the chest the IK solved for (to the heading of the unguarded run's chest), while
-    torso_joint4 stays in the band."""
+def test_in_the_ik_a_narrow_band_turns_the_base_and_the_chest_keeps_its_target_heading(cfg):
+    """The shipped safeguard (``yaw.in_ik``): with a band too narrow for the demo's torso yaw, torso_joint4 stays in
+    it on every guarded frame and the base turns instead, so the chest still follows its target's heading."""
     motion = make_demo_motion(config=cfg.human)
     short = type(motion)(motion.fps, motion.joint_names, motion.positions[:240], motion.rotations[:240], motion.source)
-
-    def run(enabled: bool):
-        retargeter = Retargeter(cfg.override("retarget.yaw.in_ik", False).override("retarget.yaw.enabled", enabled))
-        result = retargeter.run(short)
-        q = np.c_[result.base_pose, result.joint_pos]
-        return retargeter.robot, q, result
-
-    robot, guarded, result = run(True)
-    _, free, _ = run(False)
-    moved = np.abs(result.yaw_corrections) > 0.05
-    assert moved.sum() >= 5  # the clip does exercise the safeguard
-    chest = chest_relative_yaw(short)
-    assert np.abs(guarded[:, TORSO_YAW] - chest).max() <= cfg.retarget.yaw.max_torso_yaw + 1e-9
-    difference = np.array([_wrapped(_heading(robot, g) - _heading(robot, f)) for g, f in zip(guarded, free)])
-    assert np.abs(difference[moved]).max() < 0.05
+    retargeter = Retargeter(cfg.override("retarget.yaw.max_torso_yaw", BAND))
+    result = retargeter.run(short)
+    q = np.c_[result.base_pose, result.joint_pos]
+    assert np.abs(q[:, TORSO_YAW] - chest_relative_yaw(short)).max() <= BAND + 0.01  # the limit gain's remainder
+    chest_target = heading_yaw(result.targets.rotations[:, result.targets.link_names.index(CHEST)])
+    chest_error = np.array([_wrapped(_heading(retargeter.robot, qt) - h) for qt, h in zip(q, chest_target)])
+    assert np.abs(chest_error).mean() < 0.1

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from functools import cached_property
 
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
 from r1opt.feasibility.collision import CollisionLayer
 from r1opt.feasibility.com import ComLayer
 from r1opt.feasibility.result import LayerResult
@@ -22,13 +22,6 @@ from r1opt.io import FeasibilityReport, Reference, code_version
 from r1opt.kinematics import RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 
-def with_rollout(config: Config) -> Config:
-    """``config`` with the MuJoCo rollout appended to ``[feasibility] layers`` (``--rollout`` of filter and batch)."""
-    layers = config.feasibility.layers
-    if "rollout" in layers:
-        return config
-    return config.override("feasibility.layers", [*layers, "rollout"])
-
 
 class FeasibilityFilter:
     """Build the configured layers once (robot models, MuJoCo data) and screen any number of references."""
@@ -37,7 +30,7 @@ class FeasibilityFilter:
         self.config = config
         self.settings = config.feasibility
         self._robot = robot
-        self.config_hash = config_hash(config)
+        self.config_hash = stage_hash(config, "filter")
 
     @cached_property
     def robot(self) -> RobotModel:

@@ -1,4 +1,4 @@
-"""Loading the project's MJCF into MuJoCo, optionally dressed with the official meshes for rendering."""
+"""Loading the project's MJCF into MuJoCo, optionally dressed with render meshes (``models/r1pro/meshes``)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from typing import Sequence
 import mujoco
 import numpy as np
 
+from r1opt.errors import MissingFileError, ModelError
 from r1opt.kinematics.joints import ACTIVE_JOINTS
 
 #: geom group of the primitive collision geometry when official meshes are shown instead
@@ -17,6 +18,10 @@ PRIMITIVE_GROUP = 3
 MESH_GROUP = 1
 #: the MJCF's free joint carrying the planar base
 FREE_BASE = "floating_base"
+#: render colours: the R1 Pro's light shells, and its dark chassis, wheel modules and grippers
+SHELL_RGBA = (0.86, 0.87, 0.89, 1.0)
+DARK_RGBA = (0.24, 0.25, 0.27, 1.0)
+DARK_LINKS = ("base_link", "steer_motor", "wheel_motor", "left_gripper", "right_gripper")
 
 
 def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> mujoco.MjModel:
@@ -24,29 +29,34 @@ def load_mujoco_model(mjcf: str | Path, mesh_dir: str | Path | None = None) -> m
 
     The mesh geoms have no contacts and no mass (``contype = conaffinity = 0``, density 0), so dynamics
     and collisions are those of the primitive model; the primitives move to group 3 (hidden by default).
+    Meshes take :data:`SHELL_RGBA`, or :data:`DARK_RGBA` for :data:`DARK_LINKS`, whose primitives (the base box,
+    which has no mesh) take it too.
     """
     mjcf = Path(mjcf)
     if not mjcf.is_file():
-        raise FileNotFoundError(f"{mjcf}: MJCF model not found")
+        raise MissingFileError(f"{mjcf}: MJCF model not found")
     if mesh_dir is None:
         return mujoco.MjModel.from_xml_path(str(mjcf))
     mesh_dir = Path(mesh_dir)
     if not mesh_dir.is_dir():
-        raise FileNotFoundError(f"{mesh_dir}: mesh folder (robot.mesh_dir / --mesh-dir) not found")
+        raise MissingFileError(f"{mesh_dir}: mesh folder (robot.mesh_dir / --mesh-dir) not found")
     spec = mujoco.MjSpec.from_file(str(mjcf))
     found = 0
     for body in spec.bodies[1:]:
         path = mesh_dir / f"{body.name}.STL"
+        rgba = DARK_RGBA if body.name.startswith(DARK_LINKS) else SHELL_RGBA
         if not path.is_file():
+            for geom in body.geoms:
+                geom.rgba = rgba
             continue
         spec.add_mesh(name=f"{body.name}_mesh", file=str(path.resolve()))
         for geom in body.geoms:
             geom.group = PRIMITIVE_GROUP
         body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"{body.name}_mesh", contype=0,
-                      conaffinity=0, group=MESH_GROUP, density=0, rgba=[0.82, 0.82, 1.0, 1.0])
+                      conaffinity=0, group=MESH_GROUP, density=0, rgba=list(rgba))
         found += 1
     if found == 0:
-        raise FileNotFoundError(f"{mesh_dir}: no <link>.STL mesh matches a link of {mjcf}")
+        raise MissingFileError(f"{mesh_dir}: no <link>.STL mesh matches a link of {mjcf}")
     return spec.compile()
 
 
@@ -62,7 +72,7 @@ class PlanarBaseStates:
         self.model = model
         unknown = [n for n in (FREE_BASE, *joint_names) if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) < 0]
         if unknown:
-            raise ValueError(f"MJCF model: joints {unknown} are not in the model")
+            raise ModelError(f"MJCF model: joints {unknown} are not in the model")
         base = model.joint(FREE_BASE)
         self.base_qpos, self.base_dof = int(base.qposadr[0]), int(base.dofadr[0])
         self.joint_qpos = np.array([model.joint(name).qposadr[0] for name in joint_names], dtype=int)

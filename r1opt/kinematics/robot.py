@@ -19,8 +19,15 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from r1opt.errors import MissingFileError, ModelError
 from r1opt.kinematics.joints import (
-    BODY_JOINTS, GRIPPER_JOINTS, IK_COORDS, ROLL_JOINTS, STEER_JOINTS, WHEEL_JOINTS, WHEEL_LINKS,
+    BODY_JOINTS,
+    GRIPPER_JOINTS,
+    IK_COORDS,
+    ROLL_JOINTS,
+    STEER_JOINTS,
+    WHEEL_JOINTS,
+    WHEEL_LINKS,
 )
 
 BASE_JOINT = "base"
@@ -63,11 +70,11 @@ class RobotModel:
     @classmethod
     def _build(cls, urdf: Path, locked: tuple[str, ...]) -> "RobotModel":
         if not urdf.is_file():
-            raise FileNotFoundError(f"{urdf}: robot URDF not found")
+            raise MissingFileError(f"{urdf}: robot URDF not found")
         full = pin.buildModelFromUrdf(str(urdf), _planar_base_joint(), BASE_JOINT)
         missing = [name for name in locked if not full.existJointName(name)]
         if missing:
-            raise ValueError(f"{urdf}: joints {missing} expected by r1opt are missing")
+            raise ModelError(f"{urdf}: joints {missing} expected by r1opt are missing")
         lock_ids = [full.getJointId(name) for name in locked]
         model = pin.buildReducedModel(full, lock_ids, pin.neutral(full))
         return cls(model, urdf, _wheel_radius(full, urdf))
@@ -106,9 +113,10 @@ class RobotModel:
         fid = self._frame_ids.get(name)
         if fid is None:
             if not self.model.existFrame(name):
-                raise KeyError(f"{self.urdf}: no link or frame named {name!r}")
+                raise ModelError(f"{self.urdf}: no link or frame named {name!r}")
             body = pin.FrameType.BODY
-            fid = self.model.getFrameId(name, body) if self.model.existFrame(name, body) else self.model.getFrameId(name)
+            fid = (self.model.getFrameId(name, body) if self.model.existFrame(name, body)
+                   else self.model.getFrameId(name))
             self._frame_ids[name] = fid
         return fid
 
@@ -194,10 +202,14 @@ class RobotModel:
 
     def support_polygon(self) -> np.ndarray:
         """(3, 2) world xy of the three wheel contacts, counter-clockwise (after :meth:`update`)."""
-        xy = self.wheel_contact_points()[:, :2]
-        centre = xy.mean(axis=0)
-        order = np.argsort(np.arctan2(xy[:, 1] - centre[1], xy[:, 0] - centre[0]))
-        return xy[order]
+        return counter_clockwise(self.wheel_contact_points()[:, :2])
+
+
+def counter_clockwise(xy: np.ndarray) -> np.ndarray:
+    """(..., n, 2) polygon vertices sorted counter-clockwise by their angle about the centroid."""
+    centre = xy.mean(axis=-2, keepdims=True)
+    angle = np.arctan2(xy[..., 1] - centre[..., 1], xy[..., 0] - centre[..., 0])
+    return np.take_along_axis(xy, np.argsort(angle, axis=-1)[..., None], axis=-2)
 
 
 def _wheel_radius(model: pin.Model, urdf: Path) -> float:
@@ -209,5 +221,5 @@ def _wheel_radius(model: pin.Model, urdf: Path) -> float:
         if model.frames[g.parentFrame].name in WHEEL_LINKS and hasattr(g.geometry, "radius")
     }
     if len(radii) != 1:
-        raise ValueError(f"{urdf}: expected one cylinder radius for the wheels {WHEEL_LINKS}, found {sorted(radii)}")
+        raise ModelError(f"{urdf}: expected one cylinder radius for the wheels {WHEEL_LINKS}, found {sorted(radii)}")
     return radii.pop()

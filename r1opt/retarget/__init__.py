@@ -4,7 +4,7 @@ from r1opt._lazy import lazy_exports
 
 _EXPORTS = {
     "pipeline": ["retarget_motion", "to_raw"],
-    "retargeter": ["FrameVelocityLimit", "RetargetResult", "Retargeter"],
+    "retargeter": ["RetargetResult", "Retargeter"],
     "squat": ["SquatGate", "blend_torso"],
     "targets": ["TargetSequence", "build_targets"],
 }

@@ -6,11 +6,11 @@ import time
 
 import numpy as np
 
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
 from r1opt.human.motion import HumanMotion
 from r1opt.io.atomic import code_version
 from r1opt.io.raw import RawMotion, RawTargets
-from r1opt.retarget.retargeter import RetargetResult, Retargeter
+from r1opt.retarget.retargeter import Retargeter, RetargetResult
 
 
 def solver_name(cfg: Config) -> str:
@@ -22,7 +22,7 @@ def to_raw(result: RetargetResult, motion: HumanMotion, cfg: Config, seconds: fl
     T = result.num_frames
     meta = {
         "code_version": code_version(),
-        "config_hash": config_hash(cfg),
+        "config_hash": stage_hash(cfg, "retarget"),
         "solver": solver_name(cfg),
         "arm_scaling": cfg.retarget.arm_scaling,
         "frames": T,
@@ -35,8 +35,9 @@ def to_raw(result: RetargetResult, motion: HumanMotion, cfg: Config, seconds: fl
             "gate_height": result.gate.height, "gate_activation": result.gate.activation,
             "gate_override": result.gate.override, "task_errors": result.task_errors,
             "iterations": result.iterations, "fallbacks": result.fallbacks,
-            "yaw_corrections": result.yaw_corrections,
+            "yaw_corrections": result.yaw_corrections, "seeded_arms": result.seeded_arms,
         },
+        "seeded_frames": int(np.count_nonzero(result.seeded_arms)),
         "task_links": list(result.targets.link_names),
     }
     targets = RawTargets(result.targets.link_names, result.targets.poses())

@@ -24,9 +24,10 @@ import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
-from r1opt.config import Config, config_hash
-from r1opt.track.config import PPOConfig
+from r1opt.config import Config, stage_hash
+from r1opt.errors import R1optError
 from r1opt.io import Reference, atomic_write_bytes, code_version
+from r1opt.track.config import PPOConfig
 from r1opt.track.curves import plot_learning_curves
 from r1opt.track.env import NUM_ACTIONS, TrackingEnv
 from r1opt.track.rewards import ContactCurriculum
@@ -38,7 +39,7 @@ CURVES = "learning_curves.png"
 ACTION_GROUPS = {"base": slice(0, 3), "body": slice(3, NUM_ACTIONS)}
 
 
-class CheckpointError(ValueError):
+class CheckpointError(R1optError):
     """A checkpoint that cannot be loaded into the policy of this config; the message names the file."""
 
 
@@ -151,7 +152,7 @@ def make_vecenv(reference: Reference, config: Config, num_envs: int, iterations:
 
 
 def run_meta(reference: Reference, config: Config) -> dict:
-    return {"code_version": code_version(), "config_hash": config_hash(config),
+    return {"code_version": code_version(), "config_hash": stage_hash(config, "track"),
             "source": reference.meta.get("source", {}), "reference_frames": reference.num_frames}
 
 

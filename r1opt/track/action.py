@@ -28,11 +28,12 @@ The root is never teleported: the simulated base moves only through the wheels.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.kinematics.planar import base_to_world, clamp, pose_error, saturate
+from r1opt.kinematics.planar import clamp, pose_error, saturate, to_heading_frame
 from r1opt.planner import DecoderState, ReactivePlanner, WheelDecoder
 
 
@@ -111,20 +112,20 @@ class BaseDecode:
                               speed >= self.decoder.config.s_on)
         return BaseState(list(saturated), list(saturated), wheels)
 
-    def commanded_pose(self, base_action: np.ndarray, reference_pose: np.ndarray) -> np.ndarray:
-        """``p_cmd = p_ref + R(ψ_ref) (δ_x, δ_y)``, ``ψ_cmd = ψ_ref + δ_ψ`` with ``δ = ā_base ⊙ δ_max``."""
-        offset = base_action * self.offset_max
-        xy = reference_pose[:2] + base_to_world(reference_pose[2], offset[:2])
-        return np.array([xy[0], xy[1], reference_pose[2] + offset[2]])
+    def commanded_pose(self, base_action: np.ndarray, reference_pose: np.ndarray) -> list[float]:
+        """``p_cmd = p_ref + R(ψ_ref) (δ_x, δ_y)``, ``ψ_cmd = ψ_ref + δ_ψ`` with ``δ = ā_base ⊙ δ_max`` (on floats: one
+        pose per step)."""
+        (dx, dy, dyaw), (x, y, yaw) = (base_action * self.offset_max).tolist(), reference_pose.tolist()
+        wx, wy = to_heading_frame(-yaw, dx, dy, math)  # R(ψ_ref) δ
+        return [x + wx, y + wy, yaw + dyaw]
 
     def __call__(self, action: np.ndarray, reference_pose: np.ndarray, reference_twist: np.ndarray,
                  reference_joints: np.ndarray, base_pose: np.ndarray, state: BaseState) -> tuple[Command, BaseState]:
         """Decode the policy's ``action`` (21,) for a base at ``base_pose`` tracking ``reference_pose`` /
         ``reference_twist`` and the body tracking ``reference_joints`` (18,)."""
         action = saturate(self.scale * action, self.clip)
-        error = pose_error(self.commanded_pose(action[:3], reference_pose), base_pose)
-        filtered, applied = self.planner.twist_step(tuple(error.tolist()), list(reference_twist), state.filtered,
-                                                    state.applied)
+        error = pose_error(self.commanded_pose(action[:3], reference_pose), base_pose.tolist(), math)
+        filtered, applied = self.planner.twist_step(error, reference_twist.tolist(), state.filtered, state.applied)
         twist = np.array(applied)
         wheels = self.decoder.decode(twist[None], state.wheels)
         command = Command(action, self.body(action[3:], reference_joints), twist, wheels.steer[0], wheels.rate[0])

@@ -13,10 +13,11 @@ import torch
 
 from r1opt.config import DEFAULT_CONFIG, load_config
 from r1opt.io import RawMotion, save_raw, save_reference
-from r1opt.kinematics import BODY_JOINTS
+from r1opt.kinematics import BODY_JOINTS, WHEEL_LINKS
 from r1opt.planner import plan_reference
 from r1opt.track import NUM_ACTIONS, OBS_SIZE, ContactCurriculum, DirectionalScaling, TrackingEnv, TrackingReward
 from r1opt.track.__main__ import main as track_main
+from r1opt.track.vecenv import TrackingVecEnv
 
 FPS = 30.0
 
@@ -89,6 +90,9 @@ def test_residual_body_action_is_the_reference_plus_the_scaled_residual(env, cfg
     beyond, _ = env.decode(np.r_[np.zeros(3), np.full(18, 5.0)], np.zeros(3), np.zeros(3), upper - 0.01, np.zeros(3),
                            state)
     assert np.array_equal(beyond.body, upper)  # clipped ā = 1, then to the joint range
+    below, _ = env.decode(np.r_[np.zeros(3), np.full(18, -5.0)], np.zeros(3), np.zeros(3), lower + 0.01, np.zeros(3),
+                          state)
+    assert np.array_equal(below.body, lower)
 
 
 def test_base_actions_are_scaled_to_the_base_noise(env, cfg):
@@ -414,6 +418,9 @@ def test_pd_replay_writes_the_errors_json_of_a_policy_rollout(reference_file, sm
     assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(policy),
                        "--config", str(smoke_config)]) == 0
     assert set(json.loads(policy.read_text())) == set(errors)  # the same errors JSON
+    # the actor's output layer starts scaled by actor_output_scale: the untrained policy replays the reference
+    untrained = json.loads(policy.read_text())
+    assert untrained["reached_end"] and abs(untrained["joint_rmse_rad"] - errors["joint_rmse_rad"]) < 0.01
 
 
 def test_vecenv_iteration_stats_count_the_episodes_that_ended(moving, cfg, full_robot):
@@ -431,3 +438,94 @@ def test_vecenv_iteration_stats_count_the_episodes_that_ended(moving, cfg, full_
     assert stats["episode_length"] == 3 and stats["fall_rate"] == 0.0
     assert 0 < stats["r_joint"] <= 1 and stats["reward"] > 0 and stats["joint_rmse_rad"] >= 0
     assert np.isnan(vecenv.pop_iteration_stats()["episode_length"])  # the tally restarted
+
+
+def test_a_checkpoint_of_another_action_mode_is_a_clear_error(reference_file, smoke_config, tmp_path, capsys):
+    run = tmp_path / "run"
+    assert track_main([str(reference_file), "-o", str(run), "--iterations", "1", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    data = tomllib.loads(smoke_config.read_text())
+    data["track"]["action_mode"] = "absolute"
+    absolute = tmp_path / "absolute.toml"
+    absolute.write_text(tomli_w.dumps(data))
+    capsys.readouterr()
+    out = tmp_path / "p.json"
+    assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(out),
+                       "--config", str(absolute)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == (f"error: {run / 'model_0.pt'}: trained with action_mode 'residual'; "
+                       "this config decodes action_mode 'absolute'")
+    assert not out.exists()
+
+
+def test_a_run_resumes_from_its_last_checkpoint(reference_file, smoke_config, tmp_path, capsys):
+    run = tmp_path / "run"
+    assert track_main([str(reference_file), "-o", str(run), "--iterations", "2", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    first = json.loads((run / "track.json").read_text())
+    (run / "track.json").unlink()  # as if killed before the end
+    assert track_main([str(reference_file), "--resume", str(run), "--iterations", "3", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    resumed = json.loads((run / "track.json").read_text())
+    assert resumed["checkpoint"] == "model_2.pt" and len(resumed["history"]) == 3
+    assert resumed["history"][:2] == first["history"]  # the earlier iterations' history came with the checkpoint
+    assert resumed["env_steps"] == 3 * 4 * 2  # steps of all three iterations (the curriculum's clock)
+    capsys.readouterr()
+    assert track_main([str(reference_file), "--resume", str(tmp_path / "empty"), "--config", str(smoke_config)]) == 2
+    assert "no model_<iteration>.pt checkpoint to resume from" in capsys.readouterr().err
+
+
+def test_the_onnx_actor_agrees_with_the_torch_actor(reference_file, smoke_config, moving, cfg, tmp_path):
+    import onnxruntime
+
+    from r1opt.config import load_config as load
+    from r1opt.track.train import _loaded_runner
+
+    run = tmp_path / "run"
+    assert track_main([str(reference_file), "-o", str(run), "--iterations", "1", "--envs", "2",
+                       "--config", str(smoke_config)]) == 0
+    onnx_path = tmp_path / "actor.onnx"
+    assert track_main([str(reference_file), "--play", str(run / "model_0.pt"), "-o", str(tmp_path / "e.json"),
+                       "--export-onnx", str(onnx_path), "--config", str(smoke_config)]) == 0
+    session = onnxruntime.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    policy = _loaded_runner(moving, load(smoke_config), run / "model_0.pt").get_inference_policy()
+    env = TrackingEnv(moving, cfg, 1, robot=None)
+    for frame in (0, 20, 40):
+        env.reset(frame=frame)
+        obs = env.observations() + np.random.default_rng(frame).normal(0, 0.1, (1, OBS_SIZE)).astype(np.float32)
+        with torch.inference_mode():
+            expected = policy(TrackingVecEnv.wrap(obs)).numpy()
+        (actions,) = session.run(None, {"obs": obs})
+        assert actions.shape == (1, NUM_ACTIONS) and np.allclose(actions, expected, atol=1e-5)
+
+
+def test_reward_terms_are_the_paper_exponentials(cfg):
+    """r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean exp(−Δq²/σ_q²), evaluated by hand (mutmut: the σ
+    exponents and the division survived the coarser test above)."""
+    r = cfg.track.reward
+    reward = TrackingReward(r, 1.0)
+    joints = np.linspace(-0.3, 0.3, 18)
+    terms = reward(np.array([0.1, -0.05]), 0.2, joints, np.full(3, 200.0), 0.0)
+    assert terms.base == pytest.approx(np.exp(-0.0125 / r.base_position_sigma**2 - 0.04 / r.yaw_sigma**2), rel=1e-12)
+    yaw_only = reward(np.zeros(2), 0.2, joints, np.full(3, 200.0), 0.0)
+    assert yaw_only.base == pytest.approx(np.exp(-0.04 / r.yaw_sigma**2))
+    assert reward(np.array([0.1, 0.0]), 0.0, joints, np.full(3, 200.0), 0.0).base == pytest.approx(
+        np.exp(-0.01 / r.base_position_sigma**2))
+    assert terms.joint == pytest.approx(np.mean(np.exp(-joints**2 / r.joint_sigma**2)), rel=1e-12)
+
+
+def test_wheel_forces_are_the_contact_forces_on_the_wheel_bodies(still, cfg, full_robot):
+    """The per-wheel sum over contacts against MuJoCo's own per-body external contact force (``cfrc_ext`` after
+    ``mj_rnePostConstraint``), and their total against the robot's weight when it stands still."""
+    env = TrackingEnv(still, cfg, 1, robot=full_robot)
+    env.reset(frame=0)
+    for _ in range(15):
+        env.step(np.zeros((1, NUM_ACTIONS)))
+    model, data = env.model, env.data[0]
+    forces, other = env.sensors.floor_contacts(data)
+    mujoco.mj_rnePostConstraint(model, data)
+    wheels = [model.body(name).id for name in WHEEL_LINKS]
+    per_body = np.linalg.norm(data.cfrc_ext[wheels, 3:], axis=1)
+    assert not other and np.allclose(forces, per_body, rtol=2e-3)
+    weight = model.body_subtreemass[0] * -model.opt.gravity[2]
+    assert forces.sum() == pytest.approx(weight, rel=0.01)

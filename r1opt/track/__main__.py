@@ -1,6 +1,8 @@
-"""``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training;
+"""``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training
+(``--resume RUN_DIR`` instead of ``-o``: continue a run from its last checkpoint);
 ``python -m r1opt.track REF.npz --play CHECKPOINT -o ERRORS.json``: one rollout of a trained policy, its errors as JSON;
-``--play pd``: the same rollout with no policy (PD replay of the reference: the baseline)."""
+``--play pd``: the same rollout with no policy (PD replay of the reference: the baseline); ``--export-onnx F.onnx``
+with ``--play CHECKPOINT``: also write the checkpoint's actor as ONNX."""
 
 from __future__ import annotations
 
@@ -16,8 +18,12 @@ from r1opt.errors import command
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m r1opt.track", description=__doc__)
     parser.add_argument("reference", type=Path, help="reference .npz written by r1opt.plan")
-    parser.add_argument("-o", "--output", type=Path, required=True,
+    parser.add_argument("-o", "--output", type=Path,
                         help="run folder to train into, or (with --play) the errors JSON to write")
+    parser.add_argument("--resume", type=Path, metavar="RUN_DIR",
+                        help="continue training RUN_DIR from its last checkpoint")
+    parser.add_argument("--export-onnx", type=Path, metavar="ONNX",
+                        help="with --play CHECKPOINT: write its actor as ONNX")
     parser.add_argument("--play", type=Path, metavar="CHECKPOINT",
                         help="evaluate this checkpoint instead of training; 'pd': the PD replay baseline (no policy)")
     parser.add_argument("--iterations", type=int, help="PPO iterations (default: track.ppo.iterations)")
@@ -30,12 +36,18 @@ def _parser() -> argparse.ArgumentParser:
 @command
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if (args.output is None) == (args.resume is None) or (args.resume is not None and args.play is not None):
+        print("error: give -o OUTPUT (training or --play) or --resume RUN_DIR (training), not both", file=sys.stderr)
+        return 2
+    if args.export_onnx is not None and (args.play is None or args.play == Path("pd")):
+        print("error: --export-onnx needs --play CHECKPOINT (the policy to export)", file=sys.stderr)
+        return 2
     for name in ("iterations", "envs"):
         if getattr(args, name) is not None and getattr(args, name) < 1:
             print(f"error: --{name} must be at least 1, got {getattr(args, name)}", file=sys.stderr)
             return 2
     from r1opt.io import atomic_write_bytes, load_reference  # after parsing: --help loads no torch
-    from r1opt.track.train import play, play_pd, train
+    from r1opt.track.train import export_onnx, play, play_pd, train
 
     config = load_config(args.config)
     reference = load_reference(args.reference)
@@ -43,15 +55,17 @@ def main(argv: list[str] | None = None) -> int:
         errors = play_pd(reference, config)
     elif args.play is not None:
         errors = play(reference, config, args.play)
+        if args.export_onnx is not None:
+            export_onnx(reference, config, args.play, args.export_onnx)
     else:
-        summary = train(reference, config, args.output, args.iterations or config.track.ppo.iterations,
-                        args.envs or config.track.num_envs, args.seed)
+        summary = train(reference, config, args.output or args.resume, args.iterations or config.track.ppo.iterations,
+                        args.envs or config.track.num_envs, args.seed, resume=args.resume is not None)
     if args.play is not None:
         atomic_write_bytes(args.output, json.dumps(errors, indent=2).encode())
         print(f"{args.output}: {errors['steps']} steps, fell {errors['fell']}, base error mean "
               f"{errors['base_position_error_m']['mean']:.3f} m, joint RMSE {errors['joint_rmse_rad']:.3f} rad")
     else:
-        print(f"{args.output}: {summary['iterations']} iterations on {summary['num_envs']} envs, "
+        print(f"{args.output or args.resume}: {summary['iterations']} iterations on {summary['num_envs']} envs, "
               f"{summary['env_steps_per_s_with_updates']:.0f} env steps/s, last checkpoint {summary['checkpoint']}")
     return 0
 

@@ -51,6 +51,9 @@ from r1opt.retarget.trajectory.timescale import (
 
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
 FIXED_FRAMES = 3  # frames of the previous window a window starts from (speed, acceleration and jerk continuity)
+#: linearisations after ``outer_iterations`` while the exact base twist or twist rate still breaks its bound
+#: (the draw seed 3944300, 48 frames at 6x speed, 40-frame windows: 2 more left 1.089 of the twist rate, 8: 0.98)
+TWIST_ITERATIONS = 8
 
 
 @dataclass(frozen=True)
@@ -266,11 +269,12 @@ class TrajectoryStage:
                       hold: np.ndarray | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
         next ones with the yaw term in its trust region (:func:`~r1opt.retarget.trajectory.problem.window_qp`)
-        — and up to two more while the exact base twist breaks its bounds. Returns the window's sequence and
+        — and up to :data:`TWIST_ITERATIONS` more while the exact base twist breaks its bounds (the yaw term is
+        linearised in a trust region, so a fast turn needs a few). Returns the window's sequence and
         (QPs, solver iterations, fallbacks, failures)."""
         settings, dual = self.settings, None
         solves = iterations = fallbacks = failures = 0
-        for iteration in range(settings.outer_iterations + 2):
+        for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
             if iteration >= settings.outer_iterations and self._twist_within(q_lin, h):
                 break
             error, jacobian = self.linearize(q_lin, targets, known if iteration == 0 else None)
@@ -319,3 +323,5 @@ def _resampled(result: RetargetResult, q: np.ndarray, targets: TargetSequence, e
         result, base_pose=q[:, :3].copy(), joint_pos=q[:, 3:].copy(), targets=targets, gate=gate, task_errors=errors,
         iterations=nearest(result.iterations, s), fallbacks=nearest(result.fallbacks, s),
         yaw_corrections=nearest(result.yaw_corrections, s), seeded_arms=nearest(result.seeded_arms, s), timings=timings)
+
+

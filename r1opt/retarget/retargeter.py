@@ -149,7 +149,7 @@ class Retargeter:
         self.qp = qp or cfg.qp
         self.robot = RobotModel.ik(cfg.robot.urdf)
         self.tasks = {t.link: FrameTask(t.link, *t.stage1) for t in cfg.retarget.tasks}
-        self._stage_weights = {stage: _stage_weights(cfg, stage) for stage in ("stage1", "stage2")}
+        self._stage_weights = {stage: stage_weights(cfg, stage) for stage in ("stage1", "stage2")}
         self.posture, self._posture_pull = _posture_task(self.robot, cfg)
         self.levels = _levels(self.tasks, cfg)
         self.levels[-1].append(self.posture)
@@ -184,7 +184,7 @@ class Retargeter:
             self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
 
     def _set_stage(self, stage: str, muted: frozenset[str] = frozenset()) -> None:
-        """Weights of one task table (:func:`_stage_weights`); the ``muted`` links' tasks get weight 0."""
+        """Weights of one task table (:func:`stage_weights`); the ``muted`` links' tasks get weight 0."""
         for task, (w_p, w_r) in zip(self.tasks.values(), self._stage_weights[stage]):
             task.set_weights(*((0.0, 0.0) if task.frame in muted else (w_p, w_r)))
 
@@ -380,7 +380,7 @@ def _posture_task(robot: RobotModel, cfg: Config) -> tuple[PostureTask, np.ndarr
     return PostureTask(weights, robot.neutral()), pull
 
 
-def _stage_weights(cfg: Config, stage: str) -> list[tuple[float, float]]:
+def stage_weights(cfg: Config, stage: str) -> list[tuple[float, float]]:
     """QP weights ``(w_p, w_R)`` of every task of one table, in task order; with ``weight_semantics = "cost"``
     the table's numbers are mink costs and the QP weight is cost²."""
     power = 2 if cfg.retarget.weight_semantics == "cost" else 1

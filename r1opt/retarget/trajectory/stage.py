@@ -32,7 +32,7 @@ from scipy.ndimage import binary_opening
 from r1opt.config import Config
 from r1opt.kinematics import RobotModel
 from r1opt.qp import TASK_ROWS, FrameTask, FrameTaskBatch
-from r1opt.retarget.retargeter import RetargetResult, _stage_weights
+from r1opt.retarget.retargeter import RetargetResult, stage_weights
 from r1opt.retarget.squat import SquatGate
 from r1opt.retarget.targets import TargetSequence
 from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky
@@ -52,7 +52,8 @@ from r1opt.retarget.trajectory.timescale import (
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
 FIXED_FRAMES = 3  # frames of the previous window a window starts from (speed, acceleration and jerk continuity)
 #: linearisations after ``outer_iterations`` while the exact base twist or twist rate still breaks its bound
-#: (the draw seed 3944300, 48 frames at 6x speed, 40-frame windows: 2 more left 1.089 of the twist rate, 8: 0.98)
+#: (draw seed 3944300 of the limits test, 48 frames at 6x speed, 40-frame windows: 2 left 1.089 of the twist rate,
+#: 8 leave 0.98; at 51+ frames 1.089 stays at a window junction: no guarantee yet, issue #15)
 TWIST_ITERATIONS = 8
 
 
@@ -136,7 +137,7 @@ class TrajectoryStage:
         settings = settings or cfg.retarget.trajectory
         self.cfg, self.settings = cfg, settings
         self.robot = robot or RobotModel.ik(cfg.robot.urdf)
-        weights = dict(zip((t.link for t in cfg.retarget.tasks), _stage_weights(cfg, "stage2")))
+        weights = dict(zip((t.link for t in cfg.retarget.tasks), stage_weights(cfg, "stage2")))
         self.links = tuple(t.link for t in cfg.retarget.tasks)
         self.tasks = [FrameTask(link, *weights[link]) for link in self.links]
         self.batch = FrameTaskBatch(self.tasks, self.robot.nv)

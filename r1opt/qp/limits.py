@@ -109,15 +109,15 @@ def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:
     return [ConfigurationLimit(robot, config.limit_gain)]
 
 
-def step_bounds(limits: Sequence[Limit], q: np.ndarray, nv: int) -> tuple[np.ndarray, np.ndarray]:
+def step_bounds(limits: Sequence[Limit], q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Intersection ``max_i lo_i ≤ Δq ≤ min_i hi_i``. Where it is empty (a ``q`` outside its position
     bounds by more than one velocity-limited step can fix) both bounds become the one nearer zero, so the
     box stays feasible and the step moves back as fast as the velocity limit allows."""
+    lower, upper = limits[0].bounds(q)
     if len(limits) == 1:
-        lower, upper = limits[0].bounds(q)
         return lower, upper
-    lower, upper = np.full(nv, -np.inf), np.full(nv, np.inf)
-    for limit in limits:
+    lower, upper = lower.copy(), upper.copy()
+    for limit in limits[1:]:
         lo, hi = limit.bounds(q)
         np.maximum(lower, lo, out=lower)
         np.minimum(upper, hi, out=upper)

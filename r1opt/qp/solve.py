@@ -160,7 +160,7 @@ class IKSolver:
         dq = np.zeros(robot.nv)
         while iterations < config.max_iterations:
             iterations += 1
-            lower, upper = step_bounds(self.limits, q, robot.nv)
+            lower, upper = step_bounds(self.limits, q)
             if free_index is not None:
                 lower, upper = lower[free_index], upper[free_index]
             step = self.step_solver.solve(stack, lower, upper, free_index)

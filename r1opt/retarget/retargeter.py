@@ -205,10 +205,20 @@ class Retargeter:
 
     def _substitute_torso(self, clip: _Clip, q: np.ndarray, t: int) -> np.ndarray:
         """Blend torso joints 1–3 toward the squat posture by the gate's ρ_t (paper §7.3), within the frame's
-        velocity bound."""
+        velocity bound: the three move together, ``q_prev + s Δ`` with the largest ``s ≤ 1`` that keeps every
+        ``|s Δ_j| ≤ v_j Δt`` (clipping each joint alone lets the fastest arrive first: the column then leans
+        forward, and the demo reference's COM left the support polygon by up to 4.0 cm on 34 frames; 0.6 cm on 12)."""
         q = q.copy()
         squat_posture = np.asarray(self.cfg.retarget.squat.torso_posture)
-        q[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
+        blended = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
+        anchor = clip.rate_limit.anchor
+        if anchor is None:
+            q[TORSO_BLEND] = blended
+        else:
+            delta = blended - anchor[TORSO_BLEND]
+            step = clip.rate_limit.max_step[TORSO_BLEND]
+            scale = min(1.0, float(np.min(np.divide(step, np.abs(delta), out=np.full(3, np.inf), where=delta != 0))))
+            q[TORSO_BLEND] = anchor[TORSO_BLEND] + scale * delta
         return np.clip(clip.rate_limit.clip(q), self.lower, self.upper)
 
     def _reroot_weights(self, clip: _Clip, t: int) -> dict[str, float]:

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from clips import benchmark_clips  # noqa: E402
+from clips import MarkdownTable, benchmark_clips  # noqa: E402
 
 from r1opt.config import load_config  # noqa: E402
 from r1opt.eval.executability import executability  # noqa: E402
@@ -61,13 +61,10 @@ def main(argv: list[str] | None = None) -> int:
     cfg = load_config(args.config)
     retargeter = Retargeter(cfg)
     robot = RobotModel.ik(cfg.robot.urdf)
-    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    table = MarkdownTable(COLUMNS)
     for name, motion in benchmark_clips(args.clips, cfg).items():
-        lines.append("| " + " | ".join(row(name, motion, retargeter, robot, cfg)) + " |")
-        print(lines[-1], flush=True)
-    if args.markdown:
-        Path(args.markdown).write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+        table.add(row(name, motion, retargeter, robot, cfg))
+    table.finish(args.markdown)
     return 0
 
 

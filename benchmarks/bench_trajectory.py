@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from clips import benchmark_clips  # noqa: E402
+from clips import MarkdownTable, benchmark_clips  # noqa: E402
 
 from r1opt.config import Config, load_config  # noqa: E402
 from r1opt.feasibility import FeasibilityFilter  # noqa: E402
@@ -138,17 +138,14 @@ def main(argv: list[str] | None = None) -> int:
     screen = None if args.no_plan else FeasibilityFilter(cfg)
     planner = None if args.no_plan else ReferencePlanner(cfg, robot=screen.robot)
     columns = COLUMNS if planner is not None else COLUMNS[:-4]
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    table = MarkdownTable(columns)
     clips = benchmark_clips(args.clips, cfg)
     if "standing" in args.clips:
         clips["standing"] = standing_motion(cfg)
     for name, motion in clips.items():
         for row in clip_rows(name, _truncate(motion, args.frames), cfg, retargeter, args.backends, planner, screen):
-            lines.append("| " + " | ".join(row) + " |")
-            print(lines[-1], flush=True)
-    if args.markdown:
-        Path(args.markdown).write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+            table.add(row)
+    table.finish(args.markdown)
     return 0
 
 

@@ -24,3 +24,19 @@ def benchmark_clips(names: list[str], cfg: Config) -> dict[str, HumanMotion]:
         for name in SYNTHETIC_CLIPS:
             out[name] = make_synthetic_motion(name, config=cfg.human)
     return out
+
+
+class MarkdownTable:
+    """A Markdown table printed row by row as it is measured, then whole (and written to ``path`` when given)."""
+
+    def __init__(self, columns: tuple[str, ...] | list[str]):
+        self.lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+
+    def add(self, cells: list[str]) -> None:
+        self.lines.append("| " + " | ".join(cells) + " |")
+        print(self.lines[-1], flush=True)
+
+    def finish(self, path: str | None = None) -> None:
+        if path:
+            Path(path).write_text("\n".join(self.lines) + "\n")
+        print("\n".join(self.lines))

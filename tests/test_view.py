@@ -300,3 +300,29 @@ def test_meshes_by_default_primitives_on_request(raw_file, tmp_path):
     assert dark(a) > dark(b)
     with pytest.raises(SystemExit):
         main([str(raw_file), "-o", str(meshes), "--primitives", "--mesh-dir", str(tmp_path)])
+
+
+def test_a_retimed_raw_clip_draws_the_human_at_its_source_frames(model, cfg):
+    """The trajectory stage's time map (``meta.trajectory.source_frames``): frame k of a re-timed raw file shows the
+    human at its source frame, not at frame k (the skeleton fell behind the robot by the slowdown)."""
+    import argparse
+
+    from r1opt.view.clip import clip_from_raw
+    from r1opt.view.command import overlays
+
+    demo = make_demo_motion(config=cfg.human)
+    frames = 2 * demo.num_frames  # a uniform 2x slowdown
+    source_frames = np.linspace(0.0, demo.num_frames - 1, frames)
+    raw = RawMotion(30.0, np.zeros((frames, 3)), np.zeros((frames, 18)), source={"format": "demo", "clip": "demo"},
+                    meta={"per_frame": {"gate_override": np.zeros(frames)},
+                          "trajectory": {"source_frames": source_frames}})
+    clip = clip_from_raw(raw, model, Path("retimed.pkl"))
+    skeleton, _ = overlays(clip, "retimed.pkl", cfg, argparse.Namespace(human="source", body_model=None))
+    pelvis = demo.index("pelvis")
+    for k in (0, frames // 3, frames - 1):
+        expected = demo.positions[int(np.rint(source_frames[k])), pelvis] + skeleton.offset
+        np.testing.assert_allclose(skeleton.at(k / 30.0)[pelvis, :2], expected[:2], atol=1e-9)
+    bad = RawMotion(30.0, raw.base_pose, raw.joint_pos, raw.source,
+                    {**raw.meta, "trajectory": {"source_frames": source_frames[:-1]}})
+    with pytest.raises(ContractError, match="source_frames"):
+        clip_from_raw(bad, model, Path("bad.pkl"))

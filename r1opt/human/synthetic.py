@@ -93,7 +93,7 @@ def make_synthetic_motion(name: str, fps: float = 30.0, config: HumanConfig | No
     keys, seconds, action = SYNTHETIC_CLIPS[name]
     t = clip_times(fps, seconds)
     local = key_pose_rotations(t / t[-1], keys())
-    source = {"format": "demo", "dataset": "r1opt-synthetic", "subject": "synthetic", "action": action,
+    source = {"format": "demo", "clip": name, "dataset": "r1opt-synthetic", "subject": "synthetic", "action": action,
               "path": "", "seconds": float(seconds), "rest_pose": "T-pose"}
     xy, yaw = _standing_sway(t) if name in _SWAYING else (np.zeros((len(t), 2)), np.zeros(len(t)))
     return standing_motion(local, xy, yaw, fps, source, config, center)

@@ -33,6 +33,8 @@ class ViewClip:
     targets: RawTargets | None  # the IK targets (raw files only)
     label: str  # the source's identity, for titles
     source: dict  # the source record of the file (format, path, dataset, ...): where its human clip is
+    # (T,) the human clip's frame (fractional) each frame shows, where the trajectory stage re-timed a raw file
+    source_frames: np.ndarray | None = None
 
     @property
     def num_frames(self) -> int:
@@ -63,8 +65,20 @@ def clip_from_raw(raw: RawMotion, model: mujoco.MjModel, path: Path) -> ViewClip
     return ViewClip(
         fps=raw.fps, qpos=joint_qpos(model, raw.base_pose, raw.joint_names, raw.joint_pos), base_pose=raw.base_pose,
         squat_gate=gate, clip_time=np.arange(raw.num_frames) / raw.fps, targets=raw.targets,
-        label=_label(raw.source, path), source=raw.source,
+        label=_label(raw.source, path), source=raw.source, source_frames=_source_frames(raw, path),
     )
+
+
+def _source_frames(raw: RawMotion, path: Path) -> np.ndarray | None:
+    """``meta.trajectory.source_frames`` of a raw file the trajectory stage re-timed (None: frame k shows frame k)."""
+    frames = raw.meta.get("trajectory", {}).get("source_frames")
+    if frames is None:
+        return None
+    frames = np.asarray(frames, dtype=float)
+    if frames.shape != (raw.num_frames,):
+        raise ContractError(f"{path}: key 'meta.trajectory.source_frames': expected shape ({raw.num_frames},), "
+                            f"got {frames.shape}")
+    return frames
 
 
 def clip_from_reference(ref: Reference, model: mujoco.MjModel, path: Path) -> ViewClip:

@@ -15,6 +15,7 @@ import numpy as np
 from r1opt.config import Config
 from r1opt.errors import R1optError
 from r1opt.human import HumanInputError, HumanMotion, load_motion, make_demo_motion
+from r1opt.human.synthetic import builtin_motion
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.view.clip import ViewClip, load_clip
 from r1opt.view.interactive import play, require_display
@@ -26,8 +27,8 @@ from r1opt.view.render import ClipRenderer, camera_right
 def load_human(spec: str, clip: ViewClip, file: str, cfg: Config, body_model: str | None) -> HumanMotion:
     """``demo``, ``source`` (the demo clip or the path recorded in the file's source) or a clip path."""
     if spec == "source":
-        if clip.source.get("format") == "demo":
-            return make_demo_motion(config=cfg.human)
+        if clip.source.get("format") == "demo":  # the demo or a synthetic clip: made again by name
+            return builtin_motion(clip.source.get("clip", "demo"), fps=cfg.human.target_fps, config=cfg.human)
         recorded = clip.source.get("path")
         if not recorded or not Path(recorded).is_file():
             raise HumanInputError(f"{file}: field 'source.path': expected the human clip the file was made from, "
@@ -42,6 +43,9 @@ def overlays(clip: ViewClip, file: str, cfg: Config,
              args: argparse.Namespace) -> tuple[HumanSkeleton | None, TargetTriads | None]:
     """The skeleton (with ``--human``) beside the robot, and the triads: the file's own targets, else rebuilt."""
     motion = load_human(args.human, clip, file, cfg, args.body_model) if args.human else None
+    if motion is not None and clip.source_frames is not None:  # a re-timed raw file: the human at its frames
+        shown = np.clip(np.rint(clip.source_frames), 0, motion.num_frames - 1).astype(int)
+        motion = dataclasses.replace(motion, positions=motion.positions[shown], rotations=motion.rotations[shown])
     skeleton = human_skeleton(motion, cfg.view.human_offset * camera_right(cfg.view.camera_azimuth)) if motion else None
     if clip.targets is not None:
         return skeleton, triads_from_raw(clip.targets, clip.fps)

@@ -74,6 +74,7 @@ class TrajectoryReport:
     solver_fallbacks: int  # QPs ours left to the fallback backend
     solver_failures: int  # QPs no solver settled (the window keeps its previous iterate)
     limit_use: dict[str, float]  # max |value| / limit over the output per limit kind (≤ 1: within)
+    source_frames: np.ndarray  # (T_out,) the input frame (fractional) each output frame shows: the time map
 
     def to_meta(self) -> dict:
         return dataclasses.asdict(self)
@@ -234,7 +235,7 @@ class TrajectoryStage:
             seconds, (len(s) - 1) / max(len(result.base_pose) - 1, 1), float(slowdown.max(initial=1.0)), need.ratio,
             f"{need.binding} (coordinate {need.coordinate}, frame {need.frame})",
             need.ratio / (1.0 + settings.speed_excess) <= toppra.max_slowdown,
-            0 if hold is None else int(np.count_nonzero(hold)), *counts, self.limit_use(q, h))
+            0 if hold is None else int(np.count_nonzero(hold)), *counts, self.limit_use(q, h), np.asarray(s, float))
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
     def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray, acceleration: np.ndarray,

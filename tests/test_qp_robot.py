@@ -312,3 +312,21 @@ def test_stall_factor_stops_earlier_near_the_same_pose(cfg, ik_robot, mode):
             for k in (1.0, 3.0)}
     assert runs[3.0].iterations < runs[1.0].iterations
     assert runs[3.0].task_errors[:, 0].max() < 0.01
+
+
+def test_velocity_limit_moves_joints_together_within_the_box(ik_robot):
+    """``VelocityLimit.toward``: every joint within its step of the anchor, the move along the straight line to the
+    target (one scale for all), and the target itself once it is within reach."""
+    limit = VelocityLimit(ik_robot, FRAME_DT)
+    limit.anchor = ik_robot.neutral()
+    columns = [3, 4, 5]
+    target = limit.anchor.copy()
+    target[columns] = [0.5, -2.0, 0.1]
+    q = limit.toward(limit.anchor, target, columns)
+    step = q[columns] - limit.anchor[columns]
+    assert np.all(np.abs(step) <= limit.max_step[columns] + 1e-12)
+    np.testing.assert_allclose(step / np.linalg.norm(step), (target - limit.anchor)[columns] / np.linalg.norm(
+        (target - limit.anchor)[columns]), atol=1e-12)
+    near = limit.anchor.copy()
+    near[columns] += 0.5 * limit.max_step[columns]
+    np.testing.assert_array_equal(limit.toward(limit.anchor, near, columns), near)

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from r1opt.eval.metrics import LinkTrajectories
+from r1opt.eval.metrics import LinkTrajectories, shoulder_relative_errors
 from r1opt.io.raw import RawMotion
 from r1opt.kinematics.planar import wrap_angle
 from r1opt.retarget.heading import heading_yaw
@@ -45,14 +45,6 @@ class Executability:
         return asdict(self)
 
 
-def _worst_side(traj: LinkTrajectories, shoulders: list[str], links: list[str]) -> np.ndarray:
-    """(T,) worst side's shoulder-relative position error of ``links`` (same sides as ``shoulders``)."""
-    s, c = [traj.column(name) for name in shoulders], [traj.column(name) for name in links]
-    d_robot = traj.robot_pos[:, c] - traj.robot_pos[:, s]
-    d_target = traj.target_pos[:, c] - traj.target_pos[:, s]
-    return np.linalg.norm(d_robot - d_target, axis=-1).max(axis=1)
-
-
 def executability(raw: RawMotion, traj: LinkTrajectories, velocity_limits: np.ndarray, eval_links,
                   root_link: str = "base_link") -> Executability:
     """The metrics of the module docstring; ``velocity_limits`` (18,) of the body joints, ``eval_links`` the
@@ -65,8 +57,8 @@ def executability(raw: RawMotion, traj: LinkTrajectories, velocity_limits: np.nd
         drift = float(np.abs(wrap_angle(turn)).max())
     else:  # targets without the root (another retargeter's): no heading to compare with
         drift = float("nan")
-    elbow = _worst_side(traj, eval_links.shoulder_links, eval_links.elbow_links)
-    wrist = _worst_side(traj, eval_links.shoulder_links, eval_links.wrist_links)
+    elbow = shoulder_relative_errors(traj, eval_links.shoulder_links, eval_links.elbow_links).max(axis=1)
+    wrist = shoulder_relative_errors(traj, eval_links.shoulder_links, eval_links.wrist_links).max(axis=1)
     seeded = raw.meta.get("per_frame", {}).get("seeded_arms")
     return Executability(
         max_joint_step=float(step_max.max(initial=0.0)),

@@ -103,6 +103,14 @@ def rotation_error_deg(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
     return np.degrees(Rotation.from_matrix(rel.reshape(-1, 3, 3)).magnitude()).reshape(R.shape[:-2])
 
 
+def shoulder_relative_errors(traj: LinkTrajectories, shoulders: list[str], links: list[str]) -> np.ndarray:
+    """(T, sides) ``‖(p_j − p_shoulder) − (p*_j − p*_shoulder)‖`` of ``links`` (sides ordered as ``shoulders``)."""
+    s, c = [traj.column(link) for link in shoulders], [traj.column(link) for link in links]
+    d_robot = traj.robot_pos[:, c] - traj.robot_pos[:, s]
+    d_target = traj.target_pos[:, c] - traj.target_pos[:, s]
+    return np.linalg.norm(d_robot - d_target, axis=-1)
+
+
 def motion_metrics(traj: LinkTrajectories, cfg: EvalConfig) -> dict[str, float]:
     """The eight per-motion category means of :data:`METRICS`."""
     def cols(links):
@@ -111,10 +119,7 @@ def motion_metrics(traj: LinkTrajectories, cfg: EvalConfig) -> dict[str, float]:
     rot_err = rotation_error_deg(traj.robot_rot, traj.target_rot)  # (T, L)
     shoulders = cols(cfg.shoulder_links)
     def shoulder_relative(links):
-        c = cols(links)
-        d_robot = traj.robot_pos[:, c] - traj.robot_pos[:, shoulders]
-        d_target = traj.target_pos[:, c] - traj.target_pos[:, shoulders]
-        return float(np.linalg.norm(d_robot - d_target, axis=-1).mean())
+        return float(shoulder_relative_errors(traj, cfg.shoulder_links, links).mean())
     return {
         "torso_ground_pos": float(pos_err[:, cols(cfg.torso_links)].mean()),
         "torso_ground_rot": float(rot_err[:, cols(cfg.torso_links)].mean()),

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from r1opt.kinematics import RobotModel
+from r1opt.qp.tasks import row_weights
 
 
 class ComTask:
@@ -28,10 +29,7 @@ class ComTask:
         return f"ComTask(weights={self.weights.tolist()}, target={self.target.tolist()})"
 
     def set_weights(self, weights: np.ndarray) -> None:
-        weights = np.array(weights, dtype=float)
-        if weights.shape != (3,) or not (np.isfinite(weights).all() and (weights >= 0).all()):
-            raise ValueError(f"ComTask: weights must be 3 finite, non-negative numbers, got {weights}")
-        self.weights = weights
+        self.weights = row_weights("ComTask", weights, self.rows)
 
     def set_target(self, target: np.ndarray) -> None:
         """The world point ``c*`` (3,) the COM is pulled toward."""

@@ -68,6 +68,20 @@ class VelocityLimit:
             return q
         return np.clip(q, self.anchor - self.max_step, self.anchor + self.max_step)
 
+    def toward(self, q: np.ndarray, target: np.ndarray, columns) -> np.ndarray:
+        """``q`` with the ``columns`` moved from the anchor toward ``target`` along a straight line, as far as the box
+        allows: ``q_anchor + s Δ`` with the largest ``s ≤ 1`` that keeps every ``|s Δ_j| ≤ v_j dt``, so the joints
+        move together (clipping each alone lets the nearest arrive first). Without an anchor: ``target`` itself."""
+        q = q.copy()
+        if self.anchor is None:
+            q[columns] = target[columns]
+            return q
+        delta = target[columns] - self.anchor[columns]
+        reach = np.divide(self.max_step[columns], np.abs(delta), out=np.full(delta.shape, np.inf), where=delta != 0)
+        scale = float(reach.min(initial=np.inf))
+        q[columns] = target[columns] if scale >= 1.0 else self.anchor[columns] + scale * delta  # exact on arrival
+        return q
+
 
 class CoordinateBand:
     """A per-call position band on one coordinate ``i``, approached like :class:`ConfigurationLimit`::

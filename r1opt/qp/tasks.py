@@ -23,6 +23,16 @@ TASK_ROWS = 6
 _TARGET_VERSIONS = itertools.count()
 
 
+def row_weights(owner: str, weights: np.ndarray, rows: int | None = None) -> np.ndarray:
+    """``weights`` as a float vector (of ``rows`` entries when given), every entry finite and ``≥ 0``."""
+    weights = np.array(weights, dtype=float)
+    if weights.ndim != 1 or (rows is not None and weights.shape != (rows,)) or not (
+            np.isfinite(weights).all() and (weights >= 0).all()):
+        size = f"{rows} " if rows is not None else ""
+        raise ValueError(f"{owner}: weights must be a vector of {size}finite, non-negative numbers, got {weights}")
+    return weights
+
+
 @runtime_checkable
 class Task(Protocol):
     """A block of weighted residual rows of the QP objective, ``Σ_rows w (J Δq + e)²`` (paper eq. 3).
@@ -141,10 +151,7 @@ class PostureTask:
         return f"PostureTask(weights={self.weights.tolist()})"
 
     def set_weights(self, weights: np.ndarray) -> None:
-        weights = np.array(weights, dtype=float)
-        if weights.ndim != 1 or not (np.isfinite(weights).all() and (weights >= 0).all()):
-            raise ValueError(f"PostureTask: weights must be a finite, non-negative vector, got {weights}")
-        self.weights = weights
+        self.weights = row_weights("PostureTask", weights)
 
     @property
     def rows(self) -> int:

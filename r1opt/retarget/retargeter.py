@@ -167,7 +167,8 @@ class Retargeter:
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
         stage2 = dict(zip(links, self._stage_weights["stage2"]))
-        self.seeder = ArmSeeder(self.robot, _seeded_arms(cfg, links), stage2, cfg.retarget.seeding, self.qp) \
+        arms = _seeded_arms(self.arm_chains, links)
+        self.seeder = ArmSeeder(self.robot, arms, stage2, cfg.retarget.seeding, self.qp) \
             if cfg.retarget.seeding.enabled else None
         self.timer = StageTimer()
 
@@ -204,22 +205,14 @@ class Retargeter:
         return q, results
 
     def _substitute_torso(self, clip: _Clip, q: np.ndarray, t: int) -> np.ndarray:
-        """Blend torso joints 1–3 toward the squat posture by the gate's ρ_t (paper §7.3), within the frame's
-        velocity bound: the three move together, ``q_prev + s Δ`` with the largest ``s ≤ 1`` that keeps every
-        ``|s Δ_j| ≤ v_j Δt`` (clipping each joint alone lets the fastest arrive first: the column then leans
-        forward, and the demo reference's COM left the support polygon by up to 4.0 cm on 34 frames; 0.6 cm on 12)."""
-        q = q.copy()
+        """Blend torso joints 1–3 toward the squat posture by the gate's ρ_t (paper §7.3), the three moving together
+        within the frame's velocity bound (:meth:`~r1opt.qp.VelocityLimit.toward`: each clipped alone, the first to
+        arrive leaned the column forward and the demo reference's COM left the support polygon by up to 4.0 cm on
+        34 frames; together, 0.6 cm on 12)."""
         squat_posture = np.asarray(self.cfg.retarget.squat.torso_posture)
-        blended = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
-        anchor = clip.rate_limit.anchor
-        if anchor is None:
-            q[TORSO_BLEND] = blended
-        else:
-            delta = blended - anchor[TORSO_BLEND]
-            step = clip.rate_limit.max_step[TORSO_BLEND]
-            scale = min(1.0, float(np.min(np.divide(step, np.abs(delta), out=np.full(3, np.inf), where=delta != 0))))
-            q[TORSO_BLEND] = anchor[TORSO_BLEND] + scale * delta
-        return np.clip(clip.rate_limit.clip(q), self.lower, self.upper)
+        target = q.copy()
+        target[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
+        return np.clip(clip.rate_limit.toward(q, target, TORSO_BLEND), self.lower, self.upper)
 
     def _reroot_weights(self, clip: _Clip, t: int) -> dict[str, float]:
         """Per arm chain root, the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))``:
@@ -248,15 +241,15 @@ class Retargeter:
         result = clip.arm_solver.solve(q, self.arm_level, free=self.arm_mask)
         return result.q, result
 
-    def _frame_errors(self, last, q: np.ndarray, solved: TargetSequence, t: int, recompute: bool) -> np.ndarray:
+    def _frame_errors(self, last, q: np.ndarray, targets: TargetSequence, t: int, recompute: bool) -> np.ndarray:
         """(L, 2) task errors at the saved ``q`` against the targets as built: the last table solve's own, or by FK
         when ``q`` changed after it."""
         if not recompute:
             order = self._link_order.get(last.task_names)
             if order is None:
-                order = self._link_order[last.task_names] = [last.task_names.index(link) for link in solved.link_names]
+                order = self._link_order[last.task_names] = [last.task_names.index(link) for link in targets.link_names]
             return last.task_errors[order]
-        return self._fk_errors(q, solved, t)
+        return self._fk_errors(q, targets, t)
 
     def _fk_errors(self, q: np.ndarray, targets: TargetSequence, t: int) -> np.ndarray:
         """(L, 2) position / rotation error of every task link at ``q`` against frame ``t`` of ``targets``
@@ -280,11 +273,9 @@ class Retargeter:
         as the frame's velocity bound lets torso_joint4 move (the rest is left to the next frame's IK)."""
         low, high = self._torso_yaw_band(chest_yaw)
         yaw = float(q[TORSO_YAW])
-        kept = min(max(yaw, low), high)
-        if rate_limit.anchor is not None:
-            step = rate_limit.max_step[TORSO_YAW]
-            kept = min(max(kept, rate_limit.anchor[TORSO_YAW] - step), rate_limit.anchor[TORSO_YAW] + step)
-        excess = yaw - kept
+        banded = q.copy()
+        banded[TORSO_YAW] = min(max(yaw, low), high)
+        excess = yaw - float(rate_limit.clip(banded)[TORSO_YAW])
         q[TORSO_YAW] -= excess
         q[BASE_YAW] += excess
         return float(excess)
@@ -412,12 +403,12 @@ def _arm_chains(cfg: Config) -> dict[str, list[str]]:
     return chains
 
 
-def _seeded_arms(cfg: Config, links: list[str]) -> list[ArmChain]:
+def _seeded_arms(arm_chains: dict[str, list[str]], links: list[str]) -> list[ArmChain]:
     """The two arms of :mod:`r1opt.retarget.seeding`: each arm chain's shoulder, elbow and wrist task links
     (root first, as :func:`_arm_chains` orders them) and their columns in the targets."""
     joints = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
     chains = []
-    for chain in _arm_chains(cfg).values():
+    for chain in arm_chains.values():
         side = next(name for name in joints if chain[0].startswith(name))
         shoulder, elbow, wrist = chain
         chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))

@@ -17,7 +17,8 @@ pinned in the corner while another branch reaches the target. Per arm and frame,
    becomes the arm's *goal*; the arm is not searched again for ``cooldown`` frames after a search that found
    nothing better, or after a goal is reached.
 3. **Transition**: while a goal is held, it is refined from itself every frame (it follows the targets), and the
-   arm moves toward it no faster than the frame velocity bound, ``q_arm = q_prev + clip(goal − q_prev, ±v_max/f)``,
+   arm moves toward it no faster than the frame velocity bound, its joints together along the straight line
+   (:meth:`~r1opt.qp.VelocityLimit.toward`),
    so a branch change is a motion the robot can drive, not a one-frame jump; the goal is released once reached,
    or when the local solution is as good. Meanwhile the arm's tasks leave the frame's task tables
    (:meth:`ArmSeeder.moving_links`), so the base and torso do not turn to chase the arm's transition.
@@ -169,7 +170,7 @@ class ArmSeeder:
                     won += state.goal is not None
                     state.cooldown = self.config.cooldown if state.goal is None else 0
             if state.goal is not None:
-                q[cols] = rate_limit.clip(np.where(self.masks[k], state.goal, previous))[cols]
+                q[cols] = rate_limit.toward(previous, state.goal, cols)[cols]
                 if np.array_equal(q[cols], state.goal[cols]):
                     state.goal, state.cooldown = None, self.config.cooldown  # reached: the local IK goes on from here
         return won

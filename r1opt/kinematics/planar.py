@@ -9,6 +9,7 @@ numpy arrays) and, where it says so, on numpy arrays or CasADi expressions (``tr
 
 from __future__ import annotations
 
+import functools
 import math
 from types import ModuleType
 
@@ -114,3 +115,27 @@ def low_pass(signal: np.ndarray, alpha: float, initial=None, axis: int = 0) -> n
     zi = np.expand_dims((1.0 - alpha) * np.asarray(start, dtype=float), axis)
     out, _ = lfilter([alpha], [1.0, alpha - 1.0], signal, axis=axis, zi=zi)
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _butterworth(order: int, cutoff_hz: float, fps: float) -> np.ndarray:
+    """Second-order sections of a Butterworth low-pass (designed once per order, cutoff and rate)."""
+    from scipy.signal import butter  # here: scipy.signal costs ~1 s to import
+
+    return butter(order, cutoff_hz, fs=fps, output="sos")
+
+
+def zero_phase_low_pass(values: np.ndarray, fps: float, cutoff_hz: float, order: int) -> np.ndarray:
+    """(T, n) zero-phase Butterworth low-pass of order ``order`` along time (forwards and backwards). The ends are
+    extended by point reflection over three cutoff periods (``3 fps / f_c`` frames, at most ``T − 1``), which keeps a
+    constant-velocity end unchanged; returned as is when the cutoff is at or above Nyquist or the clip is no longer
+    than ``sosfiltfilt``'s own minimum ``3 (2 n_sections + 1)`` frames."""
+    from scipy.signal import sosfiltfilt
+
+    if cutoff_hz >= 0.5 * fps:
+        return values  # nothing below the Nyquist frequency to remove
+    sos = _butterworth(order, cutoff_hz, fps)
+    if len(values) <= 3 * (2 * len(sos) + 1):
+        return values
+    padding = min(int(np.ceil(3 * fps / cutoff_hz)), len(values) - 1)
+    return sosfiltfilt(sos, values, axis=0, padtype="odd", padlen=padding)

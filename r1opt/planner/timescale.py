@@ -31,16 +31,15 @@ when TOPP-RA finds no parameterisation) the clip is marked infeasible and kept a
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
 import toppra
-from scipy.signal import butter, sosfiltfilt
 from toppra.constraint import DiscretizationType, JointAccelerationConstraint, JointVelocityConstraint, LinearConstraint
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
 from r1opt.kinematics import BODY_JOINTS
+from r1opt.kinematics.planar import zero_phase_low_pass
 from r1opt.planner.config import PlannerConfig
 from r1opt.planner.decoder import WheelGeometry
 
@@ -256,26 +255,10 @@ class TimeScaler:
                 break
         return max(worst, 0.0)
 
-    @functools.lru_cache(maxsize=8)
-    def _low_pass(self, fps: float) -> np.ndarray:
-        """Second-order sections of the Butterworth low-pass at ``fps`` (designed once per rate)."""
-        return butter(self.config.base_filter_order, self.config.base_cutoff_hz, fs=fps, output="sos")
-
     def filtered(self, base_pose: np.ndarray, fps: float) -> np.ndarray:
-        """(T, 3) zero-phase Butterworth low-pass of (T, 3) continuous-yaw base poses (``base_cutoff_hz``).
-
-        The ends are extended by point reflection over three cutoff periods (``3 fps / f_c`` frames, at
-        most ``T − 1``), which keeps a constant-velocity end unchanged; a clip no longer than
-        ``sosfiltfilt``'s own minimum ``3 (2 n_sections + 1)`` frames is returned unfiltered.
-        """
-        cutoff = self.config.base_cutoff_hz
-        if cutoff >= 0.5 * fps:
-            return base_pose  # nothing below the Nyquist frequency to remove
-        sos = self._low_pass(fps)
-        if len(base_pose) <= 3 * (2 * len(sos) + 1):
-            return base_pose
-        padding = min(int(np.ceil(3 * fps / cutoff)), len(base_pose) - 1)
-        return sosfiltfilt(sos, base_pose, axis=0, padtype="odd", padlen=padding)
+        """(T, 3) zero-phase Butterworth low-pass of (T, 3) continuous-yaw base poses at ``base_cutoff_hz``, order
+        ``base_filter_order`` (:func:`~r1opt.kinematics.planar.zero_phase_low_pass`)."""
+        return zero_phase_low_pass(base_pose, fps, self.config.base_cutoff_hz, self.config.base_filter_order)
 
     def scale(self, base_pose: np.ndarray, joint_pos: np.ndarray, fps: float) -> TimeScaling:
         """Re-time (T, 3) continuous-yaw raw base poses and (T, 18) body joints if the limits require it."""

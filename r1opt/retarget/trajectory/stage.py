@@ -31,6 +31,7 @@ from scipy.ndimage import binary_opening
 
 from r1opt.config import Config
 from r1opt.kinematics import RobotModel
+from r1opt.kinematics.planar import zero_phase_low_pass
 from r1opt.qp import TASK_ROWS, FrameTask, FrameTaskBatch
 from r1opt.retarget.retargeter import RetargetResult, stage_weights
 from r1opt.retarget.squat import SquatGate
@@ -44,7 +45,6 @@ from r1opt.retarget.trajectory.timescale import (
     interpolate_rotations,
     limit_ratios,
     local_slowdown,
-    low_passed,
     nearest,
     path_times,
 )
@@ -212,8 +212,9 @@ class TrajectoryStage:
         override = result.gate.override
         toppra = self.cfg.planner.toppra
         smooth, acceleration, known = self.smoothed(q_ik, result.targets, override, h)
-        judged = np.hstack([low_passed(smooth[:, :3], result.fps, toppra.base_cutoff_hz),
-                            low_passed(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz)])
+        judged = np.hstack([  # the base as the planner filters it; the body by a second-order filter
+            zero_phase_low_pass(smooth[:, :3], result.fps, toppra.base_cutoff_hz, toppra.base_filter_order),
+            zero_phase_low_pass(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz, 2)])
         need = limit_ratios(judged, h, self.limits)
         hold = still_base(judged[:, :3], h, self.wheel_reach, self.cfg.planner.decoder.s_off,
                           int(round(settings.hold_min_s * result.fps))) if settings.hold_still_base else None

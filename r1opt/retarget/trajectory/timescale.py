@@ -8,11 +8,11 @@ without its hard limits) at the human's timing, the slowdown each frame needs is
     k*_t = max( |Δq̃|/(h v_max),  sqrt(|Δ²q̃|/(h² a_max)),  |ξ|/ξ_max,  sqrt(|Δξ|/(h a_ξ,max)) )
 
 over body joints and the base twist at the differences touching frame ``t`` (:func:`limit_ratios`), of
-``q̃`` low-passed without lag (:func:`low_passed`: the body at ``retiming_cutoff_hz``, the base at the
-planner's ``base_cutoff_hz``): jitter above the cutoffs — a standing pelvis's, mocap noise — is for the
-QP's hard limits to cut, not a reason to slow the clip down. The
-stage keeps the human's timing where ``k*_t ≤ 1 + excess`` (the hard limits of the QP cut the peaks that
-remain) and slows down by ``k_t = k*_t/(1 + excess)`` elsewhere, at most ``max_slowdown``:
+``q̃`` low-passed without lag (:func:`~r1opt.kinematics.planar.zero_phase_low_pass`: the body at
+``retiming_cutoff_hz``, the base at the planner's ``base_cutoff_hz`` and ``base_filter_order``): jitter
+above the cutoffs — a standing pelvis's, mocap noise — is for the QP's hard limits to cut, not a reason to
+slow the clip down. The stage keeps the human's timing where ``k*_t ≤ 1 + excess`` (the hard limits of
+the QP cut the peaks that remain) and slows down by ``k_t = k*_t/(1 + excess)`` elsewhere, at most ``max_slowdown``:
 
 * ``uniform``: ``k = max_t k_t`` over the clip;
 * ``piecewise``: ``k_t`` spread by a running maximum over ``w`` frames and then a running mean over ``w``
@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import maximum_filter1d, uniform_filter1d
-from scipy.signal import butter, sosfiltfilt
 from scipy.spatial.transform import Rotation, Slerp
 
 from r1opt.retarget.trajectory.problem import RobotLimits, base_twist
@@ -45,19 +44,6 @@ class Slowdown:
     binding: str
     coordinate: int
     frame: int
-
-
-def low_passed(values: np.ndarray, fps: float, cutoff_hz: float, order: int = 2) -> np.ndarray:
-    """(T, n) zero-phase Butterworth low-pass (order ``n``, forwards and backwards) along time; the ends are
-    extended by point reflection over three cutoff periods (a constant-velocity end stays unchanged).
-    Returned as is when the cutoff is at or above Nyquist or the clip too short for ``sosfiltfilt``."""
-    if cutoff_hz >= 0.5 * fps:
-        return values
-    sos = butter(order, cutoff_hz, fs=fps, output="sos")
-    if len(values) <= 3 * (2 * len(sos) + 1):
-        return values
-    padding = min(int(np.ceil(3 * fps / cutoff_hz)), len(values) - 1)
-    return sosfiltfilt(sos, values, axis=0, padtype="odd", padlen=padding)
 
 
 def limit_ratios(q: np.ndarray, h: float, limits: RobotLimits) -> Slowdown:

@@ -26,7 +26,6 @@ from clips import MarkdownTable, benchmark_clips  # noqa: E402
 from r1opt.config import load_config  # noqa: E402
 from r1opt.eval.executability import executability  # noqa: E402
 from r1opt.eval.metrics import link_trajectories, motion_metrics  # noqa: E402
-from r1opt.kinematics import RobotModel  # noqa: E402
 from r1opt.retarget import Retargeter  # noqa: E402
 from r1opt.retarget.pipeline import to_raw  # noqa: E402
 
@@ -34,7 +33,7 @@ COLUMNS = ("clip (frames)", "frames/s", "pos err m", "elbow m", "wrist m", "max 
            "speed / limit", "heading drift rad", "worst elbow mean / max m", "worst wrist mean / max m", "seeded")
 
 
-def row(name: str, motion, retargeter: Retargeter, robot: RobotModel, cfg) -> list[str]:
+def row(name: str, motion, retargeter: Retargeter, robot, cfg) -> list[str]:
     start = time.perf_counter()
     result = retargeter.run(motion)
     seconds = time.perf_counter() - start
@@ -60,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     cfg = load_config(args.config)
     retargeter = Retargeter(cfg)
-    robot = RobotModel.ik(cfg.robot.urdf)
+    robot = retargeter.robot
     table = MarkdownTable(COLUMNS)
     for name, motion in benchmark_clips(args.clips, cfg).items():
         table.add(row(name, motion, retargeter, robot, cfg))

@@ -30,6 +30,7 @@ if TYPE_CHECKING:  # the stages import Pinocchio, SciPy, MuJoCo: loaded with the
     from r1opt.feasibility import FeasibilityFilter
     from r1opt.human import HumanMotion
     from r1opt.io import FeasibilityReport, RawMotion, Reference
+    from r1opt.kinematics import RobotModel
     from r1opt.planner import ReferencePlanner
     from r1opt.retarget import Retargeter
     from r1opt.retarget.trajectory import TrajectoryStage
@@ -79,14 +80,20 @@ class Pipeline:
         return TrajectoryStage(self.config, robot=self.retargeter.robot)
 
     @cached_property
+    def full_robot(self) -> RobotModel:
+        """The full model (wheels included), shared by the planner and the filter."""
+        from r1opt.kinematics import RobotModel
+        return RobotModel.full(self.config.robot.urdf)
+
+    @cached_property
     def planner(self) -> ReferencePlanner:
         from r1opt.planner import ReferencePlanner
-        return ReferencePlanner(self.config, robot=self.filter.robot)
+        return ReferencePlanner(self.config, robot=self.full_robot)
 
     @cached_property
     def filter(self) -> FeasibilityFilter:
         from r1opt.feasibility import FeasibilityFilter
-        return FeasibilityFilter(self.config)
+        return FeasibilityFilter(self.config, robot=self.full_robot)
 
     def build(self, until: Stage = "filter") -> Pipeline:
         """Build the stages up to ``until`` now (models, compiled kernels) rather than inside the first clip."""

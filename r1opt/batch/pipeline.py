@@ -9,7 +9,7 @@ from r1opt.batch.clips import Clip
 from r1opt.batch.runner import Backend, run_jobs
 from r1opt.batch.summary import write_outputs
 from r1opt.batch.worker import SKIP, ClipJob, ClipRecord
-from r1opt.config import Config, config_hash
+from r1opt.config import Config, stage_hash
 from r1opt.io import code_version
 
 
@@ -39,7 +39,7 @@ def run_batch(clips: list[Clip], out_dir: Path, config: Config, workers: int, ba
     records = run_jobs(jobs, workers, backend, address, progress)
     for k, record in collided:
         records.insert(k, record)
-    info = {"code_version": code_version(), "config_hash": config_hash(config), "backend": backend,
+    info = {"code_version": code_version(), "config_hash": stage_hash(config, "batch"), "backend": backend,
             "workers": workers, "wall_time_s": time.perf_counter() - start, **(run_info or {})}
     write_outputs(out_dir, records, info, tag)
     return records

@@ -11,11 +11,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from r1opt.config import ConfigError, load_config
+from r1opt.config import load_config
+from r1opt.errors import command
 from r1opt.export.formats import FORMATS, export_file
-from r1opt.io.raw import ContractError
 
 
+@command
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m r1opt.export", description=__doc__.splitlines()[0])
     parser.add_argument("input", type=Path, help="raw .pkl or reference .npz")
@@ -24,11 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--config", type=Path,
                         help="config TOML, for the MJCF of --format mjlab (default configs/r1pro.toml)")
     args = parser.parse_args(argv)
-    try:
-        motion, summary = export_file(args.input, args.format, args.output, load_config(args.config).robot.mjcf)
-    except (ConfigError, ContractError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    motion, summary = export_file(args.input, args.format, args.output, load_config(args.config).robot.mjcf)
     print(f"wrote {args.output}: {summary}, {len(motion.base_pose)} frames at {motion.fps:g} fps")
     return 0
 

@@ -101,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.reference:
         save_reference(Path(args.reference), result.reference)
         summary, warning = reference_summary(Path(args.reference), result.reference, cfg,
-                                             args.clip or "demo")
+                                             args.clip or args.demo)
         print(summary)
         if warning:
             print(warning, file=sys.stderr)

@@ -23,7 +23,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("files", nargs="+", metavar="FILE", help="raw .pkl or reference .npz (several: a --sheet grid)")
     parser.add_argument("-o", "--output", help="OUT.mp4 (video) or OUT.png (frame / sheet); default <file stem>.mp4")
     parser.add_argument("--human", help="human clip to draw beside the robot (.bvh, .npz), 'source' (the clip "
-                                        "named in the file's source) or 'demo' (the demo clip)")
+                                        "named in the file's source) or a built-in clip (demo, bend, overhead, "
+                                        "squat, drink)")
     parser.add_argument("--body-model", help="SMPL-X / SMPL-H body model for an AMASS human clip")
     parser.add_argument("--sheet",
                         help="ROWSxCOLS: contact sheet of equally spaced frames, or one cell per FILE (.png)")

@@ -14,8 +14,8 @@ import numpy as np
 
 from r1opt.config import Config
 from r1opt.errors import R1optError
-from r1opt.human import HumanInputError, HumanMotion, load_motion, make_demo_motion
-from r1opt.human.synthetic import builtin_motion
+from r1opt.human import HumanInputError, HumanMotion, load_motion
+from r1opt.human.synthetic import BUILTIN_CLIPS, builtin_motion
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.view.clip import ViewClip, load_clip
 from r1opt.view.interactive import play, require_display
@@ -34,8 +34,8 @@ def load_human(spec: str, clip: ViewClip, file: str, cfg: Config, body_model: st
             raise HumanInputError(f"{file}: field 'source.path': expected the human clip the file was made from, "
                                   f"got {recorded!r} (not a file here): pass --human CLIP")
         spec = recorded
-    if spec == "demo":
-        return make_demo_motion(config=cfg.human)
+    if spec in BUILTIN_CLIPS:
+        return builtin_motion(spec, fps=cfg.human.target_fps, config=cfg.human)
     return load_motion(spec, cfg.human, body_model=body_model)
 
 

@@ -71,8 +71,7 @@ def limit_ratios(q: np.ndarray, h: float, limits: RobotLimits) -> Slowdown:
 
 def local_slowdown(need: np.ndarray, excess: float, max_slowdown: float, mode: str, width: int) -> np.ndarray:
     """(T,) slowdown per source frame from the need ``k*_t`` (module docstring)."""
-    k = np.clip(need / (1.0 + excess), 1.0, max_slowdown)
-    k[need <= 1.0 + excess] = 1.0
+    k = np.clip(need / (1.0 + excess), 1.0, max_slowdown)  # 1 wherever need ≤ 1 + excess
     if mode == "uniform" or len(k) == 0:
         return np.full(len(k), float(k.max(initial=1.0)))
     spread = maximum_filter1d(k, size=2 * width + 1, mode="nearest")

@@ -47,10 +47,15 @@ def test_smooth_arc_is_recomposed_along_the_whole_clip(decoder, geometry):
     assert np.abs(geometry.twist_from_wheels(wheels.steer, wheels.rate) - twists).max() < 1e-9
 
 
-def test_every_command_respects_its_bounds_on_a_violent_twist_sequence(decoder, geometry, cfg):
+@pytest.mark.parametrize("lookahead", (False, True))
+def test_every_command_respects_its_bounds_on_a_violent_twist_sequence(decoder, geometry, cfg, lookahead):
     rng = np.random.default_rng(1)
     twists = rng.uniform(-1.5, 1.5, size=(400, 3))
-    wheels = decoder.decode(twists)
+    wheels = decoder.decode(twists, lookahead=lookahead)
+    velocity = geometry.contact_velocities(twists)
+    heading = np.arctan2(velocity[..., 1], velocity[..., 0])
+    off_axis = (wheels.target - heading + np.pi / 2) % np.pi - np.pi / 2  # a moving wheel's target: heading + kπ
+    assert np.abs(off_axis[wheels.moving]).max() < 1e-9
     limits = cfg.planner.decoder
     steer_rate = min(limits.steer_rate_max, geometry.steer_rate_limit.min())
     assert np.abs(np.diff(wheels.steer, axis=0)).max() <= steer_rate * DT + 1e-12
@@ -155,3 +160,44 @@ def test_roll_angle_integrates_the_rolling_rate(decoder):
     assert angle.shape == wheels.rate.shape and np.array_equal(angle[0], np.zeros(3))
     assert np.allclose(np.diff(angle, axis=0), wheels.rate[:-1] * DT)  # per wheel, frame to frame
     assert not np.allclose(wheels.rate[:, 0], wheels.rate[:, 1])  # the wheels differ: the axis matters
+
+
+def _translation(direction: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """(T, 3) twists translating the base at ``speed`` along ``direction`` (rad, base frame), no rotation."""
+    return np.c_[speed * np.cos(direction), speed * np.sin(direction), np.zeros_like(speed)]
+
+
+def _recomposition_error(geometry, wheels, twists) -> np.ndarray:
+    return np.linalg.norm((geometry.twist_from_wheels(wheels.steer, wheels.rate) - twists)[:, :2], axis=1)
+
+
+def test_lookahead_picks_the_equivalent_that_stays_within_the_steering_limits(decoder, geometry):
+    """The direction turns 2.5 rad one way from 1.2 rad: steered from 1.2 (the online rule's nearest-to-zero
+    start) the wheels reach the +π limit at speed and swing by π; from 1.2 − π they never meet a limit."""
+    direction = 1.2 + np.linspace(0.0, 2.5, 90)
+    twists = _translation(direction, np.full(90, 0.4))
+    online, planned = decoder.decode(twists), decoder.decode(twists, lookahead=True)
+    assert _recomposition_error(geometry, online, twists).max() > 0.3
+    assert _recomposition_error(geometry, planned, twists).max() < 1e-9
+    assert np.allclose(planned.target[0], 1.2 - np.pi)
+
+
+def test_lookahead_swings_a_wheel_where_the_base_is_slowest(decoder, geometry):
+    """7 rad of turning cannot fit the 2π steering range: the one swing by π lands on the slowest frame."""
+    T = 240
+    direction = np.linspace(0.0, 7.0, T)
+    speed = 0.4 - 0.35 * np.exp(-(((np.arange(T) - 150) / 6.0) ** 2))  # a dip to 0.05 m/s at frame 150
+    wheels = decoder.decode(_translation(direction, speed), lookahead=True)
+    swings = np.flatnonzero(np.abs(np.diff(wheels.target[:, 0])) > np.pi / 2) + 1
+    assert swings.tolist() == [150]
+
+
+def test_lookahead_turns_a_stopped_wheel_to_its_next_heading(decoder, geometry):
+    """Forward, a stop, then sideways: the wheels turn during the stop and start the second move aligned."""
+    ramp = np.linspace(0.0, 0.4, 10)  # within the rolling acceleration bound
+    speed = np.r_[ramp, np.full(10, 0.4), ramp[::-1], np.zeros(20), ramp, np.full(10, 0.4)]
+    twists = _translation(np.r_[np.zeros(50), np.full(20, np.pi / 2)], speed)
+    online, planned = decoder.decode(twists), decoder.decode(twists, lookahead=True)
+    assert np.allclose(np.abs(planned.steer[50]), np.pi / 2)
+    assert _recomposition_error(geometry, planned, twists).max() < 1e-9
+    assert _recomposition_error(geometry, online, twists)[50:].max() > 0.1

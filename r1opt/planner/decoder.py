@@ -34,6 +34,7 @@ from r1opt.errors import ModelError
 from r1opt.kinematics import STEER_JOINTS, RobotModel
 from r1opt.kinematics.planar import clamp, rate_limit, saturate
 from r1opt.planner.config import DecoderConfig
+from r1opt.planner.steering import planned_targets
 
 
 @dataclass(frozen=True)
@@ -193,21 +194,35 @@ class WheelDecoder:
     def initial_state(self, velocity: np.ndarray, speed: np.ndarray) -> DecoderState:
         """Start of a clip: steering target and command on each wheel's first moving heading, rolling rate the
         first frame's contact velocity along it, hysteresis at rest."""
-        start = self._initial_target(velocity, speed)
-        rate_max = self.config.wheel_rate_max
-        rolling = saturate(self._rolling_rate(velocity[0], start), rate_max)
-        return DecoderState(start, start, rolling, np.zeros(3, dtype=bool))
+        return self._aligned_state(velocity[0], self._initial_target(velocity, speed))
 
-    def decode(self, twist: np.ndarray, state: DecoderState | None = None) -> WheelCommands:
+    def _aligned_state(self, velocity: np.ndarray, steer: np.ndarray) -> DecoderState:
+        """At rest, target and command on ``steer``, rolling at the (3, 2) first contact velocities along it."""
+        rolling = saturate(self._rolling_rate(velocity, steer), self.config.wheel_rate_max)
+        return DecoderState(steer, steer, rolling, np.zeros(3, dtype=bool))
+
+    def decode(self, twist: np.ndarray, state: DecoderState | None = None, lookahead: bool = False) -> WheelCommands:
         """Decode (T, 3) base-frame twists into :class:`WheelCommands`, continuing from ``state`` (the previous
-        frame's, see :meth:`WheelCommands.state`) or from :meth:`initial_state` of the clip."""
+        frame's, see :meth:`WheelCommands.state`) or from :meth:`initial_state` of the clip.
+
+        ``lookahead``: the steering targets are chosen over the whole of ``twist``
+        (:func:`~r1opt.planner.steering.planned_targets`: no swing by π at speed where a slower frame or a stop
+        allows it, held wheels turned to their next heading) rather than frame by frame; for planned clips.
+        """
         cfg, geometry = self.config, self.geometry
         velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
         speed = np.linalg.norm(velocity, axis=-1)
         heading = np.arctan2(velocity[..., 1], velocity[..., 0])
-        state = self.initial_state(velocity, speed) if state is None else state
-        moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off, state.moving)
-        target = self._steering_targets(heading, moving, state.target)
+        if lookahead:
+            moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off, None if state is None else state.moving)
+            target = planned_targets(heading, speed, moving, None if state is None else state.target,
+                                     geometry.steer_lower, geometry.steer_upper, self.steer_step)
+            if state is None:
+                state = self._aligned_state(velocity[0], target[0])
+        else:
+            state = self.initial_state(velocity, speed) if state is None else state
+            moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off, state.moving)
+            target = self._steering_targets(heading, moving, state.target)
         steer = rate_limited(target, state.steer, self.steer_step, geometry.steer_lower, geometry.steer_upper)
         rate_max = np.full(3, cfg.wheel_rate_max)
         rate = rate_limited(self._rolling_rate(velocity, steer), state.rate, self.rate_step, -rate_max, rate_max)

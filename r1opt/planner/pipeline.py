@@ -4,7 +4,8 @@
    acceleration and wheel limits judged on its low-passed version, ``timescale.py``);
 2. reference twist of the (re-timed) raw base by forward differences, tracked by the ``reactive`` or
    ``mpc`` planner;
-3. the planned twists decoded into steering angles and rolling rates;
+3. the planned twists decoded into steering angles and rolling rates, the steering targets chosen over the
+   whole clip (``lookahead``, :mod:`r1opt.planner.steering`: no swing by π at speed that a slower frame allows);
 4. FK of the full model (the MJCF, ``bodies.py``) at the planned base pose with the 24 active joints.
 
 The reference's ``base_pose`` is the *planned* base (the integral of the commanded twists), so the
@@ -86,7 +87,7 @@ class ReferencePlanner:
         planner = _timed(seconds, "planner_build_s", self.base_planner, dt, kind)
         plan = _timed(seconds, "planner_s", planner.plan, scaling.base_pose, reference_twist(scaling.base_pose, dt))
         decoder = WheelDecoder(self.geometry, config.planner.decoder, dt)
-        wheels = _timed(seconds, "decoder_s", decoder.decode, plan.twist)
+        wheels = _timed(seconds, "decoder_s", decoder.decode, plan.twist, None, True)
         joint_pos, joint_vel = _joint_states(scaling, wheels, dt)
         states = _timed(seconds, "body_fk_s", self.bodies.states, plan.pose, world_velocity(plan.pose, plan.twist),
                         joint_pos, joint_vel)

@@ -1,12 +1,14 @@
 """TOPP-RA time scaling of references the base or the body cannot follow at their own speed.
 
 The clip is a geometric path ``q(s) = [x, y, ψ, body₁…₁₈, x̄, ȳ, ψ̄](s)`` (cubic spline through the
-frames, the path parameter ``s`` is the clip's own time): the raw base of the retargeter, the body
+frames, the path parameter ``s`` is the clip's own time; its derivatives at the frames are the frames' finite
+differences, :class:`GridPath`): the raw base of the retargeter, the body
 joints and the *filtered* base ``(x̄, ȳ, ψ̄)``, the raw base low-passed without lag (Butterworth of
 order n at ``f_c``, run forwards and backwards). The base planner does not follow what the raw base
 has above ``f_c`` — a walking pelvis's step-to-step sway harmonics, frame-to-frame jitter of the
 retargeter — beyond its own filter and rate limits, and it need not: the acceleration and wheel limits
-are judged on the filtered base, the base it will actually drive. A raw base faster than ``ξ_max``
+are judged on the filtered base, the base it will actually drive (the raw base itself when its twist rate is
+within the bound at every frame: :meth:`TimeScaler.judged_base`). A raw base faster than ``ξ_max``
 cannot be followed without a growing lag, so the raw base is held to the twist bound too. Along a
 re-timing ``s(t)`` every velocity is ``q' ṡ`` and every acceleration ``q' s̈ + q'' ṡ²`` — linear in
 ``(u, x) = (s̈, ṡ²)``, the canonical form TOPP-RA works in (``a u + b x + c ∈ F``,
@@ -31,6 +33,8 @@ when TOPP-RA finds no parameterisation) the clip is marked infeasible and kept a
 
 from __future__ import annotations
 
+import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,14 +63,33 @@ PATH_DOF = 6 + len(BODY_JOINTS)
 RAW_BASE, BODY, FILTERED_BASE = slice(0, 3), slice(3, PATH_DOF - 3), slice(PATH_DOF - 3, PATH_DOF)
 
 
+def frame_derivatives(waypoints: np.ndarray, h: float, order: int) -> np.ndarray:
+    """(T, n) derivatives of frames ``q_k`` sampled every ``h``: ``q'_k = (q_{k+1} − q_{k−1}) / 2h`` (one-sided at the
+    ends), ``q''_k = (q_{k+1} − 2 q_k + q_{k−1}) / h²`` (the ends take their neighbour's)."""
+    if order == 1:
+        return np.gradient(waypoints, h, axis=0)
+    second = np.empty_like(waypoints)
+    second[1:-1] = (waypoints[2:] - 2.0 * waypoints[1:-1] + waypoints[:-2]) / (h * h)
+    second[0], second[-1] = second[1], second[-2]
+    return second
+
+
 class GridPath(toppra.SplineInterpolator):
-    """toppra's cubic spline through the clip's frames; what is computed from it at the gridpoints (the
-    frames) — its values and first two derivatives, the base twist terms — is computed once and shared,
-    read-only, by every constraint and the at-speed check."""
+    """toppra's cubic spline through the clip's frames, with the frames' own finite differences as its derivatives
+    at the gridpoints (:func:`frame_derivatives`): the speeds and accelerations the reference's samples have — its
+    ``joint_vel`` are those central differences, and the trajectory stage bounds the same second differences — where
+    the cubic spline's ``q''`` at a knot overshoots the second difference (by up to 64 % at a frame of CMU 05_06),
+    so a clip the trajectory stage made feasible would fail the at-speed check. Between the frames (the re-timed
+    samples) it is the spline. What is computed at the gridpoints — values, derivatives, the base twist terms — is
+    computed once and shared, read-only, by every constraint and the at-speed check."""
 
     def __init__(self, gridpoints: np.ndarray, waypoints: np.ndarray):
         super().__init__(gridpoints, waypoints)
         self._at_grid: dict = {}
+        step = float(gridpoints[1] - gridpoints[0])
+        if not np.allclose(np.diff(gridpoints), step):
+            raise ValueError("GridPath: gridpoints must be evenly spaced (the frames of a clip)")
+        self._frames, self._step = np.asarray(waypoints, dtype=float), step
 
     def at_grid(self, key, path_positions, compute):
         """``compute()`` once per ``key`` when ``path_positions`` are the gridpoints, else every time."""
@@ -80,11 +103,20 @@ class GridPath(toppra.SplineInterpolator):
         return self._at_grid[key]
 
     def __call__(self, path_positions, order=0):
-        return self.at_grid(order, path_positions, lambda: super(GridPath, self).__call__(path_positions, order))
+        def compute():
+            s = np.asarray(path_positions)
+            if order in (1, 2) and s.shape == self.ss_waypoints.shape and np.array_equal(s, self.ss_waypoints):
+                return frame_derivatives(self._frames, self._step, order)
+            return super(GridPath, self).__call__(path_positions, order)
+        return self.at_grid(order, path_positions, compute)
 
 
 def _base_twist_terms(path, gridpoints: np.ndarray, columns: slice) -> tuple[np.ndarray, np.ndarray]:
-    q, qs, qss = path(gridpoints)[:, columns], path(gridpoints, 1)[:, columns], path(gridpoints, 2)[:, columns]
+    return twist_terms(path(gridpoints)[:, columns], path(gridpoints, 1)[:, columns], path(gridpoints, 2)[:, columns])
+
+
+def twist_terms(q: np.ndarray, qs: np.ndarray, qss: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 3) ``ξ_s = M q'_b`` and ``ξ_ss = M q''_b + M_ψ ψ' q'_b`` of (N, 3) base poses and their path derivatives."""
     M, dM = _rotation_rows(q[:, 2])
     twist_s = np.einsum("nij,nj->ni", M, qs)
     twist_ss = np.einsum("nij,nj->ni", M, qss) + qs[:, 2:3] * np.einsum("nij,nj->ni", dM, qs)
@@ -196,13 +228,32 @@ class NominalSpeedConstraint(LinearConstraint):
         return None, None, None, None, None, None, xbound
 
 
+def boundary_speeds(algorithm: toppra.algorithm.TOPPRA) -> tuple[float, float]:
+    """``(ṡ_0, ṡ_N)``: the clip's own speed at both ends, ``ṡ = 1``, where the limits allow it — the end at 1 if the
+    path can be completed at that speed (its controllable sets ``K`` exist), else at rest; the start the fastest
+    within ``K_0``, at most 1. A clip that starts or ends in motion (a walk cut from a longer take) keeps it, as the
+    base planner does (its filters start on the first reference twist); re-timing from and to rest instead added
+    the run-up and the stop to every retimed walk (CMU 02_01: 1.26 where its worst excess needed 1.03)."""
+    toppra_log = logging.getLogger("toppra")
+    level = toppra_log.level
+    toppra_log.setLevel(logging.ERROR)  # an end the path cannot reach at speed is an answer here, not a warning
+    try:
+        for end in (1.0, 0.0):
+            K = algorithm.compute_controllable_sets(end, end)
+            if not np.isnan(K).any():
+                return math.sqrt(min(1.0, float(K[0, 1])) * (1.0 - 1e-9)), end
+    finally:
+        toppra_log.setLevel(level)
+    return 0.0, 0.0
+
+
 @dataclass(frozen=True)
 class TimeScaling:
     """The re-timed clip: raw base, body joints and filtered base sampled at the clip's fps along ``s(t)``."""
 
     base_pose: np.ndarray  # (T', 3) raw base, continuous yaw
     joint_pos: np.ndarray  # (T', 18)
-    filtered_base: np.ndarray  # (T', 3) the low-passed raw base the base limits were judged on
+    filtered_base: np.ndarray  # (T', 3) the base the base limits were judged on (low-passed, or the raw base)
     path_time: np.ndarray  # (T',) s(t_k): the original clip time shown at output frame k
     time_scale: np.ndarray  # (T',) ṡ at output frame k (1 = original speed)
     slowdown: float  # output duration / input duration
@@ -224,7 +275,7 @@ class TimeScaler:
         twist_max = np.array(config.twist_max)
         velocity_limit, acceleration_limit = np.full(dof, np.inf), np.full(dof, np.inf)
         velocity_limit[BODY], acceleration_limit[BODY] = body_velocity_limit, cfg.body_acc_max
-        self.config = cfg
+        self.config, self.accel_max = cfg, np.array(config.accel_max)
         # the body's limits first: most often the ones a clip breaks (nominal_violation stops there)
         self.constraints = [
             JointVelocityConstraint(velocity_limit),
@@ -260,10 +311,25 @@ class TimeScaler:
         ``base_filter_order`` (:func:`~r1opt.kinematics.planar.zero_phase_low_pass`)."""
         return zero_phase_low_pass(base_pose, fps, self.config.base_cutoff_hz, self.config.base_filter_order)
 
+    def judged_base(self, base_pose: np.ndarray, fps: float) -> np.ndarray:
+        """The base the acceleration and wheel limits are judged on: the raw base itself where its twist rate is within
+        ``a_ξ,max`` at every frame (the frames' ``ξ_ss``, :func:`frame_derivatives`), else :meth:`filtered`.
+
+        A raw base within the rate bound (the trajectory stage's output) has nothing above the cutoff for the planner
+        to leave out, and the Butterworth's impulse response has negative lobes: its output's rate can exceed a raw
+        rate within the bound (CMU 02_01's yaw acceleration 0.99 of the bound raw, 1.06 filtered).
+        """
+        if len(base_pose) >= 3:
+            h = 1.0 / fps
+            _, rate = twist_terms(base_pose, frame_derivatives(base_pose, h, 1), frame_derivatives(base_pose, h, 2))
+            if np.all(np.abs(rate) <= self.accel_max * (1.0 + self.config.tolerance)):
+                return base_pose
+        return self.filtered(base_pose, fps)
+
     def scale(self, base_pose: np.ndarray, joint_pos: np.ndarray, fps: float) -> TimeScaling:
         """Re-time (T, 3) continuous-yaw raw base poses and (T, 18) body joints if the limits require it."""
         T = len(base_pose)
-        filtered_base = self.filtered(base_pose, fps)
+        filtered_base = self.judged_base(base_pose, fps)
         gridpoints = np.arange(T) / fps
         unchanged = TimeScaling(base_pose, joint_pos, filtered_base, gridpoints, np.ones(T), 1.0, True, False)
         if T < 4:
@@ -273,7 +339,7 @@ class TimeScaler:
             return unchanged
         algorithm = toppra.algorithm.TOPPRA(self.constraints, path, gridpoints=gridpoints,
                                             solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
-        trajectory = algorithm.compute_trajectory(0.0, 0.0)
+        trajectory = algorithm.compute_trajectory(*boundary_speeds(algorithm))
         if trajectory is None:
             return TimeScaling(base_pose, joint_pos, filtered_base, gridpoints, np.ones(T), np.inf, False, False)
         duration = float(trajectory.duration)

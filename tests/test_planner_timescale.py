@@ -210,3 +210,40 @@ def test_fast_body_accelerations_are_slowed_to_the_acceleration_bound(scaler, cf
     acceleration = np.abs(np.diff(result.joint_pos[:, 5], 2)) * FPS**2
     assert acceleration.max() <= cfg.planner.toppra.body_acc_max * 1.1
     assert np.abs(np.diff(result.joint_pos[:, 5])).max() * FPS <= body_velocity_limit[5] * 1.02
+
+
+def test_frames_within_the_limits_are_confirmed_at_their_own_timing(scaler, cfg, body_velocity_limit):
+    """Bang-bang arm accelerations at 0.95 of the bound, frame to frame (what the trajectory stage outputs): the cubic
+    spline through those frames overshoots the bound at the switching knots, the frames themselves do not."""
+    T = 120
+    acceleration = 0.95 * cfg.planner.toppra.body_acc_max * np.sign(np.sin(2 * np.pi * (np.arange(T) + 0.5) / 12.0))
+    velocity = np.cumsum(acceleration) / FPS
+    joints = np.zeros((T, 18))
+    joints[:, 5] = np.cumsum(velocity - velocity.mean()) / FPS
+    assert np.abs(np.diff(joints[:, 5])).max() * FPS < 0.9 * body_velocity_limit[5]
+    assert np.abs(np.diff(joints[:, 5], 2)).max() * FPS**2 <= 0.96 * cfg.planner.toppra.body_acc_max
+    spline = toppra.SplineInterpolator(np.arange(T) / FPS, joints)
+    assert np.abs(spline(np.arange(T) / FPS, 2)[:, 5]).max() > 1.05 * cfg.planner.toppra.body_acc_max
+    base = np.c_[0.3 * np.arange(T) / FPS, np.zeros(T), np.zeros(T)]
+    result = scaler.scale(base, joints, FPS)
+    assert not result.retimed and result.slowdown == 1.0
+
+
+def test_a_raw_base_within_the_rate_bound_is_judged_itself(scaler):
+    base, _ = _clip(speed=0.5)
+    assert scaler.judged_base(base, FPS) is base
+    walk, _ = _walk()
+    assert np.array_equal(scaler.judged_base(walk, FPS), scaler.filtered(walk, FPS))
+
+
+def test_a_clip_in_motion_is_retimed_without_a_run_up(scaler, body_velocity_limit):
+    """A base at 1 m/s with an arm 5 % over its speed limit in the middle: the slowdown is about what the excess needs;
+    from and to rest, ṡ would ramp at the base's acceleration bound for ~0.7 s at each end (+17 % on 8 s)."""
+    t = np.arange(int(8.0 * FPS)) / FPS
+    base = np.c_[1.0 * t, np.zeros_like(t), np.zeros_like(t)]
+    joints = np.zeros((len(t), 18))
+    bump = np.exp(-(((t - 4.0) / 0.4) ** 2))
+    joints[:, 5] = np.cumsum(1.05 * body_velocity_limit[5] * bump) / FPS
+    result = scaler.scale(base, joints, FPS)
+    assert result.retimed and 1.0 < result.slowdown < 1.06
+    assert result.time_scale[0] > 0.99 and result.time_scale[-1] > 0.99

@@ -28,58 +28,63 @@ import numpy as np
 _NEARER = 1e-9
 
 
-def equivalents(heading: float, lower: float, upper: float) -> list[float]:
-    """The angles ``heading + kπ`` within ``[lower, upper]`` (at least one for a range of π or more)."""
-    first, last = math.ceil((lower - heading) / math.pi - 1e-12), math.floor((upper - heading) / math.pi + 1e-12)
-    return [min(max(heading + k * math.pi, lower), upper) for k in range(first, last + 1)]
+def equivalents(heading: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """(T, W, K) angles ``heading + kπ`` within ``[lower, upper]`` of (T, W) headings, smallest first, NaN past the
+    last (``K = ⌊(upper − lower)/π⌋ + 1``; at least one for a range of π or more)."""
+    count = int(np.floor(np.max(upper - lower) / math.pi + 1e-9)) + 1
+    first = np.ceil((lower - heading) / math.pi - 1e-12)
+    angle = heading[..., None] + (first[..., None] + np.arange(count)) * math.pi
+    return np.where(angle <= upper[:, None] + 1e-12, np.clip(angle, lower[:, None], upper[:, None]), np.nan)
 
 
-def _moving_choice(frames: list[int], heading: list[float], speed: list[float], start: float | None,
-                   lower: float, upper: float, step: float) -> list[float]:
-    """The cost-minimising equivalent at each moving frame of one wheel (module docstring)."""
-    candidates = [equivalents(heading[t], lower, upper) for t in frames]
-    origin = 0.0 if start is None else start
-    reach = (frames[0] + 1) * step
-    cost = [(0.0 if start is None else speed[frames[0]] * max(0.0, abs(c - origin) - reach)) + _NEARER * abs(c - origin)
-            for c in candidates[0]]
-    back: list[list[int]] = []
-    for j in range(1, len(frames)):
-        s, reach, previous = speed[frames[j]], (frames[j] - frames[j - 1]) * step, candidates[j - 1]
-        links, new_cost = [], []
-        for c in candidates[j]:
-            options = [cost[p] + s * max(0.0, abs(c - a) - reach) + _NEARER * abs(c - a)
-                       for p, a in enumerate(previous)]
-            best = min(range(len(options)), key=options.__getitem__)
-            links.append(best)
-            new_cost.append(options[best])
-        back.append(links)
-        cost = new_cost
-    index = min(range(len(cost)), key=cost.__getitem__)
-    chosen = [candidates[-1][index]]
-    for j in range(len(frames) - 2, -1, -1):
-        index = back[j][index]
-        chosen.append(candidates[j][index])
-    return chosen[::-1]
+def _transitions(candidates: np.ndarray, speed: np.ndarray, moving: np.ndarray, start: np.ndarray | None,
+                 step: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T, W, K, K) costs from equivalent p of a wheel's previous moving frame (or of its start) to equivalent c of
+    frame t, identity where the wheel is held, and the (T, W, K) equivalents each frame carries (module docstring)."""
+    T, W, K = candidates.shape
+    frames = np.arange(T)[:, None]
+    last = np.maximum.accumulate(np.where(moving, frames, -1), axis=0)  # latest moving frame at or before t
+    origin = np.full((1, W, K), np.nan)
+    origin[0, :, 0] = 0.0 if start is None else start
+    carried = np.concatenate([origin, candidates])[last + 1, np.arange(W)]  # (T, W, K): frame −1 is the origin
+    before = np.concatenate([origin, carried[:-1]])
+    previous_moving = np.concatenate([np.full((1, W), -1), last[:-1]])
+    reach = (frames - previous_moving) * step
+    weight = speed if start is not None else np.where(previous_moving < 0, 0.0, speed)  # a clip start is free
+    distance = np.abs(carried[:, :, None, :] - before[:, :, :, None])  # [t, w, p, c]
+    cost = weight[..., None, None] * np.maximum(0.0, distance - reach[..., None, None]) + _NEARER * distance
+    cost = np.where(np.isnan(cost), np.inf, cost)
+    identity = np.where(np.eye(K, dtype=bool), 0.0, np.inf)
+    return np.where(moving[..., None, None], cost, identity), carried
 
 
 def planned_targets(heading: np.ndarray, speed: np.ndarray, moving: np.ndarray, start: np.ndarray | None,
                     lower: np.ndarray, upper: np.ndarray, step: np.ndarray) -> np.ndarray:
-    """(T, 3) steering targets of (T, 3) contact headings, speeds and hysteresis states (module docstring).
+    """(T, W) steering targets of (T, W) contact headings, speeds and hysteresis states (module docstring): the
+    Viterbi recursion over each wheel's in-range equivalents, then every frame takes the choice of the next moving
+    frame at or after it (the last one after the last).
 
-    ``start``: the targets before the clip (the decoder state it continues from), or None at a clip start
+    ``start``: the (W,) targets before the clip (the decoder state it continues from), or None at a clip start
     (the first equivalent is then free). ``step``: ``φ̇_max Δt`` per wheel.
     """
-    T = len(heading)
-    out = np.empty((T, heading.shape[1]))
-    for i in range(heading.shape[1]):
-        frames = np.flatnonzero(moving[:, i])
-        held = 0.0 if start is None else float(start[i])
-        if len(frames) == 0:
-            out[:, i] = held
-            continue
-        chosen = _moving_choice(frames.tolist(), heading[:, i].tolist(), speed[:, i].tolist(),
-                                None if start is None else held, float(lower[i]), float(upper[i]), float(step[i]))
-        # every frame takes the choice of the next moving frame at or after it, the last one after the last
-        following = np.minimum(np.searchsorted(frames, np.arange(T)), len(frames) - 1)
-        out[:, i] = np.asarray(chosen)[following]
-    return out
+    T, W = heading.shape
+    candidates = equivalents(heading, lower, upper)
+    transitions, carried = _transitions(candidates, speed, moving, start, step)
+    K = candidates.shape[2]
+    cost = np.where(np.arange(K) == 0, 0.0, np.inf) * np.ones((W, 1))
+    back = np.empty((T, W, K), dtype=int)
+    for t in range(T):
+        total = cost[:, :, None] + transitions[t]
+        back[t] = total.argmin(axis=1)
+        cost = total.min(axis=1)
+    slot = cost.argmin(axis=1)
+    chosen = np.empty((T, W))
+    rows = np.arange(W)
+    for t in range(T - 1, -1, -1):
+        chosen[t] = carried[t, rows, slot]
+        slot = back[t, rows, slot]
+    held = np.zeros(W) if start is None else np.asarray(start, dtype=float)
+    following = np.minimum.accumulate(np.where(moving, np.arange(T)[:, None], T)[::-1], axis=0)[::-1]
+    last_moving = np.where(moving.any(axis=0), T - 1 - np.argmax(moving[::-1], axis=0), -1)
+    index = np.where(following < T, following, last_moving)  # the next moving frame, else the last one
+    return np.where(index >= 0, chosen[np.maximum(index, 0), rows], held)

@@ -228,23 +228,24 @@ class NominalSpeedConstraint(LinearConstraint):
         return None, None, None, None, None, None, xbound
 
 
-def boundary_speeds(algorithm: toppra.algorithm.TOPPRA) -> tuple[float, float]:
-    """``(ṡ_0, ṡ_N)``: the clip's own speed at both ends, ``ṡ = 1``, where the limits allow it — the end at 1 if the
-    path can be completed at that speed (its controllable sets ``K`` exist), else at rest; the start the fastest
-    within ``K_0``, at most 1. A clip that starts or ends in motion (a walk cut from a longer take) keeps it, as the
-    base planner does (its filters start on the first reference twist); re-timing from and to rest instead added
-    the run-up and the stop to every retimed walk (CMU 02_01: 1.26 where its worst excess needed 1.03)."""
+def retime_in_motion(algorithm: toppra.algorithm.TOPPRA):
+    """TOPP-RA's trajectory keeping the clip's own speed at both ends, ``ṡ = 1``, where the limits allow it; else the
+    end at 1 with the fastest start within its controllable set ``K_0``, else from and to rest (None if even that
+    fails). A clip that starts or ends in motion (a walk cut from a longer take) keeps it, as the base planner does
+    (its filters start on the first reference twist); re-timing from and to rest instead added the run-up and the
+    stop to every retimed walk (CMU 02_01: 1.26 where its worst excess needed 1.03). The first try costs one TOPP-RA
+    solve; a failed one leaves its ``K`` in the problem data, which the second reads."""
     toppra_log = logging.getLogger("toppra")
     level = toppra_log.level
-    toppra_log.setLevel(logging.ERROR)  # an end the path cannot reach at speed is an answer here, not a warning
+    toppra_log.setLevel(logging.ERROR)  # an end the path cannot keep at speed is an answer here, not a warning
     try:
-        for end in (1.0, 0.0):
-            K = algorithm.compute_controllable_sets(end, end)
-            if not np.isnan(K).any():
-                return math.sqrt(min(1.0, float(K[0, 1])) * (1.0 - 1e-9)), end
+        trajectory = algorithm.compute_trajectory(1.0, 1.0)
+        K = algorithm.problem_data.K
+        if trajectory is None and K is not None and not np.isnan(K).any():
+            trajectory = algorithm.compute_trajectory(math.sqrt(min(1.0, float(K[0, 1])) * (1.0 - 1e-9)), 1.0)
     finally:
         toppra_log.setLevel(level)
-    return 0.0, 0.0
+    return trajectory if trajectory is not None else algorithm.compute_trajectory(0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -339,7 +340,7 @@ class TimeScaler:
             return unchanged
         algorithm = toppra.algorithm.TOPPRA(self.constraints, path, gridpoints=gridpoints,
                                             solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
-        trajectory = algorithm.compute_trajectory(*boundary_speeds(algorithm))
+        trajectory = retime_in_motion(algorithm)
         if trajectory is None:
             return TimeScaling(base_pose, joint_pos, filtered_base, gridpoints, np.ones(T), np.inf, False, False)
         duration = float(trajectory.duration)

@@ -1,17 +1,21 @@
 """Planner benchmark: per-step time of both base planners and of the decoder, TOPP-RA time per clip.
 
-    python benchmarks/bench_planner.py [--clips demo cmu] [--repeats N] [--solvers daqp proxqp osqp]
+    python benchmarks/bench_planner.py [--clips demo cmu synthetic] [--repeats N] [--solvers daqp proxqp osqp]
                                        [--replan-every K ...] [--markdown OUT.md]
 
-Each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh when present) is first
-retargeted by ``r1opt.retarget`` (its wall time is the budget: planning should cost < 10 % of it), then
+Each clip (the demo clip, the CMU BVH clips in ../shared/motions/cmu_bvh when present, the synthetic bend /
+overhead / squat / drink) is first retargeted by one :class:`~r1opt.pipeline.Pipeline` (per-frame IK and the
+trajectory stage, built once; its wall time is the budget: planning should cost < 10 % of it), then
 planned with the ``reactive`` planner and the ``mpc`` planner for each solver (and each
 ``--replan-every`` period, default ``planner.mpc.replan_every``) by one
 :class:`~r1opt.planner.ReferencePlanner` per config (models and TOPP-RA constraints built once, as for a
 batch of clips). Times are the best of ``--repeats`` runs (one process, wall clock), retargeting
 included. Columns: frames in → out, TOPP-RA slowdown, planner, mean / max planner step (µs), decoder
 µs per frame, TOPP-RA ms per clip, body FK ms per clip, whole ``plan`` ms and µs per output frame, its
-share of the retargeting time, and the max / RMS base distance and max yaw error to the (time-scaled) raw base.
+share of the retargeting time, the max / RMS base distance and max yaw error to the (time-scaled) raw base, and
+the max / 99th-percentile difference between the base twist re-composed from the wheel commands and the planned
+one where the base moves (``meta["wheel_twist_error"]``; target ≤ 0.05 m/s). Timings are wall clock on a shared
+machine: compare rows of one run.
 """
 
 from __future__ import annotations
@@ -31,12 +35,12 @@ from clips import benchmark_clips  # noqa: E402
 from r1opt.config import Config, load_config  # noqa: E402
 from r1opt.io import RawMotion, Reference  # noqa: E402
 from r1opt.kinematics import RobotModel  # noqa: E402
+from r1opt.pipeline import Pipeline  # noqa: E402
 from r1opt.planner import BodyKinematics, ReferencePlanner  # noqa: E402
-from r1opt.retarget.pipeline import retarget_motion  # noqa: E402
 
 COLUMNS = ("clip", "frames", "slowdown", "planner", "step µs", "step max µs", "decoder µs/frame",
            "TOPP-RA ms", "FK ms", "plan ms", "plan µs/frame", "plan / retarget", "max err m", "rms err m",
-           "max yaw err rad")
+           "max yaw err rad", "wheel twist err max / p99 m/s")
 
 
 def with_mpc(cfg: Config, solver: str, replan_every: int) -> Config:
@@ -67,12 +71,14 @@ def row(name: str, raw: RawMotion, reference: Reference, seconds: float, retarge
         f"{seconds / retarget_seconds:.1%}",
         f"{tracking['max_position_error_m']:.4f}", f"{tracking['rms_position_error_m']:.4f}",
         f"{tracking['max_yaw_error_rad']:.3f}",
+        f"{reference.meta['wheel_twist_error']['max_m_s']:.3f} / {reference.meta['wheel_twist_error']['p99_m_s']:.3f}",
     )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--clips", nargs="+", default=["demo", "cmu"], choices=("demo", "cmu"))
+    clips = ("demo", "cmu", "synthetic")
+    parser.add_argument("--clips", nargs="+", default=list(clips), choices=clips)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--solvers", nargs="+", default=None, help="MPC solvers (default: planner.mpc.solver)")
     parser.add_argument("--replan-every", nargs="+", type=int, default=None,
@@ -80,6 +86,7 @@ def main() -> None:
     parser.add_argument("--markdown", type=Path, help="also write the table as Markdown")
     args = parser.parse_args()
     cfg = load_config()
+    pipeline = Pipeline(cfg).build("retarget")
     robot = RobotModel.full(cfg.robot.urdf)
     bodies = BodyKinematics.from_mjcf(cfg.robot.mjcf, robot.link_names)
     mpcs = [(solver, k) for solver in args.solvers or [cfg.planner.mpc.solver]
@@ -88,7 +95,7 @@ def main() -> None:
     planners |= {mpc: ReferencePlanner(with_mpc(cfg, *mpc), robot, bodies) for mpc in mpcs}
     rows = []
     for name, motion in benchmark_clips(args.clips, cfg).items():
-        raw, retarget_seconds = best_of(args.repeats, retarget_motion, motion, cfg)
+        raw, retarget_seconds = best_of(args.repeats, pipeline.retarget, motion)
         reference, seconds = best_of(args.repeats, planners["reactive"].plan, raw, "reactive")
         rows.append(row(name, raw, reference, seconds, retarget_seconds))
         for mpc in mpcs:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from r1opt.planner import WheelDecoder, WheelGeometry
-from r1opt.planner.decoder import speed_hysteresis
+from r1opt.planner.decoder import recomposition_error, speed_hysteresis
 
 DT = 1.0 / 30.0
 
@@ -201,3 +201,16 @@ def test_lookahead_turns_a_stopped_wheel_to_its_next_heading(decoder, geometry):
     assert np.allclose(np.abs(planned.steer[50]), np.pi / 2)
     assert _recomposition_error(geometry, planned, twists).max() < 1e-9
     assert _recomposition_error(geometry, online, twists)[50:].max() > 0.1
+
+
+def test_recomposition_error_is_judged_where_the_base_moves(decoder, geometry, cfg):
+    """The metric of ``meta["wheel_twist_error"]``: the online decoder's π swing counts, a still base does not."""
+    direction = 1.2 + np.linspace(0.0, 2.5, 90)
+    twists = np.vstack([_translation(direction, np.full(90, 0.4)), np.zeros((30, 3))])
+    wheels = decoder.decode(twists)
+    error = recomposition_error(geometry, wheels, twists, cfg.planner.decoder.s_on)
+    per_frame = _recomposition_error(geometry, wheels, twists)
+    assert error["moving_frames"] == 90 and error["max_m_s"] == per_frame[:90].max() > 0.3
+    assert 0.0 < error["p99_m_s"] <= error["max_m_s"]
+    still = recomposition_error(geometry, wheels, np.zeros_like(twists), cfg.planner.decoder.s_on)
+    assert still == {"max_m_s": 0.0, "p99_m_s": 0.0, "moving_frames": 0}

@@ -78,6 +78,19 @@ class WheelGeometry:
         return velocity.reshape(*velocity.shape[:-2], 6) @ np.linalg.pinv(rows.reshape(6, 3)).T
 
 
+def recomposition_error(geometry: WheelGeometry, wheels: WheelCommands, twist: np.ndarray, moving_speed: float
+                        ) -> dict[str, float]:
+    """How well (T, 3) wheel commands realise (T, 3) base twists: ``e_t = ‖(ξ(φ_t, φ̇_t) − ξ_t)_{v_x, v_y}‖`` with
+    ``ξ(φ, φ̇)`` the least-squares twist of the wheels (:meth:`WheelGeometry.twist_from_wheels`), over the frames where
+    the base moves (some contact faster than ``moving_speed``): max and 99th percentile (m/s), and the frame count."""
+    error = np.linalg.norm((geometry.twist_from_wheels(wheels.steer, wheels.rate) - twist)[:, :2], axis=1)
+    moving = np.linalg.norm(geometry.contact_velocities(twist), axis=-1).max(axis=-1) > moving_speed
+    if not moving.any():
+        return {"max_m_s": 0.0, "p99_m_s": 0.0, "moving_frames": 0}
+    return {"max_m_s": float(error[moving].max()), "p99_m_s": float(np.percentile(error[moving], 99)),
+            "moving_frames": int(moving.sum())}
+
+
 def speed_hysteresis(speed: np.ndarray, s_on: float, s_off: float, initial: np.ndarray | None = None) -> np.ndarray:
     """(T, ...) moving state ``h_t``: 1 where ``s_t ≥ s_on``, 0 where ``s_t ≤ s_off``, else ``h_{t−1}``
     (``h_{−1}`` = ``initial``, default 0).

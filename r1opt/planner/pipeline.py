@@ -10,7 +10,8 @@
 
 The reference's ``base_pose`` is the *planned* base (the integral of the commanded twists), so the
 wheel commands, the base and the body states are one consistent motion; its distance to the raw
-base is recorded in ``meta["tracking"]``.
+base is recorded in ``meta["tracking"]``, how closely the wheels realise the planned twist in
+``meta["wheel_twist_error"]`` (:func:`~r1opt.planner.decoder.recomposition_error`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from r1opt.config import Config, stage_hash
 from r1opt.io import RawMotion, Reference, code_version
 from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.planner.bodies import BodyKinematics
-from r1opt.planner.decoder import WheelCommands, WheelDecoder, WheelGeometry
+from r1opt.planner.decoder import WheelCommands, WheelDecoder, WheelGeometry, recomposition_error
 from r1opt.planner.mpc import MpcPlanner
 from r1opt.planner.reactive import ReactivePlanner
 from r1opt.planner.timescale import TimeScaler, TimeScaling
@@ -97,6 +98,7 @@ class ReferencePlanner:
             "code_version": self.code_version, "config_hash": self.config_hash, "planner": plan.planner,
             "timings": seconds, "source": raw.source, "raw_meta": raw.meta,
             "time_scaling": scaling.summary(), "tracking": plan.tracking_error(scaling.base_pose),
+            "wheel_twist_error": recomposition_error(self.geometry, wheels, plan.twist, config.planner.decoder.s_on),
         }
         return Reference(
             fps=raw.fps, joint_pos=joint_pos, joint_vel=joint_vel, body_names=states.names,

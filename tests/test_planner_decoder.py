@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from r1opt.planner import WheelDecoder, WheelGeometry
+from r1opt.planner import WheelCommands, WheelDecoder, WheelGeometry
 from r1opt.planner.decoder import recomposition_error, speed_hysteresis
+from r1opt.planner.slip import slip_speed_bounds
 
 DT = 1.0 / 30.0
 
@@ -214,3 +215,23 @@ def test_recomposition_error_is_judged_where_the_base_moves(decoder, geometry, c
     assert 0.0 < error["p99_m_s"] <= error["max_m_s"]
     still = recomposition_error(geometry, wheels, np.zeros_like(twists), cfg.planner.decoder.s_on)
     assert still == {"max_m_s": 0.0, "p99_m_s": 0.0, "moving_frames": 0}
+
+
+def test_slip_bounds_slow_the_path_stretch_a_lagging_run_covers(geometry, cfg):
+    """Wheels turned across a 0.4 m/s translation for frames 5-9 realise no twist there (error 0.4): the path speed
+    is bounded by 0.04 / 0.4 over the 0.5 path frames the run covers once slowed, widened by a frame each way."""
+    T = 20
+    twists = np.tile([0.4, 0.0, 0.0], (T, 1))
+    steer = np.zeros((T, 3))
+    steer[5:10] = np.pi / 2
+    rate = np.full((T, 3), 0.4 / geometry.radius)
+    rate[5:10] = 0.0  # rolling at the projection of the contact velocity on the wheels' heading, as decoded
+    wheels = WheelCommands(steer, rate, np.ones((T, 3), dtype=bool), steer)
+    frames = np.arange(T) / 30.0
+    bounds = slip_speed_bounds(geometry, wheels, twists, frames, np.ones(T), 30.0, 0.04, cfg.planner.decoder.s_on, T)
+    expected = np.ones(T)
+    expected[4:8] = 0.1
+    assert np.allclose(bounds, expected)
+    rate[5:10] = 0.4 / geometry.radius
+    aligned = WheelCommands(np.zeros((T, 3)), rate, np.ones((T, 3), dtype=bool), np.zeros((T, 3)))
+    assert slip_speed_bounds(geometry, aligned, twists, frames, np.ones(T), 30.0, 0.04, 0.06, T) is None

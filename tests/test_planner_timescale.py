@@ -156,16 +156,11 @@ def _wheel_only_scaler(cfg, geometry, body_velocity_limit):
 
 
 def _sampled_wheels(geometry, base_pose: np.ndarray):
-    """Per-frame rolling rates, rolling accelerations and steering rates of a sampled base, by finite differences of
-    its frames (independent of the constraint's path derivatives)."""
+    """Per-frame rolling rates and rolling accelerations of a sampled base, by finite differences of its frames
+    (independent of the constraint's path derivatives)."""
     twist = reference_twist(base_pose, 1.0 / FPS)[:-1]
-    velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
-    speed = np.linalg.norm(velocity, axis=-1)
-    rate = speed / geometry.radius
-    heading = np.unwrap(np.arctan2(velocity[..., 1], velocity[..., 0]), axis=0)
-    moving = (speed[1:] > 0.1) & (speed[:-1] > 0.1)
-    steer_rate = np.where(moving, np.abs(np.diff(heading, axis=0)) * FPS, 0.0)
-    return rate, np.abs(np.diff(rate, axis=0)) * FPS, steer_rate
+    rate = np.linalg.norm(geometry.contact_velocities(twist), axis=-1) / geometry.radius
+    return rate, np.abs(np.diff(rate, axis=0)) * FPS
 
 
 def test_a_base_too_fast_for_the_wheels_rolls_at_their_rate_and_acceleration(cfg, geometry, body_velocity_limit):
@@ -175,27 +170,10 @@ def test_a_base_too_fast_for_the_wheels_rolls_at_their_rate_and_acceleration(cfg
     base, joints = np.c_[speed * t, np.zeros_like(t), np.zeros_like(t)], np.zeros((len(t), 18))
     result = _wheel_only_scaler(cfg, geometry, body_velocity_limit).scale(base, joints, FPS)
     assert result.retimed and result.feasible and result.slowdown > 1.4
-    rate, acceleration, _ = _sampled_wheels(geometry, result.filtered_base)
+    rate, acceleration = _sampled_wheels(geometry, result.filtered_base)
     assert rate.max() <= decoder.wheel_rate_max * 1.02
     assert rate.max() >= decoder.wheel_rate_max * 0.95  # the bound binds: the re-timing is not needlessly slow
     assert acceleration.max() <= decoder.wheel_acc_max * 1.1  # from rest up to speed within the rolling acceleration
-
-
-def test_a_base_turning_its_wheels_too_fast_is_slowed_to_the_steering_rate(cfg, geometry, body_velocity_limit):
-    """A base circling at 0.4 m/s without turning: every contact's direction turns at 9 rad/s, 1.5x the steering
-    rate bound (config 6 rad/s, URDF 20), while its rolling rate (5.7 rad/s) is far inside the bound."""
-    steer_max = min(cfg.planner.decoder.steer_rate_max, geometry.steer_rate_limit.min())
-    omega, speed = 1.5 * steer_max, 0.4
-    t = np.arange(int(4.0 * FPS)) / FPS
-    radius = speed / omega
-    base = np.c_[radius * np.sin(omega * t), radius * (1 - np.cos(omega * t)), np.zeros_like(t)]
-    result = _wheel_only_scaler(cfg, geometry, body_velocity_limit).scale(base, np.zeros((len(t), 18)), FPS)
-    assert result.retimed and result.feasible and result.slowdown > 1.3
-    rate, _, steer_rate = _sampled_wheels(geometry, result.filtered_base)
-    inner = slice(int(FPS), len(steer_rate) - int(FPS))  # away from the start and stop at rest
-    assert steer_rate[inner].max() <= steer_max * 1.05
-    assert steer_rate[inner].max() >= steer_max * 0.9
-    assert rate.max() < 0.5 * cfg.planner.decoder.wheel_rate_max
 
 
 def test_fast_body_accelerations_are_slowed_to_the_acceleration_bound(scaler, cfg, body_velocity_limit):

@@ -173,3 +173,25 @@ def test_plans_start_on_the_first_reference_pose_with_its_saturated_twist(cfg, p
     # the reactive law on the reference has no error at frame 0: its first twist is the filters' start
     first = np.clip(twist[0], -np.array(cfg.planner.twist_max), np.array(cfg.planner.twist_max))
     assert np.allclose(planners["reactive"].plan(pose, twist).twist[0], first, atol=1e-12)
+
+
+def _winding_base(seconds: float = 15.0) -> np.ndarray:
+    """0.6 m/s along world x while the base turns at 0.4 rad/s: seen from the base the direction of travel winds
+    through 6 rad, more than the wheels' 2π of steering, at contact speeds of 0.47–0.73 m/s throughout."""
+    t = np.arange(int(seconds * FPS)) * DT
+    return np.c_[0.6 * t, np.zeros_like(t), 0.4 * t]
+
+
+def test_the_clip_slows_down_where_the_wheels_cannot_follow_the_twist(cfg, full_robot):
+    """Each wheel must swing by π at speed somewhere (no slower frame exists): planned as it is, the twist the wheels
+    realise misses the planned one by ~0.15 m/s; the planner slows the time there instead, keeping the path."""
+    raw = RawMotion(FPS, _winding_base(), np.zeros((int(15.0 * FPS), 18)), {"dataset": "winding"})
+    reference = plan_reference(raw, cfg, robot=full_robot)
+    error, scaling = reference.meta["wheel_twist_error"], reference.meta["time_scaling"]
+    assert error["max_m_s"] <= 0.05 and scaling["retimed"] and 1.0 < scaling["slowdown"] < 1.3
+    assert reference.meta["tracking"]["max_position_error_m"] < MAX_POSITION_ERROR
+    slow = np.flatnonzero(reference.time_scale < 0.5)
+    assert len(slow) > 0 and len(slow) < 0.2 * reference.num_frames  # slowed locally, not throughout
+    as_planned = plan_reference(raw, cfg.override("planner.wheel_twist_error_max", 10.0), robot=full_robot)
+    assert as_planned.meta["wheel_twist_error"]["max_m_s"] > 0.1
+    assert not as_planned.meta["time_scaling"]["retimed"]

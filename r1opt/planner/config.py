@@ -62,6 +62,7 @@ class PlannerConfig(Section):
     kp: NonNegative3  # feedback gains on the base-frame pose error (1/s)
     feedback_max: Positive3  # bound on each feedback term K_p·e (m/s, m/s, rad/s)
     lpf_cutoff_hz: float = Field(gt=0.0)  # first-order low-pass cutoff on the saturated twist
+    wheel_twist_error_max: float = Field(gt=0.0)  # m/s: wheels' re-composed twist vs planned; slower time beyond
     decoder: DecoderConfig
     mpc: MpcConfig
     toppra: TimeScalingConfig

@@ -78,13 +78,19 @@ class WheelGeometry:
         return velocity.reshape(*velocity.shape[:-2], 6) @ np.linalg.pinv(rows.reshape(6, 3)).T
 
 
+def twist_errors(geometry: WheelGeometry, wheels: WheelCommands, twist: np.ndarray, moving_speed: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """How well (T, 3) wheel commands realise (T, 3) base twists: (T,) ``e_t = ‖(ξ(φ_t, φ̇_t) − ξ_t)_{v_x, v_y}‖`` with
+    ``ξ(φ, φ̇)`` the least-squares twist of the wheels (:meth:`WheelGeometry.twist_from_wheels`), and (T,) whether the
+    base moves there (some contact faster than ``moving_speed``)."""
+    error = np.linalg.norm((geometry.twist_from_wheels(wheels.steer, wheels.rate) - twist)[:, :2], axis=1)
+    return error, np.linalg.norm(geometry.contact_velocities(twist), axis=-1).max(axis=-1) > moving_speed
+
+
 def recomposition_error(geometry: WheelGeometry, wheels: WheelCommands, twist: np.ndarray, moving_speed: float
                         ) -> dict[str, float]:
-    """How well (T, 3) wheel commands realise (T, 3) base twists: ``e_t = ‖(ξ(φ_t, φ̇_t) − ξ_t)_{v_x, v_y}‖`` with
-    ``ξ(φ, φ̇)`` the least-squares twist of the wheels (:meth:`WheelGeometry.twist_from_wheels`), over the frames where
-    the base moves (some contact faster than ``moving_speed``): max and 99th percentile (m/s), and the frame count."""
-    error = np.linalg.norm((geometry.twist_from_wheels(wheels.steer, wheels.rate) - twist)[:, :2], axis=1)
-    moving = np.linalg.norm(geometry.contact_velocities(twist), axis=-1).max(axis=-1) > moving_speed
+    """:func:`twist_errors` over the frames where the base moves: max and 99th percentile (m/s), the frame count."""
+    error, moving = twist_errors(geometry, wheels, twist, moving_speed)
     if not moving.any():
         return {"max_m_s": 0.0, "p99_m_s": 0.0, "moving_frames": 0}
     return {"max_m_s": float(error[moving].max()), "p99_m_s": float(np.percentile(error[moving], 99)),

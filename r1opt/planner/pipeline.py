@@ -1,7 +1,9 @@
 """Raw clip → reference: time scaling, base planning, wheel decoding and body FK (``DESIGN.md`` planner stage).
 
 1. TOPP-RA time scaling of base + body joints when the clip breaks a limit at its own speed (the base's
-   acceleration and wheel limits judged on its low-passed version, ``timescale.py``);
+   acceleration and wheel limits judged on its low-passed version, ``timescale.py``), and once more where the
+   decoded wheels (step 3) would not realise the planned twist within ``planner.wheel_twist_error_max``
+   (``slip.py``: slower time where a wheel still turns), then steps 2–3 again;
 2. reference twist of the (re-timed) raw base by forward differences, tracked by the ``reactive`` or
    ``mpc`` planner;
 3. the planned twists decoded into steering angles and rolling rates, the steering targets chosen over the
@@ -28,6 +30,7 @@ from r1opt.planner.bodies import BodyKinematics
 from r1opt.planner.decoder import WheelCommands, WheelDecoder, WheelGeometry, recomposition_error
 from r1opt.planner.mpc import MpcPlanner
 from r1opt.planner.reactive import ReactivePlanner
+from r1opt.planner.slip import slip_speed_bounds
 from r1opt.planner.timescale import TimeScaler, TimeScaling
 from r1opt.planner.twist import reference_twist, unwrap_pose, world_velocity
 
@@ -83,12 +86,21 @@ class ReferencePlanner:
         """Plan the base of a raw clip, decode its wheels and build the reference."""
         config, dt = self.config, 1.0 / raw.fps
         seconds: dict[str, float] = {}
-        scaling = _timed(seconds, "time_scaling_s", self.scaler.scale, unwrap_pose(raw.base_pose), raw.joint_pos,
-                         raw.fps)
+        base = unwrap_pose(raw.base_pose)
+        scaling = _timed(seconds, "time_scaling_s", self.scaler.scale, base, raw.joint_pos, raw.fps)
         planner = _timed(seconds, "planner_build_s", self.base_planner, dt, kind)
         plan = _timed(seconds, "planner_s", planner.plan, scaling.base_pose, reference_twist(scaling.base_pose, dt))
         decoder = WheelDecoder(self.geometry, config.planner.decoder, dt)
         wheels = _timed(seconds, "decoder_s", decoder.decode, plan.twist, None, True)
+        start = time.perf_counter()
+        bounds = slip_speed_bounds(self.geometry, wheels, plan.twist, scaling.path_time, scaling.time_scale, raw.fps,
+                                   config.planner.wheel_twist_error_max, config.planner.decoder.s_on, raw.num_frames)
+        slower = None if bounds is None else self.scaler.scale(base, raw.joint_pos, raw.fps, bounds)
+        if slower is not None and slower.feasible:  # the wheels lag the twist: slower there, planned again
+            scaling = slower
+            plan = planner.plan(scaling.base_pose, reference_twist(scaling.base_pose, dt))
+            wheels = decoder.decode(plan.twist, None, True)
+        seconds["slip_retiming_s"] = time.perf_counter() - start
         joint_pos, joint_vel = _joint_states(scaling, wheels, dt)
         states = _timed(seconds, "body_fk_s", self.bodies.states, plan.pose, world_velocity(plan.pose, plan.twist),
                         joint_pos, joint_vel)

@@ -19,10 +19,15 @@ re-timing ``s(t)`` every velocity is ``q' ṡ`` and every acceleration ``q' s̈ 
   ``M = diag(R(ψ)ᵀ, 1)`` bounded by ``ξ_max`` (an ``x`` bound), and its rate
   ``ξ̇ = M q'_b u + (M q''_b + M_ψ ψ' q'_b) x`` bounded by ``a_ξ,max``;
 * :class:`WheelConstraint` on the filtered base: contact velocities ``v_i = A_i ξ``: rolling rate
-  ``‖v_i‖/r_w``, rolling acceleration ``v̂_i · A_i ξ̇ / r_w`` and steering rate ``φ_i' ṡ`` with
-  ``φ_i' = (v_i' × v_i'') / ‖v_i'‖²`` (wherever the contact moves faster than ``s_on`` at nominal speed);
+  ``‖v_i‖/r_w`` and rolling acceleration ``v̂_i · A_i ξ̇ / r_w``. The steering rate is no constraint here: the
+  decoder bounds it itself, and what a steering lag costs — the twist the wheels realise missing the planned one —
+  depends on the steering targets the decoder chooses over the clip; the planner judges that on the decoded
+  wheels and slows the time where it is too large (:mod:`r1opt.planner.slip`, the ``speed_max`` of :meth:`scale`).
+  A bound ``|φ_i' ṡ| ≤ φ̇_max`` (``φ_i' = (v_i' × v_i'') / ‖v_i'‖²`` above ``s_on``) re-timed CMU 01_03 by 1.08
+  and left it at 0.13 m/s of twist error (the lag of its swings by π);
 * toppra's joint velocity (URDF) and acceleration (config) constraints on the body joints;
-* :class:`NominalSpeedConstraint`: ``ṡ ≤ 1``, so the result never plays faster than the clip.
+* :class:`NominalSpeedConstraint`: ``ṡ ≤ 1``, so the result never plays faster than the clip (with ``speed_max``,
+  ``ṡ`` at most that at each frame).
 
 If the nominal timing ``(u, x) = (0, 1)`` satisfies everything the clip is left untouched;
 otherwise TOPP-RA gives the fastest re-timing within the limits and the slowdown factor is the
@@ -191,13 +196,13 @@ class BaseSpeedConstraint(LinearConstraint):
 
 
 class WheelConstraint(_CanonicalConstraint):
-    """Rolling rate, rolling acceleration and steering rate of the three wheels along the base in ``columns``."""
+    """Rolling rate and rolling acceleration of the three wheels along the base in ``columns``."""
 
-    def __init__(self, geometry: WheelGeometry, rate_max: float, acc_max: float, steer_rate_max: float,
-                 moving_speed: float, dof: int, columns: slice = FILTERED_BASE):
+    def __init__(self, geometry: WheelGeometry, rate_max: float, acc_max: float, dof: int,
+                 columns: slice = FILTERED_BASE):
         super().__init__()
         self.geometry, self.dof, self.columns, self.identical = geometry, dof, columns, True
-        self.rate_max, self.steer_rate_max, self.moving_speed = rate_max, steer_rate_max, moving_speed
+        self.rate_max = rate_max
         self.F, self.g = _box(np.full(3, acc_max))
 
     def collocation_terms(self, path, gridpoints):
@@ -209,23 +214,20 @@ class WheelConstraint(_CanonicalConstraint):
         r = self.geometry.radius
         a = np.einsum("nik,nik->ni", direction, v_s) / r
         b = np.einsum("nik,nik->ni", direction, v_ss) / r
-        moving = speed_s >= self.moving_speed
-        cross = v_s[..., 0] * v_ss[..., 1] - v_s[..., 1] * v_ss[..., 0]
-        steer_s = np.divide(cross, speed_s**2, out=np.zeros_like(cross), where=moving)
-        x_hi = np.minimum(_speed_bound(speed_s / r, self.rate_max), _speed_bound(steer_s, self.steer_rate_max))
-        return a, b, self.F, self.g, x_hi
+        return a, b, self.F, self.g, _speed_bound(speed_s / r, self.rate_max)
 
 
 class NominalSpeedConstraint(LinearConstraint):
-    """``ṡ ≤ 1``: a re-timed clip is never faster than the original."""
+    """``ṡ ≤ 1``: a re-timed clip is never faster than the original; with ``speed_max`` (one bound per gridpoint),
+    ``ṡ ≤ speed_max_k`` (:mod:`r1opt.planner.slip`)."""
 
-    def __init__(self, dof: int):
+    def __init__(self, dof: int, speed_max: np.ndarray | None = None):
         super().__init__()
-        self.dof = dof
+        self.dof, self.speed_max = dof, speed_max
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        xbound = np.tile([0.0, 1.0], (len(gridpoints), 1))
-        return None, None, None, None, None, None, xbound
+        upper = np.ones(len(gridpoints)) if self.speed_max is None else np.minimum(self.speed_max, 1.0) ** 2
+        return None, None, None, None, None, None, np.stack([np.zeros_like(upper), upper], axis=1)
 
 
 def retime_in_motion(algorithm: toppra.algorithm.TOPPRA):
@@ -283,17 +285,16 @@ class TimeScaler:
             JointAccelerationConstraint(acceleration_limit),
             BaseSpeedConstraint(twist_max, dof, RAW_BASE),
             BaseTwistConstraint(twist_max, np.array(config.accel_max), dof, FILTERED_BASE),
-            WheelConstraint(geometry, config.decoder.wheel_rate_max, config.decoder.wheel_acc_max,
-                            min(config.decoder.steer_rate_max, geometry.steer_rate_limit.min()), config.decoder.s_on,
-                            dof, FILTERED_BASE),
+            WheelConstraint(geometry, config.decoder.wheel_rate_max, config.decoder.wheel_acc_max, dof, FILTERED_BASE),
             NominalSpeedConstraint(dof),
         ]
 
-    def nominal_violation(self, path, gridpoints: np.ndarray, stop_above: float = np.inf) -> float:
+    def nominal_violation(self, path, gridpoints: np.ndarray, stop_above: float = np.inf,
+                          constraints: list | None = None) -> float:
         """Largest relative excess over any limit at the clip's own timing ``(u, x) = (0, 1)`` (0 if none); the
         constraints are checked in order and the first excess beyond ``stop_above`` is returned at once."""
         worst = 0.0
-        for constraint in self.constraints:
+        for constraint in constraints or self.constraints:
             constraint.set_discretization_type(DiscretizationType.Collocation)
             a, b, c, F, g, _, xbound = constraint.compute_constraint_params(path, gridpoints)
             constraint.set_discretization_type(DiscretizationType.Interpolation)
@@ -327,8 +328,10 @@ class TimeScaler:
                 return base_pose
         return self.filtered(base_pose, fps)
 
-    def scale(self, base_pose: np.ndarray, joint_pos: np.ndarray, fps: float) -> TimeScaling:
-        """Re-time (T, 3) continuous-yaw raw base poses and (T, 18) body joints if the limits require it."""
+    def scale(self, base_pose: np.ndarray, joint_pos: np.ndarray, fps: float,
+              speed_max: np.ndarray | None = None) -> TimeScaling:
+        """Re-time (T, 3) continuous-yaw raw base poses and (T, 18) body joints if the limits require it; ``speed_max``:
+        (T,) bounds on ṡ at the frames besides them (:mod:`r1opt.planner.slip`)."""
         T = len(base_pose)
         filtered_base = self.judged_base(base_pose, fps)
         gridpoints = np.arange(T) / fps
@@ -336,9 +339,10 @@ class TimeScaler:
         if T < 4:
             return unchanged
         path = GridPath(gridpoints, np.hstack([base_pose, joint_pos, filtered_base]))
-        if self.nominal_violation(path, gridpoints, stop_above=self.config.tolerance) <= self.config.tolerance:
+        constraints = self.constraints[:-1] + [NominalSpeedConstraint(PATH_DOF, speed_max)]
+        if self.nominal_violation(path, gridpoints, self.config.tolerance, constraints) <= self.config.tolerance:
             return unchanged
-        algorithm = toppra.algorithm.TOPPRA(self.constraints, path, gridpoints=gridpoints,
+        algorithm = toppra.algorithm.TOPPRA(constraints, path, gridpoints=gridpoints,
                                             solver_wrapper="seidel", parametrizer="ParametrizeConstAccel")
         trajectory = retime_in_motion(algorithm)
         if trajectory is None:

@@ -14,6 +14,10 @@ Per frame and per wheel (vectorised over the three wheels):
   previous steering target ``φ⁻``, ``k = round((φ⁻ − φ_i)/π)``, moved by ±π back inside the steering
   joint limits if it left them; the joint is limited, so the distance is measured in joint space (it
   equals the wrapped distance away from the limits). With ``h_i = 0`` the previous target is held.
+  That is the online rule (tracking decodes one frame at a time); a planned clip is decoded with
+  ``lookahead``: the equivalents chosen over the whole clip (:mod:`r1opt.planner.steering`), so a wheel
+  whose contact direction winds past its limit swings by π where it is slowest, not where it meets
+  the limit, and a held wheel turns to its next heading.
 * **bounds**: the steering command moves towards the target by at most ``φ̇_max Δt`` per frame and
   stays within the joint limits; the rolling rate is the contact velocity projected on the wheel's
   actual heading, ``(v_i · [cos φ_i, sin φ_i]) / r_w`` (``±‖v_i‖/r_w`` once aligned), moved by at

@@ -11,11 +11,12 @@ planned with the ``reactive`` planner and the ``mpc`` planner for each solver (a
 :class:`~r1opt.planner.ReferencePlanner` per config (models and TOPP-RA constraints built once, as for a
 batch of clips). Times are the best of ``--repeats`` runs (one process, wall clock), retargeting
 included. Columns: frames in → out, TOPP-RA slowdown, planner, mean / max planner step (µs), decoder
-µs per frame, TOPP-RA ms per clip, body FK ms per clip, whole ``plan`` ms and µs per output frame, its
-share of the retargeting time, the max / RMS base distance and max yaw error to the (time-scaled) raw base, and
-the max / 99th-percentile difference between the base twist re-composed from the wheel commands and the planned
-one where the base moves (``meta["wheel_twist_error"]``; target ≤ 0.05 m/s). Timings are wall clock on a shared
-machine: compare rows of one run.
+µs per frame, TOPP-RA ms per clip (the at-speed check or re-timing, + the re-timing where the wheels lag), body
+FK ms per clip, whole ``plan`` ms and µs per output frame, its share of the retargeting time, the max / RMS base
+distance and max yaw error to the (time-scaled) raw base, and the max / 99th-percentile difference between the
+base twist re-composed from the wheel commands and the planned one where the base moves
+(``meta["wheel_twist_error"]``; target ≤ 0.05 m/s). Timings are wall clock on a shared machine: compare rows of
+one run.
 """
 
 from __future__ import annotations
@@ -66,7 +67,8 @@ def row(name: str, raw: RawMotion, reference: Reference, seconds: float, retarge
     return (
         name, f"{raw.num_frames} → {reference.num_frames}", f"{reference.meta['time_scaling']['slowdown']:.3f}",
         planner, f"{timing['planner_step_mean_s'] * 1e6:.0f}", f"{timing['planner_step_max_s'] * 1e6:.0f}",
-        f"{timing['decoder_s'] / reference.num_frames * 1e6:.0f}", f"{timing['time_scaling_s'] * 1e3:.1f}",
+        f"{timing['decoder_s'] / reference.num_frames * 1e6:.0f}",
+        f"{timing['time_scaling_s'] * 1e3:.1f} + {timing['slip_retiming_s'] * 1e3:.1f}",
         f"{timing['body_fk_s'] * 1e3:.1f}", f"{seconds * 1e3:.1f}", f"{seconds / reference.num_frames * 1e6:.0f}",
         f"{seconds / retarget_seconds:.1%}",
         f"{tracking['max_position_error_m']:.4f}", f"{tracking['rms_position_error_m']:.4f}",

@@ -235,3 +235,29 @@ def test_slip_bounds_slow_the_path_stretch_a_lagging_run_covers(geometry, cfg):
     rate[5:10] = 0.4 / geometry.radius
     aligned = WheelCommands(np.zeros((T, 3)), rate, np.ones((T, 3), dtype=bool), np.zeros((T, 3)))
     assert slip_speed_bounds(geometry, aligned, twists, frames, np.ones(T), 30.0, 0.04, 0.06, T) is None
+
+
+def _steering_cost(targets: np.ndarray, speed: np.ndarray, moving: np.ndarray, step: float) -> float:
+    """The cost the lookahead minimises, for one wheel: Σ over moving frames of s · (steering beyond the reach)."""
+    frames = np.flatnonzero(moving)
+    gaps = np.diff(frames)
+    excess = np.maximum(0.0, np.abs(np.diff(targets[frames])) - gaps * step)
+    return float(np.sum(speed[frames[1:]] * excess))
+
+
+def test_lookahead_targets_cost_no_more_than_the_online_rule(decoder, geometry):
+    """On random winding clips the chosen equivalents steer less at speed than the nearest-equivalent rule (the
+    Viterbi recursion is exact: it can only match or beat any other in-range sequence with the same start)."""
+    rng = np.random.default_rng(7)
+    step = decoder.steer_step[0]
+    for _ in range(5):
+        T = 200
+        direction = np.cumsum(rng.normal(0.0, 0.15, T))
+        speed = np.abs(0.3 + 0.2 * np.cumsum(rng.normal(0.0, 0.05, T)))
+        twists = _translation(direction, speed)
+        online, planned = decoder.decode(twists), decoder.decode(twists, lookahead=True)
+        contact_speed = np.linalg.norm(geometry.contact_velocities(twists), axis=-1)
+        for i in range(3):
+            online_cost, planned_cost = (_steering_cost(w.target[:, i], contact_speed[:, i], w.moving[:, i], step)
+                                         for w in (online, planned))
+            assert planned_cost <= online_cost + 1e-6

@@ -12,10 +12,12 @@ in-range equivalents ``C_j = {θ_{m_j} + kπ ∈ [φ_lo, φ_hi]}`` of the contac
 
 — each frame's steering the rate bound cannot cover, weighted by the contact speed ``s`` at which the wheel
 runs misaligned (a steering lag of α costs ``s sin α`` of contact velocity) — by dynamic programming (Viterbi
-over the ≤ 3 equivalents a frame). A necessary swing so lands where the wheel is slowest or stopped.
-While a wheel is held (``h = 0``) its target is already the next moving frame's (it turns to its next heading
-while the base is still; at the clip start this is the first moving heading), after its last moving frame
-the last one is held.
+over the ≤ 3 equivalents a frame: the transition costs built for all frames and wheels at once, then one (W, K, K)
+min-plus step a frame). A necessary swing so lands where the wheel is slowest or stopped; where the contact
+direction winds through more than the steering range with no slow frame between, one at speed remains, and
+:mod:`r1opt.planner.slip` slows the time there. While a wheel is held (``h = 0``) its target is already the next
+moving frame's (it turns to its next heading while the base is still; at the clip start this is the first moving
+heading), after its last moving frame the last one is held.
 """
 
 from __future__ import annotations

@@ -224,20 +224,41 @@ class Retargeter:
             own = 0.0
             if cfg.enabled:
                 miss = self.robot.frame_placement(root).translation - clip.targets.positions[t, self._columns[root]]
-                own = min(max((float(np.linalg.norm(miss)) - cfg.start) / cfg.ramp, 0.0), 1.0)
+                own = _ramp(float(np.linalg.norm(miss)), cfg.start, cfg.ramp)
             weights[root] = max(rho, own)
         return weights
 
-    def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float]):
+    def _arm_misses(self, clip: _Clip, t: int) -> dict[str, float]:
+        """Per arm chain root, the chain's worst shoulder-relative error ``max_j ‖(p_j − p_s) − (p*_j − p*_s)‖`` over
+        its elbow and wrist (the paper's §11.2 measure), at the last ``robot.update``."""
+        targets, columns = clip.targets.positions[t], self._columns
+        misses = {}
+        for root, chain in self.arm_chains.items():
+            shoulder, target = self.robot.frame_placement(root).translation, targets[columns[root]]
+            misses[root] = max(float(np.linalg.norm((self.robot.frame_placement(link).translation - shoulder)
+                                                    - (targets[columns[link]] - target))) for link in chain[1:])
+        return misses
+
+    def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float], misses: dict[str, float]):
         """Re-solve the arm tasks with only the arm joints free, each arm chain's targets moved by
         ``ρ_c (p_s(q) − p*_s)`` (paper §7.3, and every frame a shoulder misses): the chain keeps its shoulder-relative
-        geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder."""
-        positions, columns = clip.targets.positions[t].copy(), self._columns
+        geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder.
+
+        Ours: the chain's orientation weights yield to its positions as its shoulder-relative error ``e_c`` grows,
+        ``w_R · (1 − (1 − r) clip((e_c − e_0) / e_r, 0, 1))`` (``[retarget.reroot]`` ``arm_start``, ``arm_ramp``,
+        ``orientation_scale`` r): with the shoulders re-rooted the positions are reachable, and the paper's
+        orientation tasks are for links whose positions are not (§6.1). At the stage-2 weights (w_p = 10², w_R = 5²)
+        the shoulder link's orientation — three rows on arm joints 1–2 — held 01_03's left arm 0.3 m off."""
+        cfg, positions, columns = self.cfg.retarget.reroot, clip.targets.positions[t].copy(), self._columns
+        stage2 = self._stage_weights["stage2"]
         for root, chain in self.arm_chains.items():
             shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
+            scale = 1.0 - (1.0 - cfg.orientation_scale) * _ramp(misses[root], cfg.arm_start, cfg.arm_ramp)
             for link in chain:
                 positions[columns[link]] += shift
                 self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]])
+                w_p, w_r = stage2[columns[link]]
+                self.tasks[link].set_weights(w_p, w_r * scale)
         result = clip.arm_solver.solve(q, self.arm_level, free=self.arm_mask)
         return result.q, result
 
@@ -296,7 +317,8 @@ class Retargeter:
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
             rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
-            arm_solver=IKSolver(robot, self.qp.replace(max_iterations=cfg.retarget.reroot.iterations), limits=limits),
+            arm_solver=IKSolver(robot, self.qp.replace(max_iterations=cfg.retarget.reroot.iterations,
+                                                       progress_metric="weighted"), limits=limits),
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
 
@@ -319,9 +341,10 @@ class Retargeter:
                 q = self._substitute_torso(clip, q, t)
                 self.robot.update(q)
             reroot = self._reroot_weights(clip, t)
-            rerooted = max(reroot.values()) > 0.0
+            misses = self._arm_misses(clip, t) if cfg.reroot.enabled else dict.fromkeys(reroot, 0.0)
+            rerooted = max(reroot.values()) > 0.0 or max(misses.values()) > cfg.reroot.arm_start
             if rerooted:
-                q, arm_result = self._reroot_arms(clip, q, t, reroot)
+                q, arm_result = self._reroot_arms(clip, q, t, reroot, misses)
                 results.append(arm_result)
         q = q.copy()
         if self.seeder is not None:
@@ -413,6 +436,11 @@ def _seeded_arms(arm_chains: dict[str, list[str]], links: list[str]) -> list[Arm
         shoulder, elbow, wrist = chain
         chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))
     return chains
+
+
+def _ramp(value: float, start: float, width: float) -> float:
+    """``clip((value − start) / width, 0, 1)``."""
+    return min(max((value - start) / width, 0.0), 1.0)
 
 
 def _output_ema(qs: np.ndarray, weight: float) -> np.ndarray:

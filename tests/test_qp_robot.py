@@ -15,10 +15,12 @@ from r1opt.config import DEFAULT_CONFIG, ConfigError, load_config
 from r1opt.kinematics import LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS
 from r1opt.qp import (
     ConfigurationLimit,
+    CoordinateBand,
     FrameTask,
     IKSolver,
     PostureTask,
     QPSolution,
+    StepBox,
     VelocityLimit,
     coordinate_mask,
     solve_ik,
@@ -330,3 +332,36 @@ def test_velocity_limit_moves_joints_together_within_the_box(ik_robot):
     near = limit.anchor.copy()
     near[columns] += 0.5 * limit.max_step[columns]
     np.testing.assert_array_equal(limit.toward(limit.anchor, near, columns), near)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=SEEDS, anchored=st.booleans(), banded=st.booleans())
+def test_step_box_is_the_intersection_of_the_limits(ik_robot, seed, anchored, banded):
+    """The compiled :class:`StepBox` equals the limits' own definitions: the configuration limit
+    ``gain (q_min − q) ≤ Δq ≤ gain (q_max − q)``, the anchored velocity box ``|q + Δq − q_anchor| ≤ v dt`` and the
+    band ``gain (low − q_i) ≤ Δq_i ≤ gain (high − q_i)``, intersected; where they do not meet (a ``q`` far outside
+    its bounds) both ends sit on the one nearer zero. A band that is cleared bounds nothing."""
+    rng = np.random.default_rng(seed)
+    gain = 0.9
+    position = ConfigurationLimit(ik_robot, gain)
+    velocity = VelocityLimit(ik_robot, FRAME_DT)
+    band = CoordinateBand(ik_robot.nv, 6, gain)
+    band.set(-0.2, 0.3)
+    if not banded:
+        band.clear()
+    q = _random_q(ik_robot, rng, 1.3)  # some coordinates outside their bounds
+    if anchored:
+        velocity.anchor = q + 0.5 * rng.standard_normal(ik_robot.nv)
+    lower, upper = StepBox([position, velocity, band]).bounds(q)
+    lo = np.maximum(gain * (position.lower - q), -velocity.max_step if not anchored else
+                    velocity.anchor - q - velocity.max_step)
+    hi = np.minimum(gain * (position.upper - q), velocity.max_step if not anchored else
+                    velocity.anchor - q + velocity.max_step)
+    if banded:
+        lo[6], hi[6] = max(lo[6], gain * (-0.2 - q[6])), min(hi[6], gain * (0.3 - q[6]))
+    empty = lo > hi
+    nearer = np.where(np.abs(lo) < np.abs(hi), lo, hi)
+    lo[empty] = hi[empty] = nearer[empty]
+    np.testing.assert_allclose(lower, lo, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(upper, hi, rtol=0, atol=1e-12)
+    assert np.all(lower <= upper)

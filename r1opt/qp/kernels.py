@@ -204,3 +204,20 @@ def task_norms(error, jacobian, dq, task_level, levels):
             square += value * value
         out[task_level[task]] += np.sqrt(square)
     return out
+
+
+@njit(**_COMPILE)
+def step_box(q, a_lo, a_hi, gain):
+    """``max_k (a_lo,k − g_k q) ≤ Δq ≤ min_k (a_hi,k − g_k q)`` per coordinate, an empty interval collapsed onto
+    its end nearer zero (:class:`r1opt.qp.limits.StepBox`). Returns ``(lower, upper)``."""
+    k, n = a_lo.shape
+    lower, upper = np.empty(n), np.empty(n)
+    for j in range(n):
+        low, high = -np.inf, np.inf
+        for i in range(k):
+            low = max(low, a_lo[i, j] - gain[i, j] * q[j])
+            high = min(high, a_hi[i, j] - gain[i, j] * q[j])
+        if low > high:
+            low = high = low if abs(low) < abs(high) else high
+        lower[j], upper[j] = low, high
+    return lower, upper

@@ -1,7 +1,12 @@
 """Joint limits as box rows on the step ``Δq = v·dt`` (mink's ``ConfigurationLimit`` / ``VelocityLimit``).
 
-Each limit gives lower and upper bounds ``lo(q) ≤ Δq ≤ hi(q)`` over the ``nv`` coordinates (±inf where
-unbounded); :func:`step_bounds` intersects them. Both are enforced in every QP of every level.
+Each limit bounds the step affinely in the configuration over the ``nv`` coordinates (±inf where unbounded)::
+
+    a_lo − g ⊙ q  ≤  Δq  ≤  a_hi − g ⊙ q        (:meth:`Limit.affine` gives ``a_lo, a_hi, g``)
+
+:class:`StepBox` stacks the limits' ``(a_lo, a_hi, g)`` once per solve (they change between solves: anchors,
+bands) and intersects them at every step in one compiled call (:func:`r1opt.qp.kernels.step_box`);
+:func:`step_bounds` is that box at one ``q``. They hold in every QP of every level.
 """
 
 from __future__ import annotations
@@ -11,16 +16,25 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from r1opt.kinematics import RobotModel
+from r1opt.qp import kernels
 from r1opt.qp.config import QPConfig
 
 
 class Limit(Protocol):
-    """Anything that bounds the step at a configuration."""
+    """Anything that bounds the step affinely in the configuration: ``a_lo − g ⊙ q ≤ Δq ≤ a_hi − g ⊙ q``."""
 
-    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+    def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
 
-class ConfigurationLimit:
+class _Bounds:
+    """``bounds(q)``: the limit's box at one ``q`` from its :meth:`affine` parts."""
+
+    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        a_lo, a_hi, gain = self.affine()
+        return a_lo - gain * q, a_hi - gain * q
+
+
+class ConfigurationLimit(_Bounds):
     """Keep ``q ⊕ Δq`` inside ``[q_min, q_max]``, approaching a bound by at most a fraction ``gain`` per step::
 
         gain·(q_min − q) ≤ Δq ≤ gain·(q_max − q)
@@ -37,12 +51,13 @@ class ConfigurationLimit:
             raise ValueError(f"ConfigurationLimit: gain must be in (0, 1], got {gain!r}")
         self.lower, self.upper = robot.position_limits()
         self.gain = gain
+        self._affine = (gain * self.lower, gain * self.upper, np.full(robot.nv, gain))
 
-    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self.gain * (self.lower - q), self.gain * (self.upper - q)
+    def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._affine
 
 
-class VelocityLimit:
+class VelocityLimit(_Bounds):
     """``|v| ≤ v_max`` from the URDF over a step of ``dt``: ``|Δq| ≤ v_max·dt`` (inf for the base).
 
     With an :attr:`anchor` (the previous frame's solution, when ``dt`` is one frame of a clip) the bound holds
@@ -56,11 +71,12 @@ class VelocityLimit:
             raise ValueError(f"VelocityLimit: dt must be > 0, got {dt!r}")
         self.max_step = robot.velocity_limits() * dt
         self.anchor: np.ndarray | None = None
+        self._free, self._anchored = np.zeros_like(self.max_step), np.ones_like(self.max_step)
 
-    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if self.anchor is None:
-            return -self.max_step, self.max_step
-        return self.anchor - q - self.max_step, self.anchor - q + self.max_step
+            return -self.max_step, self.max_step, self._free
+        return self.anchor - self.max_step, self.anchor + self.max_step, self._anchored
 
     def clip(self, q: np.ndarray) -> np.ndarray:
         """``q`` clipped into the anchor's box (for values set directly rather than by a step)."""
@@ -83,7 +99,7 @@ class VelocityLimit:
         return q
 
 
-class CoordinateBand:
+class CoordinateBand(_Bounds):
     """A per-call position band on one coordinate ``i``, approached like :class:`ConfigurationLimit`::
 
         gain·(low − q_i) ≤ Δq_i ≤ gain·(high − q_i)
@@ -96,25 +112,23 @@ class CoordinateBand:
         if not 0.0 < gain <= 1.0:
             raise ValueError(f"CoordinateBand: gain must be in (0, 1], got {gain!r}")
         self.index, self.gain = index, gain
-        self._lower, self._upper = np.full(nv, -np.inf), np.full(nv, np.inf)
+        self._affine = (np.full(nv, -np.inf), np.full(nv, np.inf), np.zeros(nv))
         self.band: tuple[float, float] | None = None
 
     def set(self, low: float, high: float) -> None:
         if not low <= high:
             raise ValueError(f"CoordinateBand: expected low <= high, got {low!r}, {high!r}")
         self.band = (low, high)
+        a_lo, a_hi, gain = self._affine
+        a_lo[self.index], a_hi[self.index], gain[self.index] = self.gain * low, self.gain * high, self.gain
 
     def clear(self) -> None:
         self.band = None
+        a_lo, a_hi, gain = self._affine
+        a_lo[self.index], a_hi[self.index], gain[self.index] = -np.inf, np.inf, 0.0
 
-    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        i = self.index
-        if self.band is None:
-            self._lower[i], self._upper[i] = -np.inf, np.inf
-        else:
-            self._lower[i] = self.gain * (self.band[0] - q[i])
-            self._upper[i] = self.gain * (self.band[1] - q[i])
-        return self._lower, self._upper
+    def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._affine
 
 
 def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:
@@ -123,20 +137,21 @@ def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:
     return [ConfigurationLimit(robot, config.limit_gain)]
 
 
+class StepBox:
+    """The intersection of ``limits`` stacked once (their ``(a_lo, a_hi, g)`` as ``(k, nv)`` arrays) and evaluated
+    at each step in one compiled call: ``max_k (a_lo,k − g_k ⊙ q) ≤ Δq ≤ min_k (a_hi,k − g_k ⊙ q)``. Where it is
+    empty (a ``q`` outside its position bounds by more than one velocity-limited step can fix) both bounds become
+    the one nearer zero, so the box stays feasible and the step moves back as fast as the velocity limit allows.
+    Stack again after a limit changes (an anchor or band moved)."""
+
+    def __init__(self, limits: Sequence[Limit]):
+        parts = [limit.affine() for limit in limits]
+        self.a_lo, self.a_hi, self.gain = (np.stack([part[k] for part in parts]) for k in range(3))
+
+    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return kernels.step_box(q, self.a_lo, self.a_hi, self.gain)
+
+
 def step_bounds(limits: Sequence[Limit], q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Intersection ``max_i lo_i ≤ Δq ≤ min_i hi_i``. Where it is empty (a ``q`` outside its position
-    bounds by more than one velocity-limited step can fix) both bounds become the one nearer zero, so the
-    box stays feasible and the step moves back as fast as the velocity limit allows."""
-    lower, upper = limits[0].bounds(q)
-    if len(limits) == 1:
-        return lower, upper
-    lower, upper = lower.copy(), upper.copy()
-    for limit in limits[1:]:
-        lo, hi = limit.bounds(q)
-        np.maximum(lower, lo, out=lower)
-        np.minimum(upper, hi, out=upper)
-    empty = lower > upper
-    if empty.any():
-        slower = np.where(np.abs(lower) < np.abs(upper), lower, upper)
-        lower[empty] = upper[empty] = slower[empty]
-    return lower, upper
+    """:class:`StepBox` of ``limits`` at one ``q``."""
+    return StepBox(limits).bounds(q)

@@ -32,7 +32,7 @@ import pinocchio as pin
 from r1opt.kinematics import RobotModel
 from r1opt.qp.backends import make_backend
 from r1opt.qp.config import QPConfig
-from r1opt.qp.limits import Limit, default_limits, step_bounds
+from r1opt.qp.limits import Limit, StepBox, default_limits
 from r1opt.qp.problem import StackErrors, TaskStack
 from r1opt.qp.step import StepSolver
 from r1opt.qp.tasks import Task
@@ -158,9 +158,10 @@ class IKSolver:
         statuses: list[str] = []
         fallbacks, iterations, converged = 0, 0, False
         dq = np.zeros(robot.nv)
+        box = StepBox(self.limits)
         while iterations < config.max_iterations:
             iterations += 1
-            lower, upper = step_bounds(self.limits, q)
+            lower, upper = box.bounds(q)
             if free_index is not None:
                 lower, upper = lower[free_index], upper[free_index]
             step = self.step_solver.solve(stack, lower, upper, free_index)

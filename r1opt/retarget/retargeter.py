@@ -1,7 +1,8 @@
 """The per-sequence retargeting algorithm (paper Algorithm 1) on the hierarchical QP layer.
 
 Per frame t, warm-started from frame t−1 with the base moved to the root target's planar position (the
-frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame at equal error):
+frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame at equal error) and the joints
+extrapolated at the previous frame's velocity (:meth:`Retargeter._warm_start`):
 
 1. targets of every task link (:mod:`r1opt.retarget.targets`, paper §6.2);
 2. stage-1 then stage-2 task tables (Appendix A), each solved to convergence (bounded iterations);
@@ -322,14 +323,24 @@ class Retargeter:
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
 
+    def _warm_start(self, clip: _Clip, t: int, q: np.ndarray) -> np.ndarray:
+        """The frame's first iterate: the base at the root target's planar position (the frame's largest move, and
+        linear), yaw and body joints extrapolated at the previous frame's velocity, ``2 q_{t−1} − q_{t−2}``, within the
+        position limits (inside the frame velocity bound too: the step is the previous one). Extrapolating: 12_01
+        4.5 → 3.4, 02_01 7.2 → 5.8 IK iterations per frame at equal error."""
+        q = q.copy()
+        if t >= 2:
+            q[2:] = np.clip(2.0 * q[2:] - clip.qs[t - 2, 2:], self.lower[2:], self.upper[2:])
+        q[:2] = clip.targets.positions[t, 0, :2]
+        return q
+
     def _frame(self, clip: _Clip, t: int, q: np.ndarray) -> np.ndarray:
         """Algorithm 1 on frame ``t`` from the previous frame's ``q``; fills row ``t`` of the clip's outputs."""
         cfg = self.cfg.retarget
         with self.timer("targets_and_gate"):
             self._set_targets(clip.targets, t)
-            q = q.copy()
-            q[:2] = clip.targets.positions[t, 0, :2]  # warm start: the base at the root target
-            self.posture.set_reference(self._posture_pull * q)
+            self.posture.set_reference(self._posture_pull * q)  # toward the previous frame (the base has no pull)
+            q = self._warm_start(clip, t, q)
             if cfg.yaw.enabled and cfg.yaw.in_ik and clip.guarded[t]:
                 clip.yaw_band.set(*self._torso_yaw_band(float(clip.chest_yaw[t])))
             else:

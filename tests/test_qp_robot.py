@@ -352,7 +352,7 @@ def test_step_box_is_the_intersection_of_the_limits(ik_robot, seed, anchored, ba
     q = _random_q(ik_robot, rng, 1.3)  # some coordinates outside their bounds
     if anchored:
         velocity.anchor = q + 0.5 * rng.standard_normal(ik_robot.nv)
-    lower, upper = StepBox([position, velocity, band]).bounds(q)
+    lower, upper = StepBox([position, velocity, band], ik_robot.nv).bounds(q)
     lo = np.maximum(gain * (position.lower - q), -velocity.max_step if not anchored else
                     velocity.anchor - q - velocity.max_step)
     hi = np.minimum(gain * (position.upper - q), velocity.max_step if not anchored else

@@ -12,10 +12,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from r1opt.human import HumanMotion, load_motion
 from r1opt.human.synthetic import make_synthetic_motion
 from r1opt.qp import VelocityLimit
 from r1opt.retarget import Retargeter
 from r1opt.retarget.heading import heading_confidence, heading_yaw, sequence_heading
+
+from .conftest import CMU_BVH
 
 
 @settings(max_examples=200, deadline=None)
@@ -112,3 +115,51 @@ def test_seeding_is_silent_when_nothing_is_wrong(cfg, retargeter):
     """On the synthetic overhead reach the local IK does well: no seed search wins."""
     result = retargeter.run(make_synthetic_motion("overhead", config=cfg.human))
     assert not result.seeded_arms.any()
+
+
+def _worst_side_shoulder_relative(retargeter: Retargeter, result, link: str) -> np.ndarray:
+    """(T,) worst side's ``‖(p_j − p_s) − (p*_j − p*_s)‖`` of ``link`` (``arm_link4`` elbow, ``arm_link7`` wrist)."""
+    robot, names, errors = retargeter.robot, result.targets.link_names, []
+    for t in range(result.num_frames):
+        robot.update(np.r_[result.base_pose[t], result.joint_pos[t]])
+        sides = []
+        for side in ("left", "right"):
+            shoulder, joint = f"{side}_arm_link2", f"{side}_{link}"
+            reached = robot.frame_placement(joint).translation - robot.frame_placement(shoulder).translation
+            positions = result.targets.positions[t]
+            wanted = positions[names.index(joint)] - positions[names.index(shoulder)]
+            sides.append(np.linalg.norm(reached - wanted))
+        errors.append(max(sides))
+    return np.array(errors)
+
+
+def test_arm_pass_reaches_the_shoulder_relative_targets_on_01_03(cfg, retargeter):
+    """CMU 01_03, 4 s standing with the arms raised: the shoulder-relative elbow / wrist targets are reachable, but at
+    the stage-2 weights the shoulder link's orientation held the left arm 0.2–0.39 m off (worst-side means 0.235 /
+    0.224 m before the arm pass's orientation weights yielded to its positions; 0.083 / 0.079 after)."""
+    path = CMU_BVH / "01_03.bvh"
+    if not path.is_file():
+        pytest.skip(f"CMU clip not found at {path} (../shared is absent)")
+    motion = load_motion(path, cfg.human)
+    segment = HumanMotion(motion.fps, motion.joint_names, motion.positions[400:520], motion.rotations[400:520])
+    result = retargeter.run(segment)
+    assert _worst_side_shoulder_relative(retargeter, result, "arm_link4").mean() < 0.10
+    assert _worst_side_shoulder_relative(retargeter, result, "arm_link7").mean() < 0.10
+    assert np.abs(np.diff(result.joint_pos, axis=0)).max() < 0.3
+
+
+@pytest.mark.parametrize("name", ["squat", "drink"])
+def test_saved_task_errors_are_those_of_the_saved_configuration(cfg, retargeter, name):
+    """``task_errors`` come from the solves (the arm pass's against its shifted targets, plus the shift) or by FK
+    after a blend / safeguard / seed: on every frame they equal the FK errors of the saved configuration against
+    the targets as built."""
+    motion = make_synthetic_motion(name, config=cfg.human)
+    result = retargeter.run(motion)
+    robot, targets = retargeter.robot, result.targets
+    for t in range(result.num_frames):
+        robot.update(np.r_[result.base_pose[t], result.joint_pos[t]])
+        for k, link in enumerate(targets.link_names):
+            placement = robot.frame_placement(link)
+            position = np.linalg.norm(placement.translation - targets.positions[t, k])
+            rotation = np.linalg.norm(Rotation.from_matrix(targets.rotations[t, k].T @ placement.rotation).as_rotvec())
+            assert result.task_errors[t, k] == pytest.approx([position, rotation], abs=1e-9)

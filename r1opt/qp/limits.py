@@ -138,15 +138,24 @@ def default_limits(robot: RobotModel, config: QPConfig) -> list[Limit]:
 
 
 class StepBox:
-    """The intersection of ``limits`` stacked once (their ``(a_lo, a_hi, g)`` as ``(k, nv)`` arrays) and evaluated
-    at each step in one compiled call: ``max_k (a_lo,k − g_k ⊙ q) ≤ Δq ≤ min_k (a_hi,k − g_k ⊙ q)``. Where it is
-    empty (a ``q`` outside its position bounds by more than one velocity-limited step can fix) both bounds become
-    the one nearer zero, so the box stays feasible and the step moves back as fast as the velocity limit allows.
-    Stack again after a limit changes (an anchor or band moved)."""
+    """The intersection of ``limits``, their ``(a_lo, a_hi, g)`` stacked into ``(k, nv)`` arrays by :meth:`refresh`
+    (once per solve: anchors and bands move between solves) and evaluated at each step in one compiled call::
 
-    def __init__(self, limits: Sequence[Limit]):
-        parts = [limit.affine() for limit in limits]
-        self.a_lo, self.a_hi, self.gain = (np.stack([part[k] for part in parts]) for k in range(3))
+        max_k (a_lo,k − g_k ⊙ q)  ≤  Δq  ≤  min_k (a_hi,k − g_k ⊙ q)
+
+    Where it is empty (a ``q`` outside its position bounds by more than one velocity-limited step can fix) both
+    bounds become the one nearer zero, so the box stays feasible and the step moves back as fast as the velocity
+    limit allows."""
+
+    def __init__(self, limits: Sequence[Limit], nv: int):
+        self.limits = tuple(limits)
+        self.a_lo, self.a_hi, self.gain = (np.zeros((len(self.limits), nv)) for _ in range(3))
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Read every limit's current affine parts."""
+        for k, limit in enumerate(self.limits):
+            self.a_lo[k], self.a_hi[k], self.gain[k] = limit.affine()
 
     def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return kernels.step_box(q, self.a_lo, self.a_hi, self.gain)
@@ -154,4 +163,4 @@ class StepBox:
 
 def step_bounds(limits: Sequence[Limit], q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:class:`StepBox` of ``limits`` at one ``q``."""
-    return StepBox(limits).bounds(q)
+    return StepBox(limits, q.shape[0]).bounds(q)

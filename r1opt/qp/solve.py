@@ -105,6 +105,7 @@ class IKSolver:
         self.robot = robot
         self.config = config
         self.limits = list(default_limits(robot, config) if limits is None else limits)
+        self._box = StepBox(self.limits, robot.nv)
         self.step_solver = StepSolver(config, make_backend(config))
         self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
@@ -158,10 +159,10 @@ class IKSolver:
         statuses: list[str] = []
         fallbacks, iterations, converged = 0, 0, False
         dq = np.zeros(robot.nv)
-        box = StepBox(self.limits)
+        self._box.refresh()
         while iterations < config.max_iterations:
             iterations += 1
-            lower, upper = box.bounds(q)
+            lower, upper = self._box.bounds(q)
             if free_index is not None:
                 lower, upper = lower[free_index], upper[free_index]
             step = self.step_solver.solve(stack, lower, upper, free_index)

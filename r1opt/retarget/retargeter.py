@@ -32,6 +32,7 @@ anchored at the previous frame), the torso blend and the seeded arms included: n
 
 from __future__ import annotations
 
+import itertools
 import logging
 import time
 from contextlib import contextmanager
@@ -154,9 +155,8 @@ class Retargeter:
         self.posture, self._posture_pull = _posture_task(self.robot, cfg)
         self.levels = _levels(self.tasks, cfg)
         self.levels[-1].append(self.posture)
-        self.arm_level = [[self.tasks[t.link] for t in cfg.retarget.tasks if t.arm]]
-        self.arm_mask = coordinate_mask(self.robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
         self.arm_chains = _arm_chains(cfg)
+        self.arm_passes = _arm_passes(self.robot, self.tasks, self.arm_chains)
         self.lower, self.upper = self.robot.position_limits()
         # one throwaway solve loads the compiled QP kernels (once per process, ~0.5 s from numba's disk
         # cache) here rather than inside the first clip's timings
@@ -240,8 +240,9 @@ class Retargeter:
                                                     - (targets[columns[link]] - target))) for link in chain[1:])
         return misses
 
-    def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float], misses: dict[str, float]):
-        """Re-solve the arm tasks with only the arm joints free, each arm chain's targets moved by
+    def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float], misses: dict[str, float],
+                     roots: frozenset[str]):
+        """Re-solve the tasks of the arm chains ``roots`` with only their joints free, each chain's targets moved by
         ``ρ_c (p_s(q) − p*_s)`` (paper §7.3, and every frame a shoulder misses): the chain keeps its shoulder-relative
         geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder.
 
@@ -250,28 +251,42 @@ class Retargeter:
         ``orientation_scale`` r): with the shoulders re-rooted the positions are reachable, and the paper's
         orientation tasks are for links whose positions are not (§6.1). At the stage-2 weights (w_p = 10², w_R = 5²)
         the shoulder link's orientation — three rows on arm joints 1–2 — held 01_03's left arm 0.3 m off."""
-        cfg, positions, columns = self.cfg.retarget.reroot, clip.targets.positions[t].copy(), self._columns
-        stage2 = self._stage_weights["stage2"]
-        for root, chain in self.arm_chains.items():
+        cfg, positions, columns = self.cfg.retarget.reroot, clip.targets.positions[t], self._columns
+        stage2, shifts = self._stage_weights["stage2"], {}
+        for root in roots:
+            chain = self.arm_chains[root]
             shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
             scale = 1.0 - (1.0 - cfg.orientation_scale) * _ramp(misses[root], cfg.arm_start, cfg.arm_ramp)
             for link in chain:
-                positions[columns[link]] += shift
-                self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]])
+                shifts[link] = shift
+                self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]]
+                                                   + shift)
                 w_p, w_r = stage2[columns[link]]
                 self.tasks[link].set_weights(w_p, w_r * scale)
-        result = clip.arm_solver.solve(q, self.arm_level, free=self.arm_mask)
-        return result.q, result
+        levels, free = self.arm_passes[roots]
+        result = clip.arm_solver.solve(q, levels, free=free)
+        return result.q, result, shifts
 
-    def _frame_errors(self, last, q: np.ndarray, targets: TargetSequence, t: int, recompute: bool) -> np.ndarray:
-        """(L, 2) task errors at the saved ``q`` against the targets as built: the last table solve's own, or by FK
-        when ``q`` changed after it."""
-        if not recompute:
-            order = self._link_order.get(last.task_names)
-            if order is None:
-                order = self._link_order[last.task_names] = [last.task_names.index(link) for link in targets.link_names]
-            return last.task_errors[order]
-        return self._fk_errors(q, targets, t)
+    def _solve_errors(self, body, arm_pass: tuple | None) -> np.ndarray:
+        """(L, 2) task errors against the targets as built, in target order, from the solves themselves (no FK):
+        the last table solve's, and where an arm pass followed it (``(its result, link -> target shift)``), its own
+        for its links: their position residuals ``p − (p* + d)`` plus the shift ``d``, their rotation residuals as
+        they are (the pass moves only its arms' joints, so the other links keep the table solve's errors)."""
+        errors = body.task_errors[self._order(body.task_names)]
+        if arm_pass is not None:
+            arm, shifts = arm_pass
+            residual = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
+            for k, link in enumerate(arm.task_names):
+                errors[self._columns[link]] = (np.linalg.norm(residual[k, 0] + shifts[link]),
+                                               np.linalg.norm(residual[k, 1]))
+        return errors
+
+    def _order(self, task_names: tuple[str, ...]) -> list[int]:
+        """Index of each target link in a solve's task order (cached per order)."""
+        order = self._link_order.get(task_names)
+        if order is None:
+            order = self._link_order[task_names] = [task_names.index(link) for link in self._columns]
+        return order
 
     def _fk_errors(self, q: np.ndarray, targets: TargetSequence, t: int) -> np.ndarray:
         """(L, 2) position / rotation error of every task link at ``q`` against frame ``t`` of ``targets``
@@ -302,6 +317,15 @@ class Retargeter:
         q[BASE_YAW] += excess
         return float(excess)
 
+    def _arm_qp(self) -> QPConfig:
+        """The arm pass's solver settings: at most ``[retarget.reroot] iterations`` steps, judged on its own weighted
+        objective ``sqrt(Σ w‖e‖²)`` with ``tolerance``. GMR's ``task_norms`` measure counts an orientation residual
+        (rad) like a position one (m) whatever the weights, so it refused the steps the yielding orientation
+        weights ask for (01_03: the left arm stayed 0.3 m off)."""
+        reroot = self.cfg.retarget.reroot
+        return self.qp.replace(max_iterations=reroot.iterations, progress_metric="weighted",
+                               convergence_tolerance=reroot.tolerance)
+
     def _prepare(self, motion: HumanMotion) -> _Clip:
         """Targets, squat gate and chest yaw of the clip (paper §6.2, §7, §6.3), the frame's limits and solver."""
         cfg, robot = self.cfg, self.robot
@@ -318,8 +342,7 @@ class Retargeter:
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
             rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
-            arm_solver=IKSolver(robot, self.qp.replace(max_iterations=cfg.retarget.reroot.iterations,
-                                                       progress_metric="weighted"), limits=limits),
+            arm_solver=IKSolver(robot, self._arm_qp(), limits=limits),
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
 
@@ -353,10 +376,13 @@ class Retargeter:
                 self.robot.update(q)
             reroot = self._reroot_weights(clip, t)
             misses = self._arm_misses(clip, t) if cfg.reroot.enabled else dict.fromkeys(reroot, 0.0)
-            rerooted = max(reroot.values()) > 0.0 or max(misses.values()) > cfg.reroot.arm_start
-            if rerooted:
-                q, arm_result = self._reroot_arms(clip, q, t, reroot, misses)
+            roots = frozenset(root for root in self.arm_chains
+                              if reroot[root] > 0.0 or misses[root] > cfg.reroot.arm_start)
+            body, arm_pass = results[-1], None
+            if roots:
+                q, arm_result, shifts = self._reroot_arms(clip, q, t, reroot, misses, roots)
                 results.append(arm_result)
+                arm_pass = (arm_result, shifts)
         q = q.copy()
         if self.seeder is not None:
             with self.timer("arm_seeding"):
@@ -369,8 +395,8 @@ class Retargeter:
         with self.timer("yaw_and_bookkeeping"):
             clip.yaw_moved[t] = (self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit)
                                  if clip.guarded[t] else 0.0)
-            changed = rerooted or clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # not stage 2's q
-            clip.task_errors[t] = self._frame_errors(results[-1], q, clip.targets, t, recompute=changed)
+            moved = clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # q is no solve's own
+            clip.task_errors[t] = self._fk_errors(q, clip.targets, t) if moved else self._solve_errors(body, arm_pass)
             clip.iterations[t] = sum(r.iterations for r in results)
             clip.fallbacks[t] = sum(r.fallbacks for r in results)
             if clip.fallbacks[t]:
@@ -437,16 +463,33 @@ def _arm_chains(cfg: Config) -> dict[str, list[str]]:
     return chains
 
 
+def _arm_passes(robot: RobotModel, tasks: dict[str, FrameTask], arm_chains: dict[str, list[str]]
+                ) -> dict[frozenset[str], tuple[list[list[FrameTask]], np.ndarray]]:
+    """For every non-empty set of arm chain roots, the arm pass's one task level (those chains' tasks) and its free
+    coordinates (those arms' joints): an arm pass solves only the arms that need it."""
+    passes = {}
+    for count in range(1, len(arm_chains) + 1):
+        for roots in itertools.combinations(arm_chains, count):
+            level = [tasks[link] for root in roots for link in arm_chains[root]]
+            free = coordinate_mask(robot, [name for root in roots for name in _arm_joints(root)])
+            passes[frozenset(roots)] = ([level], free)
+    return passes
+
+
 def _seeded_arms(arm_chains: dict[str, list[str]], links: list[str]) -> list[ArmChain]:
     """The two arms of :mod:`r1opt.retarget.seeding`: each arm chain's shoulder, elbow and wrist task links
     (root first, as :func:`_arm_chains` orders them) and their columns in the targets."""
-    joints = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
     chains = []
-    for chain in arm_chains.values():
-        side = next(name for name in joints if chain[0].startswith(name))
+    for root, chain in arm_chains.items():
         shoulder, elbow, wrist = chain
-        chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))
+        chains.append(ArmChain(_arm_joints(root), (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))
     return chains
+
+
+def _arm_joints(root: str) -> list[str]:
+    """The joints of the arm whose chain starts at the link ``root`` (``left_…`` or ``right_…``)."""
+    sides = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
+    return next(joints for side, joints in sides.items() if root.startswith(side))
 
 
 def _ramp(value: float, start: float, width: float) -> float:

@@ -91,7 +91,7 @@ class RerootConfig(Section):
     # and its orientation weights start to yield ...
     arm_start: float = Field(default=0.08, ge=0.0)
     arm_ramp: float = Field(default=0.05, gt=0.0)  # m: ... further error over which they fall to orientation_scale
-    orientation_scale: float = Field(default=0.1, ge=0.0, le=1.0)  # the arm pass's w_R factor at full miss
+    orientation_scale: float = Field(default=0.2, ge=0.0, le=1.0)  # the arm pass's w_R factor at full miss
     # its stopping tolerance on its own objective sqrt(Σ w‖e‖²) (w_p = 10²: 3e-3 is 0.3 mm of a position)
     tolerance: float = Field(default=3e-3, gt=0.0)
 

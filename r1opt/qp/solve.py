@@ -134,12 +134,13 @@ class IKSolver:
         return q_next, errors_next, verdict
 
     def solve(
-        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None
+        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None,
+        max_iterations: int | None = None,
     ) -> IKResult:
         """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode).
 
         ``free``: optional boolean (nv,) mask of the coordinates that may move (:func:`coordinate_mask`);
-        the others keep their value in ``q``.
+        the others keep their value in ``q``. ``max_iterations``: this call's step cap (default ``qp.max_iterations``).
         """
         robot, config = self.robot, self.config
         q = np.array(q, dtype=float)
@@ -160,7 +161,8 @@ class IKSolver:
         fallbacks, iterations, converged = 0, 0, False
         dq = np.zeros(robot.nv)
         self._box.refresh()
-        while iterations < config.max_iterations:
+        cap = config.max_iterations if max_iterations is None else max_iterations
+        while iterations < cap:
             iterations += 1
             lower, upper = self._box.bounds(q)
             if free_index is not None:

@@ -126,6 +126,8 @@ class RetargetConfig(Section):
     # weight of the new frame in the optional EMA of the saved sequence (1 = off)
     output_ema: float = Field(gt=0.0, le=1.0)
     first_frame_rounds: int = Field(ge=1)  # frame 0 (from the neutral pose): solve calls per stage until converged
+    # later frames (warm-started): IK steps of the first table before the second converges
+    stage1_iterations: int = Field(default=1, ge=1)
     tasks: list[TaskConfig] = Field(min_length=1)
     squat: SquatConfig
     yaw: YawSafeguardConfig

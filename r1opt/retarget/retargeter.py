@@ -157,6 +157,7 @@ class Retargeter:
         self.levels[-1].append(self.posture)
         self.arm_chains = _arm_chains(cfg)
         self.arm_passes = _arm_passes(self.robot, self.tasks, self.arm_chains)
+        self._arm_frames = [[self.robot.frame_id(link) for link in chain] for chain in self.arm_chains.values()]
         self.lower, self.upper = self.robot.position_limits()
         # one throwaway solve loads the compiled QP kernels (once per process, ~0.5 s from numba's disk
         # cache) here rather than inside the first clip's timings
@@ -164,6 +165,7 @@ class Retargeter:
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
         self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets
+        self._arm_columns = [[self._columns[link] for link in chain] for chain in self.arm_chains.values()]
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
@@ -220,30 +222,23 @@ class Retargeter:
         target[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
         return np.clip(clip.rate_limit.toward(q, target, TORSO_BLEND), self.lower, self.upper)
 
-    def _reroot_weights(self, clip: _Clip, t: int) -> dict[str, float]:
-        """Per arm chain root, the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))``:
-        the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring
-        to its target); at the last ``robot.update``."""
+    def _arm_state(self, clip: _Clip, t: int) -> tuple[dict[str, float], dict[str, float]]:
+        """Per arm chain root, at the last ``robot.update``: the re-rooting weight
+        ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))`` — the squat gate's, or the shoulder's own miss
+        (``[retarget.reroot]``: a shoulder the torso cannot bring to its target) — and the chain's worst
+        shoulder-relative error ``e_c = max_j ‖(p_j − p_s) − (p*_j − p*_s)‖`` over its elbow and wrist (the paper's
+        §11.2 measure; 0 with ``reroot.enabled`` false, as is the shoulder's own term)."""
         cfg, rho = self.cfg.retarget.reroot, float(clip.gate.override[t])
-        weights = {}
-        for root in self.arm_chains:
-            own = 0.0
-            if cfg.enabled:
-                miss = self.robot.frame_placement(root).translation - clip.targets.positions[t, self._columns[root]]
-                own = _ramp(float(np.linalg.norm(miss)), cfg.start, cfg.ramp)
-            weights[root] = max(rho, own)
-        return weights
-
-    def _arm_misses(self, clip: _Clip, t: int) -> dict[str, float]:
-        """Per arm chain root, the chain's worst shoulder-relative error ``max_j ‖(p_j − p_s) − (p*_j − p*_s)‖`` over
-        its elbow and wrist (the paper's §11.2 measure), at the last ``robot.update``."""
-        targets, columns = clip.targets.positions[t], self._columns
-        misses = {}
-        for root, chain in self.arm_chains.items():
-            shoulder, target = self.robot.frame_placement(root).translation, targets[columns[root]]
-            misses[root] = max(float(np.linalg.norm((self.robot.frame_placement(link).translation - shoulder)
-                                                    - (targets[columns[link]] - target))) for link in chain[1:])
-        return misses
+        if not cfg.enabled:
+            return dict.fromkeys(self.arm_chains, rho), dict.fromkeys(self.arm_chains, 0.0)
+        placements = self.robot.data.oMf
+        reached = np.array([[placements[i].translation for i in chain] for chain in self._arm_frames])  # (C, 3, 3)
+        wanted = clip.targets.positions[t, self._arm_columns]
+        shoulder = np.sqrt(np.square(reached[:, 0] - wanted[:, 0]).sum(axis=1))
+        relative = (reached[:, 1:] - reached[:, :1]) - (wanted[:, 1:] - wanted[:, :1])
+        chain = np.sqrt(np.square(relative).sum(axis=2)).max(axis=1)
+        weights = [max(rho, _ramp(miss, cfg.start, cfg.ramp)) for miss in shoulder.tolist()]
+        return dict(zip(self.arm_chains, weights)), dict(zip(self.arm_chains, chain.tolist()))
 
     def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float], misses: dict[str, float],
                      roots: frozenset[str]):
@@ -379,8 +374,7 @@ class Retargeter:
             if clip.gate.override[t] > 0.0:
                 q = self._substitute_torso(clip, q, t)
                 self.robot.update(q)
-            reroot = self._reroot_weights(clip, t)
-            misses = self._arm_misses(clip, t) if cfg.reroot.enabled else dict.fromkeys(reroot, 0.0)
+            reroot, misses = self._arm_state(clip, t)
             roots = frozenset(root for root in self.arm_chains
                               if reroot[root] > 0.0 or misses[root] > cfg.reroot.arm_start)
             body, arm_pass = results[-1], None

@@ -64,6 +64,8 @@ class ArmSeeder:
         self.columns = [np.flatnonzero(coordinate_mask(robot, chain.joints)) for chain in chains]
         self.masks = [coordinate_mask(robot, chain.joints) for chain in chains]
         self.lower, self.upper = robot.position_limits()
+        margin = config.limit_margin
+        self._pinned_bounds = [(self.lower[cols] + margin, self.upper[cols] - margin) for cols in self.columns]
         self.solver = IKSolver(robot, qp, limits=[ConfigurationLimit(robot, qp.limit_gain)])
         self.tasks = [[FrameTask(link, *weights[link]) for link in chain.links] for chain in chains]
         self._base_joint = [robot.model.parents[robot.model.getJointId(chain.joints[0])] for chain in chains]
@@ -125,9 +127,10 @@ class ArmSeeder:
         return q
 
     def _pinned(self, k: int, q: np.ndarray) -> bool:
-        cols, margin = self.columns[k], self.config.limit_margin
-        near = (q[cols] - self.lower[cols] <= margin) | (self.upper[cols] - q[cols] <= margin)
-        return int(np.count_nonzero(near)) >= self.config.pinned_joints
+        """Arm ``k`` has ``pinned_joints`` joints within ``limit_margin`` of a bound (no FK: this runs every frame)."""
+        low, high = self._pinned_bounds[k]
+        joints = q[self.columns[k]]
+        return int(np.count_nonzero((joints <= low) | (joints >= high))) >= self.config.pinned_joints
 
     def _search(self, k: int, q: np.ndarray, previous: np.ndarray, positions: np.ndarray,
                 rotations: np.ndarray, error: float) -> np.ndarray | None:

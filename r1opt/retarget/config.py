@@ -86,7 +86,7 @@ class RerootConfig(Section):
     start: float = Field(default=0.10, ge=0.0)  # m: shoulder miss at which re-rooting begins
     ramp: float = Field(default=0.05, gt=0.0)  # m: further miss over which its weight rises to 1
     # IK steps of the arm pass per frame: it starts from the frame's solution with targets moved a little
-    iterations: int = Field(default=3, ge=1)
+    iterations: int = Field(default=2, ge=1)
     # m: worst shoulder-relative elbow / wrist error of a chain at which the arm pass also runs (its shoulder on target)
     # and its orientation weights start to yield ...
     arm_start: float = Field(default=0.08, ge=0.0)

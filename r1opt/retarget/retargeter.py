@@ -152,6 +152,8 @@ class Retargeter:
         self.robot = RobotModel.ik(cfg.robot.urdf)
         self.tasks = {t.link: FrameTask(t.link, *t.stage1) for t in cfg.retarget.tasks}
         self._stage_weights = {stage: stage_weights(cfg, stage) for stage in ("stage1", "stage2")}
+        self._stage_rows = {stage: [FrameTask(t.link, *w).weights for t, w in zip(cfg.retarget.tasks, weights)]
+                            for stage, weights in self._stage_weights.items()}
         self.posture, self._posture_pull = _posture_task(self.robot, cfg)
         self.levels = _levels(self.tasks, cfg)
         self.levels[-1].append(self.posture)
@@ -188,9 +190,10 @@ class Retargeter:
             self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
 
     def _set_stage(self, stage: str, muted: frozenset[str] = frozenset()) -> None:
-        """Weights of one task table (:func:`stage_weights`); the ``muted`` links' tasks get weight 0."""
-        for task, (w_p, w_r) in zip(self.tasks.values(), self._stage_weights[stage]):
-            task.set_weights(*((0.0, 0.0) if task.frame in muted else (w_p, w_r)))
+        """Weights of one task table (:func:`stage_weights`, as row weights checked once by ``FrameTask``); the
+        ``muted`` links' tasks get weight 0."""
+        for task, rows in zip(self.tasks.values(), self._stage_rows[stage]):
+            task.weights[:] = 0.0 if task.frame in muted else rows
 
     def _solve_tables(self, solver: IKSolver, q: np.ndarray, first: bool,
                       muted: frozenset[str] = frozenset()) -> tuple[np.ndarray, list]:
@@ -276,9 +279,8 @@ class Retargeter:
         if arm_pass is not None:
             arm, shifts = arm_pass
             residual = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
-            for k, link in enumerate(arm.task_names):
-                errors[self._columns[link]] = (np.linalg.norm(residual[k, 0] + shifts[link]),
-                                               np.linalg.norm(residual[k, 1]))
+            residual[:, 0] += np.array([shifts[link] for link in arm.task_names])
+            errors[[self._columns[link] for link in arm.task_names]] = np.sqrt(np.square(residual).sum(axis=2))
         return errors
 
     def _order(self, task_names: tuple[str, ...]) -> list[int]:

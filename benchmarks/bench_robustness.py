@@ -5,7 +5,7 @@
 For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat / drink of
 :mod:`r1opt.human.synthetic`) the full Algorithm 1 runs once with the configured solver; the table has the
 paper's fidelity columns (mean ground-referenced position error over the task links, shoulder-relative elbow /
-wrist; against the targets as built) next to the columns of
+wrist, elbow / wrist orientation error; against the targets as built) next to the columns of
 :mod:`r1opt.eval.executability`: largest one-frame joint step, frames with a step > 0.3 rad, max joint speed
 over its URDF limit, base heading drift against the person's, worst-side elbow / wrist error (mean, max),
 frames where an arm seed won, and the IK's frames/s (one process; timings vary with the machine's load).
@@ -29,7 +29,8 @@ from r1opt.eval.metrics import link_trajectories, motion_metrics  # noqa: E402
 from r1opt.retarget import Retargeter  # noqa: E402
 from r1opt.retarget.pipeline import to_raw  # noqa: E402
 
-COLUMNS = ("clip (frames)", "frames/s", "pos err m", "elbow m", "wrist m", "max step rad", "steps > 0.3",
+COLUMNS = ("clip (frames)", "frames/s", "pos err m", "elbow m", "wrist m", "elbow / wrist rot deg", "max step rad",
+           "steps > 0.3",
            "speed / limit", "heading drift rad", "worst elbow mean / max m", "worst wrist mean / max m", "seeded")
 
 
@@ -44,7 +45,9 @@ def row(name: str, motion, retargeter: Retargeter, robot, cfg) -> list[str]:
     return [f"{name} ({raw.num_frames})", f"{raw.num_frames / seconds:.0f}",
             f"{np.linalg.norm(traj.robot_pos - traj.target_pos, axis=-1).mean():.4f}",
             f"{fidelity['elbow_shoulder_pos']:.3f}",
-            f"{fidelity['wrist_shoulder_pos']:.3f}", f"{ex.max_joint_step:.2f}", f"{ex.frames_step_over}",
+            f"{fidelity['wrist_shoulder_pos']:.3f}",
+            f"{fidelity['elbow_ground_rot']:.1f} / {fidelity['wrist_ground_rot']:.1f}",
+            f"{ex.max_joint_step:.2f}", f"{ex.frames_step_over}",
             f"{ex.max_speed_ratio:.1f}", f"{ex.base_heading_drift:.2f}",
             f"{ex.worst_elbow_mean:.3f} / {ex.worst_elbow_max:.3f}",
             f"{ex.worst_wrist_mean:.3f} / {ex.worst_wrist_max:.3f}",

@@ -365,3 +365,17 @@ def test_step_box_is_the_intersection_of_the_limits(ik_robot, seed, anchored, ba
     np.testing.assert_allclose(lower, lo, rtol=0, atol=1e-12)
     np.testing.assert_allclose(upper, hi, rtol=0, atol=1e-12)
     assert np.all(lower <= upper)
+
+
+def test_a_per_call_iteration_cap_bounds_that_call_only(cfg, ik_robot):
+    """``solve(max_iterations=k)`` takes at most ``k`` steps (the retargeter's first table on later frames), and the
+    next call without it has ``qp.max_iterations`` again."""
+    rng = np.random.default_rng(5)
+    goal = _random_q(ik_robot, rng, 0.3)
+    tasks = _targets_at(ik_robot, goal, LINKS)
+    solver = IKSolver(ik_robot, _config(cfg, max_iterations=30))
+    start = goal + 0.3 * rng.standard_normal(ik_robot.nv)
+    capped = solver.solve(start, [tasks], max_iterations=1)
+    assert capped.iterations == 1 and not capped.converged
+    free = solver.solve(start, [tasks])
+    assert free.iterations > 1 and free.task_errors[:, 0].max() < capped.task_errors[:, 0].max()

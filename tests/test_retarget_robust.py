@@ -163,3 +163,16 @@ def test_saved_task_errors_are_those_of_the_saved_configuration(cfg, retargeter,
             position = np.linalg.norm(placement.translation - targets.positions[t, k])
             rotation = np.linalg.norm(Rotation.from_matrix(targets.rotations[t, k].T @ placement.rotation).as_rotvec())
             assert result.task_errors[t, k] == pytest.approx([position, rotation], abs=1e-9)
+
+
+def test_each_arm_pass_frees_exactly_its_arms(retargeter):
+    """The arm pass of a set of chains solves those chains' shoulder / elbow / wrist tasks with only those arms'
+    joints free: a one-arm pass cannot move the other arm, the base or the torso."""
+    robot = retargeter.robot
+    names = np.array(robot.coordinate_names)
+    assert len(retargeter.arm_passes) == 3  # left, right, both
+    for roots, ([level], free) in retargeter.arm_passes.items():
+        links = [link for root in roots for link in retargeter.arm_chains[root]]
+        assert sorted(task.frame for task in level) == sorted(links)
+        sides = {root.split("_")[0] for root in roots}
+        assert set(names[free]) == {name for name in names if name.split("_")[0] in sides and "_arm_" in name}

@@ -5,7 +5,8 @@ frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame
 extrapolated at the previous frame's velocity (:meth:`Retargeter._warm_start`):
 
 1. targets of every task link (:mod:`r1opt.retarget.targets`, paper §6.2);
-2. stage-1 then stage-2 task tables (Appendix A), each solved to convergence (bounded iterations);
+2. stage-1 then stage-2 task tables (Appendix A): frame 0 each to convergence; later frames, warm-started, at most
+   ``retarget.stage1_iterations`` steps of the first table, then the second to convergence (bounded iterations);
 3. where the squat gate is active (ρ_t > 0, §7): blend torso joints 1–3 toward ``q^squat_max``, update
    FK, re-root each arm chain at the folded shoulder and re-solve the arm tasks with only the arm
    joints free. Re-rooting (our reading of "prevents the arms from remaining attached to the
@@ -13,7 +14,10 @@ extrapolated at the previous frame's velocity (:meth:`Retargeter._warm_start`):
    chain (shoulder, elbow, wrist) moves by ``d`` in the arm pass, so the elbow and wrist keep their
    shoulder-relative targets while the shoulder target follows the synthesized torso. Ours: the same pass runs
    wherever a shoulder misses its target by more than ``[retarget.reroot] start`` (ρ ramps with the miss), the
-   squat's ρ_t or the shoulder's own, whichever is larger. The saved ``targets`` are the targets as built;
+   squat's ρ_t or the shoulder's own, whichever is larger, and wherever an arm's shoulder-relative elbow / wrist
+   error exceeds ``arm_start``; in it that arm's orientation weights yield to its positions as that error grows
+   (:meth:`Retargeter._reroot_arms`), and only the arms that need it move. The saved ``targets`` are the targets
+   as built;
 4. the yaw safeguard (§6.3): torso_joint4 may differ from the human chest-relative yaw by at most
    ``max_torso_yaw``; any excess moves into the base yaw. With ``yaw.in_ik`` (default) that band is also
    torso_joint4's position bound in the frame's QPs, so the IK turns the base itself and the arms follow;

@@ -229,21 +229,25 @@ class Retargeter:
         target[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
         return np.clip(clip.rate_limit.toward(q, target, TORSO_BLEND), self.lower, self.upper)
 
-    def _arm_state(self, clip: _Clip, t: int) -> tuple[dict[str, float], dict[str, float]]:
-        """Per arm chain root, at the last ``robot.update``: the re-rooting weight
-        ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))`` — the squat gate's, or the shoulder's own miss
-        (``[retarget.reroot]``: a shoulder the torso cannot bring to its target) — and the chain's worst
-        shoulder-relative error ``e_c = max_j ‖(p_j − p_s) − (p*_j − p*_s)‖`` over its elbow and wrist (the paper's
-        §11.2 measure; 0 with ``reroot.enabled`` false, as is the shoulder's own term)."""
+    def _arm_state(self, clip: _Clip, t: int, body) -> tuple[dict[str, float], dict[str, float]]:
+        """Per arm chain root: the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))`` —
+        the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring to its
+        target) — and the chain's worst shoulder-relative error ``e_c = max_j ‖(p_j − p*_j) − (p_s − p*_s)‖`` over
+        its elbow and wrist (the paper's §11.2 measure; 0 with ``reroot.enabled`` false, as is the shoulder's own
+        term). From the position residuals ``p − p*`` of the table solve ``body`` at the frame's ``q``, or by FK (the
+        last ``robot.update``) when ``body`` is None (the torso blend moved ``q``)."""
         cfg, rho = self.cfg.retarget.reroot, float(clip.gate.override[t])
         if not cfg.enabled:
             return dict.fromkeys(self.arm_chains, rho), dict.fromkeys(self.arm_chains, 0.0)
-        placements = self.robot.data.oMf
-        reached = np.array([[placements[i].translation for i in chain] for chain in self._arm_frames])  # (C, 3, 3)
-        wanted = clip.targets.positions[t, self._arm_columns]
-        shoulder = np.sqrt(np.square(reached[:, 0] - wanted[:, 0]).sum(axis=1))
-        relative = (reached[:, 1:] - reached[:, :1]) - (wanted[:, 1:] - wanted[:, :1])
-        chain = np.sqrt(np.square(relative).sum(axis=2)).max(axis=1)
+        if body is None:
+            placements = self.robot.data.oMf
+            reached = np.array([[placements[i].translation for i in chain] for chain in self._arm_frames])
+            miss = reached - clip.targets.positions[t, self._arm_columns]  # (C, 3, 3)
+        else:
+            residual = body.errors.residual[body.errors.frame_rows].reshape(-1, 2, 3)[:, 0]
+            miss = residual[self._order(body.task_names)][self._arm_columns]
+        shoulder = np.sqrt(np.square(miss[:, 0]).sum(axis=1))
+        chain = np.sqrt(np.square(miss[:, 1:] - miss[:, :1]).sum(axis=2)).max(axis=1)
         weights = [max(rho, _ramp(miss, cfg.start, cfg.ramp)) for miss in shoulder.tolist()]
         return dict(zip(self.arm_chains, weights)), dict(zip(self.arm_chains, chain.tolist()))
 
@@ -377,13 +381,14 @@ class Retargeter:
         muted = self.seeder.moving_links() if self.seeder is not None else frozenset()
         q, results = self._solve_tables(clip.solver, q, t == 0, muted)
         with self.timer("squat_arm_reik"):
-            if clip.gate.override[t] > 0.0:
+            blended = clip.gate.override[t] > 0.0
+            if blended:
                 q = self._substitute_torso(clip, q, t)
                 self.robot.update(q)
-            reroot, misses = self._arm_state(clip, t)
+            body, arm_pass = results[-1], None
+            reroot, misses = self._arm_state(clip, t, None if blended else body)
             roots = frozenset(root for root in self.arm_chains
                               if reroot[root] > 0.0 or misses[root] > cfg.reroot.arm_start)
-            body, arm_pass = results[-1], None
             if roots:
                 q, arm_result, shifts = self._reroot_arms(clip, q, t, reroot, misses, roots)
                 results.append(arm_result)

@@ -71,10 +71,11 @@ def limit_violation(robot: RobotModel, q: np.ndarray) -> float:
 
 def ik_only(cfg: Config) -> Config:
     """The problem GMR solves: Algorithm 1 without its additions to the IK (posture regularisation, yaw
-    safeguard, squat substitution, shoulder re-rooting, arm seeding, frame velocity bound), so that solver speed
-    and task error compare like for like."""
+    safeguard, squat substitution, shoulder re-rooting, arm seeding, frame velocity bound), each table to convergence
+    as GMR's loop does (no first-table step cap), so that solver speed and task error compare like for like."""
     rt = cfg.retarget
     return cfg.replace(retarget=rt.replace(
+        stage1_iterations=cfg.qp.max_iterations,
         yaw=rt.yaw.replace(enabled=False),
         squat=rt.squat.replace(h_mid=-100.0),  # α ≈ 0 < α_guard: ρ = 0 on every frame
         posture=rt.posture.replace(torso_weight=0.0, smoothness_weight=0.0),

@@ -32,7 +32,7 @@ import pinocchio as pin
 from r1opt.kinematics import RobotModel
 from r1opt.qp.backends import make_backend
 from r1opt.qp.config import QPConfig
-from r1opt.qp.limits import Limit, default_limits, step_bounds
+from r1opt.qp.limits import Limit, StepBox, default_limits
 from r1opt.qp.problem import StackErrors, TaskStack
 from r1opt.qp.step import StepSolver
 from r1opt.qp.tasks import Task
@@ -105,6 +105,7 @@ class IKSolver:
         self.robot = robot
         self.config = config
         self.limits = list(default_limits(robot, config) if limits is None else limits)
+        self._box = StepBox(self.limits, robot.nv)
         self.step_solver = StepSolver(config, make_backend(config))
         self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
@@ -133,12 +134,13 @@ class IKSolver:
         return q_next, errors_next, verdict
 
     def solve(
-        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None
+        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None,
+        max_iterations: int | None = None,
     ) -> IKResult:
         """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode).
 
         ``free``: optional boolean (nv,) mask of the coordinates that may move (:func:`coordinate_mask`);
-        the others keep their value in ``q``.
+        the others keep their value in ``q``. ``max_iterations``: this call's step cap (default ``qp.max_iterations``).
         """
         robot, config = self.robot, self.config
         q = np.array(q, dtype=float)
@@ -158,9 +160,11 @@ class IKSolver:
         statuses: list[str] = []
         fallbacks, iterations, converged = 0, 0, False
         dq = np.zeros(robot.nv)
-        while iterations < config.max_iterations:
+        self._box.refresh()
+        cap = config.max_iterations if max_iterations is None else max_iterations
+        while iterations < cap:
             iterations += 1
-            lower, upper = step_bounds(self.limits, q)
+            lower, upper = self._box.bounds(q)
             if free_index is not None:
                 lower, upper = lower[free_index], upper[free_index]
             step = self.step_solver.solve(stack, lower, upper, free_index)

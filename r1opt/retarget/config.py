@@ -86,7 +86,14 @@ class RerootConfig(Section):
     start: float = Field(default=0.10, ge=0.0)  # m: shoulder miss at which re-rooting begins
     ramp: float = Field(default=0.05, gt=0.0)  # m: further miss over which its weight rises to 1
     # IK steps of the arm pass per frame: it starts from the frame's solution with targets moved a little
-    iterations: int = Field(default=3, ge=1)
+    iterations: int = Field(default=2, ge=1)
+    # m: worst shoulder-relative elbow / wrist error of a chain at which the arm pass also runs (its shoulder on target)
+    # and its orientation weights start to yield ...
+    arm_start: float = Field(default=0.08, ge=0.0)
+    arm_ramp: float = Field(default=0.05, gt=0.0)  # m: ... further error over which they fall to orientation_scale
+    orientation_scale: float = Field(default=0.2, ge=0.0, le=1.0)  # the arm pass's w_R factor at full miss
+    # its stopping tolerance on its own objective sqrt(Σ w‖e‖²) (w_p = 10²: 3e-3 is 0.3 mm of a position)
+    tolerance: float = Field(default=3e-3, gt=0.0)
 
 
 class SeedingConfig(Section):
@@ -119,6 +126,8 @@ class RetargetConfig(Section):
     # weight of the new frame in the optional EMA of the saved sequence (1 = off)
     output_ema: float = Field(gt=0.0, le=1.0)
     first_frame_rounds: int = Field(ge=1)  # frame 0 (from the neutral pose): solve calls per stage until converged
+    # later frames (warm-started): IK steps of the first table before the second converges
+    stage1_iterations: int = Field(default=1, ge=1)
     tasks: list[TaskConfig] = Field(min_length=1)
     squat: SquatConfig
     yaw: YawSafeguardConfig

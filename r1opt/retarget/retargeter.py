@@ -1,10 +1,12 @@
 """The per-sequence retargeting algorithm (paper Algorithm 1) on the hierarchical QP layer.
 
 Per frame t, warm-started from frame t−1 with the base moved to the root target's planar position (the
-frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame at equal error):
+frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame at equal error) and the joints
+extrapolated at the previous frame's velocity (:meth:`Retargeter._warm_start`):
 
 1. targets of every task link (:mod:`r1opt.retarget.targets`, paper §6.2);
-2. stage-1 then stage-2 task tables (Appendix A), each solved to convergence (bounded iterations);
+2. stage-1 then stage-2 task tables (Appendix A): frame 0 each to convergence; later frames, warm-started, at most
+   ``retarget.stage1_iterations`` steps of the first table, then the second to convergence (bounded iterations);
 3. where the squat gate is active (ρ_t > 0, §7): blend torso joints 1–3 toward ``q^squat_max``, update
    FK, re-root each arm chain at the folded shoulder and re-solve the arm tasks with only the arm
    joints free. Re-rooting (our reading of "prevents the arms from remaining attached to the
@@ -12,7 +14,10 @@ frame's largest move, and linear: 02_01 walk 5.9 → 5.3 IK iterations per frame
    chain (shoulder, elbow, wrist) moves by ``d`` in the arm pass, so the elbow and wrist keep their
    shoulder-relative targets while the shoulder target follows the synthesized torso. Ours: the same pass runs
    wherever a shoulder misses its target by more than ``[retarget.reroot] start`` (ρ ramps with the miss), the
-   squat's ρ_t or the shoulder's own, whichever is larger. The saved ``targets`` are the targets as built;
+   squat's ρ_t or the shoulder's own, whichever is larger, and wherever an arm's shoulder-relative elbow / wrist
+   error exceeds ``arm_start``; in it that arm's orientation weights yield to its positions as that error grows
+   (:meth:`Retargeter._reroot_arms`), and only the arms that need it move. The saved ``targets`` are the targets
+   as built;
 4. the yaw safeguard (§6.3): torso_joint4 may differ from the human chest-relative yaw by at most
    ``max_torso_yaw``; any excess moves into the base yaw. With ``yaw.in_ik`` (default) that band is also
    torso_joint4's position bound in the frame's QPs, so the IK turns the base itself and the arms follow;
@@ -31,6 +36,7 @@ anchored at the previous frame), the torso blend and the seeded arms included: n
 
 from __future__ import annotations
 
+import itertools
 import logging
 import time
 from contextlib import contextmanager
@@ -150,12 +156,14 @@ class Retargeter:
         self.robot = RobotModel.ik(cfg.robot.urdf)
         self.tasks = {t.link: FrameTask(t.link, *t.stage1) for t in cfg.retarget.tasks}
         self._stage_weights = {stage: stage_weights(cfg, stage) for stage in ("stage1", "stage2")}
+        self._stage_rows = {stage: [FrameTask(t.link, *w).weights for t, w in zip(cfg.retarget.tasks, weights)]
+                            for stage, weights in self._stage_weights.items()}
         self.posture, self._posture_pull = _posture_task(self.robot, cfg)
         self.levels = _levels(self.tasks, cfg)
         self.levels[-1].append(self.posture)
-        self.arm_level = [[self.tasks[t.link] for t in cfg.retarget.tasks if t.arm]]
-        self.arm_mask = coordinate_mask(self.robot, LEFT_ARM_JOINTS + RIGHT_ARM_JOINTS)
         self.arm_chains = _arm_chains(cfg)
+        self.arm_passes = _arm_passes(self.robot, self.tasks, self.arm_chains)
+        self._arm_frames = [[self.robot.frame_id(link) for link in chain] for chain in self.arm_chains.values()]
         self.lower, self.upper = self.robot.position_limits()
         # one throwaway solve loads the compiled QP kernels (once per process, ~0.5 s from numba's disk
         # cache) here rather than inside the first clip's timings
@@ -163,6 +171,7 @@ class Retargeter:
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
         self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets
+        self._arm_columns = [[self._columns[link] for link in chain] for chain in self.arm_chains.values()]
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
@@ -185,20 +194,26 @@ class Retargeter:
             self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
 
     def _set_stage(self, stage: str, muted: frozenset[str] = frozenset()) -> None:
-        """Weights of one task table (:func:`stage_weights`); the ``muted`` links' tasks get weight 0."""
-        for task, (w_p, w_r) in zip(self.tasks.values(), self._stage_weights[stage]):
-            task.set_weights(*((0.0, 0.0) if task.frame in muted else (w_p, w_r)))
+        """Weights of one task table (:func:`stage_weights`, as row weights checked once by ``FrameTask``); the
+        ``muted`` links' tasks get weight 0."""
+        for task, rows in zip(self.tasks.values(), self._stage_rows[stage]):
+            task.weights[:] = 0.0 if task.frame in muted else rows
 
-    def _solve_tables(self, solver: IKSolver, q: np.ndarray, rounds: int,
+    def _solve_tables(self, solver: IKSolver, q: np.ndarray, first: bool,
                       muted: frozenset[str] = frozenset()) -> tuple[np.ndarray, list]:
-        """Stage-1 then stage-2 task tables, each up to ``rounds`` solve calls until converged; the tasks of an arm
-        on its way to a seeded branch are ``muted`` (the base and torso must not chase its transition)."""
-        results = []
+        """Stage-1 then stage-2 task tables; the tasks of an arm on its way to a seeded branch are ``muted`` (the base
+        and torso must not chase its transition). Frame 0 (from the neutral pose): each table up to
+        ``first_frame_rounds`` solve calls until converged. Later frames, warm-started: at most
+        ``retarget.stage1_iterations`` steps of the first table, then the second to convergence (1 step instead of
+        converging both: demo 4.3 → 3.5, 01_03 7.3 → 6.2 iterations a frame; task error within 0.5 %, lower on
+        01_03 and the bend)."""
+        cfg, results = self.cfg.retarget, []
         for stage in ("stage1", "stage2"):
             with self.timer(f"ik_{stage}"):
                 self._set_stage(stage, muted)
-                for _ in range(rounds):
-                    results.append(solver.solve(q, self.levels))
+                cap = cfg.stage1_iterations if stage == "stage1" and not first else None
+                for _ in range(cfg.first_frame_rounds if first else 1):
+                    results.append(solver.solve(q, self.levels, max_iterations=cap))
                     q = results[-1].q
                     if results[-1].converged:
                         break
@@ -214,42 +229,74 @@ class Retargeter:
         target[TORSO_BLEND] = blend_torso(q[TORSO_BLEND], clip.gate.override[t], squat_posture)
         return np.clip(clip.rate_limit.toward(q, target, TORSO_BLEND), self.lower, self.upper)
 
-    def _reroot_weights(self, clip: _Clip, t: int) -> dict[str, float]:
-        """Per arm chain root, the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))``:
-        the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring
-        to its target); at the last ``robot.update``."""
+    def _arm_state(self, clip: _Clip, t: int, body) -> tuple[dict[str, float], dict[str, float]]:
+        """Per arm chain root: the re-rooting weight ``ρ_c = max(ρ_t, clip((‖p_s(q) − p*_s‖ − d_0) / d_r, 0, 1))`` —
+        the squat gate's, or the shoulder's own miss (``[retarget.reroot]``: a shoulder the torso cannot bring to its
+        target) — and the chain's worst shoulder-relative error ``e_c = max_j ‖(p_j − p*_j) − (p_s − p*_s)‖`` over
+        its elbow and wrist (the paper's §11.2 measure; 0 with ``reroot.enabled`` false, as is the shoulder's own
+        term). From the position residuals ``p − p*`` of the table solve ``body`` at the frame's ``q``, or by FK (the
+        last ``robot.update``) when ``body`` is None (the torso blend moved ``q``)."""
         cfg, rho = self.cfg.retarget.reroot, float(clip.gate.override[t])
-        weights = {}
-        for root in self.arm_chains:
-            own = 0.0
-            if cfg.enabled:
-                miss = self.robot.frame_placement(root).translation - clip.targets.positions[t, self._columns[root]]
-                own = min(max((float(np.linalg.norm(miss)) - cfg.start) / cfg.ramp, 0.0), 1.0)
-            weights[root] = max(rho, own)
-        return weights
+        if not cfg.enabled:
+            return dict.fromkeys(self.arm_chains, rho), dict.fromkeys(self.arm_chains, 0.0)
+        if body is None:
+            placements = self.robot.data.oMf
+            reached = np.array([[placements[i].translation for i in chain] for chain in self._arm_frames])
+            miss = reached - clip.targets.positions[t, self._arm_columns]  # (C, 3, 3)
+        else:
+            residual = body.errors.residual[body.errors.frame_rows].reshape(-1, 2, 3)[:, 0]
+            miss = residual[self._order(body.task_names)][self._arm_columns]
+        shoulder = np.sqrt(np.square(miss[:, 0]).sum(axis=1))
+        chain = np.sqrt(np.square(miss[:, 1:] - miss[:, :1]).sum(axis=2)).max(axis=1)
+        weights = [max(rho, _ramp(miss, cfg.start, cfg.ramp)) for miss in shoulder.tolist()]
+        return dict(zip(self.arm_chains, weights)), dict(zip(self.arm_chains, chain.tolist()))
 
-    def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float]):
-        """Re-solve the arm tasks with only the arm joints free, each arm chain's targets moved by
+    def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float], misses: dict[str, float],
+                     roots: frozenset[str]):
+        """Re-solve the tasks of the arm chains ``roots`` with only their joints free, each chain's targets moved by
         ``ρ_c (p_s(q) − p*_s)`` (paper §7.3, and every frame a shoulder misses): the chain keeps its shoulder-relative
-        geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder."""
-        positions, columns = clip.targets.positions[t].copy(), self._columns
-        for root, chain in self.arm_chains.items():
-            shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
-            for link in chain:
-                positions[columns[link]] += shift
-                self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]])
-        result = clip.arm_solver.solve(q, self.arm_level, free=self.arm_mask)
-        return result.q, result
+        geometry, which the elbow / wrist metrics measure, while its root follows the robot's shoulder.
 
-    def _frame_errors(self, last, q: np.ndarray, targets: TargetSequence, t: int, recompute: bool) -> np.ndarray:
-        """(L, 2) task errors at the saved ``q`` against the targets as built: the last table solve's own, or by FK
-        when ``q`` changed after it."""
-        if not recompute:
-            order = self._link_order.get(last.task_names)
-            if order is None:
-                order = self._link_order[last.task_names] = [last.task_names.index(link) for link in targets.link_names]
-            return last.task_errors[order]
-        return self._fk_errors(q, targets, t)
+        Ours: the chain's orientation weights yield to its positions as its shoulder-relative error ``e_c`` grows,
+        ``w_R · (1 − (1 − r) clip((e_c − e_0) / e_r, 0, 1))`` (``[retarget.reroot]`` ``arm_start``, ``arm_ramp``,
+        ``orientation_scale`` r): with the shoulders re-rooted the positions are reachable, and the paper's
+        orientation tasks are for links whose positions are not (§6.1). At the stage-2 weights (w_p = 10², w_R = 5²)
+        the shoulder link's orientation — three rows on arm joints 1–2 — held 01_03's left arm 0.3 m off."""
+        cfg, positions, columns = self.cfg.retarget.reroot, clip.targets.positions[t], self._columns
+        stage2, shifts = self._stage_weights["stage2"], {}
+        for root in roots:
+            chain = self.arm_chains[root]
+            shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
+            scale = 1.0 - (1.0 - cfg.orientation_scale) * _ramp(misses[root], cfg.arm_start, cfg.arm_ramp)
+            for link in chain:
+                shifts[link] = shift
+                self.tasks[link].set_target_arrays(clip.targets.rotations[t, columns[link]], positions[columns[link]]
+                                                   + shift)
+                w_p, w_r = stage2[columns[link]]
+                self.tasks[link].set_weights(w_p, w_r * scale)
+        levels, free = self.arm_passes[roots]
+        result = clip.arm_solver.solve(q, levels, free=free)
+        return result.q, result, shifts
+
+    def _solve_errors(self, body, arm_pass: tuple | None) -> np.ndarray:
+        """(L, 2) task errors against the targets as built, in target order, from the solves themselves (no FK):
+        the last table solve's, and where an arm pass followed it (``(its result, link -> target shift)``), its own
+        for its links: their position residuals ``p − (p* + d)`` plus the shift ``d``, their rotation residuals as
+        they are (the pass moves only its arms' joints, so the other links keep the table solve's errors)."""
+        errors = body.task_errors[self._order(body.task_names)]
+        if arm_pass is not None:
+            arm, shifts = arm_pass
+            residual = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
+            residual[:, 0] += np.array([shifts[link] for link in arm.task_names])
+            errors[[self._columns[link] for link in arm.task_names]] = np.sqrt(np.square(residual).sum(axis=2))
+        return errors
+
+    def _order(self, task_names: tuple[str, ...]) -> list[int]:
+        """Index of each target link in a solve's task order (cached per order)."""
+        order = self._link_order.get(task_names)
+        if order is None:
+            order = self._link_order[task_names] = [task_names.index(link) for link in self._columns]
+        return order
 
     def _fk_errors(self, q: np.ndarray, targets: TargetSequence, t: int) -> np.ndarray:
         """(L, 2) position / rotation error of every task link at ``q`` against frame ``t`` of ``targets``
@@ -280,6 +327,15 @@ class Retargeter:
         q[BASE_YAW] += excess
         return float(excess)
 
+    def _arm_qp(self) -> QPConfig:
+        """The arm pass's solver settings: at most ``[retarget.reroot] iterations`` steps, judged on its own weighted
+        objective ``sqrt(Σ w‖e‖²)`` with ``tolerance``. GMR's ``task_norms`` measure counts an orientation residual
+        (rad) like a position one (m) whatever the weights, so it refused the steps the yielding orientation
+        weights ask for (01_03: the left arm stayed 0.3 m off)."""
+        reroot = self.cfg.retarget.reroot
+        return self.qp.replace(max_iterations=reroot.iterations, progress_metric="weighted",
+                               convergence_tolerance=reroot.tolerance)
+
     def _prepare(self, motion: HumanMotion) -> _Clip:
         """Targets, squat gate and chest yaw of the clip (paper §6.2, §7, §6.3), the frame's limits and solver."""
         cfg, robot = self.cfg, self.robot
@@ -296,33 +352,47 @@ class Retargeter:
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
             rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
-            arm_solver=IKSolver(robot, self.qp.replace(max_iterations=cfg.retarget.reroot.iterations), limits=limits),
+            arm_solver=IKSolver(robot, self._arm_qp(), limits=limits),
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
+
+    def _warm_start(self, clip: _Clip, t: int, q: np.ndarray) -> np.ndarray:
+        """The frame's first iterate: the base at the root target's planar position (the frame's largest move, and
+        linear), yaw and body joints extrapolated at the previous frame's velocity, ``2 q_{t−1} − q_{t−2}``, within the
+        position limits (inside the frame velocity bound too: the step is the previous one). Extrapolating: 12_01
+        4.5 → 3.4, 02_01 7.2 → 5.8 IK iterations per frame at equal error."""
+        q = q.copy()
+        if t >= 2:
+            q[2:] = np.clip(2.0 * q[2:] - clip.qs[t - 2, 2:], self.lower[2:], self.upper[2:])
+        q[:2] = clip.targets.positions[t, 0, :2]
+        return q
 
     def _frame(self, clip: _Clip, t: int, q: np.ndarray) -> np.ndarray:
         """Algorithm 1 on frame ``t`` from the previous frame's ``q``; fills row ``t`` of the clip's outputs."""
         cfg = self.cfg.retarget
         with self.timer("targets_and_gate"):
             self._set_targets(clip.targets, t)
-            q = q.copy()
-            q[:2] = clip.targets.positions[t, 0, :2]  # warm start: the base at the root target
-            self.posture.set_reference(self._posture_pull * q)
+            self.posture.set_reference(self._posture_pull * q)  # toward the previous frame (the base has no pull)
+            q = self._warm_start(clip, t, q)
             if cfg.yaw.enabled and cfg.yaw.in_ik and clip.guarded[t]:
                 clip.yaw_band.set(*self._torso_yaw_band(float(clip.chest_yaw[t])))
             else:
                 clip.yaw_band.clear()
         muted = self.seeder.moving_links() if self.seeder is not None else frozenset()
-        q, results = self._solve_tables(clip.solver, q, cfg.first_frame_rounds if t == 0 else 1, muted)
+        q, results = self._solve_tables(clip.solver, q, t == 0, muted)
         with self.timer("squat_arm_reik"):
-            if clip.gate.override[t] > 0.0:
+            blended = clip.gate.override[t] > 0.0
+            if blended:
                 q = self._substitute_torso(clip, q, t)
                 self.robot.update(q)
-            reroot = self._reroot_weights(clip, t)
-            rerooted = max(reroot.values()) > 0.0
-            if rerooted:
-                q, arm_result = self._reroot_arms(clip, q, t, reroot)
+            body, arm_pass = results[-1], None
+            reroot, misses = self._arm_state(clip, t, None if blended else body)
+            roots = frozenset(root for root in self.arm_chains
+                              if reroot[root] > 0.0 or misses[root] > cfg.reroot.arm_start)
+            if roots:
+                q, arm_result, shifts = self._reroot_arms(clip, q, t, reroot, misses, roots)
                 results.append(arm_result)
+                arm_pass = (arm_result, shifts)
         q = q.copy()
         if self.seeder is not None:
             with self.timer("arm_seeding"):
@@ -335,8 +405,8 @@ class Retargeter:
         with self.timer("yaw_and_bookkeeping"):
             clip.yaw_moved[t] = (self._yaw_safeguard(q, float(clip.chest_yaw[t]), clip.rate_limit)
                                  if clip.guarded[t] else 0.0)
-            changed = rerooted or clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # not stage 2's q
-            clip.task_errors[t] = self._frame_errors(results[-1], q, clip.targets, t, recompute=changed)
+            moved = clip.gate.override[t] > 0.0 or clip.yaw_moved[t] != 0.0 or seeded  # q is no solve's own
+            clip.task_errors[t] = self._fk_errors(q, clip.targets, t) if moved else self._solve_errors(body, arm_pass)
             clip.iterations[t] = sum(r.iterations for r in results)
             clip.fallbacks[t] = sum(r.fallbacks for r in results)
             if clip.fallbacks[t]:
@@ -403,16 +473,38 @@ def _arm_chains(cfg: Config) -> dict[str, list[str]]:
     return chains
 
 
+def _arm_passes(robot: RobotModel, tasks: dict[str, FrameTask], arm_chains: dict[str, list[str]]
+                ) -> dict[frozenset[str], tuple[list[list[FrameTask]], np.ndarray]]:
+    """For every non-empty set of arm chain roots, the arm pass's one task level (those chains' tasks) and its free
+    coordinates (those arms' joints): an arm pass solves only the arms that need it."""
+    passes = {}
+    for count in range(1, len(arm_chains) + 1):
+        for roots in itertools.combinations(arm_chains, count):
+            level = [tasks[link] for root in roots for link in arm_chains[root]]
+            free = coordinate_mask(robot, [name for root in roots for name in _arm_joints(root)])
+            passes[frozenset(roots)] = ([level], free)
+    return passes
+
+
 def _seeded_arms(arm_chains: dict[str, list[str]], links: list[str]) -> list[ArmChain]:
     """The two arms of :mod:`r1opt.retarget.seeding`: each arm chain's shoulder, elbow and wrist task links
     (root first, as :func:`_arm_chains` orders them) and their columns in the targets."""
-    joints = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
     chains = []
-    for chain in arm_chains.values():
-        side = next(name for name in joints if chain[0].startswith(name))
+    for root, chain in arm_chains.items():
         shoulder, elbow, wrist = chain
-        chains.append(ArmChain(joints[side], (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))
+        chains.append(ArmChain(_arm_joints(root), (shoulder, elbow, wrist), tuple(links.index(link) for link in chain)))
     return chains
+
+
+def _arm_joints(root: str) -> list[str]:
+    """The joints of the arm whose chain starts at the link ``root`` (``left_…`` or ``right_…``)."""
+    sides = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
+    return next(joints for side, joints in sides.items() if root.startswith(side))
+
+
+def _ramp(value: float, start: float, width: float) -> float:
+    """``clip((value − start) / width, 0, 1)``."""
+    return min(max((value - start) / width, 0.0), 1.0)
 
 
 def _output_ema(qs: np.ndarray, weight: float) -> np.ndarray:

@@ -40,9 +40,14 @@ def base_to_world(yaw: np.ndarray, vec_xy: np.ndarray) -> np.ndarray:
     return world_to_base(-np.asarray(yaw), vec_xy)
 
 
+def _is_array(value) -> bool:
+    """A numpy array or a torch tensor (batched along leading axes)."""
+    return isinstance(value, np.ndarray) or type(value).__module__.startswith("torch")
+
+
 def _components(pose):
-    """``(x, y, ψ)`` of a (..., 3) array (last axis) or of a 3-sequence / CasADi 3-vector."""
-    if isinstance(pose, np.ndarray):
+    """``(x, y, ψ)`` of a (..., 3) array or tensor (last axis) or of a 3-sequence / CasADi 3-vector."""
+    if _is_array(pose):
         return pose[..., 0], pose[..., 1], pose[..., 2]
     return pose[0], pose[1], pose[2]
 
@@ -51,13 +56,15 @@ def pose_error(reference, pose, trig: ModuleType = np):
     """Base pose error in the robot's heading frame, ``e = [R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]`` (paper §9.1, first
     equation): what the reactive planner, the tracking env and the plan reports measure.
 
-    Numpy (..., 3) arrays give a (..., 3) array; 3-sequences of floats (``trig=math``) a 3-tuple.
+    Numpy (..., 3) arrays give a (..., 3) array, torch tensors (``trig=torch``) a tensor; 3-sequences of floats
+    (``trig=math``) a 3-tuple.
     """
     (xr, yr, yaw_r), (x, y, yaw) = _components(reference), _components(pose)
     ex, ey = to_heading_frame(yaw, xr - x, yr - y, trig)
     error = (ex, ey, wrap_angle(yaw_r - yaw))
-    arrays = isinstance(reference, np.ndarray) or isinstance(pose, np.ndarray)
-    return np.stack(error, axis=-1) if arrays else error
+    if not (_is_array(reference) or _is_array(pose)):
+        return error
+    return (trig if trig is not math else np).stack(error, -1)
 
 
 def reference_heading_error(reference, pose, trig: ModuleType = np):
@@ -75,10 +82,11 @@ def reference_heading_error(reference, pose, trig: ModuleType = np):
 
 
 def clamp(value, lower, upper):
-    """``min(max(u, lo), hi)``: floats with Python's min / max, arrays with ``np.clip``."""
-    if isinstance(value, np.ndarray):
-        return np.clip(value, lower, upper)
-    return min(max(value, lower), upper)
+    """``min(max(u, lo), hi)``: floats with Python's min / max, arrays (numpy, or torch with bounds of its own kind)
+    with their ``clip``."""
+    if isinstance(value, (float, int)):
+        return min(max(value, lower), upper)
+    return value.clip(lower, upper)
 
 
 def saturate(value, bound):

@@ -84,5 +84,8 @@ class TrackConfig(Section):
     action_mode: Literal["residual", "absolute"]  # body targets: reference + residual, or the paper's around q_def
     residual_scale: float = Field(gt=0.0)  # σ_r (rad): residual mode's joint offset at ā = ±1
     threads: int = Field(ge=1)  # threads stepping the environments' physics in parallel (MuJoCo releases the GIL)
+    # the physics engine: "mujoco" (CPU MuJoCo, one MjData per environment) or "warp" (MuJoCo Warp, N worlds on
+    # the GPU, or the CPU for development; needs the ``gpu`` extra: r1opt.track.warp_env)
+    backend: Literal["mujoco", "warp"]
     reward: TrackRewardConfig
     ppo: PPOConfig

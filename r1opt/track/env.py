@@ -37,6 +37,7 @@ from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.kinematics.planar import pose_error
 from r1opt.planner import ReactivePlanner, WheelDecoder, WheelGeometry
 from r1opt.track.action import BaseDecode, BaseState, DirectionalScaling, ResidualJoints
+from r1opt.track.observation import Termination, observation_vector, reference_frame
 from r1opt.track.rewards import RewardTerms, TrackingReward
 from r1opt.track.sim import BaseReading, RobotSensors
 
@@ -101,8 +102,8 @@ class TrackingEnv:
         self.substeps = track.substeps
         self.frames_per_step = reference.fps / track.policy_hz
         self.max_steps = max(1, round(track.episode_seconds * track.policy_hz))
-        self.fall = config.feasibility.rollout  # termination bounds: a fall as the rollout layer defines it
-        self.max_tilt = np.radians(self.fall.max_tilt_deg)
+        fall = config.feasibility.rollout  # termination bounds: a fall as the rollout layer defines it
+        self.termination = Termination(math.radians(fall.max_tilt_deg), fall.max_base_error)
         self.contact_weight = 0.0  # w_c(k), set by the trainer's curriculum
         self.rng = np.random.default_rng(seed)
         self.episodes: list[_Episode] = [None] * num_envs  # type: ignore[list-item]
@@ -124,7 +125,7 @@ class TrackingEnv:
         """Reference frame of environment ``i`` after ``steps + ahead`` policy steps: the nearest frame to that time,
         ties to the later one (Python's round() goes to even: 1.5 frames per step gave 0, 2, 3, 4, 6, ...)."""
         episode = self.episodes[i]
-        return min(episode.start + math.floor((episode.steps + ahead) * self.frames_per_step + 0.5), self.last_frame)
+        return reference_frame(episode.start, episode.steps + ahead, self.frames_per_step, self.last_frame)
 
     # ----- reset -------------------------------------------------------------------------------------------
     def reset(self, seed: int | None = None, frame: int | None = None) -> np.ndarray:
@@ -153,12 +154,11 @@ class TrackingEnv:
         base reading when already taken in this state."""
         data, ref, f, s = self.data[i], self.reference, self.frame(i), self.sensors
         base = self.read_base(i) if base is None else base
-        phase = f / max(1, self.last_frame)
-        return np.concatenate([
-            [phase], data.qpos[s.joint_qpos[:NB]], ref.joint_pos[f, :NB], data.qvel[s.joint_dof[:NB]],
-            ref.joint_vel[f, :NB], data.qpos[s.joint_qpos[NB : NB + 3]], data.qvel[s.joint_dof[NB + 3 :]],
-            pose_error(ref.base_pose[f], base.pose), base.twist, base.gravity, self.episodes[i].action,
-        ]).astype(np.float32)
+        return observation_vector(
+            np.array([f / max(1, self.last_frame)]), data.qpos[s.joint_qpos[:NB]], ref.joint_pos[f, :NB],
+            data.qvel[s.joint_dof[:NB]], ref.joint_vel[f, :NB], data.qpos[s.joint_qpos[NB : NB + 3]],
+            data.qvel[s.joint_dof[NB + 3 :]], pose_error(ref.base_pose[f], base.pose), base.twist, base.gravity,
+            self.episodes[i].action).astype(np.float32)
 
     def observations(self) -> np.ndarray:
         return np.stack([self.observation(i) for i in range(self.num_envs)])
@@ -218,10 +218,9 @@ class TrackingEnv:
         for i in range(n):
             position_error, yaw[i], joints, base = self.errors(i)
             position[i], yaw[i], rmse[i] = np.linalg.norm(position_error), abs(yaw[i]), np.sqrt(np.mean(joints**2))
-            finite = bool(np.isfinite(self.data[i].qpos).all())
+            finite = np.isfinite(self.data[i].qpos).all()
             forces, other_contact = self.sensors.floor_contacts(self.data[i])
-            terminated[i] = (not finite or base.tilt > self.max_tilt or position[i] > self.fall.max_base_error
-                             or other_contact)
+            terminated[i] = self.termination(finite, base.tilt, position[i], other_contact)
             if finite:
                 r = self.reward(position_error, yaw[i], joints, forces, self.contact_weight)
                 reward[i], terms[i] = r.total, (r.base, r.joint, r.focus, r.contact)

@@ -11,16 +11,16 @@ With ``λ = 1/σ²`` (sigmas from ``[track.reward]``):
     w_c(k) = 0 for k < ⌊s K⌋, else w_c       (s = ``contact_switch``, K iterations; the paper: 750 + 750),
 
 with ``s_dt = Δt_policy`` when ``dt_scaled`` (how Isaac Lab's reward manager, the paper's trainer, weights its
-terms), else 1.
+terms), else 1. The terms are batched over leading axes, numpy or torch alike (one implementation for the CPU
+and the MuJoCo Warp environments).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from r1opt.kinematics import BODY_JOINTS
+from r1opt.track.action import Array, array_module
 from r1opt.track.config import TrackRewardConfig
 
 
@@ -48,22 +48,28 @@ class ContactCurriculum:
 
 
 class TrackingReward:
-    """Evaluates :class:`RewardTerms` from the tracking errors of one environment."""
+    """Evaluates the reward terms from the tracking errors of one environment or a batch of them."""
 
     def __init__(self, config: TrackRewardConfig, dt: float):
         self.config = config
         self.scale = dt if config.dt_scaled else 1.0
-        self.focus = np.array([BODY_JOINTS.index(name) for name in config.focus_joints])
+        self.focus = [BODY_JOINTS.index(name) for name in config.focus_joints]
 
-    def __call__(self, position_error: np.ndarray, yaw_error: float, joint_error: np.ndarray,
-                 contact_force: np.ndarray, contact_weight: float) -> RewardTerms:
-        """``position_error`` (2,) m, ``yaw_error`` rad (wrapped), ``joint_error`` (18,) rad, ``contact_force``
-        (3,) N per wheel, ``contact_weight`` the curriculum's ``w_c(k)``."""
-        cfg = self.config
-        base = float(np.exp(-np.dot(position_error, position_error) / cfg.base_position_sigma**2
-                            - yaw_error**2 / cfg.yaw_sigma**2))
-        per_joint = np.exp(-np.square(joint_error) / cfg.joint_sigma**2)
-        joint, focus = float(per_joint.mean()), float(per_joint[self.focus].mean())
-        contact = -float(np.count_nonzero(contact_force < cfg.contact_force_min))
+    def terms(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
+              contact_weight: float) -> tuple[Array, Array]:
+        """The (..., 4) terms ``r_base, r_joint, r_focus, r_contact`` and the (...) reward of ``position_error``
+        (..., 2) m, ``yaw_error`` (...) rad (wrapped), ``joint_error`` (..., 18) rad, ``contact_force`` (..., 3) N
+        per wheel, with ``contact_weight`` the curriculum's ``w_c(k)``."""
+        cfg, xp = self.config, array_module(joint_error)
+        base = xp.exp(-(position_error**2).sum(-1) / cfg.base_position_sigma**2 - yaw_error**2 / cfg.yaw_sigma**2)
+        per_joint = xp.exp(-(joint_error**2) / cfg.joint_sigma**2)
+        joint, focus = per_joint.mean(-1), per_joint[..., self.focus].mean(-1)
+        contact = -1.0 * (contact_force < cfg.contact_force_min).sum(-1)
         total = cfg.base_weight * base + cfg.joint_weight * joint + cfg.focus_weight * focus + contact_weight * contact
-        return RewardTerms(base, joint, focus, contact, self.scale * total)
+        return xp.stack([base, joint, focus, contact], -1), self.scale * total
+
+    def __call__(self, position_error: Array, yaw_error: float, joint_error: Array, contact_force: Array,
+                 contact_weight: float) -> RewardTerms:
+        """:meth:`terms` of one environment as floats."""
+        terms, total = self.terms(position_error, yaw_error, joint_error, contact_force, contact_weight)
+        return RewardTerms(*terms.tolist(), float(total))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import ModuleType
 
 import mujoco
 import numpy as np
@@ -11,7 +12,26 @@ import numpy as np
 from r1opt.feasibility.collision import FLOOR_GEOM
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.kinematics import ACTIVE_JOINTS, WHEEL_LINKS
-from r1opt.kinematics.planar import to_heading_frame, wrap_angle
+from r1opt.kinematics.planar import clamp, to_heading_frame, wrap_angle
+
+
+def base_motion(trig: ModuleType, w, x, y, z, velocity_x, velocity_y, near_yaw):
+    """Planar motion and attitude of the base from its free joint's quaternion ``(w, x, y, z)`` and world planar
+    velocity, on floats (``trig=math``) or arrays / tensors of any shape (``numpy``, ``torch``):
+
+    * heading ``ψ = atan2(2 (w z + x y), 1 − 2 (y² + z²))``, unwrapped to within π of ``near_yaw``;
+    * the velocity in the heading frame, ``R(ψ)ᵀ v``;
+    * gravity in the base frame, ``Rᵀ (0, 0, −1) = −(2 (x z − w y), 2 (y z + w x), 1 − 2 (x² + y²))``;
+    * tilt, the angle between the base's z-axis and the vertical, ``acos(−g_z)``.
+
+    Returns ``(ψ, v_x, v_y, (g_x, g_y, g_z), tilt)``.
+    """
+    yaw = trig.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    yaw = near_yaw + wrap_angle(yaw - near_yaw)
+    vx, vy = to_heading_frame(yaw, velocity_x, velocity_y, trig)
+    up = 1.0 - 2.0 * (x * x + y * y)
+    gravity = (-2.0 * (x * z - w * y), -2.0 * (y * z + w * x), -up)
+    return yaw, vx, vy, gravity, trig.acos(clamp(up, -1.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -44,17 +64,14 @@ class RobotSensors:
         self._force = np.zeros(6)
 
     def base(self, data: mujoco.MjData, near_yaw: float) -> BaseReading:
-        """The base reading; ψ is the measured heading unwrapped to within π of ``near_yaw``. Everything comes
-        from the current ``qpos`` / ``qvel`` (``xmat`` still holds the pose before the last ``mj_step``); gravity
-        in the base frame is ``Rᵀ (0, 0, −1)``, the third row of ``R`` negated."""
+        """The base reading (:func:`base_motion` on floats); ψ is the measured heading unwrapped to within π of
+        ``near_yaw``. Everything comes from the current ``qpos`` / ``qvel`` (``xmat`` still holds the pose before
+        the last ``mj_step``)."""
         b, d = self.base_qpos, self.base_dof
-        w, x, y, z = data.qpos[b + 3 : b + 7]
-        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        yaw = near_yaw + wrap_angle(yaw - near_yaw)
-        velocity = to_heading_frame(yaw, float(data.qvel[d]), float(data.qvel[d + 1]), math)  # R(ψ)ᵀ v on floats
-        gravity = np.array([-2.0 * (x * z - w * y), -2.0 * (y * z + w * x), -(1.0 - 2.0 * (x * x + y * y))])
-        return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]),
-                           np.array([velocity[0], velocity[1], data.qvel[d + 5]]), self.states.tilt(data.qpos), gravity)
+        yaw, vx, vy, gravity, tilt = base_motion(math, *data.qpos[b + 3 : b + 7].tolist(), float(data.qvel[d]),
+                                                 float(data.qvel[d + 1]), near_yaw)
+        return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]), np.array([vx, vy, data.qvel[d + 5]]),
+                           tilt, np.array(gravity))
 
     def floor_contacts(self, data: mujoco.MjData) -> tuple[np.ndarray, bool]:
         """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts, and whether anything

@@ -1,6 +1,7 @@
 # r1opt: `make demo` runs the main job on the bundled demo, `make test` runs the test suite.
 # Both create the virtual environment .venv on first use (CPU only; never a CUDA build of torch: torch==2.13.0,
-# the CPU wheel, is installed first, then the package with its dev, track and cluster extras: CI runs the Ray test).
+# the CPU wheel, is installed first, then the package with its dev, track, cluster and gpu extras: CI runs the Ray
+# test and the MuJoCo Warp backend's tests on the CPU).
 
 PYTHON ?= python3
 VENV ?= .venv
@@ -14,7 +15,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet torch==2.13.0
-	$(PY) -m pip install --quiet -e ".[dev,track,cluster]"
+	$(PY) -m pip install --quiet -e ".[dev,track,cluster,gpu]"
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from r1opt.config import load_config
-from r1opt.io import load_reference
+from r1opt.config import Config, load_config
+from r1opt.io import Reference, load_reference
 from r1opt.kinematics import RobotModel
 from r1opt.track import NUM_ACTIONS, TrackingEnv
 
@@ -57,6 +57,14 @@ def measure(env: TrackingEnv, steps: int, seed: int) -> dict:
             "decode %": 100 * decode.seconds / seconds, "physics %": 100 * physics.seconds / seconds}
 
 
+def setup(path: Path, repeat: int) -> tuple[Config, Reference, RobotModel]:
+    """The config, the reference at ``path`` and the robot; prints the line that says what is measured."""
+    config, reference = load_config(), load_reference(path)
+    print(f"{platform.processor() or platform.machine()}, {reference.num_frames} frames, "
+          f"{config.track.substeps} physics steps per action at {config.track.policy_hz:g} Hz, best of {repeat}")
+    return config, reference, RobotModel.full(config.robot.urdf)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("reference", type=Path)
@@ -66,10 +74,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    config, reference = load_config(), load_reference(args.reference)
-    robot = RobotModel.full(config.robot.urdf)
-    print(f"{platform.processor() or platform.machine()}, {reference.num_frames} frames, "
-          f"{config.track.substeps} physics steps per action at {config.track.policy_hz:g} Hz, best of {args.repeat}")
+    config, reference, robot = setup(args.reference, args.repeat)
     print("| envs | threads | env steps/s | decode % | physics % |\n|---|---|---|---|---|")
     for n in args.envs:
         for threads in args.threads:

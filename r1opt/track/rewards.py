@@ -19,6 +19,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from r1opt.kinematics import BODY_JOINTS
 from r1opt.track.action import Array, array_module
 from r1opt.track.config import TrackRewardConfig
@@ -53,23 +55,29 @@ class TrackingReward:
     def __init__(self, config: TrackRewardConfig, dt: float):
         self.config = config
         self.scale = dt if config.dt_scaled else 1.0
-        self.focus = [BODY_JOINTS.index(name) for name in config.focus_joints]
+        self.focus = np.array([BODY_JOINTS.index(name) for name in config.focus_joints])  # indexes torch too
 
-    def terms(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
-              contact_weight: float) -> tuple[Array, Array]:
-        """The (..., 4) terms ``r_base, r_joint, r_focus, r_contact`` and the (...) reward of ``position_error``
-        (..., 2) m, ``yaw_error`` (...) rad (wrapped), ``joint_error`` (..., 18) rad, ``contact_force`` (..., 3) N
-        per wheel, with ``contact_weight`` the curriculum's ``w_c(k)``."""
+    def components(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
+                   contact_weight: float) -> tuple[Array, Array, Array, Array, Array]:
+        """``(r_base, r_joint, r_focus, r_contact, r)``, each (...), of ``position_error`` (..., 2) m, ``yaw_error``
+        (...) rad (wrapped), ``joint_error`` (..., 18) rad, ``contact_force`` (..., 3) N per wheel, with
+        ``contact_weight`` the curriculum's ``w_c(k)``."""
         cfg, xp = self.config, array_module(joint_error)
         base = xp.exp(-(position_error**2).sum(-1) / cfg.base_position_sigma**2 - yaw_error**2 / cfg.yaw_sigma**2)
         per_joint = xp.exp(-(joint_error**2) / cfg.joint_sigma**2)
         joint, focus = per_joint.mean(-1), per_joint[..., self.focus].mean(-1)
-        contact = -1.0 * (contact_force < cfg.contact_force_min).sum(-1)
+        contact = -(contact_force < cfg.contact_force_min).sum(-1)  # an integer count
         total = cfg.base_weight * base + cfg.joint_weight * joint + cfg.focus_weight * focus + contact_weight * contact
-        return xp.stack([base, joint, focus, contact], -1), self.scale * total
+        return base, joint, focus, contact, self.scale * total
+
+    def terms(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
+              contact_weight: float) -> tuple[Array, Array]:
+        """The (..., 4) terms ``r_base, r_joint, r_focus, r_contact`` and the (...) reward (:meth:`components`)."""
+        *terms, total = self.components(position_error, yaw_error, joint_error, contact_force, contact_weight)
+        return array_module(terms[0]).stack([terms[0], terms[1], terms[2], terms[3] * 1.0], -1), total
 
     def __call__(self, position_error: Array, yaw_error: float, joint_error: Array, contact_force: Array,
                  contact_weight: float) -> RewardTerms:
-        """:meth:`terms` of one environment as floats."""
-        terms, total = self.terms(position_error, yaw_error, joint_error, contact_force, contact_weight)
-        return RewardTerms(*terms.tolist(), float(total))
+        """:meth:`components` of one environment as floats."""
+        return RewardTerms(*map(float, self.components(position_error, yaw_error, joint_error, contact_force,
+                                                       contact_weight)))

@@ -17,7 +17,7 @@ from r1opt.kinematics.planar import clamp, to_heading_frame, wrap_angle
 
 def base_motion(trig: ModuleType, w, x, y, z, velocity_x, velocity_y, near_yaw):
     """Planar motion and attitude of the base from its free joint's quaternion ``(w, x, y, z)`` and world planar
-    velocity, on floats (``trig=math``) or arrays / tensors of any shape (``numpy``, ``torch``):
+    velocity, on floats (``trig=math``) or tensors of any shape (``trig=torch``):
 
     * heading ``ψ = atan2(2 (w z + x y), 1 − 2 (y² + z²))``, unwrapped to within π of ``near_yaw``;
     * the velocity in the heading frame, ``R(ψ)ᵀ v``;

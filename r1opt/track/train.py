@@ -27,6 +27,7 @@ from rsl_rl.runners import OnPolicyRunner
 from r1opt.config import Config, stage_hash
 from r1opt.errors import R1optError
 from r1opt.io import Reference, atomic_write_bytes, code_version
+from r1opt.track.backend import make_env
 from r1opt.track.config import PPOConfig
 from r1opt.track.curves import plot_learning_curves
 from r1opt.track.env import NUM_ACTIONS, TrackingEnv
@@ -74,7 +75,7 @@ class TrackRunner(OnPolicyRunner):
     training history so far (for ``--resume``), and are read back without unpickling code."""
 
     def __init__(self, env: TrackingVecEnv, train_cfg: dict, log_dir: str | None, contract: dict):
-        super().__init__(env, train_cfg, log_dir=log_dir)
+        super().__init__(env, train_cfg, log_dir=log_dir, device=env.device)
         self.contract = contract
         self.history: list[dict[str, float]] = []
 
@@ -148,7 +149,7 @@ def group_statistics(runner: OnPolicyRunner) -> dict[str, float]:
 def make_vecenv(reference: Reference, config: Config, num_envs: int, iterations: int, seed: int) -> TrackingVecEnv:
     reward, ppo = config.track.reward, config.track.ppo
     curriculum = ContactCurriculum(reward.contact_weight, reward.contact_switch, iterations)
-    return TrackingVecEnv(TrackingEnv(reference, config, num_envs, seed), curriculum, ppo.steps_per_env, seed)
+    return TrackingVecEnv(make_env(reference, config, num_envs, seed), curriculum, ppo.steps_per_env, seed)
 
 
 def run_meta(reference: Reference, config: Config) -> dict:
@@ -204,6 +205,7 @@ def train(reference: Reference, config: Config, run_dir: Path, iterations: int, 
 
 
 def _loaded_runner(reference: Reference, config: Config, checkpoint: Path) -> TrackRunner:
+    config = config.override("track.backend", "mujoco")  # one environment: played on the CPU whatever trained it
     vecenv = make_vecenv(reference, config, 1, config.track.ppo.iterations, 0)
     runner = TrackRunner(vecenv, runner_config(config.track.ppo), None, action_contract(config))
     runner.load(str(checkpoint))

@@ -1,4 +1,5 @@
-"""The rsl-rl ``VecEnv`` adapter of :class:`~r1opt.track.env.TrackingEnv` (torch tensors on the CPU).
+"""The rsl-rl ``VecEnv`` adapter of :class:`~r1opt.track.env.TrackingEnv` (numpy, shared as CPU tensors) or of
+:class:`~r1opt.track.warp_env.WarpTrackingEnv` (torch tensors on its device, passed through without copies).
 
 Observations are a ``TensorDict`` with one group, ``"policy"``, used by both actor and critic. ``extras`` carry
 ``time_outs`` (time-limit ends, bootstrapped by PPO) and ``log`` (mean reward terms and tracking errors of the
@@ -21,7 +22,8 @@ OBS_GROUP = "policy"
 
 
 class TrackingVecEnv(VecEnv):
-    """``VecEnv`` over a :class:`TrackingEnv`; the curriculum advances with the number of steps taken."""
+    """``VecEnv`` over a :class:`TrackingEnv` or a ``WarpTrackingEnv``; the curriculum advances with the number of
+    steps taken."""
 
     def __init__(self, env: TrackingEnv, curriculum: ContactCurriculum, steps_per_env: int, seed: int = 0):
         self.env = env
@@ -30,9 +32,9 @@ class TrackingVecEnv(VecEnv):
         self.num_envs = env.num_envs
         self.num_actions = NUM_ACTIONS
         self.max_episode_length = env.max_steps
-        self.device = "cpu"
+        self.device = str(getattr(env, "device", "cpu"))
         self.cfg = env.config.track.model_dump()
-        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long)
+        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
         self.steps = 0
         self._sums: dict[str, float] = {}  # per-step sums since :meth:`pop_iteration_stats`
         self._count = 0
@@ -42,7 +44,7 @@ class TrackingVecEnv(VecEnv):
 
     @staticmethod
     def wrap(obs) -> TensorDict:
-        return TensorDict({OBS_GROUP: torch.from_numpy(obs)}, batch_size=[obs.shape[0]])
+        return TensorDict({OBS_GROUP: torch.as_tensor(obs)}, batch_size=[obs.shape[0]])
 
     @property
     def iteration(self) -> int:
@@ -65,7 +67,7 @@ class TrackingVecEnv(VecEnv):
         for name, values in columns.items():
             self._sums[name] = self._sums.get(name, 0.0) + float(values.sum())
         self._count += self.num_envs
-        self._lengths += self.episode_length_buf[torch.from_numpy(done)].tolist()
+        self._lengths += self.episode_length_buf[torch.as_tensor(done)].tolist()
         self._falls += int(result.terminated.sum())
 
     def get_observations(self) -> TensorDict:
@@ -73,16 +75,16 @@ class TrackingVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         self.env.contact_weight = self.curriculum(self.iteration)
-        result = self.env.step(actions.detach().cpu().double().numpy())
+        result = self.env.step(actions.detach())  # the CPU env takes it as a numpy array
         self.steps += 1
         done = result.terminated | result.timed_out
         self.episode_length_buf += 1
         self._tally(result, done)
-        self.episode_length_buf[torch.from_numpy(done)] = 0
+        self.episode_length_buf[torch.as_tensor(done)] = 0
         self._obs = self.wrap(result.obs)
-        terms = result.terms.mean(axis=0)
+        terms = result.terms.mean(0)
         log = {"/reward/base": terms[0], "/reward/joint": terms[1], "/reward/focus": terms[2],
                "/reward/contact": terms[3], "/error/base_position_m": result.position_error.mean(),
                "/error/joint_rmse_rad": result.joint_rmse.mean(), "/curriculum/contact_weight": self.env.contact_weight}
-        extras = {"time_outs": torch.from_numpy(result.timed_out), "log": {k: float(v) for k, v in log.items()}}
-        return self._obs, torch.from_numpy(result.reward).float(), torch.from_numpy(done), extras
+        extras = {"time_outs": torch.as_tensor(result.timed_out), "log": {k: float(v) for k, v in log.items()}}
+        return self._obs, torch.as_tensor(result.reward).float(), torch.as_tensor(done), extras

@@ -90,9 +90,9 @@ class WarpTrackingEnv:
         self.qpos, self.qvel, self.ctrl = wp.to_torch(d.qpos), wp.to_torch(d.qvel), wp.to_torch(d.ctrl)
         self._geoms, self._worlds = wp.to_torch(d.contact.geom), wp.to_torch(d.contact.worldid)
         self._nacon, self._forces = wp.to_torch(d.nacon), wp.to_torch(self._contact_force)
-        tensor = self.tensor
-        states = sensors.states
-        self.qpos_ref, self.qvel_ref = tensor(states.reference_qpos(reference)), tensor(states.reference_qvel(reference))
+        tensor, states = self.tensor, sensors.states
+        self.qpos_ref, self.qvel_ref = (tensor(states.reference_qpos(reference)),
+                                        tensor(states.reference_qvel(reference)))
         self.ref = {name: tensor(getattr(reference, name)) for name in
                     ("base_pose", "base_twist", "joint_pos", "joint_vel", "steer_angle", "wheel_rate")}
         robot = robot if robot is not None else RobotModel.full(config.robot.urdf)

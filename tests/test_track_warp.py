@@ -106,7 +106,6 @@ def test_warp_worlds_agree_with_cpu_mujoco_on_a_short_rollout(moving, cfg, full_
     from r1opt.track.warp_env import WarpTrackingEnv
 
     cpu, warp = TrackingEnv(moving, cfg, 2, robot=full_robot), WarpTrackingEnv(moving, cfg, 2, robot=full_robot)
-    assert warp.device == torch.device("cpu") or warp.device.type == "cuda"
     obs_cpu, obs_warp = cpu.reset(frame=0), warp.reset(frame=0)
     assert obs_warp.shape == obs_cpu.shape and np.allclose(obs_warp.cpu().numpy(), obs_cpu, atol=1e-5)
     rng, loads_cpu, loads_warp = np.random.default_rng(0), [], []

@@ -46,12 +46,16 @@ def _as_torch(value):
 def test_batched_decoding_is_the_planner_decoder_frame_by_frame(cpu_env, moving):
     """The decoder's one-frame rule run over a clip, frame after frame, gives the planner's WheelDecoder commands
     (its recurrence over the whole clip), and the twist law the ReactivePlanner's: the two stay one algorithm."""
-    decode = cpu_env.decode
-    twist = moving.base_twist + np.c_[np.zeros((moving.num_frames, 2)), 0.4 * np.sin(np.arange(moving.num_frames))]
-    state = decode.initial_state(twist[0], moving.steer_angle[0], moving.wheel_rate[0])
+    decode, frames = cpu_env.decode, 80
+    # the direction of travel turns 5 rad one way and 10 back (the targets wind past each ±π steering limit and
+    # come back by π with the rolling sign flipped) while the speed dips through the hysteresis band and stops
+    t = np.arange(frames)
+    speed, heading = 0.3 * np.clip(np.abs(t - 50) / 12.0, 0.0, 1.0), 5.0 * np.sin(2.0 * np.pi * t / frames)
+    twist = np.c_[speed * np.cos(heading), speed * np.sin(heading), 0.1 * np.sin(0.3 * t)]
+    state = decode.initial_state(twist[0], np.zeros(3), np.zeros(3))
     whole = decode.decoder.decode(twist[1:], state.wheels)
     wheels, filtered, applied = state.wheels, state.filtered.tolist(), state.applied.tolist()
-    for t in range(1, moving.num_frames):
+    for t in range(1, frames):
         wheels = decode.law.wheel_step(twist[t], wheels)
         assert np.array_equal(wheels.steer, whole.steer[t - 1]) and np.array_equal(wheels.rate, whole.rate[t - 1])
         assert np.array_equal(wheels.moving, whole.moving[t - 1])
@@ -60,7 +64,7 @@ def test_batched_decoding_is_the_planner_decoder_frame_by_frame(cpu_env, moving)
         batched = decode.law.twist_step(error, twist[t], type(state)(np.array(filtered), np.array(applied), wheels))
         assert np.allclose(batched[0], expected[0], atol=1e-12) and np.allclose(batched[1], expected[1], atol=1e-12)
         filtered, applied = expected
-    assert np.abs(whole.steer).max() > 0.1  # the clip steers the wheels
+    assert 0.0 < whole.moving.mean() < 1.0 and np.abs(np.diff(whole.target, axis=0)).max() > 2.5  # stops, flips
 
 
 def test_decoding_on_torch_tensors_is_the_numpy_decoding_per_environment(cpu_env, moving):

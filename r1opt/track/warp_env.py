@@ -250,7 +250,9 @@ class WarpTrackingEnv:
         terms, reward = torch.where(finite[:, None], terms, 0.0), torch.where(finite, reward, 0.0)
         timed_out = ~terminated & ((f >= self.last_frame) | (self.steps >= self.max_steps))
         done = terminated | timed_out
-        self.reset_where(done)
-        obs = self.observations(None if bool(done.any()) else base)
+        if bool(done.any()):  # (reset_data's kernels visit every world: skipped on the steps where none ended)
+            self.reset_where(done)
+            base = None
+        obs = self.observations(base)
         return StepResult(obs, reward, terminated, timed_out, terms, position, yaw_error.abs(),
                           joints.square().mean(-1).sqrt())

@@ -16,8 +16,10 @@ The maths is the CPU env's, one implementation of each: :class:`~r1opt.track.act
 * **reset**: ``mujoco_warp.reset_data`` on the finished worlds (as ``mj_resetData``), then the reference frame's
   ``qpos`` / ``qvel``; the frame is drawn with a torch generator (``seed``), uniform in ``[0, T − 1)``.
 
-On a CUDA device warp launches on torch's current stream, so the torch maths and the physics are ordered without
-host synchronisation. (Capturing the substeps as a CUDA graph, as mjlab does, is not done yet.)
+On a CUDA device warp launches on torch's current stream, so that the torch maths and the physics are ordered
+without host synchronisation. The CUDA path has not run yet (no GPU where this was written: the tests and
+``benchmarks/bench_track_warp.py`` ran on the CPU device); capturing the substeps as a CUDA graph, as mjlab does,
+is not done.
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ Every formula here is batched: the arrays carry any leading axes (one environmen
 worlds of :mod:`r1opt.track.warp_env`) and are numpy arrays or torch tensors alike (:func:`array_module`), so both
 backends decode with this one implementation. The decoding of one step is the per-frame rule of the planner's
 :class:`~r1opt.planner.WheelDecoder` (the planner runs it as a recurrence over a clip's frames, here it is one
-frame over many environments; ``tests/test_track.py`` holds the two equal).
+frame over many environments; ``tests/test_track_warp.py`` holds the two equal).
 """
 
 from __future__ import annotations

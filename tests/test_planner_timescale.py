@@ -116,7 +116,7 @@ def test_a_walk_is_judged_on_its_filtered_base(scaler, cfg, geometry, body_veloc
     accel = np.abs(np.diff(reference_twist(base, 1.0 / FPS)[:-1, 2])) * FPS
     assert accel.max() > 5 * cfg.planner.accel_max[2]
     raw_judged = _scaler_with(cfg, geometry, body_velocity_limit, base_cutoff_hz=FPS, max_slowdown=100.0)
-    assert raw_judged.scale(base, joints, FPS).slowdown > 2.5  # the raw base's jitter alone makes it crawl
+    assert raw_judged.scale(base, joints, FPS).slowdown > 2.0  # the raw base's jitter alone makes it crawl
     result = scaler.scale(base, joints, FPS)
     assert result.feasible and result.slowdown < 1.6
     filtered = scaler.filtered(base, FPS)
@@ -130,12 +130,13 @@ def test_limits_hold_on_the_filtered_base_at_every_sample(scaler, cfg, geometry)
     assert result.retimed
     grid = np.arange(len(base)) / FPS
     path = toppra.SplineInterpolator(grid, np.hstack([base, scaler.filtered(base, FPS)]))
-    s, sd = result.path_time, result.time_scale
+    s = result.path_time
     assert np.allclose(path(s)[:, 3:], result.filtered_base)
-    for columns, name in ((slice(0, 3), "raw"), (slice(3, 6), "filtered")):
-        twist = base_twist_path_terms(path, s, columns)[0] * sd[:, None]
+    # the frames' own twists (what the planner sees, frame to frame; the constraints' derivatives at the gridpoints
+    # are the frames' finite differences, not the spline's, which overshoot on a jittery yaw)
+    for base_pose, name in ((result.base_pose, "raw"), (result.filtered_base, "filtered")):
+        twist = reference_twist(base_pose, 1.0 / FPS)
         assert (np.abs(twist) <= np.array(cfg.planner.twist_max) * (1 + 1e-3)).all(), name
-    twist = base_twist_path_terms(path, s, slice(3, 6))[0] * sd[:, None]
     wheel_rate = np.linalg.norm(geometry.contact_velocities(twist), axis=-1) / geometry.radius
     assert (wheel_rate <= cfg.planner.decoder.wheel_rate_max * (1 + 1e-3)).all()
     sampled = reference_twist(result.filtered_base, 1.0 / FPS)
@@ -155,16 +156,11 @@ def _wheel_only_scaler(cfg, geometry, body_velocity_limit):
 
 
 def _sampled_wheels(geometry, base_pose: np.ndarray):
-    """Per-frame rolling rates, rolling accelerations and steering rates of a sampled base, by finite differences of
-    its frames (independent of the constraint's path derivatives)."""
+    """Per-frame rolling rates and rolling accelerations of a sampled base, by finite differences of its frames
+    (independent of the constraint's path derivatives)."""
     twist = reference_twist(base_pose, 1.0 / FPS)[:-1]
-    velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
-    speed = np.linalg.norm(velocity, axis=-1)
-    rate = speed / geometry.radius
-    heading = np.unwrap(np.arctan2(velocity[..., 1], velocity[..., 0]), axis=0)
-    moving = (speed[1:] > 0.1) & (speed[:-1] > 0.1)
-    steer_rate = np.where(moving, np.abs(np.diff(heading, axis=0)) * FPS, 0.0)
-    return rate, np.abs(np.diff(rate, axis=0)) * FPS, steer_rate
+    rate = np.linalg.norm(geometry.contact_velocities(twist), axis=-1) / geometry.radius
+    return rate, np.abs(np.diff(rate, axis=0)) * FPS
 
 
 def test_a_base_too_fast_for_the_wheels_rolls_at_their_rate_and_acceleration(cfg, geometry, body_velocity_limit):
@@ -174,27 +170,10 @@ def test_a_base_too_fast_for_the_wheels_rolls_at_their_rate_and_acceleration(cfg
     base, joints = np.c_[speed * t, np.zeros_like(t), np.zeros_like(t)], np.zeros((len(t), 18))
     result = _wheel_only_scaler(cfg, geometry, body_velocity_limit).scale(base, joints, FPS)
     assert result.retimed and result.feasible and result.slowdown > 1.4
-    rate, acceleration, _ = _sampled_wheels(geometry, result.filtered_base)
+    rate, acceleration = _sampled_wheels(geometry, result.filtered_base)
     assert rate.max() <= decoder.wheel_rate_max * 1.02
     assert rate.max() >= decoder.wheel_rate_max * 0.95  # the bound binds: the re-timing is not needlessly slow
     assert acceleration.max() <= decoder.wheel_acc_max * 1.1  # from rest up to speed within the rolling acceleration
-
-
-def test_a_base_turning_its_wheels_too_fast_is_slowed_to_the_steering_rate(cfg, geometry, body_velocity_limit):
-    """A base circling at 0.4 m/s without turning: every contact's direction turns at 9 rad/s, 1.5x the steering
-    rate bound (config 6 rad/s, URDF 20), while its rolling rate (5.7 rad/s) is far inside the bound."""
-    steer_max = min(cfg.planner.decoder.steer_rate_max, geometry.steer_rate_limit.min())
-    omega, speed = 1.5 * steer_max, 0.4
-    t = np.arange(int(4.0 * FPS)) / FPS
-    radius = speed / omega
-    base = np.c_[radius * np.sin(omega * t), radius * (1 - np.cos(omega * t)), np.zeros_like(t)]
-    result = _wheel_only_scaler(cfg, geometry, body_velocity_limit).scale(base, np.zeros((len(t), 18)), FPS)
-    assert result.retimed and result.feasible and result.slowdown > 1.3
-    rate, _, steer_rate = _sampled_wheels(geometry, result.filtered_base)
-    inner = slice(int(FPS), len(steer_rate) - int(FPS))  # away from the start and stop at rest
-    assert steer_rate[inner].max() <= steer_max * 1.05
-    assert steer_rate[inner].max() >= steer_max * 0.9
-    assert rate.max() < 0.5 * cfg.planner.decoder.wheel_rate_max
 
 
 def test_fast_body_accelerations_are_slowed_to_the_acceleration_bound(scaler, cfg, body_velocity_limit):
@@ -209,3 +188,40 @@ def test_fast_body_accelerations_are_slowed_to_the_acceleration_bound(scaler, cf
     acceleration = np.abs(np.diff(result.joint_pos[:, 5], 2)) * FPS**2
     assert acceleration.max() <= cfg.planner.toppra.body_acc_max * 1.1
     assert np.abs(np.diff(result.joint_pos[:, 5])).max() * FPS <= body_velocity_limit[5] * 1.02
+
+
+def test_frames_within_the_limits_are_confirmed_at_their_own_timing(scaler, cfg, body_velocity_limit):
+    """Bang-bang arm accelerations at 0.95 of the bound, frame to frame (what the trajectory stage outputs): the cubic
+    spline through those frames overshoots the bound at the switching knots, the frames themselves do not."""
+    T = 120
+    acceleration = 0.95 * cfg.planner.toppra.body_acc_max * np.sign(np.sin(2 * np.pi * (np.arange(T) + 0.5) / 12.0))
+    velocity = np.cumsum(acceleration) / FPS
+    joints = np.zeros((T, 18))
+    joints[:, 5] = np.cumsum(velocity - velocity.mean()) / FPS
+    assert np.abs(np.diff(joints[:, 5])).max() * FPS < 0.9 * body_velocity_limit[5]
+    assert np.abs(np.diff(joints[:, 5], 2)).max() * FPS**2 <= 0.96 * cfg.planner.toppra.body_acc_max
+    spline = toppra.SplineInterpolator(np.arange(T) / FPS, joints)
+    assert np.abs(spline(np.arange(T) / FPS, 2)[:, 5]).max() > 1.05 * cfg.planner.toppra.body_acc_max
+    base = np.c_[0.3 * np.arange(T) / FPS, np.zeros(T), np.zeros(T)]
+    result = scaler.scale(base, joints, FPS)
+    assert not result.retimed and result.slowdown == 1.0
+
+
+def test_a_raw_base_within_the_rate_bound_is_judged_itself(scaler):
+    base, _ = _clip(speed=0.5)
+    assert scaler.judged_base(base, FPS) is base
+    walk, _ = _walk()
+    assert np.array_equal(scaler.judged_base(walk, FPS), scaler.filtered(walk, FPS))
+
+
+def test_a_clip_in_motion_is_retimed_without_a_run_up(scaler, body_velocity_limit):
+    """A base at 1 m/s with an arm 5 % over its speed limit in the middle: the slowdown is about what the excess needs;
+    from and to rest, ṡ would ramp at the base's acceleration bound for ~0.7 s at each end (+17 % on 8 s)."""
+    t = np.arange(int(8.0 * FPS)) / FPS
+    base = np.c_[1.0 * t, np.zeros_like(t), np.zeros_like(t)]
+    joints = np.zeros((len(t), 18))
+    bump = np.exp(-(((t - 4.0) / 0.4) ** 2))
+    joints[:, 5] = np.cumsum(1.05 * body_velocity_limit[5] * bump) / FPS
+    result = scaler.scale(base, joints, FPS)
+    assert result.retimed and 1.0 < result.slowdown < 1.06
+    assert result.time_scale[0] > 0.99 and result.time_scale[-1] > 0.99

@@ -14,6 +14,10 @@ Per frame and per wheel (vectorised over the three wheels):
   previous steering target ``φ⁻``, ``k = round((φ⁻ − φ_i)/π)``, moved by ±π back inside the steering
   joint limits if it left them; the joint is limited, so the distance is measured in joint space (it
   equals the wrapped distance away from the limits). With ``h_i = 0`` the previous target is held.
+  That is the online rule (tracking decodes one frame at a time); a planned clip is decoded with
+  ``lookahead``: the equivalents chosen over the whole clip (:mod:`r1opt.planner.steering`), so a wheel
+  whose contact direction winds past its limit swings by π where it is slowest, not where it meets
+  the limit, and a held wheel turns to its next heading.
 * **bounds**: the steering command moves towards the target by at most ``φ̇_max Δt`` per frame and
   stays within the joint limits; the rolling rate is the contact velocity projected on the wheel's
   actual heading, ``(v_i · [cos φ_i, sin φ_i]) / r_w`` (``±‖v_i‖/r_w`` once aligned), moved by at
@@ -34,6 +38,7 @@ from r1opt.errors import ModelError
 from r1opt.kinematics import STEER_JOINTS, RobotModel
 from r1opt.kinematics.planar import clamp, rate_limit, saturate
 from r1opt.planner.config import DecoderConfig
+from r1opt.planner.steering import planned_targets
 
 
 @dataclass(frozen=True)
@@ -75,6 +80,25 @@ class WheelGeometry:
         x, y = self.contacts[:, 0], self.contacts[:, 1]
         rows = np.stack([np.stack([np.ones(3), np.zeros(3), -y], -1), np.stack([np.zeros(3), np.ones(3), x], -1)], 1)
         return velocity.reshape(*velocity.shape[:-2], 6) @ np.linalg.pinv(rows.reshape(6, 3)).T
+
+
+def twist_errors(geometry: WheelGeometry, wheels: WheelCommands, twist: np.ndarray, moving_speed: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """How well (T, 3) wheel commands realise (T, 3) base twists: (T,) ``e_t = ‖(ξ(φ_t, φ̇_t) − ξ_t)_{v_x, v_y}‖`` with
+    ``ξ(φ, φ̇)`` the least-squares twist of the wheels (:meth:`WheelGeometry.twist_from_wheels`), and (T,) whether the
+    base moves there (some contact faster than ``moving_speed``)."""
+    error = np.linalg.norm((geometry.twist_from_wheels(wheels.steer, wheels.rate) - twist)[:, :2], axis=1)
+    return error, np.linalg.norm(geometry.contact_velocities(twist), axis=-1).max(axis=-1) > moving_speed
+
+
+def recomposition_error(geometry: WheelGeometry, wheels: WheelCommands, twist: np.ndarray, moving_speed: float
+                        ) -> dict[str, float]:
+    """:func:`twist_errors` over the frames where the base moves: max and 99th percentile (m/s), the frame count."""
+    error, moving = twist_errors(geometry, wheels, twist, moving_speed)
+    if not moving.any():
+        return {"max_m_s": 0.0, "p99_m_s": 0.0, "moving_frames": 0}
+    return {"max_m_s": float(error[moving].max()), "p99_m_s": float(np.percentile(error[moving], 99)),
+            "moving_frames": int(moving.sum())}
 
 
 def speed_hysteresis(speed: np.ndarray, s_on: float, s_off: float, initial: np.ndarray | None = None) -> np.ndarray:
@@ -193,21 +217,35 @@ class WheelDecoder:
     def initial_state(self, velocity: np.ndarray, speed: np.ndarray) -> DecoderState:
         """Start of a clip: steering target and command on each wheel's first moving heading, rolling rate the
         first frame's contact velocity along it, hysteresis at rest."""
-        start = self._initial_target(velocity, speed)
-        rate_max = self.config.wheel_rate_max
-        rolling = saturate(self._rolling_rate(velocity[0], start), rate_max)
-        return DecoderState(start, start, rolling, np.zeros(3, dtype=bool))
+        return self._aligned_state(velocity[0], self._initial_target(velocity, speed))
 
-    def decode(self, twist: np.ndarray, state: DecoderState | None = None) -> WheelCommands:
+    def _aligned_state(self, velocity: np.ndarray, steer: np.ndarray) -> DecoderState:
+        """At rest, target and command on ``steer``, rolling at the (3, 2) first contact velocities along it."""
+        rolling = saturate(self._rolling_rate(velocity, steer), self.config.wheel_rate_max)
+        return DecoderState(steer, steer, rolling, np.zeros(3, dtype=bool))
+
+    def decode(self, twist: np.ndarray, state: DecoderState | None = None, lookahead: bool = False) -> WheelCommands:
         """Decode (T, 3) base-frame twists into :class:`WheelCommands`, continuing from ``state`` (the previous
-        frame's, see :meth:`WheelCommands.state`) or from :meth:`initial_state` of the clip."""
+        frame's, see :meth:`WheelCommands.state`) or from :meth:`initial_state` of the clip.
+
+        ``lookahead``: the steering targets are chosen over the whole of ``twist``
+        (:func:`~r1opt.planner.steering.planned_targets`: no swing by π at speed where a slower frame or a stop
+        allows it, held wheels turned to their next heading) rather than frame by frame; for planned clips.
+        """
         cfg, geometry = self.config, self.geometry
         velocity = geometry.contact_velocities(twist)  # (T, 3, 2)
         speed = np.linalg.norm(velocity, axis=-1)
         heading = np.arctan2(velocity[..., 1], velocity[..., 0])
-        state = self.initial_state(velocity, speed) if state is None else state
-        moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off, state.moving)
-        target = self._steering_targets(heading, moving, state.target)
+        if lookahead:
+            moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off, None if state is None else state.moving)
+            target = planned_targets(heading, speed, moving, None if state is None else state.target,
+                                     geometry.steer_lower, geometry.steer_upper, self.steer_step)
+            if state is None:
+                state = self._aligned_state(velocity[0], target[0])
+        else:
+            state = self.initial_state(velocity, speed) if state is None else state
+            moving = speed_hysteresis(speed, cfg.s_on, cfg.s_off, state.moving)
+            target = self._steering_targets(heading, moving, state.target)
         steer = rate_limited(target, state.steer, self.steer_step, geometry.steer_lower, geometry.steer_upper)
         rate_max = np.full(3, cfg.wheel_rate_max)
         rate = rate_limited(self._rolling_rate(velocity, steer), state.rate, self.rate_step, -rate_max, rate_max)

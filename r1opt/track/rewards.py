@@ -11,7 +11,8 @@ With ``λ = 1/σ²`` (sigmas from ``[track.reward]``):
     w_c(k) = 0 for k < ⌊s K⌋, else w_c       (s = ``contact_switch``, K iterations; the paper: 750 + 750),
 
 with ``s_dt = Δt_policy`` when ``dt_scaled`` (how Isaac Lab's reward manager, the paper's trainer, weights its
-terms), else 1.
+terms), else 1. The terms are batched over leading axes, numpy or torch alike (one implementation for the CPU
+and the MuJoCo Warp environments).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from r1opt.kinematics import BODY_JOINTS
+from r1opt.track.action import Array, array_module
 from r1opt.track.config import TrackRewardConfig
 
 
@@ -48,22 +50,34 @@ class ContactCurriculum:
 
 
 class TrackingReward:
-    """Evaluates :class:`RewardTerms` from the tracking errors of one environment."""
+    """Evaluates the reward terms from the tracking errors of one environment or a batch of them."""
 
     def __init__(self, config: TrackRewardConfig, dt: float):
         self.config = config
         self.scale = dt if config.dt_scaled else 1.0
-        self.focus = np.array([BODY_JOINTS.index(name) for name in config.focus_joints])
+        self.focus = np.array([BODY_JOINTS.index(name) for name in config.focus_joints])  # indexes torch too
 
-    def __call__(self, position_error: np.ndarray, yaw_error: float, joint_error: np.ndarray,
-                 contact_force: np.ndarray, contact_weight: float) -> RewardTerms:
-        """``position_error`` (2,) m, ``yaw_error`` rad (wrapped), ``joint_error`` (18,) rad, ``contact_force``
-        (3,) N per wheel, ``contact_weight`` the curriculum's ``w_c(k)``."""
-        cfg = self.config
-        base = float(np.exp(-np.dot(position_error, position_error) / cfg.base_position_sigma**2
-                            - yaw_error**2 / cfg.yaw_sigma**2))
-        per_joint = np.exp(-np.square(joint_error) / cfg.joint_sigma**2)
-        joint, focus = float(per_joint.mean()), float(per_joint[self.focus].mean())
-        contact = -float(np.count_nonzero(contact_force < cfg.contact_force_min))
+    def components(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
+                   contact_weight: float) -> tuple[Array, Array, Array, Array, Array]:
+        """``(r_base, r_joint, r_focus, r_contact, r)``, each (...), of ``position_error`` (..., 2) m, ``yaw_error``
+        (...) rad (wrapped), ``joint_error`` (..., 18) rad, ``contact_force`` (..., 3) N per wheel, with
+        ``contact_weight`` the curriculum's ``w_c(k)``."""
+        cfg, xp = self.config, array_module(joint_error)
+        base = xp.exp(-(position_error**2).sum(-1) / cfg.base_position_sigma**2 - yaw_error**2 / cfg.yaw_sigma**2)
+        per_joint = xp.exp(-(joint_error**2) / cfg.joint_sigma**2)
+        joint, focus = per_joint.mean(-1), per_joint[..., self.focus].mean(-1)
+        contact = -(contact_force < cfg.contact_force_min).sum(-1)  # an integer count
         total = cfg.base_weight * base + cfg.joint_weight * joint + cfg.focus_weight * focus + contact_weight * contact
-        return RewardTerms(base, joint, focus, contact, self.scale * total)
+        return base, joint, focus, contact, self.scale * total
+
+    def terms(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
+              contact_weight: float) -> tuple[Array, Array]:
+        """The (..., 4) terms ``r_base, r_joint, r_focus, r_contact`` and the (...) reward (:meth:`components`)."""
+        *terms, total = self.components(position_error, yaw_error, joint_error, contact_force, contact_weight)
+        return array_module(terms[0]).stack([terms[0], terms[1], terms[2], terms[3] * 1.0], -1), total
+
+    def __call__(self, position_error: Array, yaw_error: float, joint_error: Array, contact_force: Array,
+                 contact_weight: float) -> RewardTerms:
+        """:meth:`components` of one environment as floats."""
+        return RewardTerms(*map(float, self.components(position_error, yaw_error, joint_error, contact_force,
+                                                       contact_weight)))

@@ -106,15 +106,20 @@ def low_pass_step(previous, target, alpha: float):
 def low_pass(signal: np.ndarray, alpha: float, initial=None, axis: int = 0) -> np.ndarray:
     """The first-order low-pass over a whole signal along ``axis``: ``y_t = y_{t−1} + α (u_t − y_{t−1})`` with
     ``y_{−1} = initial`` (default the first sample, so a constant signal passes unchanged), i.e. the IIR filter
-    ``b = [α]``, ``a = [1, α − 1]`` run by :func:`scipy.signal.lfilter`."""
-    from scipy.signal import lfilter  # here: scipy.signal costs ~1 s to import, and only whole signals need it
+    ``b = [α]``, ``a = [1, α − 1]``. Solved as the lower-bidiagonal system ``y_t − (1 − α) y_{t−1} = α u_t``
+    (``t = 0``: right side ``α u_0 + (1 − α) y_{−1}``) by LAPACK's banded solver (:func:`scipy.linalg.solve_banded`,
+    forward substitution: no pivoting, as ``|1 − α| < 1``); not ``scipy.signal.lfilter``, whose package costs
+    ~0.7 s to import and would sit before a clip's first retargeted frame (the squat gate runs it)."""
+    from scipy.linalg import solve_banded
 
-    signal = np.asarray(signal, dtype=float)
-    start = np.take(signal, 0, axis=axis) if initial is None else np.broadcast_to(initial, np.take(signal, 0,
-                                                                                                   axis=axis).shape)
-    zi = np.expand_dims((1.0 - alpha) * np.asarray(start, dtype=float), axis)
-    out, _ = lfilter([alpha], [1.0, alpha - 1.0], signal, axis=axis, zi=zi)
-    return out
+    signal = np.moveaxis(np.asarray(signal, dtype=float), axis, 0)
+    start = signal[0] if initial is None else np.broadcast_to(np.asarray(initial, dtype=float), signal.shape[1:])
+    rhs = alpha * signal.reshape(len(signal), -1)
+    rhs[0] += (1.0 - alpha) * np.ravel(start)
+    bands = np.ones((2, len(signal)))
+    bands[1] = alpha - 1.0  # the sub-diagonal (its last entry is unused)
+    out = solve_banded((1, 0), bands, rhs, overwrite_b=True, check_finite=False)
+    return np.moveaxis(out.reshape(signal.shape), 0, axis)
 
 
 @functools.lru_cache(maxsize=16)

@@ -10,17 +10,22 @@ the motion stays continuous), so every clip is real captured motion. Plus ``--de
 clips of the demo motion. Every run is one ``python -m r1opt.batch`` process started from the shell on an
 empty output folder: wall time includes interpreter and worker start-up, imports, model loading and the
 summary. Frames are input frames at [human] target_fps (each clip's ``input_frames`` in the manifest),
-before any TOPP-RA slowdown. "CPU s" is the CPU time of the batch process and its workers (start-up
-included): on a shared machine it moves less than the wall time, and ``frames / (CPU s / workers)`` is about
-the wall rate of the same work on as many idle cores. "ms/frame in worker" is the summed per-clip processing time
-(load to report) over the frames: the steady-state cost of one frame on one worker. The projection scales the measured
-frames/s to 16,268 sequences of ``--mean-seconds`` (13 s); it assumes the machine is otherwise idle (this VM's
-2 cores are shared: best of ``--repeats``).
+before any TOPP-RA slowdown. The load average (1 min) is printed before and after each run: this VM's 2 cores
+are shared, and wall times are only comparable at equal load (best of ``--repeats``).
+
+Columns: "CPU s" is the CPU time of the batch process, its fork server and workers (start-up included; the
+benchmark adopts the fork server, which outlives the batch process by a moment, to count it). "CPU-ms/frame"
+is the workers' summed per-clip CPU time (``cpu_time_s``, load to report) over the frames: the steady-state cost
+of one frame, which load barely moves; "start-up CPU s" is the rest (imports, model loading, summary). "idle
+frames/s" is ``frames / (CPU s / workers)``: the wall rate of the same work on as many idle cores. The two
+projections for 16,268 sequences of ``--mean-seconds`` (13 s): at the measured wall rate, and on ``workers``
+idle cores (start-up once, then the measured CPU per frame, the clips spread evenly over the workers).
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
 import dataclasses
 import json
 import os
@@ -32,7 +37,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 from rich.console import Console
 from rich.table import Table
 
@@ -89,6 +93,21 @@ def _cpu_seconds() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
+def _adopt_orphans() -> None:
+    """Make this process the reaper of its orphaned descendants (Linux ``PR_SET_CHILD_SUBREAPER``): the batch's
+    fork server and resource tracker outlive the batch process by a moment, and their CPU (the workers' too, which
+    the fork server waits for) reaches ``RUSAGE_CHILDREN`` only once this process has waited for them."""
+    ctypes.CDLL(None, use_errno=True).prctl(36, 1, 0, 0, 0)  # 36 = PR_SET_CHILD_SUBREAPER
+
+
+def _reap_orphans() -> None:
+    while True:
+        try:
+            os.waitpid(-1, 0)
+        except ChildProcessError:
+            return
+
+
 def run_once(root: Path, out: Path, workers: int) -> tuple[float, float, dict]:
     """One ``python -m r1opt.batch`` process: wall seconds, CPU seconds of it and its workers, its manifest."""
     command = [sys.executable, "-m", "r1opt.batch", str(root), "-o", str(out), "--workers", str(workers),
@@ -96,6 +115,7 @@ def run_once(root: Path, out: Path, workers: int) -> tuple[float, float, dict]:
     start, cpu = time.perf_counter(), _cpu_seconds()
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL, cwd=Path(__file__).resolve().parents[1])
     wall = time.perf_counter() - start
+    _reap_orphans()
     return wall, _cpu_seconds() - cpu, json.loads((out / "manifest.json").read_text())
 
 
@@ -108,11 +128,12 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=1, help="runs per worker count; the fastest is reported")
     parser.add_argument("--mean-seconds", type=float, default=13.0, help="assumed mean sequence length (projection)")
     args = parser.parse_args()
+    _adopt_orphans()
     target_fps = load_config().human.target_fps
     table = Table(title=f"r1opt.batch on {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs: "
                         f"{args.clips} BVH segments + {args.demo_clips} demo clips of {args.seconds:g} s")
-    for name in ("workers", "clips", "frames", "wall s", "frames/s", "CPU s", "frames/CPU-s", "ms/frame in worker",
-                 "passed", f"{PAPER_SEQUENCES} x {args.mean_seconds:g} s (h)"):
+    for name in ("workers", "clips", "frames", "load", "wall s", "frames/s", "CPU s", "start-up CPU s",
+                 "CPU-ms/frame", "idle frames/s", "passed", f"{PAPER_SEQUENCES} x {args.mean_seconds:g} s: h (idle h)"):
         table.add_column(name, justify="right")
     failures = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -120,18 +141,22 @@ def main() -> None:
         write_bvh_segments(root, args.clips, args.seconds)
         write_demo_clips(root, args.demo_clips, args.seconds)
         for workers in args.workers:
-            runs = [run_once(root, Path(tmp) / f"out{workers}_{r}", workers) for r in range(args.repeats)]
-            best = int(np.argmin([wall for wall, _, _ in runs]))
-            wall, cpu, manifest = runs[best]
+            runs = []
+            for r in range(args.repeats):
+                before = os.getloadavg()[0]
+                runs.append((*run_once(root, Path(tmp) / f"out{workers}_{r}", workers), before, os.getloadavg()[0]))
+            wall, cpu, manifest, before, after = min(runs, key=lambda run: run[0])
             clips = manifest["clips"]
             frames = sum(c["input_frames"] for c in clips)
-            busy = sum(c["processing_time_s"] for c in clips)
+            busy = sum(c["cpu_time_s"] for c in clips)
             failures += [(workers, c) for c in clips if c["status"] == "failed"]
-            projected_h = PAPER_SEQUENCES * args.mean_seconds * target_fps / (frames / wall) / 3600
-            table.add_row(str(workers), str(len(clips)), str(frames), f"{wall:.1f}", f"{frames / wall:.0f}",
-                          f"{cpu:.1f}", f"{frames / cpu:.0f}", f"{1000 * busy / frames:.2f}",
-                          str(sum(c["status"] == "passed" for c in clips)),
-                          f"{projected_h:.2f}")
+            dataset_frames = PAPER_SEQUENCES * args.mean_seconds * target_fps
+            projected_h = dataset_frames / (frames / wall) / 3600
+            idle_h = ((cpu - busy) + dataset_frames * busy / frames) / workers / 3600
+            table.add_row(str(workers), str(len(clips)), str(frames), f"{before:.1f}-{after:.1f}", f"{wall:.1f}",
+                          f"{frames / wall:.0f}", f"{cpu:.1f}", f"{cpu - busy:.1f}", f"{1000 * busy / frames:.2f}",
+                          f"{frames / (cpu / workers):.0f}", str(sum(c["status"] == "passed" for c in clips)),
+                          f"{projected_h:.2f} ({idle_h:.2f})")
     console = Console(width=None if sys.stdout.isatty() else 160)
     console.print(table)
     for workers, clip in failures:

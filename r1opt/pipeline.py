@@ -38,6 +38,12 @@ if TYPE_CHECKING:  # the stages import Pinocchio, SciPy, MuJoCo: loaded with the
 Stage = Literal["retarget", "plan", "filter"]
 #: the stages in data-flow order; ``run(motion, until=stage)`` stops after ``stage``
 STAGES: tuple[Stage, ...] = ("retarget", "plan", "filter")
+#: what running every stage imports (their lazy imports included: ``scipy.signal`` by the low-pass filters):
+#: preloaded once by the batch's fork server (:mod:`r1opt.batch.runner`) rather than by every worker
+STAGE_MODULES: tuple[str, ...] = (
+    "r1opt.human.load", "r1opt.retarget.pipeline", "r1opt.retarget.trajectory.stage", "r1opt.planner.pipeline",
+    "r1opt.feasibility.chain", "r1opt.io.reference", "r1opt.io.report", "scipy.signal",
+)
 
 
 class InfeasibleTiming(R1optError):

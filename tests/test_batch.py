@@ -287,6 +287,34 @@ def die_on_crash_clips(job):
     return ClipRecord(job.clip.relpath, "d", "", "passed", None, None, "", 1, 0.0, False, {})
 
 
+def missing_stage_modules(job):
+    """A worker function recording which stage modules its process had not imported when the clip arrived."""
+    import sys
+
+    from r1opt.batch.worker import ClipRecord
+    from r1opt.pipeline import STAGE_MODULES
+
+    missing = [name for name in STAGE_MODULES if name not in sys.modules]
+    return ClipRecord(job.clip.relpath, "d", "", "passed", None, None, ",".join(missing), 1, 0.0, False, {})
+
+
+def test_local_workers_start_with_the_stage_modules_imported(cfg, tmp_path):
+    """Forked from the fork server that imported them once (a wrong name in STAGE_MODULES is silently skipped by
+    the server: it would show up here), not each importing them."""
+    from r1opt.batch.runner import _local, worker_context
+
+    if worker_context().get_start_method() != "forkserver":
+        pytest.skip("no fork server on this platform: workers are spawned")
+    jobs = [ClipJob(Clip(n, tmp_path / n), tmp_path, cfg) for n in ("a", "b", "c")]
+    assert [record.reason for _, record in _local(jobs, 2, missing_stage_modules)] == ["", "", ""]
+
+
+def test_clip_records_carry_the_worker_cpu_time(first_run):
+    out, records = first_run
+    processed = [c for c in _manifest(out)["clips"] if c["input_frames"] > 0]
+    assert processed and all(0.0 < c["cpu_time_s"] for c in processed)
+
+
 def test_a_dying_worker_loses_only_the_clips_in_flight(cfg, tmp_path):
     from r1opt.batch.runner import _local
 

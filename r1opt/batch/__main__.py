@@ -78,7 +78,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--limit", type=_positive, metavar="N", help="run only the first N clips (of the shard)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
-    from r1opt.batch.clips import discover_clips, select_clips  # after parsing: --help loads nothing heavy
+    from r1opt.batch.runner import start_worker_server  # after parsing: --help loads nothing heavy
+
+    if args.backend == "local":
+        start_worker_server()  # imports the stages while this process reads the config and finds the clips
+    from r1opt.batch.clips import discover_clips, select_clips
     from r1opt.batch.manifest import load_motion_set
     from r1opt.batch.pipeline import run_batch
     from r1opt.feasibility import with_rollout

@@ -3,16 +3,22 @@
 Both backends run :func:`~r1opt.batch.worker.process_clip` on the same jobs and return the records in job
 order, so the manifest does not depend on the backend or on completion order. Local workers start once, build
 their pipeline as they start (:func:`~r1opt.batch.worker.warm_up`: models, compiled kernels) and then take clip
-after clip; each is given at most one clip at a time, so a worker process that dies (segfault, OOM kill) breaks
-the pool with only the clips in flight: those are recorded as failed (stage ``worker``, no report, so a rerun
-redoes them) and a fresh pool carries on with the rest. The progress bar counts clips (with the ETA) and shows
-the input frames per second and the passes so far.
+after clip. They are forked from a fork server that has imported the stage modules once
+(:data:`~r1opt.pipeline.STAGE_MODULES`, ≈ 1.6 CPU-s: SciPy, TOPP-RA and Matplotlib, numba, Pinocchio, MuJoCo), so a
+worker starts with them loaded instead of importing them itself; where the platform has no fork server, each
+worker is a fresh (spawned) interpreter. Neither forks this process (no MuJoCo / OpenMP / thread state is
+copied: the server has only imported modules). Each worker is given at most one clip at a time, so a worker
+process that dies (segfault, OOM kill) breaks the pool with only the clips in flight: those are recorded as
+failed (stage ``worker``, no report, so a rerun redoes them) and a fresh pool carries on with the rest. The
+progress bar counts clips (with the ETA) and shows the input frames per second and the passes so far.
 """
 
 from __future__ import annotations
 
 import functools
 import multiprocessing
+import multiprocessing.context
+import multiprocessing.forkserver
 from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -23,6 +29,7 @@ from tqdm import tqdm
 
 from r1opt.batch.worker import SKIP, ClipJob, ClipRecord, process_clip, warm_up
 from r1opt.errors import R1optError
+from r1opt.pipeline import STAGE_MODULES
 
 Backend = Literal["local", "ray"]
 
@@ -32,14 +39,29 @@ def _crashed(job: ClipJob, exc: BaseException) -> ClipRecord:
                       f"worker: {type(exc).__name__}: {exc}", 0, 0.0, False, {})
 
 
+def worker_context() -> multiprocessing.context.BaseContext:
+    """The start method of local workers: a fork server preloading :data:`~r1opt.pipeline.STAGE_MODULES` where
+    the platform has one (Linux, macOS), else spawn."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(list(STAGE_MODULES))
+    return context
+
+
+def start_worker_server() -> None:
+    """Start the fork server now (it imports the stage modules in the background while this process goes on
+    reading its config and finding the clips); the pool's workers are forked from it. No-op without one."""
+    if worker_context().get_start_method() == "forkserver":
+        multiprocessing.forkserver.ensure_running()
+
+
 def _local(jobs: list[ClipJob], workers: int, function: Callable[[ClipJob], ClipRecord] = process_clip,
            warm: Callable[[], None] | None = None) -> Iterator[tuple[int, ClipRecord]]:
     """Records as clips finish; ``warm`` runs once in each worker process as it starts."""
     queue = deque(range(len(jobs)))
     while queue:
-        # spawn: fresh interpreters, no forked MuJoCo / OpenMP state
-        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=warm) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=worker_context(), initializer=warm) as pool:
             running: dict[Future, int] = {}
             broken = False
             while (queue or running) and not broken:

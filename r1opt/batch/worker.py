@@ -63,6 +63,7 @@ class ClipRecord:
     resumed: bool
     outputs: dict
     input_frames: int = 0  # at [human] target_fps, as loaded (0: never loaded)
+    cpu_time_s: float = 0.0  # the worker's CPU time on the clip (all its threads), load to report
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -77,7 +78,7 @@ def _record(clip: Clip, report: FeasibilityReport, outputs: dict, resumed: bool)
     category = None if report.passed else (report.first_failure if report.status == "rejected" else SKIP)
     return ClipRecord(clip.relpath, clip.dataset, clip.label, report.status, report.first_failure, category,
                       report.reason, report.num_frames, report.processing_time_s, resumed, outputs,
-                      report.batch.get("input_frames", 0))
+                      report.batch.get("input_frames", 0), report.batch.get("cpu_time_s", 0.0))
 
 
 def missing_record(clip: Clip) -> ClipRecord:
@@ -146,7 +147,7 @@ def process_clip(job: ClipJob) -> ClipRecord:
     outputs = ClipOutputs.of(clip, out_dir)
     if not job.force and (done := _finished(clip, outputs, out_dir, digest)) is not None:
         return done
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     identity = _input_identity(clip)
     stage, frames, fps, input_frames = "load", 0, 0.0, 0
     written: dict[str, str] = {}
@@ -182,7 +183,7 @@ def process_clip(job: ClipJob) -> ClipRecord:
             path.unlink(missing_ok=True)
     written["report"] = outputs.report.relative_to(out_dir).as_posix()
     batch = {"input": identity, "relative_path": clip.relpath, "label": clip.label, "outputs": written,
-             "input_frames": input_frames}
+             "input_frames": input_frames, "cpu_time_s": time.process_time() - cpu_start}
     report = dataclasses.replace(report, processing_time_s=time.perf_counter() - start, batch=batch,
                                  config_hash=digest)
     save_report(outputs.report, report)

@@ -8,7 +8,7 @@ import pickle
 import numpy as np
 import pytest
 
-from r1opt.io import ContractError, RawMotion, RawTargets, atomic_writer, load_raw, safe_loads, save_raw
+from r1opt.io import ContractError, RawMotion, RawTargets, atomic_writer, load_raw, load_report, safe_loads, save_raw
 from r1opt.io.pickles import UnsafePickleError
 
 
@@ -71,3 +71,16 @@ def test_truncated_raw_file(tmp_path):
     path.write_bytes(pickle.dumps(_raw().to_dict())[:50])
     with pytest.raises(ContractError, match=r"cut\.pkl: not a readable raw pickle"):
         load_raw(path)
+
+
+@pytest.mark.parametrize("text, message", [
+    ('{"contract": "r1opt.feasibility/0", "status": "passed"}', r"key 'contract': expected 'r1opt.feasibility/1', "
+                                                                 r"got 'r1opt.feasibility/0'"),
+    ('[1, 2]', r"key 'contract': expected 'r1opt.feasibility/1', got 'a JSON list'"),
+    ('{"contract": "r1opt.feasibility/1", "status": "maybe"}', r"key 'status': expected one of .*, got 'maybe'"),
+])
+def test_report_contract_errors_name_file_and_key(tmp_path, text, message):
+    path = tmp_path / "bad.report.json"
+    path.write_text(text)
+    with pytest.raises(ContractError, match=r"bad\.report\.json: " + message):
+        load_report(path)

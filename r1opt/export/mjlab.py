@@ -20,7 +20,7 @@ import numpy as np
 
 from r1opt.export.source import ExportMotion
 from r1opt.io.atomic import atomic_write_bytes
-from r1opt.io.raw import ContractError
+from r1opt.io.errors import ContractError, require
 from r1opt.io.reference import Reference
 
 _BODY_KEYS = ("body_pos_w", "body_quat_w", "body_lin_vel_w", "body_ang_vel_w")
@@ -40,8 +40,7 @@ def _columns(have: tuple[str, ...], want: tuple[str, ...], path: Path, key: str,
     """Index of each wanted name in ``have``; -1 (a default) where allowed, else an error naming the missing."""
     index = {name: i for i, name in enumerate(have)}
     missing = [name for name in want if name not in index]
-    if missing and not defaults:
-        raise ContractError(f"{path}: key '{key}': expected every body of the MJCF, missing {missing}")
+    require(defaults or not missing, path, key, "every body of the MJCF", f"missing {missing}")
     return np.array([index.get(name, -1) for name in want])
 
 

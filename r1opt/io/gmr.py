@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r1opt.io.errors import ContractError
+from r1opt.io.errors import require
 from r1opt.kinematics.joints import BODY_JOINTS, ROLL_JOINTS, STEER_JOINTS
 
 #: the 27 ``qpos`` coordinates of GMR's ``galaxea_r1pro`` MuJoCo model, in its order
@@ -86,12 +86,10 @@ def is_gmr_motion(data: object) -> bool:
 def _array(data: dict, key: str, columns: int, path, T: int | None = None, note: str = "") -> np.ndarray:
     arr = np.asarray(data[key])
     rows = "T>=1" if T is None else str(T)
-    if arr.dtype.kind not in "fiu" or arr.ndim != 2 or arr.shape[1] != columns or len(arr) < 1 \
-            or (T is not None and len(arr) != T):
-        raise ContractError(f"{path}: key '{key}': expected a numeric array of shape ({rows}, {columns}){note}, "
-                            f"got {arr.dtype} {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ContractError(f"{path}: key '{key}': expected finite values, got NaN or inf")
+    shaped = arr.dtype.kind in "fiu" and arr.ndim == 2 and arr.shape[1] == columns and len(arr) >= 1 \
+        and (T is None or len(arr) == T)
+    require(shaped, path, key, f"a numeric array of shape ({rows}, {columns}){note}", f"{arr.dtype} {arr.shape}")
+    require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
     return arr.astype(float)
 
 
@@ -100,8 +98,8 @@ def parse_gmr(data: dict, path) -> GmrMotion:
     fps = data.get("fps")
     if isinstance(fps, np.ndarray) and fps.size == 1:
         fps = fps.item()
-    if not isinstance(fps, (int, float, np.number)) or not np.isfinite(fps) or fps <= 0:
-        raise ContractError(f"{path}: key 'fps': expected a positive number, got {fps!r}")
+    require(isinstance(fps, (int, float, np.number)) and np.isfinite(fps) and fps > 0, path, "fps",
+            "a positive number", repr(fps))
     root_pos = _array(data, "root_pos", 3, path)
     T = len(root_pos)
     root_rot = _array(data, "root_rot", 4, path, T)

@@ -11,10 +11,9 @@ with their own message: chumpy is not imported.
 from __future__ import annotations
 
 import copyreg
+import functools
 import io
 import pickle
-
-from scipy import sparse as _sp
 
 from r1opt.errors import R1optError
 
@@ -26,14 +25,19 @@ _ALLOWED_GLOBALS = {
     ("builtins", "complex"), ("builtins", "set"), ("builtins", "frozenset"), ("builtins", "slice"),
     ("collections", "OrderedDict"), ("_codecs", "encode"),
 }
-#: sparse matrix classes by every module path a body-model pickle names them with
-_SPARSE_GLOBALS = {
-    (f"scipy.sparse.{prefix}{kind}", f"{kind}_matrix"): getattr(_sp, f"{kind}_matrix")
-    for kind in ("csc", "csr", "coo") for prefix in ("", "_")
-}
-_SPARSE_GLOBALS.update({("copy_reg", "_reconstructor"): copyreg._reconstructor,
-                        ("copyreg", "_reconstructor"): copyreg._reconstructor,
-                        ("__builtin__", "object"): object, ("builtins", "object"): object})
+
+
+@functools.cache
+def _sparse_globals() -> dict[tuple[str, str], object]:
+    """Sparse matrix classes by every module path a body-model pickle names them with (SciPy's sparse package is
+    imported here, on the first body-model file: every reader of this module would pay ~0.1 s for it)."""
+    from scipy import sparse
+
+    classes = {(f"scipy.sparse.{prefix}{kind}", f"{kind}_matrix"): getattr(sparse, f"{kind}_matrix")
+               for kind in ("csc", "csr", "coo") for prefix in ("", "_")}
+    return classes | {("copy_reg", "_reconstructor"): copyreg._reconstructor,
+                      ("copyreg", "_reconstructor"): copyreg._reconstructor,
+                      ("__builtin__", "object"): object, ("builtins", "object"): object}
 
 
 class UnsafePickleError(R1optError, pickle.UnpicklingError):
@@ -48,8 +52,8 @@ class _RestrictedUnpickler(pickle.Unpickler):
     def find_class(self, module: str, name: str):
         if (module, name) in _ALLOWED_GLOBALS or (module.startswith("numpy") and name.endswith("DType")):
             return super().find_class(module, name)
-        if self.sparse and (module, name) in _SPARSE_GLOBALS:
-            return _SPARSE_GLOBALS[module, name]
+        if self.sparse and (module, name) in _sparse_globals():
+            return _sparse_globals()[module, name]
         if module.split(".")[0] == "chumpy":
             raise UnsafePickleError(f"refusing to load chumpy object {module}.{name}: chumpy is not unpickled; "
                                     f"convert the file to plain arrays (e.g. smplx's tools/clean_ch.py) or use "

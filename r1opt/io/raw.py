@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from r1opt.io.atomic import atomic_write_bytes
-from r1opt.io.errors import ContractError
+from r1opt.io.errors import ContractError, require
 from r1opt.io.gmr import is_gmr_motion, parse_gmr
 from r1opt.io.pickles import safe_loads
 from r1opt.kinematics.joints import BODY_JOINTS
@@ -62,37 +62,32 @@ class RawMotion:
         return data
 
 
-def _require(cond: bool, path: Path | str, key: str, expected: str, got) -> None:
-    if not cond:
-        raise ContractError(f"{path}: key '{key}': expected {expected}, got {got}")
-
-
 def validate_raw(data: dict, path: Path | str = "<raw>") -> RawMotion:
     """Check a raw dict against the contract and build the :class:`RawMotion`."""
-    _require(isinstance(data, dict), path, "<root>", "a dict", type(data).__name__)
+    require(isinstance(data, dict), path, "<root>", "a dict", type(data).__name__)
     for key in ("version", "fps", "base_pose", "joint_names", "joint_pos"):
-        _require(key in data, path, key, "present", "missing")
-    _require(data["version"] == RAW_VERSION, path, "version", repr(RAW_VERSION), repr(data["version"]))
+        require(key in data, path, key, "present", "missing")
+    require(data["version"] == RAW_VERSION, path, "version", repr(RAW_VERSION), repr(data["version"]))
     fps = data["fps"]
-    _require(isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0, path, "fps", "a positive number", fps)
+    require(isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0, path, "fps", "a positive number", fps)
     base = np.asarray(data["base_pose"], dtype=float)
-    _require(base.ndim == 2 and base.shape[1] == 3 and base.shape[0] >= 1, path, "base_pose", "shape (T>=1, 3)",
+    require(base.ndim == 2 and base.shape[1] == 3 and base.shape[0] >= 1, path, "base_pose", "shape (T>=1, 3)",
              base.shape)
     T = base.shape[0]
     names = tuple(data["joint_names"])
-    _require(names == BODY_JOINTS, path, "joint_names", f"the 18 body joints {BODY_JOINTS}", names)
+    require(names == BODY_JOINTS, path, "joint_names", f"the 18 body joints {BODY_JOINTS}", names)
     joints = np.asarray(data["joint_pos"], dtype=float)
-    _require(joints.shape == (T, 18), path, "joint_pos", f"shape ({T}, 18)", joints.shape)
+    require(joints.shape == (T, 18), path, "joint_pos", f"shape ({T}, 18)", joints.shape)
     for key, arr in (("base_pose", base), ("joint_pos", joints)):
-        _require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
+        require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
     targets = None
     if data.get("targets") is not None:
         t = data["targets"]
-        _require(isinstance(t, dict) and "link_names" in t and "poses" in t, path, "targets",
+        require(isinstance(t, dict) and "link_names" in t and "poses" in t, path, "targets",
                  "a dict with link_names and poses", type(t).__name__)
         poses = np.asarray(t["poses"], dtype=float)
         L = len(t["link_names"])
-        _require(poses.shape == (T, L, 7), path, "targets.poses", f"shape ({T}, {L}, 7)", poses.shape)
+        require(poses.shape == (T, L, 7), path, "targets.poses", f"shape ({T}, {L}, 7)", poses.shape)
         targets = RawTargets(tuple(t["link_names"]), poses)
     return RawMotion(float(fps), base, joints, dict(data.get("source", {})), dict(data.get("meta", {})), targets)
 

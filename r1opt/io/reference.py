@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from r1opt.io.atomic import atomic_write_bytes
+from r1opt.io.errors import ContractError, require
 from r1opt.io.npz import NPZ_READ_ERRORS, open_npz
-from r1opt.io.raw import ContractError
 from r1opt.kinematics.joints import ACTIVE_JOINTS
 
 REFERENCE_VERSION = "r1opt.reference/1"
@@ -89,39 +89,34 @@ def json_value(value):
     raise TypeError(f"meta value of type {type(value).__name__} is not JSON serialisable")
 
 
-def _require(cond: bool, path, key: str, expected: str, got) -> None:
-    if not cond:
-        raise ContractError(f"{path}: key '{key}': expected {expected}, got {got}")
-
-
 def validate_reference(arrays, path: Path | str = "<reference>") -> Reference:
     """Check a mapping of arrays (``np.load``'s result or :meth:`Reference.to_arrays`); build the :class:`Reference`."""
     for key in KEYS:
-        _require(key in arrays, path, key, "present", "missing")
+        require(key in arrays, path, key, "present", "missing")
     try:
         meta = json.loads(str(arrays["meta"][()]))
     except (json.JSONDecodeError, TypeError, ValueError) as exc:
         raise ContractError(f"{path}: key 'meta': expected a JSON string, got {exc}") from None
-    _require(isinstance(meta, dict) and meta.get("contract") == REFERENCE_VERSION, path, "meta.contract",
+    require(isinstance(meta, dict) and meta.get("contract") == REFERENCE_VERSION, path, "meta.contract",
              repr(REFERENCE_VERSION), repr(meta.get("contract") if isinstance(meta, dict) else meta))
     fps = np.asarray(arrays["fps"], dtype=float).ravel()
-    _require(fps.shape == (1,) and np.isfinite(fps[0]) and fps[0] > 0, path, "fps", "one positive number", fps)
+    require(fps.shape == (1,) and np.isfinite(fps[0]) and fps[0] > 0, path, "fps", "one positive number", fps)
     names = tuple(str(n) for n in np.asarray(arrays["joint_names"]).ravel())
-    _require(names == ACTIVE_JOINTS, path, "joint_names", f"the 24 active joints {ACTIVE_JOINTS}", names)
+    require(names == ACTIVE_JOINTS, path, "joint_names", f"the 24 active joints {ACTIVE_JOINTS}", names)
     bodies = tuple(str(n) for n in np.asarray(arrays["body_names"]).ravel())
-    _require(len(bodies) > 0, path, "body_names", "at least one body", bodies)
+    require(len(bodies) > 0, path, "body_names", "at least one body", bodies)
     T = np.asarray(arrays["joint_pos"]).shape[0] if np.asarray(arrays["joint_pos"]).ndim else 0
-    _require(T >= 1, path, "joint_pos", "shape (T>=1, 24)", np.asarray(arrays["joint_pos"]).shape)
+    require(T >= 1, path, "joint_pos", "shape (T>=1, 24)", np.asarray(arrays["joint_pos"]).shape)
     values = {}
     for key, trailing in _PER_FRAME.items():
         arr = np.asarray(arrays[key])
         shape = (T, *(len(bodies) if d == "B" else d for d in trailing))
-        _require(arr.shape == shape and arr.dtype.kind == "f", path, key, f"float array of shape {shape}",
+        require(arr.shape == shape and arr.dtype.kind == "f", path, key, f"float array of shape {shape}",
                  f"{arr.dtype} {arr.shape}")
-        _require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
+        require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
         values[key] = arr
     norms = np.linalg.norm(values["body_quat_w"], axis=-1)
-    _require(bool(np.all(np.abs(norms - 1.0) < 1e-6)), path, "body_quat_w", "unit wxyz quaternions",
+    require(bool(np.all(np.abs(norms - 1.0) < 1e-6)), path, "body_quat_w", "unit wxyz quaternions",
              f"norms in [{norms.min():.6g}, {norms.max():.6g}]")
     meta.pop("contract")
     return Reference(fps=float(fps[0]), body_names=bodies, meta=meta, **values)

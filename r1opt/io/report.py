@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Literal
 
 from r1opt.io.atomic import atomic_write_bytes
-from r1opt.io.raw import ContractError
+from r1opt.io.errors import ContractError, require
 from r1opt.io.reference import json_value
 
 REPORT_VERSION = "r1opt.feasibility/1"
@@ -66,10 +66,9 @@ def load_report(path: str | Path) -> FeasibilityReport:
         raise ContractError(f"{path}: file not found") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ContractError(f"{path}: not a readable JSON report ({exc})") from None
-    if not isinstance(data, dict) or data.pop("contract", None) != REPORT_VERSION:
-        raise ContractError(f"{path}: key 'contract': expected {REPORT_VERSION!r}")
-    if data.get("status") not in _STATUSES:
-        raise ContractError(f"{path}: key 'status': expected one of {_STATUSES}, got {data.get('status')!r}")
+    tag = data.pop("contract", None) if isinstance(data, dict) else f"a JSON {type(data).__name__}"
+    require(tag == REPORT_VERSION, path, "contract", repr(REPORT_VERSION), repr(tag))
+    require(data.get("status") in _STATUSES, path, "status", f"one of {_STATUSES}", repr(data.get("status")))
     try:
         return FeasibilityReport(**data)
     except TypeError as exc:

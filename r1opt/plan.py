@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     config = load_config(args.config)
     config = config.override("planner.kind", args.planner) if args.planner else config
     reference = Pipeline(config).plan(load_raw(args.raw))
-    save_reference(args.output, reference)
+    save_reference(args.output, reference, raw_file=args.raw)
     summary, warning = reference_summary(args.output, reference, config, args.raw)
     print(summary)
     if warning:

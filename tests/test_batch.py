@@ -91,6 +91,10 @@ def _complete_outputs(out: Path, path: str, record) -> None:
     assert raw.num_frames >= 1 and reference.num_frames == report.num_frames == record.frames
     assert report.batch["relative_path"] == path and set(report.batch["outputs"]) == {"raw", "reference", "report"}
     assert reference.meta["source"]["relative_path"] == path
+    # the raw clip's per-frame arrays are stored once, in the raw file the reference names
+    assert (outputs.reference.parent / reference.meta["raw_file"]).resolve() == outputs.raw.resolve()
+    assert "per_frame" in raw.meta and "per_frame" not in reference.meta["raw_meta"]
+    assert reference.meta["raw_meta"]["solver"] == raw.meta["solver"]
 
 
 def test_good_clips_have_complete_outputs(first_run, cfg):

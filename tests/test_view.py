@@ -117,15 +117,27 @@ def test_triads_carry_the_target_rotation(raw_file):
     np.testing.assert_allclose(pos, raw.targets.poses[-1, :, :3])
 
 
-def test_reference_clip_time_follows_the_time_scale(model):
+@pytest.mark.parametrize("gate_in", ["raw_file", "raw_meta"])
+def test_reference_clip_time_follows_the_time_scale(model, tmp_path, gate_in):
+    """The gate comes from the raw file the reference names, or (references written before the per-frame arrays
+    stayed in the raw file) from its ``raw_meta.per_frame``."""
     from types import SimpleNamespace
-    n = 11
+
+    from r1opt.io import RawMotion, save_raw
+    n, gate = 11, [0, 0, 0, 1, 1, 1]
+    if gate_in == "raw_file":
+        (tmp_path / "raw").mkdir()
+        save_raw(tmp_path / "raw" / "a.pkl", RawMotion(10.0, np.zeros((6, 3)), np.zeros((6, 18)),
+                                                       meta={"per_frame": {"gate_override": np.array(gate)}}))
+        meta = {"raw_meta": {"solver": "x"}, "raw_file": "raw/a.pkl"}
+    else:
+        meta = {"raw_meta": {"per_frame": {"gate_override": gate}}}
     ref = SimpleNamespace(
         fps=10.0, num_frames=n, time_scale=np.full(n, 0.6), base_pose=np.zeros((n, 3)),
-        joint_pos=np.zeros((n, 24)), meta={"raw_meta": {"per_frame": {"gate_override": [0, 0, 0, 1, 1, 1]}}},
+        joint_pos=np.zeros((n, 24)), meta=meta,
         joint_names=__import__("r1opt.kinematics.joints", fromlist=["ACTIVE_JOINTS"]).ACTIVE_JOINTS,
     )
-    clip = clip_from_reference(ref, model, Path("ref.npz"))
+    clip = clip_from_reference(ref, model, tmp_path / "ref.npz")
     np.testing.assert_allclose(clip.clip_time, 0.06 * np.arange(n))  # ṡ = 0.6: 1 s shows 0.6 s of the clip
     # raw frame round(s_k · fps) = round(0.6 k): the gated raw frames 3..5 are shown from output frame 5 on
     np.testing.assert_array_equal(clip.squat_gate > 0, np.arange(n) >= 5)

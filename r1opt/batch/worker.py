@@ -15,6 +15,7 @@ written last, so a clip killed mid-way has no report and is redone.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -151,7 +152,8 @@ def process_clip(job: ClipJob) -> ClipRecord:
     identity = _input_identity(clip)
     stage, frames, fps, input_frames = "load", 0, 0.0, 0
     written: dict[str, str] = {}
-    files = {"retarget": ("raw", outputs.raw, save_raw), "plan": ("reference", outputs.reference, save_reference)}
+    files = {"retarget": ("raw", outputs.raw, save_raw),
+             "plan": ("reference", outputs.reference, functools.partial(save_reference, raw_file=outputs.raw))}
 
     def started(name: str) -> None:
         nonlocal stage

@@ -92,6 +92,17 @@ def validate_raw(data: dict, path: Path | str = "<raw>") -> RawMotion:
     return RawMotion(float(fps), base, joints, dict(data.get("source", {})), dict(data.get("meta", {})), targets)
 
 
+def meta_summary(meta: dict) -> dict:
+    """A raw ``meta`` without its per-frame arrays (``per_frame``: gate, task errors, iterations, …;
+    ``trajectory.source_frames``): what a reference repeats of its raw clip as ``meta.raw_meta``. The arrays stay in
+    the raw file, which the reference names (``meta.raw_file``): stored once, not in both (they were ≈ 23 % of a
+    reference's bytes, as JSON in its 4-byte-per-character ``meta`` string)."""
+    summary = {key: value for key, value in meta.items() if key != "per_frame"}
+    if isinstance(summary.get("trajectory"), dict):
+        summary["trajectory"] = {k: v for k, v in summary["trajectory"].items() if k != "source_frames"}
+    return summary
+
+
 def save_raw(path: str | Path, raw: RawMotion) -> None:
     """Write the raw contract atomically."""
     validate_raw(raw.to_dict(), path)

@@ -16,7 +16,9 @@ Keys (T frames, B bodies; quaternions wxyz; world frame z up):
 ``steer_angle`` (T, 3)      rad;  ``wheel_rate`` (T, 3) rad/s
 ``time_scale``  (T,)        ṡ: original-clip seconds per output second (1 = original speed)
 ``meta``        () str      JSON: ``contract`` (``"r1opt.reference/1"``), code version, config hash,
-                            planner, timings, source, time scaling, tracking error
+                            planner, timings, source, time scaling, tracking error, ``raw_meta`` (the raw
+                            clip's meta without its per-frame arrays) and, when written beside its raw file,
+                            ``raw_file`` (its path from the reference's folder: where those arrays are)
 ============== =========== ==========================================================
 
 Read with ``allow_pickle=False``: every array is numeric or fixed-width unicode.
@@ -24,8 +26,10 @@ Read with ``allow_pickle=False``: every array is numeric or fixed-width unicode.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -122,8 +126,13 @@ def validate_reference(arrays, path: Path | str = "<reference>") -> Reference:
     return Reference(fps=float(fps[0]), body_names=bodies, meta=meta, **values)
 
 
-def save_reference(path: str | Path, reference: Reference) -> None:
-    """Validate and write the reference ``.npz`` atomically (uncompressed, ``allow_pickle``-free)."""
+def save_reference(path: str | Path, reference: Reference, raw_file: str | Path | None = None) -> None:
+    """Validate and write the reference ``.npz`` atomically (uncompressed, ``allow_pickle``-free). ``raw_file``: the
+    raw ``.pkl`` it was planned from, recorded as ``meta.raw_file`` relative to the reference's folder (the raw
+    clip's per-frame arrays are there, not repeated in ``meta.raw_meta``)."""
+    if raw_file is not None:
+        relative = Path(os.path.relpath(Path(raw_file).resolve(), Path(path).resolve().parent)).as_posix()
+        reference = dataclasses.replace(reference, meta={**reference.meta, "raw_file": relative})
     arrays = reference.to_arrays()
     validate_reference(arrays, path)
     buffer = io.BytesIO()

@@ -21,6 +21,7 @@ import numpy as np
 
 from r1opt.config import Config, stage_hash
 from r1opt.io import RawMotion, Reference, code_version
+from r1opt.io.raw import meta_summary
 from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.planner.bodies import BodyKinematics
 from r1opt.planner.decoder import WheelCommands, WheelDecoder, WheelGeometry
@@ -94,7 +95,7 @@ class ReferencePlanner:
         seconds["planner_step_max_s"] = float(plan.step_seconds.max())
         meta = {
             "code_version": self.code_version, "config_hash": self.config_hash, "planner": plan.planner,
-            "timings": seconds, "source": raw.source, "raw_meta": raw.meta,
+            "timings": seconds, "source": raw.source, "raw_meta": meta_summary(raw.meta),
             "time_scaling": scaling.summary(), "tracking": plan.tracking_error(scaling.base_pose),
         }
         return Reference(

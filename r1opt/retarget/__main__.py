@@ -99,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     save_raw(output, result.raw)
     print(summary_line(result.raw, output))
     if args.reference:
-        save_reference(Path(args.reference), result.reference)
+        save_reference(Path(args.reference), result.reference, raw_file=output)
         summary, warning = reference_summary(Path(args.reference), result.reference, cfg,
                                              args.clip or args.demo)
         print(summary)

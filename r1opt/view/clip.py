@@ -81,10 +81,21 @@ def _source_frames(raw: RawMotion, path: Path) -> np.ndarray | None:
     return frames
 
 
+def _raw_gate(ref: Reference, path: Path) -> np.ndarray:
+    """The raw clip's squat gate per raw frame: from the raw file the reference names (``meta.raw_file``, relative
+    to its folder), or from ``meta.raw_meta.per_frame`` in references written before the per-frame arrays stayed in
+    the raw file; empty (no gate drawn) when neither is there."""
+    per_frame = ref.meta.get("raw_meta", {}).get("per_frame")
+    raw_file = ref.meta.get("raw_file")
+    if per_frame is None and raw_file is not None and (path.parent / raw_file).is_file():
+        per_frame = load_raw(path.parent / raw_file).meta.get("per_frame")
+    return np.asarray((per_frame or {}).get("gate_override", []), dtype=float)
+
+
 def clip_from_reference(ref: Reference, model: mujoco.MjModel, path: Path) -> ViewClip:
     """A reference: body, steering and rolling joints; the raw gate mapped through the re-timing."""
     clip_time = cumulative_trapezoid(ref.time_scale, dx=1.0 / ref.fps, initial=0.0)
-    raw_gate = np.asarray(ref.meta.get("raw_meta", {}).get("per_frame", {}).get("gate_override", []), dtype=float)
+    raw_gate = _raw_gate(ref, path)
     gate = np.zeros(ref.num_frames)
     if raw_gate.size:  # the planner keeps the raw frame rate: raw frame = s_k · fps
         gate = raw_gate[np.clip(np.rint(clip_time * ref.fps).astype(int), 0, raw_gate.size - 1)]

@@ -119,6 +119,55 @@ def run_once(root: Path, out: Path, workers: int) -> tuple[float, float, dict]:
     return wall, _cpu_seconds() - cpu, json.loads((out / "manifest.json").read_text())
 
 
+def _cli_seconds(clip: Path, out: Path, extra: list[str]) -> tuple[float, float]:
+    """Wall and CPU seconds of one ``python -m r1opt.retarget CLIP -o OUT`` process (parse, retarget, write)."""
+    command = [sys.executable, "-m", "r1opt.retarget", str(clip), "-o", str(out), "--no-progress", *extra]
+    start, cpu = time.perf_counter(), _cpu_seconds()
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, cwd=Path(__file__).resolve().parents[1])
+    return time.perf_counter() - start, _cpu_seconds() - cpu
+
+
+def single_clip(tmp: Path, long_s: float, short_s: float, repeats: int) -> Table:
+    """``python -m r1opt.retarget`` on a long and a short window of one CMU file (best of ``repeats`` each, wall and
+    CPU): (long − short) / (frames difference) is the per-frame cost with start-up cancelled, against the mink loop
+    (GMR's solver stack, in process, IK only) on the targets of the same long clip."""
+    from mink_baseline import MinkRetargeter
+
+    from r1opt.human import load_motion
+    from r1opt.retarget import Retargeter, build_targets
+
+    cfg = load_config()
+    clips = {}
+    for name, seconds in (("long", long_s), ("short", short_s)):
+        write_bvh_segments(tmp / name, 1, seconds)
+        clips[name] = next((tmp / name).rglob("*.bvh"))
+    frames = {name: load_motion(path, cfg.human).num_frames for name, path in clips.items()}
+    table = Table(title=f"single clip, one process: {clips['long'].name} windows of {long_s:g} s and {short_s:g} s "
+                        f"({frames['long']} and {frames['short']} frames at {cfg.human.target_fps:g} fps)")
+    for name in ("run", "load", "long: wall / CPU s", "short: wall / CPU s", "ms/frame wall (CPU)",
+                 "frames/s wall (CPU)", "x mink"):
+        table.add_column(name, justify="right")
+    targets = build_targets(load_motion(clips["long"], cfg.human), cfg.retarget)
+    q0, mink_runs = Retargeter(cfg).initial_configuration(targets), []
+    for _ in range(repeats):
+        baseline, cpu = MinkRetargeter(cfg), time.process_time()
+        mink_runs.append((baseline.run(targets, q0).seconds, time.process_time() - cpu))
+    mink = [min(run[k] for run in mink_runs) / frames["long"] for k in (0, 1)]
+    for label, extra in (("retarget CLI", []), ("retarget CLI --no-trajectory", ["--no-trajectory"])):
+        load = os.getloadavg()[0]
+        times = {name: [_cli_seconds(path, tmp / f"{name}.pkl", extra) for _ in range(repeats)]
+                 for name, path in clips.items()}
+        best = {name: (min(w for w, _ in runs), min(c for _, c in runs)) for name, runs in times.items()}
+        per_frame = [(best["long"][k] - best["short"][k]) / (frames["long"] - frames["short"]) for k in (0, 1)]
+        table.add_row(label, f"{load:.1f}", "{:.2f} / {:.2f}".format(*best["long"]),
+                      "{:.2f} / {:.2f}".format(*best["short"]), f"{1e3 * per_frame[0]:.2f} ({1e3 * per_frame[1]:.2f})",
+                      f"{1 / per_frame[0]:.0f} ({1 / per_frame[1]:.0f})", f"{mink[0] / per_frame[0]:.2f} "
+                      f"({mink[1] / per_frame[1]:.2f})")
+    table.add_row("mink + daqp (GMR loop), in process", f"{os.getloadavg()[0]:.1f}", "", "",
+                  f"{1e3 * mink[0]:.2f} ({1e3 * mink[1]:.2f})", f"{1 / mink[0]:.0f} ({1 / mink[1]:.0f})", "1")
+    return table
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clips", type=int, default=40, help="BVH segments cut from the CMU clips")
@@ -127,8 +176,15 @@ def main() -> None:
     parser.add_argument("--workers", type=int, nargs="+", default=[2])
     parser.add_argument("--repeats", type=int, default=1, help="runs per worker count; the fastest is reported")
     parser.add_argument("--mean-seconds", type=float, default=13.0, help="assumed mean sequence length (projection)")
+    parser.add_argument("--single-clip", type=float, nargs=2, metavar=("LONG_S", "SHORT_S"),
+                        help="instead: python -m r1opt.retarget on a long and a short CMU window against the mink loop")
     args = parser.parse_args()
     _adopt_orphans()
+    if args.single_clip:
+        with tempfile.TemporaryDirectory() as tmp:
+            Console(width=None if sys.stdout.isatty() else 160).print(single_clip(Path(tmp), *args.single_clip,
+                                                                                  max(args.repeats, 1)))
+        return
     target_fps = load_config().human.target_fps
     table = Table(title=f"r1opt.batch on {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs: "
                         f"{args.clips} BVH segments + {args.demo_clips} demo clips of {args.seconds:g} s")

@@ -168,6 +168,53 @@ def single_clip(tmp: Path, long_s: float, short_s: float, repeats: int) -> Table
     return table
 
 
+def breakdown(tmp: Path, clips: int, seconds: float) -> Table:
+    """Where one worker's time goes: ``clips`` CMU windows through the stages in this process (after one warm-up
+    clip), each stage timed (wall, one process: at the load shown), the retargeter's and planner's own sub-stage
+    timers (``meta.stage_seconds``, ``meta.timings``) splitting theirs; ms per input frame and share."""
+    from r1opt.io import save_raw, save_reference, save_report
+    from r1opt.pipeline import Pipeline
+
+    write_bvh_segments(tmp / "in", clips, seconds)
+    paths = sorted((tmp / "in").rglob("*.bvh"))
+    pipeline = Pipeline(load_config()).build()
+    totals: dict[str, float] = {}
+    frames, load, cpu = 0, os.getloadavg()[0], 0.0
+
+    def timed(name: str, function, *args):
+        start = time.perf_counter()
+        output = function(*args)
+        totals[name] = totals.get(name, 0.0) + time.perf_counter() - start
+        return output
+
+    for k, path in enumerate([paths[0], *paths]):
+        if k == 1:  # the first clip warms up (lazy imports, compiled kernels' first calls): not counted
+            totals, frames, cpu = {}, 0, time.process_time()
+        motion = timed("load (parse BVH, FK, resample)", pipeline.load, path)
+        raw = timed("retarget", pipeline.retarget, motion)
+        for name, value in raw.meta["stage_seconds"].items():
+            totals[f"  {name}"] = totals.get(f"  {name}", 0.0) + value
+        reference = timed("plan", pipeline.plan, raw)
+        for name, value in reference.meta["timings"].items():
+            if not name.startswith("planner_step"):
+                totals[f"  {name}"] = totals.get(f"  {name}", 0.0) + value
+        report = timed("screen", pipeline.screen, reference)
+        timed("write raw + reference + report", lambda: (save_raw(tmp / "a.pkl", raw),
+                                                         save_reference(tmp / "a.npz", reference, tmp / "a.pkl"),
+                                                         save_report(tmp / "a.json", report)))
+        frames += motion.num_frames
+    cpu = time.process_time() - cpu
+    whole = sum(v for name, v in totals.items() if not name.startswith(" "))
+    table = Table(title=f"one worker, {clips} CMU windows of {seconds:g} s ({frames} input frames), load "
+                        f"{load:.1f}-{os.getloadavg()[0]:.1f}: {1e3 * whole / frames:.2f} ms/frame wall, "
+                        f"{1e3 * cpu / frames:.2f} CPU-ms/frame")
+    for name in ("stage", "ms/frame", "share"):
+        table.add_column(name, justify="right" if name != "stage" else "left")
+    for name, value in totals.items():
+        table.add_row(name, f"{1e3 * value / frames:.3f}", f"{100 * value / whole:.1f} %")
+    return table
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clips", type=int, default=40, help="BVH segments cut from the CMU clips")
@@ -178,8 +225,14 @@ def main() -> None:
     parser.add_argument("--mean-seconds", type=float, default=13.0, help="assumed mean sequence length (projection)")
     parser.add_argument("--single-clip", type=float, nargs=2, metavar=("LONG_S", "SHORT_S"),
                         help="instead: python -m r1opt.retarget on a long and a short CMU window against the mink loop")
+    parser.add_argument("--breakdown", action="store_true",
+                        help="instead: the per-stage time of --clips windows in this process (one worker's view)")
     args = parser.parse_args()
     _adopt_orphans()
+    if args.breakdown:
+        with tempfile.TemporaryDirectory() as tmp:
+            Console(width=None if sys.stdout.isatty() else 160).print(breakdown(Path(tmp), args.clips, args.seconds))
+        return
     if args.single_clip:
         with tempfile.TemporaryDirectory() as tmp:
             Console(width=None if sys.stdout.isatty() else 160).print(single_clip(Path(tmp), *args.single_clip,

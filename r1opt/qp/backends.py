@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Callable, Protocol
 
 import numpy as np
-import qpsolvers
 import scipy.sparse as sp
 from proxsuite import proxqp
 
@@ -40,8 +39,8 @@ _ACCURACY_OPTIONS: dict[str, Callable[[float, int], dict]] = {
 assert tuple(_ACCURACY_OPTIONS) == QPSOLVERS_BACKENDS, "r1opt.qp.config.QPSOLVERS_BACKENDS lists the same names"
 #: qpsolvers backends that use a primal initial guess (the others ignore it or warn)
 _WARM_STARTABLE = frozenset({"osqp", "proxqp"})
-#: exceptions a backend raises on a problem it cannot solve (turned into a failed QPSolution)
-_SOLVER_FAILURES = (ValueError, ArithmeticError, RuntimeError, qpsolvers.SolverError)
+#: exceptions a backend raises on a problem it cannot solve (a failed QPSolution), besides qpsolvers.SolverError
+_SOLVER_FAILURES = (ValueError, ArithmeticError, RuntimeError)
 
 
 class QPBackend(Protocol):
@@ -108,6 +107,8 @@ class QpsolversBackend:
     """One qpsolvers backend by name; sparse-only solvers get CSC matrices, warm-startable ones the last x."""
 
     def __init__(self, name: str, eps: float, max_iter: int):
+        import qpsolvers  # here: importing it loads every installed solver (~0.15 s), which proxsuite never needs
+
         if name not in qpsolvers.available_solvers:
             raise ConfigError(f"qp.backend: {name!r} is not installed (installed qpsolvers backends: "
                               f"{sorted(qpsolvers.available_solvers)})")
@@ -117,6 +118,8 @@ class QpsolversBackend:
         self._last_x: dict[tuple[int, int], np.ndarray] = {}
 
     def solve(self, problem: QPProblem, slot: int = 0) -> QPSolution:
+        import qpsolvers
+
         G = h = None
         if problem.n_in:
             upper, lower = np.isfinite(problem.u), np.isfinite(problem.l)
@@ -133,7 +136,7 @@ class QpsolversBackend:
         qp = qpsolvers.Problem(P, problem.g, G, h, None, None, lb, ub)
         try:
             solution = qpsolvers.solve_problem(qp, solver=self.name, initvals=initvals, **self.options)
-        except _SOLVER_FAILURES as exc:
+        except (*_SOLVER_FAILURES, qpsolvers.SolverError) as exc:
             return QPSolution(None, False, f"error: {exc}")
         x = solution.x
         ok = bool(solution.found) and x is not None and bool(np.isfinite(x).all())

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import qpsolvers
 import scipy.sparse as sp
 
 from r1opt.retarget.trajectory.admm import ADMMResult, ADMMSettings, BandedADMM, SparseQP
@@ -56,6 +55,8 @@ def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix, np.ndarray, sp.csc_matrix 
 
 def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySolution:
     """Solve with one sparse qpsolvers backend (absolute accuracy ``eps`` where it takes one)."""
+    import qpsolvers  # here: importing it loads every installed solver (~0.15 s), before a clip's first frame
+
     if solver not in SPARSE_BACKENDS:
         raise ValueError(f"unknown sparse QP backend {solver!r}; valid: {', '.join(SPARSE_BACKENDS)}")
     G, h, A_eq, b = _split_rows(qp)

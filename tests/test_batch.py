@@ -319,6 +319,17 @@ def test_clip_records_carry_the_worker_cpu_time(first_run):
     assert processed and all(0.0 < c["cpu_time_s"] for c in processed)
 
 
+def test_largest_inputs_are_handed_out_first(cfg, tmp_path):
+    from r1opt.batch.runner import _local
+
+    sizes = {"a": 10, "b": 300, "c": 0, "d": 20}
+    for name, size in sizes.items():
+        (tmp_path / name).write_bytes(b"x" * size)
+    jobs = [ClipJob(Clip(n, tmp_path / n), tmp_path, cfg) for n in sizes]
+    finished = [k for k, _ in _local(jobs, 1, die_on_crash_clips)]  # one worker: clips finish in the order given
+    assert [jobs[k].clip.relpath for k in finished] == ["b", "d", "a", "c"]
+
+
 def test_a_dying_worker_loses_only_the_clips_in_flight(cfg, tmp_path):
     from r1opt.batch.runner import _local
 

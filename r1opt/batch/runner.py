@@ -1,7 +1,8 @@
 """Running clip jobs: a local process pool (``concurrent.futures``) or Ray, with a progress bar.
 
 Both backends run :func:`~r1opt.batch.worker.process_clip` on the same jobs and return the records in job
-order, so the manifest does not depend on the backend or on completion order. Local workers start once, build
+order, so the manifest does not depend on the backend or on completion order; they hand the clips out largest
+input first (:func:`longest_first`). Local workers start once, build
 their pipeline as they start (:func:`~r1opt.batch.worker.warm_up`: models, compiled kernels) and then take clip
 after clip. They are forked from a fork server that has imported the stage modules once
 (:data:`~r1opt.pipeline.STAGE_MODULES`, ≈ 1.6 CPU-s: SciPy, TOPP-RA and Matplotlib, numba, Pinocchio, MuJoCo), so a
@@ -56,10 +57,20 @@ def start_worker_server() -> None:
         multiprocessing.forkserver.ensure_running()
 
 
+def longest_first(jobs: list[ClipJob]) -> list[int]:
+    """The order jobs are handed out: by input file size, largest first (a missing file counts as empty). Longest
+    processing time first: the clip that would otherwise start last and finish alone on one worker while the others
+    idle starts first (a dataset's clips differ in length by minutes)."""
+    def size(k: int) -> int:
+        path = jobs[k].clip.path
+        return path.stat().st_size if path is not None and path.is_file() else 0
+    return sorted(range(len(jobs)), key=lambda k: -size(k))
+
+
 def _local(jobs: list[ClipJob], workers: int, function: Callable[[ClipJob], ClipRecord] = process_clip,
            warm: Callable[[], None] | None = None) -> Iterator[tuple[int, ClipRecord]]:
     """Records as clips finish; ``warm`` runs once in each worker process as it starts."""
-    queue = deque(range(len(jobs)))
+    queue = deque(longest_first(jobs))
     while queue:
         with ProcessPoolExecutor(max_workers=workers, mp_context=worker_context(), initializer=warm) as pool:
             running: dict[Future, int] = {}
@@ -91,7 +102,7 @@ def _ray(jobs: list[ClipJob], workers: int, address: str | None) -> Iterator[tup
                  log_to_driver=False)
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(process_clip)
-        pending = {remote.remote(job): k for k, job in enumerate(jobs)}
+        pending = {remote.remote(jobs[k]): k for k in longest_first(jobs)}
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             k = pending.pop(done[0])

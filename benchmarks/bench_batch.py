@@ -2,6 +2,9 @@
 on real BVH segments, with 1 and/or 2 local workers, and the projected time for the paper's 16,268 sequences.
 
     python benchmarks/bench_batch.py [--clips 40] [--seconds 13] [--workers 2] [--demo-clips 0] [--repeats 1]
+    python benchmarks/bench_batch.py --breakdown [--clips 8]          # one worker's time per stage
+    python benchmarks/bench_batch.py --single-clip 40 4 [--repeats 3]  # the retarget CLI per frame vs mink
+    python benchmarks/bench_batch.py --first-frame [--repeats 5]       # start to the first retargeted frame
 
 Inputs: ``--clips`` BVH files of ``--seconds`` each cut from the CMU clips of ../shared/motions/cmu_bvh (the
 original header, a window of the motion table): clip k comes from file k mod 4 at a start spread over the
@@ -215,6 +218,49 @@ def breakdown(tmp: Path, clips: int, seconds: float) -> Table:
     return table
 
 
+#: run in a child ``python -c``: ``python -m r1opt.retarget ARGS`` with its first frame reported (seconds since the
+#: process started, from /proc, and its CPU seconds) on stderr as ``first frame: WALL CPU``
+_FIRST_FRAME = """
+import os, runpy, sys, time
+with open(f"/proc/{os.getpid()}/stat") as f:
+    ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+with open("/proc/uptime") as f:
+    started = time.perf_counter() - (float(f.read().split()[0]) - ticks / os.sysconf("SC_CLK_TCK"))
+import r1opt.retarget.retargeter as module
+frame = module.Retargeter._frame
+def first(self, clip, t, q):
+    if t == 0:
+        q = frame(self, clip, t, q)
+        print(f"first frame: {time.perf_counter() - started} {time.process_time()}", file=sys.stderr, flush=True)
+        return q
+    return frame(self, clip, t, q)
+module.Retargeter._frame = first
+sys.argv = ["r1opt.retarget", *sys.argv[1:]]
+runpy.run_module("r1opt.retarget", run_name="__main__")
+"""
+
+
+def first_frame(tmp: Path, repeats: int) -> Table:
+    """Seconds from the start of ``python -m r1opt.retarget CLIP`` (a 13 s CMU window) to its first retargeted frame,
+    wall and CPU, best of ``repeats``."""
+    write_bvh_segments(tmp, 1, 13.0)
+    clip = next(tmp.rglob("*.bvh"))
+    runs = []
+    for _ in range(repeats):
+        load = os.getloadavg()[0]
+        command = [sys.executable, "-c", _FIRST_FRAME, str(clip), "-o", str(tmp / "a.pkl"), "--no-progress"]
+        done = subprocess.run(command, check=True, capture_output=True, text=True,
+                              cwd=Path(__file__).resolve().parents[1])
+        line = next(line for line in done.stderr.splitlines() if line.startswith("first frame:"))
+        runs.append((*map(float, line.split()[2:]), load))
+    table = Table(title=f"python -m r1opt.retarget {clip.name}: first retargeted frame after process start")
+    for name in ("best wall s", "its CPU s", "its load", f"all {repeats} wall s"):
+        table.add_column(name, justify="right")
+    wall, cpu, load = min(runs)
+    table.add_row(f"{wall:.2f}", f"{cpu:.2f}", f"{load:.1f}", " ".join(f"{run[0]:.2f}" for run in runs))
+    return table
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clips", type=int, default=40, help="BVH segments cut from the CMU clips")
@@ -227,8 +273,14 @@ def main() -> None:
                         help="instead: python -m r1opt.retarget on a long and a short CMU window against the mink loop")
     parser.add_argument("--breakdown", action="store_true",
                         help="instead: the per-stage time of --clips windows in this process (one worker's view)")
+    parser.add_argument("--first-frame", action="store_true",
+                        help="instead: seconds to the first retargeted frame of python -m r1opt.retarget (--repeats)")
     args = parser.parse_args()
     _adopt_orphans()
+    if args.first_frame:
+        with tempfile.TemporaryDirectory() as tmp:
+            Console(width=None if sys.stdout.isatty() else 160).print(first_frame(Path(tmp), max(args.repeats, 1)))
+        return
     if args.breakdown:
         with tempfile.TemporaryDirectory() as tmp:
             Console(width=None if sys.stdout.isatty() else 160).print(breakdown(Path(tmp), args.clips, args.seconds))

@@ -62,3 +62,4 @@ def test_retarget_cli_reference_is_the_plan_cli_reference(tmp_path):
     first, second = load_reference(ref), load_reference(again)
     np.testing.assert_array_equal(first.joint_pos, second.joint_pos)
     assert first.meta["config_hash"] == second.meta["config_hash"] != load_raw(raw).meta["config_hash"]
+    assert first.meta["raw_file"] == second.meta["raw_file"] == raw.name  # where the per-frame arrays are

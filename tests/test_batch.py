@@ -91,6 +91,10 @@ def _complete_outputs(out: Path, path: str, record) -> None:
     assert raw.num_frames >= 1 and reference.num_frames == report.num_frames == record.frames
     assert report.batch["relative_path"] == path and set(report.batch["outputs"]) == {"raw", "reference", "report"}
     assert reference.meta["source"]["relative_path"] == path
+    # the raw clip's per-frame arrays are stored once, in the raw file the reference names
+    assert (outputs.reference.parent / reference.meta["raw_file"]).resolve() == outputs.raw.resolve()
+    assert "per_frame" in raw.meta and "per_frame" not in reference.meta["raw_meta"]
+    assert reference.meta["raw_meta"]["solver"] == raw.meta["solver"]
 
 
 def test_good_clips_have_complete_outputs(first_run, cfg):
@@ -285,6 +289,45 @@ def die_on_crash_clips(job):
     if job.clip.relpath.startswith("crash"):
         os._exit(1)
     return ClipRecord(job.clip.relpath, "d", "", "passed", None, None, "", 1, 0.0, False, {})
+
+
+def missing_stage_modules(job):
+    """A worker function recording which stage modules its process had not imported when the clip arrived."""
+    import sys
+
+    from r1opt.batch.worker import ClipRecord
+    from r1opt.pipeline import STAGE_MODULES
+
+    missing = [name for name in STAGE_MODULES if name not in sys.modules]
+    return ClipRecord(job.clip.relpath, "d", "", "passed", None, None, ",".join(missing), 1, 0.0, False, {})
+
+
+def test_local_workers_start_with_the_stage_modules_imported(cfg, tmp_path):
+    """Forked from the fork server that imported them once (a wrong name in STAGE_MODULES is silently skipped by
+    the server: it would show up here), not each importing them."""
+    from r1opt.batch.runner import _local, worker_context
+
+    if worker_context().get_start_method() != "forkserver":
+        pytest.skip("no fork server on this platform: workers are spawned")
+    jobs = [ClipJob(Clip(n, tmp_path / n), tmp_path, cfg) for n in ("a", "b", "c")]
+    assert [record.reason for _, record in _local(jobs, 2, missing_stage_modules)] == ["", "", ""]
+
+
+def test_clip_records_carry_the_worker_cpu_time(first_run):
+    out, records = first_run
+    processed = [c for c in _manifest(out)["clips"] if c["input_frames"] > 0]
+    assert processed and all(0.0 < c["cpu_time_s"] for c in processed)
+
+
+def test_largest_inputs_are_handed_out_first(cfg, tmp_path):
+    from r1opt.batch.runner import _local
+
+    sizes = {"a": 10, "b": 300, "c": 0, "d": 20}
+    for name, size in sizes.items():
+        (tmp_path / name).write_bytes(b"x" * size)
+    jobs = [ClipJob(Clip(n, tmp_path / n), tmp_path, cfg) for n in sizes]
+    finished = [k for k, _ in _local(jobs, 1, die_on_crash_clips)]  # one worker: clips finish in the order given
+    assert [jobs[k].clip.relpath for k in finished] == ["b", "d", "a", "c"]
 
 
 def test_a_dying_worker_loses_only_the_clips_in_flight(cfg, tmp_path):

@@ -16,7 +16,9 @@ Keys (T frames, B bodies; quaternions wxyz; world frame z up):
 ``steer_angle`` (T, 3)      rad;  ``wheel_rate`` (T, 3) rad/s
 ``time_scale``  (T,)        ṡ: original-clip seconds per output second (1 = original speed)
 ``meta``        () str      JSON: ``contract`` (``"r1opt.reference/1"``), code version, config hash,
-                            planner, timings, source, time scaling, tracking error
+                            planner, timings, source, time scaling, tracking error, ``raw_meta`` (the raw
+                            clip's meta without its per-frame arrays) and, when written beside its raw file,
+                            ``raw_file`` (its path from the reference's folder: where those arrays are)
 ============== =========== ==========================================================
 
 Read with ``allow_pickle=False``: every array is numeric or fixed-width unicode.
@@ -24,16 +26,18 @@ Read with ``allow_pickle=False``: every array is numeric or fixed-width unicode.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from r1opt.io.atomic import atomic_write_bytes
+from r1opt.io.errors import ContractError, require
 from r1opt.io.npz import NPZ_READ_ERRORS, open_npz
-from r1opt.io.raw import ContractError
 from r1opt.kinematics.joints import ACTIVE_JOINTS
 
 REFERENCE_VERSION = "r1opt.reference/1"
@@ -89,46 +93,46 @@ def json_value(value):
     raise TypeError(f"meta value of type {type(value).__name__} is not JSON serialisable")
 
 
-def _require(cond: bool, path, key: str, expected: str, got) -> None:
-    if not cond:
-        raise ContractError(f"{path}: key '{key}': expected {expected}, got {got}")
-
-
 def validate_reference(arrays, path: Path | str = "<reference>") -> Reference:
     """Check a mapping of arrays (``np.load``'s result or :meth:`Reference.to_arrays`); build the :class:`Reference`."""
     for key in KEYS:
-        _require(key in arrays, path, key, "present", "missing")
+        require(key in arrays, path, key, "present", "missing")
     try:
         meta = json.loads(str(arrays["meta"][()]))
     except (json.JSONDecodeError, TypeError, ValueError) as exc:
         raise ContractError(f"{path}: key 'meta': expected a JSON string, got {exc}") from None
-    _require(isinstance(meta, dict) and meta.get("contract") == REFERENCE_VERSION, path, "meta.contract",
+    require(isinstance(meta, dict) and meta.get("contract") == REFERENCE_VERSION, path, "meta.contract",
              repr(REFERENCE_VERSION), repr(meta.get("contract") if isinstance(meta, dict) else meta))
     fps = np.asarray(arrays["fps"], dtype=float).ravel()
-    _require(fps.shape == (1,) and np.isfinite(fps[0]) and fps[0] > 0, path, "fps", "one positive number", fps)
+    require(fps.shape == (1,) and np.isfinite(fps[0]) and fps[0] > 0, path, "fps", "one positive number", fps)
     names = tuple(str(n) for n in np.asarray(arrays["joint_names"]).ravel())
-    _require(names == ACTIVE_JOINTS, path, "joint_names", f"the 24 active joints {ACTIVE_JOINTS}", names)
+    require(names == ACTIVE_JOINTS, path, "joint_names", f"the 24 active joints {ACTIVE_JOINTS}", names)
     bodies = tuple(str(n) for n in np.asarray(arrays["body_names"]).ravel())
-    _require(len(bodies) > 0, path, "body_names", "at least one body", bodies)
+    require(len(bodies) > 0, path, "body_names", "at least one body", bodies)
     T = np.asarray(arrays["joint_pos"]).shape[0] if np.asarray(arrays["joint_pos"]).ndim else 0
-    _require(T >= 1, path, "joint_pos", "shape (T>=1, 24)", np.asarray(arrays["joint_pos"]).shape)
+    require(T >= 1, path, "joint_pos", "shape (T>=1, 24)", np.asarray(arrays["joint_pos"]).shape)
     values = {}
     for key, trailing in _PER_FRAME.items():
         arr = np.asarray(arrays[key])
         shape = (T, *(len(bodies) if d == "B" else d for d in trailing))
-        _require(arr.shape == shape and arr.dtype.kind == "f", path, key, f"float array of shape {shape}",
+        require(arr.shape == shape and arr.dtype.kind == "f", path, key, f"float array of shape {shape}",
                  f"{arr.dtype} {arr.shape}")
-        _require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
+        require(bool(np.isfinite(arr).all()), path, key, "finite values", "NaN or inf")
         values[key] = arr
     norms = np.linalg.norm(values["body_quat_w"], axis=-1)
-    _require(bool(np.all(np.abs(norms - 1.0) < 1e-6)), path, "body_quat_w", "unit wxyz quaternions",
+    require(bool(np.all(np.abs(norms - 1.0) < 1e-6)), path, "body_quat_w", "unit wxyz quaternions",
              f"norms in [{norms.min():.6g}, {norms.max():.6g}]")
     meta.pop("contract")
     return Reference(fps=float(fps[0]), body_names=bodies, meta=meta, **values)
 
 
-def save_reference(path: str | Path, reference: Reference) -> None:
-    """Validate and write the reference ``.npz`` atomically (uncompressed, ``allow_pickle``-free)."""
+def save_reference(path: str | Path, reference: Reference, raw_file: str | Path | None = None) -> None:
+    """Validate and write the reference ``.npz`` atomically (uncompressed, ``allow_pickle``-free). ``raw_file``: the
+    raw ``.pkl`` it was planned from, recorded as ``meta.raw_file`` relative to the reference's folder (the raw
+    clip's per-frame arrays are there, not repeated in ``meta.raw_meta``)."""
+    if raw_file is not None:
+        relative = Path(os.path.relpath(Path(raw_file).resolve(), Path(path).resolve().parent)).as_posix()
+        reference = dataclasses.replace(reference, meta={**reference.meta, "raw_file": relative})
     arrays = reference.to_arrays()
     validate_reference(arrays, path)
     buffer = io.BytesIO()

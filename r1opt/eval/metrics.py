@@ -22,7 +22,8 @@ from scipy.spatial.transform import Rotation
 from r1opt.errors import R1optError
 from r1opt.eval.config import EvalConfig
 from r1opt.human.skeleton import wxyz_to_matrices
-from r1opt.io.raw import ContractError, RawMotion
+from r1opt.io.errors import ContractError, require
+from r1opt.io.raw import RawMotion
 from r1opt.kinematics.robot import RobotModel
 
 #: metric name -> unit, in the order of the paper's table
@@ -69,11 +70,9 @@ def with_targets(raw: RawMotion, source: RawMotion, start: int, name: str) -> Ra
     """``raw`` scored against ``source``'s IK targets, frames ``start .. start + T − 1`` (same rate): how another
     retargeter's output of the same clip (GMR's pickle, which has none) is compared with ours."""
     T = raw.num_frames
-    if source.targets is None:
-        raise ContractError(f"{name}: key 'targets': expected the IK targets of an r1opt raw file, got none")
-    if abs(source.fps - raw.fps) > 1e-9 or not 0 <= start <= source.num_frames - T:
-        raise ContractError(f"{name}: key 'targets': expected frames {start}..{start + T - 1} at {raw.fps:g} fps, "
-                            f"got {source.num_frames} frames at {source.fps:g} fps")
+    require(source.targets is not None, name, "targets", "the IK targets of an r1opt raw file", "none")
+    require(abs(source.fps - raw.fps) <= 1e-9 and 0 <= start <= source.num_frames - T, name, "targets",
+            f"frames {start}..{start + T - 1} at {raw.fps:g} fps", f"{source.num_frames} frames at {source.fps:g} fps")
     targets = dataclasses.replace(source.targets, poses=source.targets.poses[start:start + T])
     return dataclasses.replace(raw, targets=targets)
 

@@ -16,7 +16,8 @@ import mujoco
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
-from r1opt.io.raw import ContractError, RawMotion, RawTargets, load_raw
+from r1opt.io.errors import ContractError, require
+from r1opt.io.raw import RawMotion, RawTargets, load_raw
 from r1opt.io.reference import Reference, load_reference
 from r1opt.kinematics.mujoco_model import PlanarBaseStates
 
@@ -59,9 +60,8 @@ def _label(source: dict, path: Path) -> str:
 def clip_from_raw(raw: RawMotion, model: mujoco.MjModel, path: Path) -> ViewClip:
     """A raw file: wheels at their default angles, the gate from ``meta.per_frame.gate_override``."""
     gate = np.asarray(raw.meta.get("per_frame", {}).get("gate_override", np.zeros(raw.num_frames)), dtype=float)
-    if gate.shape != (raw.num_frames,):
-        raise ContractError(f"{path}: key 'meta.per_frame.gate_override': expected shape ({raw.num_frames},), "
-                            f"got {gate.shape}")
+    require(gate.shape == (raw.num_frames,), path, "meta.per_frame.gate_override", f"shape ({raw.num_frames},)",
+            gate.shape)
     return ViewClip(
         fps=raw.fps, qpos=joint_qpos(model, raw.base_pose, raw.joint_names, raw.joint_pos), base_pose=raw.base_pose,
         squat_gate=gate, clip_time=np.arange(raw.num_frames) / raw.fps, targets=raw.targets,
@@ -75,9 +75,8 @@ def _source_frames(raw: RawMotion, path: Path) -> np.ndarray | None:
     if frames is None:
         return None
     frames = np.asarray(frames, dtype=float)
-    if frames.shape != (raw.num_frames,):
-        raise ContractError(f"{path}: key 'meta.trajectory.source_frames': expected shape ({raw.num_frames},), "
-                            f"got {frames.shape}")
+    require(frames.shape == (raw.num_frames,), path, "meta.trajectory.source_frames", f"shape ({raw.num_frames},)",
+            frames.shape)
     return frames
 
 

@@ -1,5 +1,5 @@
 """The trajectory stage on synthetic per-frame IK results: its output within every limit for smooth and
-non-smooth inputs, a clip within the limits kept at its timing and nearly unchanged, a too-fast clip slowed
+non-smooth inputs, a clip within the limits (balance included) kept at its timing and nearly unchanged, a too-fast clip slowed
 down, a standing person's jittering base kept still."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from r1opt.retarget.retargeter import RetargetResult
 from r1opt.retarget.squat import SquatGate
 from r1opt.retarget.targets import TargetSequence
 from r1opt.retarget.trajectory import TrajectoryStage
+from r1opt.retarget.trajectory.balance import BalanceLinearization, com_base, zmp_base
 from r1opt.retarget.trajectory.problem import base_twist
 
 FPS = 30.0
@@ -23,6 +24,14 @@ SEEDS = st.integers(0, 2**32 - 1)
 @pytest.fixture(scope="module")
 def stage(cfg, ik_robot) -> TrajectoryStage:
     return TrajectoryStage(cfg, cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10), ik_robot)
+
+
+@pytest.fixture(scope="module")
+def unbalanced_stage(cfg, ik_robot) -> TrajectoryStage:
+    """Without the balance rows: the random motions below put the COM outside the wheel triangle, so a stage
+    with them cannot reach their targets (the property tested here is the retiming)."""
+    settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, balance=False)
+    return TrajectoryStage(cfg, settings, ik_robot)
 
 
 def _result(stage: TrajectoryStage, q: np.ndarray, targets_q: np.ndarray | None = None) -> RetargetResult:
@@ -91,15 +100,19 @@ def test_output_is_within_every_limit(stage, seed, frames, speed, jumps):
 
 
 def test_clip_within_limits_keeps_its_timing_and_motion(stage):
-    q = _motion(stage, np.random.default_rng(1), 60, 0.2, 0)
+    q = _motion(stage, np.random.default_rng(1), 60, 0.05, 0)
     assert max(stage.limit_use(q, H).values()) < 0.8
+    balance = BalanceLinearization.at(stage.robot, q)  # balanced too: COM and ZMP well inside (0.2x: ZMP out)
+    assert stage.region.distance(com_base(balance)).min() > stage.region.com_inset + 0.02
+    assert stage.region.distance(zmp_base(balance, H, stage.region)).min() > stage.region.zmp_inset + 0.02
     out = stage.run(_result(stage, q))
     assert out.report.slowdown == 1.0 and out.result.num_frames == 60
     assert np.max(np.abs(_output(out.result) - q)) < 0.02
     assert np.mean(out.result.task_errors[..., 0]) < 0.005
 
 
-def test_too_fast_clip_is_slowed_down_within_limits(stage):
+def test_too_fast_clip_is_slowed_down_within_limits(unbalanced_stage):
+    stage = unbalanced_stage
     q = _motion(stage, np.random.default_rng(2), 60, 3.0, 0)
     out = stage.run(_result(stage, q))
     assert out.report.slowdown > 1.5 and out.result.num_frames > 90

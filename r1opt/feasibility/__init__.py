@@ -16,7 +16,7 @@ _EXPORTS = {
     "mujoco_state": ["MujocoStates"],
     "result": ["LayerResult"],
     "rollout": ["RolloutLayer"],
-    "support": ["scale_polygon", "signed_distance"],
+    "support": ["half_planes", "scale_polygon", "signed_distance"],
     "trajectory": ["RobotTrajectory"],
     "zmp": ["ZmpLayer", "zero_moment_point"],
 }

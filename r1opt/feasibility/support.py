@@ -21,9 +21,16 @@ def scale_polygon(polygon: np.ndarray, scale: float) -> np.ndarray:
     return centre + scale * (polygon - centre)
 
 
-def signed_distance(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """(T,) signed distance (m, positive inside) of points (T, 2) to convex CCW polygons (T, K, 2)."""
+def half_planes(polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inward unit normals ``n_k`` (..., K, 2) and offsets ``b_k = n_kᵀ v_k`` (..., K) of convex CCW polygons
+    (..., K, 2): ``d(p) = min_k (n_kᵀ p − b_k)`` (module docstring), the polygon is ``{p : n_kᵀ p ≥ b_k ∀k}``."""
     edges = np.roll(polygon, -1, axis=-2) - polygon
     inward = np.stack([-edges[..., 1], edges[..., 0]], axis=-1)
     inward /= np.linalg.norm(inward, axis=-1, keepdims=True)
-    return np.min(np.einsum("tkd,tkd->tk", inward, points[:, None, :] - polygon), axis=-1)
+    return inward, np.einsum("...kd,...kd->...k", inward, polygon)
+
+
+def signed_distance(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """(T,) signed distance (m, positive inside) of points (T, 2) to convex CCW polygons (T, K, 2)."""
+    inward, offset = half_planes(polygon)
+    return np.min(np.einsum("tkd,td->tk", inward, points) - offset, axis=-1)

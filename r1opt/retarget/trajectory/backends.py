@@ -1,5 +1,6 @@
-"""Solvers of the trajectory QP: ours (:class:`~r1opt.retarget.trajectory.admm.BandedADMM`) or a sparse
-qpsolvers backend (osqp, clarabel, piqp, highs), the references it is compared against and tested with.
+"""Solvers of the trajectory QP: ours (:class:`~r1opt.retarget.trajectory.admm.BandedADMM`, with
+:class:`~r1opt.retarget.trajectory.ipm.BandedInteriorPoint` where it does not settle) or a sparse qpsolvers backend
+(osqp, clarabel, piqp, highs), the references it is compared against and tested with.
 
 A qpsolvers backend gets ``l ≤ Ax ≤ u`` as ``G x ≤ h`` (the finite sides of the inequality rows) and
 ``A_eq x = b`` (the rows with ``l = u``), with ``P`` and the rows as canonical CSC matrices.
@@ -14,11 +15,12 @@ import qpsolvers
 import scipy.sparse as sp
 
 from r1opt.retarget.trajectory.admm import ADMMResult, ADMMSettings, BandedADMM, SparseQP
+from r1opt.retarget.trajectory.ipm import BandedInteriorPoint, IPMSettings
 
 #: sparse qpsolvers backends accepted by ``[retarget.trajectory] solver``
 SPARSE_BACKENDS = ("osqp", "clarabel", "piqp", "highs")
 #: every accepted solver name
-TRAJECTORY_SOLVERS = ("banded_admm",) + SPARSE_BACKENDS
+TRAJECTORY_SOLVERS = ("banded_admm", "banded_ipm") + SPARSE_BACKENDS
 
 
 @dataclass(frozen=True)
@@ -68,9 +70,9 @@ def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySol
 
 
 class TrajectorySolver:
-    """One configured solver for every window of a clip: ``banded_admm`` (warm-started) or a qpsolvers name.
-    A QP ours does not settle within its iteration cap goes to the ``fallback`` backend (an interior-point
-    method: clarabel), which the solution records."""
+    """One configured solver for every window of a clip: ``banded_admm`` (warm-started), ``banded_ipm`` or a
+    qpsolvers name. A QP ADMM does not settle within its iteration cap goes to the ``fallback`` (an
+    interior-point method: ours, ``banded_ipm``, or clarabel), which the solution records."""
 
     def __init__(self, name: str, settings: ADMMSettings, fallback: str = "clarabel"):
         for value in (name, fallback):
@@ -79,14 +81,20 @@ class TrajectorySolver:
         self.name, self.fallback = name, fallback
         self.settings = settings
         self._admm = BandedADMM(settings)
+        self._ipm = BandedInteriorPoint(IPMSettings(settings.eps_primal, settings.eps_abs, settings.eps_rel))
 
     def solve(self, qp: SparseQP, x0: np.ndarray, y0: np.ndarray | None = None) -> TrajectorySolution:
         """Solve ``qp`` from the warm start ``x0`` (and duals ``y0``): ours in the step ``δ = x − x0``
         (:meth:`SparseQP.shifted`), whose small norms make the relative stopping test meaningful."""
-        if self.name != "banded_admm":
+        if self.name not in ("banded_admm", "banded_ipm"):
             return solve_with_qpsolvers(qp, self.name, self.settings.eps_abs)
-        result: ADMMResult = self._admm.solve(qp.shifted(x0), None, y0)
-        if result.converged or self.fallback == "banded_admm":
+        shifted = qp.shifted(x0)
+        result: ADMMResult = (self._admm if self.name == "banded_admm" else self._ipm).solve(shifted, None, y0)
+        if result.converged or self.fallback == self.name:
             return TrajectorySolution(x0 + result.x, result.y, result.iterations, result.converged)
+        if self.fallback == "banded_ipm":
+            answer = self._ipm.solve(shifted)
+            return TrajectorySolution(x0 + answer.x, answer.y, result.iterations + answer.iterations, answer.converged,
+                                      True)
         answer = solve_with_qpsolvers(qp, self.fallback, self.settings.eps_abs)
         return TrajectorySolution(answer.x, None, result.iterations, answer.ok, True)

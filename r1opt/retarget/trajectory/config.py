@@ -14,9 +14,9 @@ class TrajectoryConfig(Section):
     smoothing terms and hard joint / base limits (:mod:`r1opt.retarget.trajectory.problem`)."""
 
     enabled: bool = True  # false (or ``--no-trajectory``): the per-frame IK's output is saved as it is
-    solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "banded_admm"
+    solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_admm"
     # where banded_admm does not settle within max_iter, the window's QP goes to this backend
-    fallback_solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "clarabel"
+    fallback_solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
     outer_iterations: int = Field(default=1, ge=1)  # Gauss–Newton linearisations per window (2 changed nothing on bend)
     window_frames: int = Field(default=150, ge=8)  # frames per QP window
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
@@ -31,6 +31,10 @@ class TrajectoryConfig(Section):
     hold_still_base: bool = True  # a base whose wheels would move slower than planner.decoder.s_off is held still ...
     # ... on average over windows and runs this long (0.5 s: a pelvis yaw jitter of σ 0.03 rad still steered)
     hold_min_s: float = Field(default=1.0, ge=0.0)
+    # balance rows (COM and ZMP inside the support triangle, [feasibility] support_scale; balance.py), inset (m)
+    balance: bool = True
+    com_inset: float = Field(default=0.01, ge=0.0)
+    zmp_inset: float = Field(default=0.02, ge=0.0)
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
     retiming: Literal["piecewise", "uniform"] = "piecewise"  # too fast: slow down where it is, or the whole clip
     # the body's speed is judged below this frequency (the base's below the planner's base_cutoff_hz)

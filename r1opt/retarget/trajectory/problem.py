@@ -24,7 +24,9 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
   frozen, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp`` (``x`` at rest is always feasible), and the next iterations add the yaw
   term within a trust region ``|ψ − ψ̄| ≤ δ`` (its error ``≈ |Δp| δ²/2`` then stays inside the margin);
 * the window's first ``fixed`` frames equal to the previous window's solution (equality rows);
-* a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``).
+* a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``);
+* balance: the COM and the ZMP inside the inset support triangle, linearised at ``q̄``
+  (:mod:`~r1opt.retarget.trajectory.balance`; ZMP rows touch frames ``t − 1 … t + 1``).
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
 the yaw linearisation (position limits are inset by ``m`` of one frame's largest step; by ``m/2`` in the
@@ -41,6 +43,7 @@ import scipy.sparse as sp
 
 from r1opt.kinematics.planar import world_to_base
 from r1opt.retarget.trajectory.admm import SparseQP
+from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_rows
 
 NV = 21  # coordinates per frame
 #: free frames after the fixed ones whose position limits are inset by m/2 only (a joint braking at its limit
@@ -83,6 +86,7 @@ class WindowData:
     anchor: np.ndarray
     fixed: np.ndarray  # (F, 21), F = 0 for the first window
     hold: np.ndarray | None = None  # (N − 1,) bool: the base does not move from frame t to t + 1
+    balance: BalanceLinearization | None = None  # COM / momentum at ``q̄`` for the balance rows
 
     @property
     def frames(self) -> int:
@@ -155,8 +159,8 @@ def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
     return np.where(np.isfinite(limits.velocity), limits.velocity, np.r_[base, np.ones(NV - 3)]) * h
 
 
-def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
-                yaw_trust: float | None = None) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
+                region: SupportRegion | None = None) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
     """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
     (difference rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest
     step in one frame: a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
@@ -203,15 +207,19 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
                 fixed_twist = np.abs(base_twist(data.fixed[-2:], h)[0]) * h
                 width[:3] += np.maximum(fixed_twist - keep * limits.twist * h, 0.0)
             add(S @ B, S @ offset - width, S @ offset + width, rate)
+    if region is not None and data.balance is not None:  # rows already divided by their length scale
+        G, low = balance_rows(data.balance, h, region, F)
+        add(G, low, np.full(len(low), np.inf), np.ones(len(low)))
     return sp.vstack(blocks, format="csr"), np.concatenate(lows), np.concatenate(highs)
 
 
 def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float,
-              yaw_trust: float | None = None) -> SparseQP:
+              yaw_trust: float | None = None, region: SupportRegion | None = None) -> SparseQP:
     """The window's :class:`SparseQP`; with ``yaw_trust`` δ the twist rows carry the yaw term and the yaw is
-    held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`)."""
+    held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`); with ``region`` (and
+    ``data.balance``) the balance rows."""
     P, q = cost(data, smoothing, h)
-    A, lower, upper = constraints(data, limits, h, margin, yaw_trust)
+    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region)
     return SparseQP(P, q, A.tocsc(), lower, upper)
 
 

@@ -38,6 +38,7 @@ from r1opt.retarget.squat import SquatGate
 from r1opt.retarget.targets import TargetSequence
 from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky
 from r1opt.retarget.trajectory.backends import TrajectorySolver
+from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
 from r1opt.retarget.trajectory.config import TrajectoryConfig
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp
 from r1opt.retarget.trajectory.timescale import (
@@ -51,9 +52,10 @@ from r1opt.retarget.trajectory.timescale import (
 
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
 FIXED_FRAMES = 3  # frames of the previous window a window starts from (speed, acceleration and jerk continuity)
-#: linearisations after ``outer_iterations`` while the exact base twist or twist rate still breaks its bound
-#: (draw seed 3944300 of the limits test, 48 frames at 6x speed, 40-frame windows: 2 left 1.089 of the twist rate,
-#: 8 leave 0.98; at 51+ frames 1.089 stays at a window junction: no guarantee yet, issue #15)
+#: linearisations after ``outer_iterations`` while the exact base twist or twist rate still breaks its bound, or
+#: the COM / ZMP leaves the support triangle; the yaw trust region halves each time, so the twist rows become
+#: exact as the iterations go (draw seed 3944300 of the limits test, 51 frames at 6x speed, 40-frame windows: a
+#: fixed region left 1.089 of the twist rate at a window junction; halving leaves 0.98-0.999)
 TWIST_ITERATIONS = 8
 
 
@@ -87,6 +89,9 @@ class Linearization:
     q: np.ndarray
     error: np.ndarray
     jacobian: np.ndarray
+
+    def subset(self, frames: slice) -> "Linearization":
+        return Linearization(self.q[frames], self.error[frames], self.jacobian[frames])
 
 
 @dataclass(frozen=True)
@@ -148,6 +153,9 @@ class TrajectoryStage:
         admm = ADMMSettings(eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual,
                             max_iter=settings.max_iter)
         self.solver = TrajectorySolver(settings.solver, admm, settings.fallback_solver)
+        feasibility = cfg.feasibility
+        self.region = SupportRegion.of(self.robot, feasibility.support_scale, settings.com_inset, settings.zmp_inset,
+                                       feasibility.gravity) if settings.balance else None
 
     def acceleration_weights(self, jacobian: np.ndarray) -> np.ndarray:
         """(21,) w_a: the body's from config; the base's ``k_j / (2π f_c)⁴`` with ``k_j`` the tasks' stiffness on
@@ -167,8 +175,7 @@ class TrajectoryStage:
         jerk[3:] = self.settings.jerk_weight
         return Smoothing(anchor, self.settings.levenberg, acceleration, jerk)
 
-    def linearize(self, q: np.ndarray, targets: TargetSequence,
-                  known: Linearization | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def linearize(self, q: np.ndarray, targets: TargetSequence, known: Linearization | None = None) -> Linearization:
         """Stage-2 task residuals (N, 6L) and Jacobians (N, 6L, 21) at (N, 21) configurations (FK per frame);
         frames where ``q`` equals ``known.q`` are copied from it."""
         N, rows = len(q), TASK_ROWS * len(self.tasks)
@@ -184,22 +191,22 @@ class TrajectoryStage:
             self.batch.read_targets()
             self.robot.update(q[t])
             self.batch.evaluate(self.robot, error[t], jacobian[t])
-        return error, jacobian
+        return Linearization(q, error, jacobian)
 
     def task_errors(self, q: np.ndarray, targets: TargetSequence) -> np.ndarray:
         """(N, L, 2) position (m) and orientation (rad) error per task link."""
-        error, _ = self.linearize(q, targets)
+        error = self.linearize(q, targets).error
         return np.linalg.norm(error.reshape(len(q), -1, 2, 3), axis=-1)
 
     def smoothed(self, q: np.ndarray, targets: TargetSequence, override: np.ndarray,
                  h: float) -> tuple[np.ndarray, np.ndarray, Linearization]:
         """The QP's minimiser without its hard limits, linearised at ``q`` (one banded solve), the
         acceleration weights (:meth:`acceleration_weights`) and the linearisation."""
-        error, jacobian = self.linearize(q, targets)
-        acceleration = self.acceleration_weights(jacobian)
-        data = WindowData(q, error, jacobian, self.row_weights, q, np.zeros((0, NV)))
+        lin = self.linearize(q, targets)
+        acceleration = self.acceleration_weights(lin.jacobian)
+        data = WindowData(q, lin.error, lin.jacobian, self.row_weights, q, np.zeros((0, NV)))
         P, c = cost(data, self._smoothing(override, acceleration), h)
-        return BandedCholesky(P).solve(-c).reshape(q.shape), acceleration, Linearization(q, error, jacobian)
+        return BandedCholesky(P).solve(-c).reshape(q.shape), acceleration, lin
 
     def run(self, result: RetargetResult) -> TrajectoryResult:
         """Re-solve the per-frame IK's sequence (module docstring)."""
@@ -255,7 +262,7 @@ class TrajectoryStage:
             fixed = q[first:begin]
             window_targets = TargetSequence(targets.link_names, targets.positions[frames], targets.rotations[frames])
             smoothing = self._smoothing(override[frames], acceleration)
-            known_here = None if known is None else Linearization(*(a[frames] for a in dataclasses.astuple(known)))
+            known_here = None if known is None else known.subset(frames)
             q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h,
                                                known_here, None if hold is None else hold[first:end - 1])
             totals = (solves, iterations, fallbacks, failures)
@@ -271,20 +278,28 @@ class TrajectoryStage:
                       smoothing: Smoothing, h: float, known: Linearization | None = None,
                       hold: np.ndarray | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
-        next ones with the yaw term in its trust region (:func:`~r1opt.retarget.trajectory.problem.window_qp`)
-        — and up to :data:`TWIST_ITERATIONS` more while the exact base twist breaks its bounds (the yaw term is
-        linearised in a trust region, so a fast turn needs a few). Returns the window's sequence and
-        (QPs, solver iterations, fallbacks, failures)."""
-        settings, dual = self.settings, None
+        next ones with the yaw term in its trust region ``δ 2^{1−k}`` at iteration ``k``
+        (:func:`~r1opt.retarget.trajectory.problem.window_qp`) — and up to :data:`TWIST_ITERATIONS` more while the
+        exact base twist breaks its bounds or the COM / ZMP its triangle (the yaw term and the balance rows are
+        linearised, so a fast turn or a deep bend needs a few). Where the balance rows leave no feasible point
+        within the limits, the window's QP is solved without them (the limits first). Returns the window's
+        sequence and (QPs, solver iterations, fallbacks, failures)."""
+        settings, dual, region = self.settings, None, self.region
         solves = iterations = fallbacks = failures = 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
-            if iteration >= settings.outer_iterations and self._twist_within(q_lin, h):
+            centroidal = None if region is None else BalanceLinearization.at(self.robot, q_lin)
+            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed)):
                 break
-            error, jacobian = self.linearize(q_lin, targets, known if iteration == 0 else None)
-            data = WindowData(q_lin, error, jacobian, self.row_weights, anchor, fixed, hold)
-            qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin,
-                           settings.yaw_trust_region if iteration > 0 else None)
+            lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
+            data = WindowData(q_lin, lin.error, lin.jacobian, self.row_weights, anchor, fixed, hold, centroidal)
+            trust = settings.yaw_trust_region * 0.5 ** (iteration - 1) if iteration > 0 else None
+            qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin, trust, region)
             solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 else None)
+            if not solution.ok and region is not None:  # balance out of reach within the limits: the limits first
+                solves, iterations = solves + 1, iterations + solution.iterations
+                qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin, trust)
+                solution = self.solver.solve(qp, q_lin.ravel())
+                solution = dataclasses.replace(solution, y=None)  # its rows are not the next QP's
             solves, iterations = solves + 1, iterations + solution.iterations
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
             if not solution.ok:
@@ -292,13 +307,15 @@ class TrajectoryStage:
             q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
         return q_lin, (solves, iterations, fallbacks, failures)
 
-    def _twist_within(self, q: np.ndarray, h: float) -> bool:
-        """The exact base twist and twist rate of (N, 21) configurations within their bounds."""
+    def _within(self, q: np.ndarray, centroidal: BalanceLinearization | None, h: float, fixed: int) -> bool:
+        """The exact base twist and twist rate of (N, 21) configurations within their bounds, and the COM and
+        ZMP (``centroidal`` at ``q``) inside the support triangle."""
         if len(q) < 3:
             return True
         twist = base_twist(q, h)
-        return bool(np.all(np.abs(twist) <= self.limits.twist) and
-                    np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
+        within = bool(np.all(np.abs(twist) <= self.limits.twist) and
+                      np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
+        return within and (centroidal is None or balance_within(centroidal, h, self.region, fixed))
 
     def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
         """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""

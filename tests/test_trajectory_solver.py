@@ -1,5 +1,6 @@
-"""The trajectory QP's own solver: the banded Cholesky against a dense solve, and the banded ADMM against
-the sparse qpsolvers backends (osqp, clarabel, piqp, highs) on a small trajectory QP of the stage's shape."""
+"""The trajectory QP's own solvers: the banded Cholesky against a dense solve, the compiled band assembly against
+SciPy's, and the banded ADMM and interior-point method against the sparse qpsolvers backends (osqp, clarabel,
+piqp, highs) on a small trajectory QP of the stage's shape."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from r1opt.retarget.trajectory import (
     TrajectorySolver,
     solve_with_qpsolvers,
 )
+from r1opt.retarget.trajectory.ipm import BandedInteriorPoint, IPMSettings, add_gram_band, band_of, row_span
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, window_qp
 
 SEEDS = st.integers(0, 2**32 - 1)
@@ -82,16 +84,50 @@ def test_sparse_backends_agree_with_ours(backend):
     assert active.sum() > 3 * NV  # the fixed frames and some limits bind: a test of the constrained solve
 
 
+@settings(max_examples=10, deadline=None)
+@given(SEEDS, st.integers(5, 80), st.integers(1, 12))
+def test_gram_band_is_the_band_of_the_weighted_gram_matrix(seed, n, width):
+    """``P + Aᵀ diag(w) A`` in LAPACK's lower band storage, assembled row by row, equals SciPy's product."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(3 * n):  # rows touching ``width`` consecutive columns at most, as the window QP's do
+        start = int(rng.integers(0, n))
+        cols = np.unique(rng.integers(start, min(start + width, n), 4))
+        rows.append(sp.csr_matrix((rng.normal(size=len(cols)), (np.zeros(len(cols), int), cols)), shape=(1, n)))
+    A = sp.vstack(rows, format="csr")
+    A.sort_indices()
+    M = sp.random(n, n, density=0.2, random_state=rng, format="csr")
+    P = sp.triu(sp.tril(M @ M.T, 2), -2)
+    weights = rng.uniform(0.0, 2.0, A.shape[0])
+    kd = max(row_span(A), 2)
+    band = band_of(P, kd)
+    add_gram_band(A.indptr, A.indices, A.data, weights, band)
+    np.testing.assert_allclose(band, band_of(P + A.T @ sp.diags(weights) @ A, kd), atol=1e-12)
+
+
+@pytest.mark.parametrize("backend", SPARSE_BACKENDS)
+def test_interior_point_agrees_with_the_backends(backend):
+    """Our interior-point method on the window QP of :func:`test_sparse_backends_agree_with_ours`."""
+    rng = np.random.default_rng(3)
+    qp = window_qp(_window(rng, 12, fixed=3), _smoothing(12), _limits(), H, 0.05)
+    ours = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-8, eps_rel=1e-8)).solve(qp)
+    theirs = solve_with_qpsolvers(qp, backend, 1e-9)
+    assert ours.converged and theirs.ok and ours.iterations < 40
+    assert qp.violation(ours.x) < 1e-6
+    assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-5 * max(1.0, abs(qp.objective(theirs.x)))
+    np.testing.assert_allclose(ours.x, theirs.x, atol=1e-3)
+
+
 @settings(max_examples=15, deadline=None)
 @given(SEEDS, st.integers(8, 60), st.integers(0, 4))
 def test_admm_output_meets_the_limits(seed, frames, jumps):
-    """Ours (clarabel where it does not settle) at the stage's tolerances, relinearised as the stage's
+    """Ours (our interior point where it does not settle) at the stage's tolerances, relinearised as the stage's
     Gauss–Newton does (two linearisations, more
     while the exact twist breaks its bounds, at most four) the output is within every limit: the margin
     (5 %) covers the solver's tolerance (1 %) and the yaw linearisation."""
     rng = np.random.default_rng(seed)
     data, limits = _window(rng, frames, jumps=jumps), _limits()
-    q, solver = data.q_lin, TrajectorySolver("banded_admm", ADMMSettings(), fallback="clarabel")
+    q, solver = data.q_lin, TrajectorySolver("banded_admm", ADMMSettings(), fallback="banded_ipm")
     for iteration in range(4):
         data = WindowData(q, data.error, data.jacobian, data.weights, data.anchor, data.fixed)
         qp = window_qp(data, _smoothing(frames), limits, H, 0.05, 0.05 if iteration > 0 else None)

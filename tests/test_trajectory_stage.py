@@ -1,6 +1,6 @@
 """The trajectory stage on synthetic per-frame IK results: its output within every limit for smooth and
-non-smooth inputs, a clip within the limits (balance included) kept at its timing and nearly unchanged, a too-fast clip slowed
-down, a standing person's jittering base kept still."""
+non-smooth inputs, a clip within the limits (balance included) kept at its timing and nearly unchanged, a
+too-fast clip slowed down, a standing person's jittering base kept still."""
 
 from __future__ import annotations
 

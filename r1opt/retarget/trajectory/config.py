@@ -35,6 +35,12 @@ class TrajectoryConfig(Section):
     balance: bool = True
     com_inset: float = Field(default=0.01, ge=0.0)
     zmp_inset: float = Field(default=0.02, ge=0.0)
+    # joint torques (inverse dynamics, linearised) within (1 − effort_margin) of the URDF effort (effort.py), rows
+    # where |τ| at the linearisation point exceeds effort_select of it
+    effort: bool = False
+    effort_margin: float = Field(default=0.2, ge=0.0, lt=1.0)
+    effort_select: float = Field(default=0.5, ge=0.0, le=1.0)
+    max_step: float = Field(default=0.3, gt=0.0)  # rad per output frame, every joint (eval's step threshold)
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
     retiming: Literal["piecewise", "uniform"] = "piecewise"  # too fast: slow down where it is, or the whole clip
     # the body's speed is judged below this frequency (the base's below the planner's base_cutoff_hz)

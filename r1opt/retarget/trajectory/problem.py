@@ -26,7 +26,8 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
 * the window's first ``fixed`` frames equal to the previous window's solution (equality rows);
 * a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``);
 * balance: the COM and the ZMP inside the inset support triangle, linearised at ``q̄``
-  (:mod:`~r1opt.retarget.trajectory.balance`; ZMP rows touch frames ``t − 1 … t + 1``).
+  (:mod:`~r1opt.retarget.trajectory.balance`; ZMP rows touch frames ``t − 1 … t + 1``), and the joint torques
+  within the effort limits (:mod:`~r1opt.retarget.trajectory.effort`, the same frames).
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
 the yaw linearisation (position limits are inset by ``m`` of one frame's largest step; by ``m/2`` in the
@@ -160,7 +161,9 @@ def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
 
 
 def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
-                region: SupportRegion | None = None) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+                region: SupportRegion | None = None,
+                extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> tuple[sp.csr_matrix, np.ndarray,
+                                                                                            np.ndarray]:
     """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
     (difference rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest
     step in one frame: a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
@@ -210,16 +213,19 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, 
     if region is not None and data.balance is not None:  # rows already divided by their length scale
         G, low = balance_rows(data.balance, h, region, F)
         add(G, low, np.full(len(low), np.inf), np.ones(len(low)))
+    for rows, low, high in extra:  # already scaled (the joint torques: effort.py)
+        add(rows, low, high, np.ones(len(low)))
     return sp.vstack(blocks, format="csr"), np.concatenate(lows), np.concatenate(highs)
 
 
 def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float,
-              yaw_trust: float | None = None, region: SupportRegion | None = None) -> SparseQP:
+              yaw_trust: float | None = None, region: SupportRegion | None = None,
+              extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> SparseQP:
     """The window's :class:`SparseQP`; with ``yaw_trust`` δ the twist rows carry the yaw term and the yaw is
     held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`); with ``region`` (and
-    ``data.balance``) the balance rows."""
+    ``data.balance``) the balance rows; ``extra``: more scaled rows ``(G, l, u)``."""
     P, q = cost(data, smoothing, h)
-    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region)
+    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, extra)
     return SparseQP(P, q, A.tocsc(), lower, upper)
 
 

@@ -40,6 +40,7 @@ from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky
 from r1opt.retarget.trajectory.backends import TrajectorySolver
 from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
 from r1opt.retarget.trajectory.config import TrajectoryConfig
+from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, effort_within
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp
 from r1opt.retarget.trajectory.timescale import (
     interpolate,
@@ -156,6 +157,13 @@ class TrajectoryStage:
         feasibility = cfg.feasibility
         self.region = SupportRegion.of(self.robot, feasibility.support_scale, settings.com_inset, settings.zmp_inset,
                                        feasibility.gravity) if settings.balance else None
+        self.effort = EffortLimits.of(self.robot, settings.effort_margin, settings.effort_select) \
+            if settings.effort else None
+
+    def frame_limits(self, h: float) -> RobotLimits:
+        """The limits at frame period ``h``: joint speeds within the URDF's and within ``max_step`` per frame (the
+        no-one-frame-jump rule of the evaluation, 0.3 rad; the arms' 10.5 rad/s allow 0.35 at 30 Hz)."""
+        return dataclasses.replace(self.limits, velocity=np.minimum(self.limits.velocity, self.settings.max_step / h))
 
     def acceleration_weights(self, jacobian: np.ndarray) -> np.ndarray:
         """(21,) w_a: the body's from config; the base's ``k_j / (2π f_c)⁴`` with ``k_j`` the tasks' stiffness on
@@ -222,7 +230,7 @@ class TrajectoryStage:
         judged = np.hstack([  # the base as the planner filters it; the body by a second-order filter
             zero_phase_low_pass(smooth[:, :3], result.fps, toppra.base_cutoff_hz, toppra.base_filter_order),
             zero_phase_low_pass(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz, 2)])
-        need = limit_ratios(judged, h, self.limits)
+        need = limit_ratios(judged, h, self.frame_limits(h))
         hold = still_base(judged[:, :3], h, self.wheel_reach, self.cfg.planner.decoder.s_off,
                           int(round(settings.hold_min_s * result.fps))) if settings.hold_still_base else None
         slowdown = local_slowdown(need.per_frame, settings.speed_excess, toppra.max_slowdown, settings.retiming,
@@ -284,7 +292,7 @@ class TrajectoryStage:
         linearised, so a fast turn or a deep bend needs a few). Where the balance rows leave no feasible point
         within the limits, the window's QP is solved without them (the limits first). Returns the window's
         sequence and (QPs, solver iterations, fallbacks, failures)."""
-        settings, dual, region = self.settings, None, self.region
+        settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
             centroidal = None if region is None else BalanceLinearization.at(self.robot, q_lin)
@@ -293,11 +301,12 @@ class TrajectoryStage:
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = WindowData(q_lin, lin.error, lin.jacobian, self.row_weights, anchor, fixed, hold, centroidal)
             trust = settings.yaw_trust_region * 0.5 ** (iteration - 1) if iteration > 0 else None
-            qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin, trust, region)
+            extra = () if self.effort is None else (effort_rows(self.robot, q_lin, h, self.effort, len(fixed)),)
+            qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, region, extra)
             solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 else None)
-            if not solution.ok and region is not None:  # balance out of reach within the limits: the limits first
+            if not solution.ok and (region is not None or extra):  # balance out of reach: the limits first
                 solves, iterations = solves + 1, iterations + solution.iterations
-                qp = window_qp(data, smoothing, self.limits, h, settings.limit_margin, trust)
+                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust)
                 solution = self.solver.solve(qp, q_lin.ravel())
                 solution = dataclasses.replace(solution, y=None)  # its rows are not the next QP's
             solves, iterations = solves + 1, iterations + solution.iterations
@@ -315,7 +324,8 @@ class TrajectoryStage:
         twist = base_twist(q, h)
         within = bool(np.all(np.abs(twist) <= self.limits.twist) and
                       np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
-        return within and (centroidal is None or balance_within(centroidal, h, self.region, fixed))
+        return (within and (centroidal is None or balance_within(centroidal, h, self.region, fixed)) and
+                (self.effort is None or effort_within(self.robot, q, h, self.effort, fixed)))
 
     def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
         """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""

@@ -1,0 +1,108 @@
+"""Joint torques within the URDF's effort limits as rows of the trajectory QP (inverse dynamics, linearised).
+
+A bend the kinematics allow can still be beyond the torso's motors: the MuJoCo rollout (paper §8, layer 4)
+tracks the reference with servos whose force range is the URDF's ``effort``, and a torso folded far forward
+needs more than its 100 N m just to hold itself (the demo: 188 N m on torso joint 1). The inverse dynamics of the
+planar-base model, ``τ_t = M(q_t) a_t + h(q_t, v_t)`` (Pinocchio's RNEA: the base's acceleration and turn
+included), with ``v_t = (q_{t+1} − q_{t−1}) / 2h`` and ``a_t = (q_{t+1} − 2q_t + q_{t−1}) / h²``, is linearised at
+``q̄`` (``∂τ/∂q``, ``∂τ/∂v``, ``M`` from ``computeRNEADerivatives``)::
+
+    τ_t ≈ τ̄_t + ∂τ/∂q (q_t − q̄_t) + ∂τ/∂v (v_t − v̄_t) + M (a_t − ā_t),     |τ_tj| ≤ (1 − m_τ) τ_max,j
+
+(``m_τ``: ``effort_margin``, the servos' headroom for tracking errors). Rows touch frames ``t − 1 … t + 1``
+(banded as the rest). Only body joints whose torque at ``q̄`` exceeds ``effort_select`` of their limit get
+rows (the stage checks the exact torques after each solve and re-linearises where one is over).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.sparse as sp
+
+from r1opt.kinematics import RobotModel
+
+
+@dataclass(frozen=True)
+class EffortLimits:
+    """Body-joint torque bounds (21,) (inf for the base), the headroom ``margin`` and the row selection."""
+
+    limit: np.ndarray
+    margin: float
+    select: float
+
+    @classmethod
+    def of(cls, robot: RobotModel, margin: float, select: float) -> "EffortLimits":
+        limit = np.array(robot.model.effortLimit, dtype=float)
+        limit[:3] = np.inf
+        limit[~(limit < 1e300)] = np.inf
+        return cls(limit, margin, select)
+
+
+def differences(q: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """(N − 2, 21) central velocity and acceleration of frames 1 … N − 2."""
+    return (q[2:] - q[:-2]) / (2.0 * h), (q[2:] - 2.0 * q[1:-1] + q[:-2]) / (h * h)
+
+
+def torques(robot: RobotModel, q: np.ndarray, h: float) -> np.ndarray:
+    """(N − 2, 21) inverse-dynamics torques of frames 1 … N − 2 (module docstring)."""
+    v, a = differences(q, h)
+    return np.array([pin.rnea(robot.model, robot.data, q[t + 1], v[t], a[t]) for t in range(len(v))])
+
+
+def effort_within(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits, fixed: int = 0) -> bool:
+    """Every body joint's exact torque within its limit on the frames the rows constrain."""
+    if len(q) < 3:
+        return True
+    return bool(np.all(np.abs(torques(robot, q, h)[max(fixed - 2, 0):]) <= effort.limit))
+
+
+def _derivatives(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``∂τ/∂q``, ``∂τ/∂v``, ``M`` (21, 21) by ``computeRNEADerivatives``, with the planar base's columns replaced:
+    its composite joint's are wrong there (pinocchio 3, checked against finite differences). The torques do
+    not depend on the base pose (gravity is along z: planar motions leave it alone), and their base-velocity
+    columns are central differences of the RNEA."""
+    model, data = robot.model, robot.data
+    dq, dv, M = (np.array(d) for d in pin.computeRNEADerivatives(model, data, q, v, a))
+    dq[:, :3] = 0.0
+    for k in range(3):
+        step = np.zeros_like(v)
+        step[k] = 1e-6
+        dv[:, k] = (pin.rnea(model, data, q, v + step, a) - pin.rnea(model, data, q, v - step, a)) / 2e-6
+    return dq, dv, M
+
+
+def effort_rows(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits,
+                fixed: int) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+    """Rows ``G``, bounds ``l ≤ G x ≤ u`` of the selected torques of frames ``t ≥ max(fixed − 1, 1)`` (module
+    docstring), each divided by its joint's limit."""
+    N, nv = q.shape
+    first = max(fixed - 1, 1)
+    rows, cols, data, lows, highs, count = [], [], [], [], [], 0
+    if N >= 3 and first <= N - 2:
+        v, a = differences(q, h)
+        tau = torques(robot, q, h)
+        bounded = np.isfinite(effort.limit)
+        threshold = np.where(bounded, effort.select * np.where(bounded, effort.limit, 0.0), 0.0)
+        for t in range(first, N - 1):
+            joints = np.flatnonzero(bounded & (np.abs(tau[t - 1]) > threshold))
+            if not joints.size:
+                continue
+            dq, dv, M = (np.array(d)[joints] for d in _derivatives(robot, q[t], v[t - 1], a[t - 1]))
+            blocks = np.concatenate([-dv / (2 * h) + M / (h * h), dq - 2.0 * M / (h * h), dv / (2 * h) + M / (h * h)],
+                                    axis=1)  # (J, 63): frames t − 1, t, t + 1
+            scale = effort.limit[joints]
+            constant = tau[t - 1, joints] - blocks @ q[t - 1:t + 2].ravel()
+            keep = (1.0 - effort.margin) * scale
+            rows.append(np.repeat(count + np.arange(len(joints)), 3 * nv))
+            cols.append(np.tile((t - 1) * nv + np.arange(3 * nv), len(joints)))
+            data.append((blocks / scale[:, None]).ravel())
+            lows.append((-keep - constant) / scale)
+            highs.append((keep - constant) / scale)
+            count += len(joints)
+    if not count:
+        return sp.csr_matrix((0, N * nv)), np.zeros(0), np.zeros(0)
+    G = sp.csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(count, N * nv))
+    return G, np.concatenate(lows), np.concatenate(highs)

@@ -1,22 +1,24 @@
 """Trajectory stage benchmark (issue 15): the per-frame IK's output against the stage's, per clip and solver.
 
-    python benchmarks/bench_trajectory.py [--clips demo cmu synthetic] [--backends banded_admm osqp ...]
-                                          [--frames N] [--no-plan] [--markdown OUT.md] [--config F]
+    python benchmarks/bench_trajectory.py [--clips demo cmu synthetic] [--backends banded_ipm osqp ...]
+                                          [--frames N] [--no-plan] [--rollout] [--repeats N] [--markdown OUT.md]
+                                          [--config F]
 
 For each clip (the demo, the CMU BVH clips of ../shared when present, the synthetic bend / overhead / squat,
 and ``standing``: the overhead reach with mocap-like jitter on the pelvis, σ 0.03 rad of yaw and 3 mm of
 sway per frame — a standing person whose base should stay still) the per-frame IK runs once; the "IK only"
 row is its output as it is (``--no-trajectory``), every other row
-the trajectory stage on it with one solver (ours, ``banded_admm``, or a sparse qpsolvers backend). Columns:
-frames in → out, mean task position error (m, FK against the targets at the row's own timing), max joint
-speed / URDF limit, max joint acceleration / ``body_acc_max``, max base twist-rate / limit, the stage's
+the trajectory stage on it with one solver (ours, ``banded_ipm`` or ``banded_admm``, or a sparse qpsolvers
+backend). Columns: frames in → out, mean task position error (m, FK against the targets at the row's own timing),
+max joint step (rad per frame), max joint speed / URDF limit, max joint acceleration / ``body_acc_max``, max base
+twist-rate / limit, the stage's
 slowdown (duration ratio; the largest local one; the limit that set it), QPs our solver left to the
-fallback, stage seconds and frames/s (input frames). With planning (default) each clip's IK-only and
-first-solver rows are also planned (``ReferencePlanner``) and screened (``FeasibilityFilter``): the
-planner's own TOPP-RA slowdown (1.00: it only confirmed the timing), planning seconds, the largest
-difference between the base twist re-composed from the wheel commands and the planned twist where the
-base moves (m/s), and the screening verdict. Timings are one process on a shared machine: compare rows of
-one run, not runs.
+fallback, stage seconds and frames/s (input frames; the best of ``--repeats``). With planning (default) each
+clip's IK-only and first-solver rows are also planned (``ReferencePlanner``) and screened: the planner's own
+TOPP-RA slowdown (1.00: it only confirmed the timing), planning seconds, the largest difference between the base
+twist re-composed from the wheel commands and the planned twist where the base moves (m/s), and every screening
+layer's verdict (all run, not short-circuited; ``--rollout`` adds the MuJoCo rollout): ``ok`` or the failing
+frames. Timings are one process on a shared machine: compare rows of one run, not runs.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from clips import MarkdownTable, benchmark_clips  # noqa: E402
 
 from r1opt.config import Config, load_config  # noqa: E402
-from r1opt.feasibility import FeasibilityFilter  # noqa: E402
+from r1opt.feasibility import FeasibilityFilter, RobotTrajectory, with_rollout  # noqa: E402
 from r1opt.human import HumanMotion  # noqa: E402
 from r1opt.human.synthetic import make_synthetic_motion  # noqa: E402
 from r1opt.planner import ReferencePlanner  # noqa: E402
@@ -40,7 +42,8 @@ from r1opt.retarget import Retargeter, RetargetResult  # noqa: E402
 from r1opt.retarget.pipeline import to_raw  # noqa: E402
 from r1opt.retarget.trajectory import TRAJECTORY_SOLVERS, TrajectoryStage  # noqa: E402
 
-COLUMNS = ("clip", "row", "frames", "pos err m", "speed / limit", "acc / limit", "twist rate / limit", "slowdown",
+COLUMNS = ("clip", "row", "frames", "pos err m", "max step", "speed / limit", "acc / limit", "twist rate / limit",
+           "slowdown",
            "max local", "binding", "fallbacks", "stage s", "frames/s", "TOPP-RA", "plan s", "wheel twist err m/s",
            "screening")
 
@@ -61,21 +64,27 @@ def plan_columns(raw, planner: ReferencePlanner, screen: FeasibilityFilter, cfg:
     reference = planner.plan(raw)
     seconds = time.perf_counter() - start
     scaling = reference.meta["time_scaling"]
-    report = screen.screen(reference)
-    verdict = report.status if report.first_failure is None else f"{report.status} ({report.first_failure})"
     error = wheel_twist_error(reference, planner.geometry, cfg.planner.decoder.s_on)
-    return [f"{scaling['slowdown']:.2f}", f"{seconds:.2f}", f"{error:.3f}", verdict]
+    return [f"{scaling['slowdown']:.2f}", f"{seconds:.2f}", f"{error:.3f}", screening(screen, reference)]
+
+
+def screening(screen: FeasibilityFilter, reference) -> str:
+    """Every layer's verdict (``ok`` or its failing frames), each layer run whatever the one before said."""
+    trajectory = RobotTrajectory.from_reference(screen.robot, reference)
+    results = [layer.check(trajectory if layer.uses_trajectory else reference) for layer in screen.layers.values()]
+    return " ".join(f"{r.name} {'ok' if r.passed else r.failed_frames}" for r in results)
 
 
 def motion_columns(stage: TrajectoryStage, result: RetargetResult) -> list[str]:
     q = np.hstack([result.base_pose, result.joint_pos])
     use = stage.limit_use(q, 1.0 / result.fps)
-    return [f"{result.num_frames}", f"{result.task_errors[..., 0].mean():.4f}", f"{use['velocity']:.2f}",
+    step = float(np.abs(np.diff(result.joint_pos, axis=0)).max(initial=0.0))
+    return [f"{result.num_frames}", f"{result.task_errors[..., 0].mean():.4f}", f"{step:.2f}", f"{use['velocity']:.2f}",
             f"{use['acceleration']:.2f}", f"{use['twist_rate']:.2f}"]
 
 
 def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargeter, backends: list[str],
-              planner: ReferencePlanner | None, screen: FeasibilityFilter | None) -> list[list[str]]:
+              planner: ReferencePlanner | None, screen: FeasibilityFilter | None, repeats: int = 1) -> list[list[str]]:
     start = time.perf_counter()
     result = retargeter.run(motion)
     ik_seconds = time.perf_counter() - start
@@ -87,9 +96,11 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
     rows.append(ik_row)
     for k, backend in enumerate(backends):
         stage = TrajectoryStage(cfg, cfg.retarget.trajectory.replace(solver=backend), retargeter.robot)
-        start = time.perf_counter()
-        out = stage.run(result)
-        seconds = time.perf_counter() - start
+        seconds = np.inf
+        for _ in range(repeats):
+            start = time.perf_counter()
+            out = stage.run(result)
+            seconds = min(seconds, time.perf_counter() - start)
         r = out.report
         row = [name, backend] + motion_columns(stage, out.result) + [
             f"{r.slowdown:.2f}", f"{r.max_local_slowdown:.2f}",
@@ -130,10 +141,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--backends", nargs="+", default=list(TRAJECTORY_SOLVERS), choices=TRAJECTORY_SOLVERS)
     parser.add_argument("--frames", type=int, help="only the first N frames of each clip")
     parser.add_argument("--no-plan", action="store_true", help="skip planning and screening")
+    parser.add_argument("--rollout", action="store_true", help="screen with the MuJoCo rollout layer too")
+    parser.add_argument("--repeats", type=int, default=1, help="stage runs per row: the fastest is reported")
     parser.add_argument("--config", help="config TOML (default configs/r1pro.toml)")
     parser.add_argument("--markdown", help="also write the table here")
     args = parser.parse_args(argv)
     cfg = load_config(args.config)
+    cfg = with_rollout(cfg) if args.rollout else cfg
     retargeter = Retargeter(cfg)
     screen = None if args.no_plan else FeasibilityFilter(cfg)
     planner = None if args.no_plan else ReferencePlanner(cfg, robot=screen.robot)
@@ -143,7 +157,8 @@ def main(argv: list[str] | None = None) -> int:
     if "standing" in args.clips:
         clips["standing"] = standing_motion(cfg)
     for name, motion in clips.items():
-        for row in clip_rows(name, _truncate(motion, args.frames), cfg, retargeter, args.backends, planner, screen):
+        for row in clip_rows(name, _truncate(motion, args.frames), cfg, retargeter, args.backends, planner, screen,
+                             args.repeats):
             table.add(row)
     table.finish(args.markdown)
     return 0

@@ -20,7 +20,7 @@ from r1opt.retarget.trajectory.ipm import BandedInteriorPoint, IPMSettings
 #: sparse qpsolvers backends accepted by ``[retarget.trajectory] solver``
 SPARSE_BACKENDS = ("osqp", "clarabel", "piqp", "highs")
 #: every accepted solver name
-TRAJECTORY_SOLVERS = ("banded_admm", "banded_ipm") + SPARSE_BACKENDS
+TRAJECTORY_SOLVERS = ("banded_ipm", "banded_admm") + SPARSE_BACKENDS
 
 
 @dataclass(frozen=True)

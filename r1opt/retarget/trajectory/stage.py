@@ -9,6 +9,9 @@
    the previous iterate and solved by the configured solver (:mod:`~r1opt.retarget.trajectory.backends`);
 3. task errors of the result by FK, and the largest use of each limit (``report.limit_use``: 1 = at the limit).
 
+Balance is part of the QP: the COM and the ZMP stay inside the wheel triangle the screening layers test
+(:mod:`~r1opt.retarget.trajectory.balance`), re-linearised while the exact ones are outside.
+
 A still person gets a still base: where the smoothed base's wheel contacts move slower than the decoder's
 ``s_off`` for ``hold_min_s`` or longer (:func:`still_base`), the base is held (``Δ(x, y, ψ) = 0``) and the body
 takes up the pelvis's residual sway — its wheels would neither steer nor roll for it anyway.

@@ -23,6 +23,9 @@ class TrajectoryConfig(Section):
     anchor_weight: float = Field(default=1.0, ge=0.0)  # a: body joints toward the per-frame IK solution (per rad²)
     gate_weight: float = Field(default=100.0, ge=0.0)  # + ρ_t × this on torso joints 1–3: the squat gate's torso held
     yaw_trust_region: float = Field(default=0.05, gt=0.0)  # rad: |ψ − ψ̄| per linearisation after the first
+    # rad: |q − q̄| of the body joints per linearisation after the first, with balance rows (their COM error
+    # ~ ‖Δq‖² is amplified by κ/h² ≈ 50 in the ZMP: 01_03's torso moved 1.5 rad between linearisations)
+    body_trust_region: float = Field(default=0.2, gt=0.0)
     levenberg: float = Field(default=1.0, gt=0.0)  # λ: trust region of each linearisation (per rad² or m²)
     acceleration_weight: float = Field(default=2e-5, ge=0.0)  # w_a of the body joints, per (rad/s²)²
     jerk_weight: float = Field(default=1e-6, ge=0.0)  # w_J of the body joints, per (rad/s³)²

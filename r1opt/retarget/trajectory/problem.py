@@ -161,7 +161,7 @@ def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
 
 
 def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
-                region: SupportRegion | None = None,
+                region: SupportRegion | None = None, body_trust: float | None = None,
                 extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> tuple[sp.csr_matrix, np.ndarray,
                                                                                             np.ndarray]:
     """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
@@ -192,6 +192,10 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, 
         held = held[held >= max(F - 1, 0)]
         rows = difference(N, 1)[_select(N - 1, np.arange(3))].tocsr()[(held[:, None] * 3 + np.arange(3)).ravel()]
         add(rows, np.zeros(rows.shape[0]), np.zeros(rows.shape[0]), np.tile(step[:3], len(held)))
+    if body_trust is not None:  # |q − q̄| ≤ δ_b on the body: the balance rows' COM error ~ ‖Δq‖², × κ/h² in the ZMP
+        body = _select(N, np.arange(3, NV))[F * (NV - 3):]
+        centre = data.q_lin[F:, 3:].ravel()
+        add(identity[body], centre - body_trust, centre + body_trust, np.tile(step[3:], N - F))
     if N > 1:
         B, offset = _twist_rows(data.q_lin, yaw_trust is not None)
         if yaw_trust is not None:  # |ψ − ψ̄| ≤ δ: the yaw term's error, ~|Δp| δ²/2, stays far inside the margin
@@ -219,13 +223,14 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, 
 
 
 def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float,
-              yaw_trust: float | None = None, region: SupportRegion | None = None,
+              yaw_trust: float | None = None, region: SupportRegion | None = None, body_trust: float | None = None,
               extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> SparseQP:
     """The window's :class:`SparseQP`; with ``yaw_trust`` δ the twist rows carry the yaw term and the yaw is
     held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`); with ``region`` (and
-    ``data.balance``) the balance rows; ``extra``: more scaled rows ``(G, l, u)``."""
+    ``data.balance``) the balance rows; with ``body_trust`` δ_b every body joint within ``δ_b`` of ``q̄``;
+    ``extra``: more scaled rows ``(G, l, u)``."""
     P, q = cost(data, smoothing, h)
-    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, extra)
+    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra)
     return SparseQP(P, q, A.tocsc(), lower, upper)
 
 

@@ -292,9 +292,10 @@ class TrajectoryStage:
         next ones with the yaw term in its trust region ``δ 2^{1−k}`` at iteration ``k``
         (:func:`~r1opt.retarget.trajectory.problem.window_qp`) — and up to :data:`TWIST_ITERATIONS` more while the
         exact base twist breaks its bounds or the COM / ZMP its triangle (the yaw term and the balance rows are
-        linearised, so a fast turn or a deep bend needs a few). Where the balance rows leave no feasible point
-        within the limits, the window's QP is solved without them (the limits first). Returns the window's
-        sequence and (QPs, solver iterations, fallbacks, failures)."""
+        linearised, so a fast turn or a deep bend needs a few); with balance rows the body joints keep within a
+        trust region ``δ_b 2^{1−k}`` of ``q̄`` too. Where a QP has no solution, it is solved again without the body's
+        trust region, then without the balance rows (the limits first). Returns the window's sequence and (QPs,
+        solver iterations, fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
@@ -303,16 +304,22 @@ class TrajectoryStage:
                 break
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = WindowData(q_lin, lin.error, lin.jacobian, self.row_weights, anchor, fixed, hold, centroidal)
-            trust = settings.yaw_trust_region * 0.5 ** (iteration - 1) if iteration > 0 else None
+            shrink = 0.5 ** (iteration - 1)
+            trust = settings.yaw_trust_region * shrink if iteration > 0 else None
+            body = settings.body_trust_region * shrink if iteration > 0 and region is not None else None
             extra = () if self.effort is None else (effort_rows(self.robot, q_lin, h, self.effort, len(fixed)),)
-            qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, region, extra)
-            solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 else None)
-            if not solution.ok and (region is not None or extra):  # balance out of reach: the limits first
+            # the QP, then where it has no solution: without the body's trust region, then without the balance and
+            # effort rows (the limits first)
+            variants = [(region, body, extra), (region, None, extra), (None, None, ())]
+            variants = [v for k, v in enumerate(variants) if k == 0 or v != variants[k - 1]]
+            for k, (rows, box, more) in enumerate(variants):
+                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, rows, box, more)
+                solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 and k == 0 else None)
                 solves, iterations = solves + 1, iterations + solution.iterations
-                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust)
-                solution = self.solver.solve(qp, q_lin.ravel())
+                if solution.ok:
+                    break
+            if k:
                 solution = dataclasses.replace(solution, y=None)  # its rows are not the next QP's
-            solves, iterations = solves + 1, iterations + solution.iterations
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
             if not solution.ok:
                 break

@@ -14,8 +14,9 @@ class TrajectoryConfig(Section):
     smoothing terms and hard joint / base limits (:mod:`r1opt.retarget.trajectory.problem`)."""
 
     enabled: bool = True  # false (or ``--no-trajectory``): the per-frame IK's output is saved as it is
-    solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_admm"
-    # where banded_admm does not settle within max_iter, the window's QP goes to this backend
+    # ours: banded_ipm (interior point; ADMM stalled on the balance rows) or banded_admm, or a qpsolvers reference
+    solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
+    # where ours does not settle (banded_admm: within max_iter), the window's QP goes to this backend
     fallback_solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
     outer_iterations: int = Field(default=1, ge=1)  # Gauss–Newton linearisations per window (2 changed nothing on bend)
     window_frames: int = Field(default=150, ge=8)  # frames per QP window

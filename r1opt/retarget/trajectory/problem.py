@@ -38,6 +38,7 @@ first :data:`EASED_FRAMES` after fixed frames, which the previous window met onl
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
@@ -94,8 +95,10 @@ class WindowData:
         return self.q_lin.shape[0]
 
 
+@lru_cache(maxsize=64)
 def difference(frames: int, order: int) -> sp.csr_matrix:
-    """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major)."""
+    """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major); built
+    once per window length (callers do not modify it)."""
     coefficients = {1: [-1.0, 1.0], 2: [1.0, -2.0, 1.0], 3: [-1.0, 3.0, -3.0, 1.0]}[order]
     n = frames * NV
     rows = max(frames - order, 0) * NV
@@ -128,9 +131,15 @@ def cost(data: WindowData, smoothing: Smoothing, h: float) -> tuple[sp.csc_matri
     q = linear.ravel() + smoothing.anchor.ravel() * data.anchor.ravel() + smoothing.levenberg * data.q_lin.ravel()
     for order, weight in ((2, smoothing.acceleration), (3, smoothing.jerk)):
         if N > order and np.any(weight > 0):
-            D = difference(N, order)
-            P = P + D.T @ sp.diags(np.tile(weight / h ** (2 * order), N - order)) @ D
+            P = P + _smoothing_block(N, order, tuple(weight / h ** (2 * order)))
     return (2.0 * P).tocsc(), -2.0 * q
+
+
+@lru_cache(maxsize=64)
+def _smoothing_block(frames: int, order: int, weights: tuple[float, ...]) -> sp.csr_matrix:
+    """``Dₖᵀ diag(w) Dₖ`` (w per coordinate, (21,)): the same for every window of a clip, built once."""
+    D = difference(frames, order)
+    return (D.T @ sp.diags(np.tile(np.asarray(weights), frames - order)) @ D).tocsr()
 
 
 def _twist_rows(q_lin: np.ndarray, first_order: bool) -> tuple[sp.csr_matrix, np.ndarray]:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from r1opt.retarget.retargeter import RetargetResult
@@ -91,6 +91,8 @@ def _output(result: RetargetResult) -> np.ndarray:
 
 @settings(max_examples=6, deadline=None)
 @given(SEEDS, st.integers(20, 90), st.sampled_from([0.5, 2.0, 6.0]), st.integers(0, 3))
+@example(seed=3944300, frames=51, speed=6.0, jumps=0)  # broke the twist rate at a window junction by 1.089
+@example(seed=1548, frames=50, speed=0.5, jumps=0)  # balance rows moving the base: twist rate 1.035
 def test_output_is_within_every_limit(stage, seed, frames, speed, jumps):
     q = _motion(stage, np.random.default_rng(seed), frames, speed, jumps)
     out = stage.run(_result(stage, q))

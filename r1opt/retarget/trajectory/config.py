@@ -14,15 +14,19 @@ class TrajectoryConfig(Section):
     smoothing terms and hard joint / base limits (:mod:`r1opt.retarget.trajectory.problem`)."""
 
     enabled: bool = True  # false (or ``--no-trajectory``): the per-frame IK's output is saved as it is
-    solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "banded_admm"
-    # where banded_admm does not settle within max_iter, the window's QP goes to this backend
-    fallback_solver: Literal["banded_admm", "osqp", "clarabel", "piqp", "highs"] = "clarabel"
+    # ours: banded_ipm (interior point; ADMM stalled on the balance rows) or banded_admm, or a qpsolvers reference
+    solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
+    # where ours does not settle (banded_admm: within max_iter), the window's QP goes to this backend
+    fallback_solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
     outer_iterations: int = Field(default=1, ge=1)  # Gauss–Newton linearisations per window (2 changed nothing on bend)
     window_frames: int = Field(default=150, ge=8)  # frames per QP window
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
     anchor_weight: float = Field(default=1.0, ge=0.0)  # a: body joints toward the per-frame IK solution (per rad²)
     gate_weight: float = Field(default=100.0, ge=0.0)  # + ρ_t × this on torso joints 1–3: the squat gate's torso held
     yaw_trust_region: float = Field(default=0.05, gt=0.0)  # rad: |ψ − ψ̄| per linearisation after the first
+    # rad: |q − q̄| of the body joints per linearisation after the first, with balance rows (their COM error
+    # ~ ‖Δq‖² is amplified by κ/h² ≈ 50 in the ZMP: 01_03's torso moved 1.5 rad between linearisations)
+    body_trust_region: float = Field(default=0.2, gt=0.0)
     levenberg: float = Field(default=1.0, gt=0.0)  # λ: trust region of each linearisation (per rad² or m²)
     acceleration_weight: float = Field(default=2e-5, ge=0.0)  # w_a of the body joints, per (rad/s²)²
     jerk_weight: float = Field(default=1e-6, ge=0.0)  # w_J of the body joints, per (rad/s³)²
@@ -31,6 +35,16 @@ class TrajectoryConfig(Section):
     hold_still_base: bool = True  # a base whose wheels would move slower than planner.decoder.s_off is held still ...
     # ... on average over windows and runs this long (0.5 s: a pelvis yaw jitter of σ 0.03 rad still steered)
     hold_min_s: float = Field(default=1.0, ge=0.0)
+    # balance rows (COM and ZMP inside the support triangle, [feasibility] support_scale; balance.py), inset (m)
+    balance: bool = True
+    com_inset: float = Field(default=0.01, ge=0.0)
+    zmp_inset: float = Field(default=0.02, ge=0.0)
+    # joint torques (inverse dynamics, linearised) within (1 − effort_margin) of the URDF effort (effort.py), rows
+    # where |τ| at the linearisation point exceeds effort_select of it
+    effort: bool = False
+    effort_margin: float = Field(default=0.2, ge=0.0, lt=1.0)
+    effort_select: float = Field(default=0.5, ge=0.0, le=1.0)
+    max_step: float = Field(default=0.3, gt=0.0)  # rad per output frame, every joint (eval's step threshold)
     limit_margin: float = Field(default=0.05, ge=0.0, lt=0.5)  # m: limits are tightened to (1 − m)× in the QP
     retiming: Literal["piecewise", "uniform"] = "piecewise"  # too fast: slow down where it is, or the whole clip
     # the body's speed is judged below this frequency (the base's below the planner's base_cutoff_hz)

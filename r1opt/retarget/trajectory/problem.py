@@ -24,7 +24,10 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
   frozen, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp`` (``x`` at rest is always feasible), and the next iterations add the yaw
   term within a trust region ``|ψ − ψ̄| ≤ δ`` (its error ``≈ |Δp| δ²/2`` then stays inside the margin);
 * the window's first ``fixed`` frames equal to the previous window's solution (equality rows);
-* a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``).
+* a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``);
+* balance: the COM and the ZMP inside the inset support triangle, linearised at ``q̄``
+  (:mod:`~r1opt.retarget.trajectory.balance`; ZMP rows touch frames ``t − 1 … t + 1``), and the joint torques
+  within the effort limits (:mod:`~r1opt.retarget.trajectory.effort`, the same frames).
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
 the yaw linearisation (position limits are inset by ``m`` of one frame's largest step; by ``m/2`` in the
@@ -35,12 +38,14 @@ first :data:`EASED_FRAMES` after fixed frames, which the previous window met onl
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
 
 from r1opt.kinematics.planar import world_to_base
 from r1opt.retarget.trajectory.admm import SparseQP
+from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_rows
 
 NV = 21  # coordinates per frame
 #: free frames after the fixed ones whose position limits are inset by m/2 only (a joint braking at its limit
@@ -83,14 +88,17 @@ class WindowData:
     anchor: np.ndarray
     fixed: np.ndarray  # (F, 21), F = 0 for the first window
     hold: np.ndarray | None = None  # (N − 1,) bool: the base does not move from frame t to t + 1
+    balance: BalanceLinearization | None = None  # COM / momentum at ``q̄`` for the balance rows
 
     @property
     def frames(self) -> int:
         return self.q_lin.shape[0]
 
 
+@lru_cache(maxsize=64)
 def difference(frames: int, order: int) -> sp.csr_matrix:
-    """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major)."""
+    """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major); built
+    once per window length (callers do not modify it)."""
     coefficients = {1: [-1.0, 1.0], 2: [1.0, -2.0, 1.0], 3: [-1.0, 3.0, -3.0, 1.0]}[order]
     n = frames * NV
     rows = max(frames - order, 0) * NV
@@ -123,9 +131,15 @@ def cost(data: WindowData, smoothing: Smoothing, h: float) -> tuple[sp.csc_matri
     q = linear.ravel() + smoothing.anchor.ravel() * data.anchor.ravel() + smoothing.levenberg * data.q_lin.ravel()
     for order, weight in ((2, smoothing.acceleration), (3, smoothing.jerk)):
         if N > order and np.any(weight > 0):
-            D = difference(N, order)
-            P = P + D.T @ sp.diags(np.tile(weight / h ** (2 * order), N - order)) @ D
+            P = P + _smoothing_block(N, order, tuple(weight / h ** (2 * order)))
     return (2.0 * P).tocsc(), -2.0 * q
+
+
+@lru_cache(maxsize=64)
+def _smoothing_block(frames: int, order: int, weights: tuple[float, ...]) -> sp.csr_matrix:
+    """``Dₖᵀ diag(w) Dₖ`` (w per coordinate, (21,)): the same for every window of a clip, built once."""
+    D = difference(frames, order)
+    return (D.T @ sp.diags(np.tile(np.asarray(weights), frames - order)) @ D).tocsr()
 
 
 def _twist_rows(q_lin: np.ndarray, first_order: bool) -> tuple[sp.csr_matrix, np.ndarray]:
@@ -155,8 +169,10 @@ def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
     return np.where(np.isfinite(limits.velocity), limits.velocity, np.r_[base, np.ones(NV - 3)]) * h
 
 
-def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
-                yaw_trust: float | None = None) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
+                region: SupportRegion | None = None, body_trust: float | None = None,
+                extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> tuple[sp.csr_matrix, np.ndarray,
+                                                                                            np.ndarray]:
     """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
     (difference rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest
     step in one frame: a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
@@ -185,6 +201,10 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
         held = held[held >= max(F - 1, 0)]
         rows = difference(N, 1)[_select(N - 1, np.arange(3))].tocsr()[(held[:, None] * 3 + np.arange(3)).ravel()]
         add(rows, np.zeros(rows.shape[0]), np.zeros(rows.shape[0]), np.tile(step[:3], len(held)))
+    if body_trust is not None:  # |q − q̄| ≤ δ_b on the body: the balance rows' COM error ~ ‖Δq‖², × κ/h² in the ZMP
+        body = _select(N, np.arange(3, NV))[F * (NV - 3):]
+        centre = data.q_lin[F:, 3:].ravel()
+        add(identity[body], centre - body_trust, centre + body_trust, np.tile(step[3:], N - F))
     if N > 1:
         B, offset = _twist_rows(data.q_lin, yaw_trust is not None)
         if yaw_trust is not None:  # |ψ − ψ̄| ≤ δ: the yaw term's error, ~|Δp| δ²/2, stays far inside the margin
@@ -203,15 +223,23 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float,
                 fixed_twist = np.abs(base_twist(data.fixed[-2:], h)[0]) * h
                 width[:3] += np.maximum(fixed_twist - keep * limits.twist * h, 0.0)
             add(S @ B, S @ offset - width, S @ offset + width, rate)
+    if region is not None and data.balance is not None:  # rows already divided by their length scale
+        G, low = balance_rows(data.balance, h, region, F)
+        add(G, low, np.full(len(low), np.inf), np.ones(len(low)))
+    for rows, low, high in extra:  # already scaled (the joint torques: effort.py)
+        add(rows, low, high, np.ones(len(low)))
     return sp.vstack(blocks, format="csr"), np.concatenate(lows), np.concatenate(highs)
 
 
 def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float,
-              yaw_trust: float | None = None) -> SparseQP:
+              yaw_trust: float | None = None, region: SupportRegion | None = None, body_trust: float | None = None,
+              extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> SparseQP:
     """The window's :class:`SparseQP`; with ``yaw_trust`` δ the twist rows carry the yaw term and the yaw is
-    held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`)."""
+    held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`); with ``region`` (and
+    ``data.balance``) the balance rows; with ``body_trust`` δ_b every body joint within ``δ_b`` of ``q̄``;
+    ``extra``: more scaled rows ``(G, l, u)``."""
     P, q = cost(data, smoothing, h)
-    A, lower, upper = constraints(data, limits, h, margin, yaw_trust)
+    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra)
     return SparseQP(P, q, A.tocsc(), lower, upper)
 
 

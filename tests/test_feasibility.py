@@ -1,13 +1,16 @@
-"""Feasibility layers on constructed references that must pass and must fail, the chain and its report."""
+"""Feasibility layers on constructed references that must pass and must fail, the chain and its report; the
+rollout's inverse-dynamics feed-forward (PD + τ_ff) against MuJoCo's own actuator and gravity model."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
 
+import mujoco
 import numpy as np
 import pytest
 
+from r1opt.errors import ModelError
 from r1opt.feasibility import (
     CollisionLayer,
     ComLayer,
@@ -18,6 +21,7 @@ from r1opt.feasibility import (
     scale_polygon,
     signed_distance,
 )
+from r1opt.feasibility.feedforward import PositionServos, feedforward_targets
 from r1opt.filter import main as filter_main
 from r1opt.io import ContractError, RawMotion, Reference, load_report, save_reference, save_report
 from r1opt.kinematics import BODY_JOINTS
@@ -226,6 +230,93 @@ def test_rollout_drives_the_planned_base_with_the_decoder_wheel_commands(mj_mode
     assert result.passed and result.metrics["max_base_error_m"] < 0.05
     reversed_wheels = dataclasses.replace(reference, wheel_rate=-reference.wheel_rate)
     assert layer.check(reversed_wheels).metrics["max_base_error_m"] > 0.3
+
+
+#: torso folded forward and back up (COM over the wheels), arms out sideways: ≈ 75 N m at torso_joint1 (limit 100)
+LOADED = {"torso_joint1": 0.6, "torso_joint2": -0.6, "left_arm_joint2": 1.5, "right_arm_joint2": -1.5}
+#: torso folded and leaning forward: ≈ 257 N m at torso_joint1, beyond its 100 N m
+OVERLOAD = {"torso_joint1": 1.0, "torso_joint2": 0.5}
+
+
+def rollout_layer(mj_model, cfg, feedforward: bool) -> RolloutLayer:
+    return RolloutLayer(mj_model, cfg.feasibility.rollout.model_copy(update={"feedforward": feedforward}), 0.0)
+
+
+def servo_error(rollout: RolloutLayer, reference) -> np.ndarray:
+    """|q − q_ref| of every position servo's joint at the end of the last simulated frame."""
+    joints = rollout.states.joint_qpos[~rollout.rolling]
+    return np.abs(rollout.data.qpos[joints] - reference.joint_pos[-1, ~rollout.rolling])
+
+
+def torque_about(model, data, joint: str, base_acc: np.ndarray) -> float:
+    """Gravity + base-acceleration torque the joint must hold, ((c − p) × m (a − g)) · axis, from its subtree's COM."""
+    j = model.joint(joint)
+    mass, com = model.body_subtreemass[j.bodyid[0]], data.subtree_com[j.bodyid[0]]
+    force = mass * (base_acc - model.opt.gravity)
+    return float(np.dot(np.cross(com - data.xanchor[j.id], force), data.xaxis[j.id]))
+
+
+def test_targets_make_the_mujoco_servo_apply_the_feedforward(mj_model, cfg):
+    """At the reference state (q_ref, q̇_ref ≠ 0) MuJoCo's servo force on target u is exactly clamp(τ_ff)."""
+    rollout = rollout_layer(mj_model, cfg, True)
+    servos = rollout.servos
+    rng = np.random.default_rng(0)
+    qpos = rollout.states.reference_qpos(still(body_pose(**LOADED), frames=1))
+    qvel = np.zeros((1, mj_model.nv))
+    qvel[0, servos.dof] = rng.uniform(-1.0, 1.0, len(servos.dof))
+    tau_ff = rng.uniform(-150.0, 150.0, (1, len(servos.dof)))  # some beyond the 18-100 N m limits
+    data = mujoco.MjData(mj_model)
+    data.qpos[:], data.qvel[:] = qpos[0], qvel[0]
+    data.ctrl[servos.actuator] = feedforward_targets(mj_model, servos, qpos, qvel, tau_ff)[0]
+    mujoco.mj_forward(mj_model, data)
+    expected = np.clip(tau_ff[0], servos.force_range[:, 0], servos.force_range[:, 1])
+    np.testing.assert_allclose(data.actuator_force[servos.actuator], expected, atol=1e-6)
+
+
+def test_feedforward_is_the_gravity_and_base_acceleration_torque(mj_model, cfg):
+    """τ_ff at a fixed pose on a base accelerating at 1 m/s² (the reference's planar motion, finite differences)
+    equals the torque of the subtree's weight and inertia about the torso joints; contacts play no part."""
+    t = np.arange(9) / FPS
+    base = np.column_stack([0.5 * t**2, np.zeros_like(t), np.zeros_like(t)])  # ẍ = 1 m/s²
+    reference = make_reference(base, np.tile(body_pose(**LOADED), (len(t), 1)))
+    rollout = rollout_layer(mj_model, cfg, True)
+    tau_ff = rollout.feedforward(reference)
+    data = mujoco.MjData(mj_model)
+    data.qpos[:] = rollout.states.reference_qpos(reference)[4]
+    mujoco.mj_forward(mj_model, data)
+    for joint in ("torso_joint1", "torso_joint2", "torso_joint3"):
+        j = list(rollout.servos.dof).index(mj_model.joint(joint).dofadr[0])
+        static = torque_about(mj_model, data, joint, np.zeros(3))
+        moving = torque_about(mj_model, data, joint, np.array([1.0, 0.0, 0.0]))
+        assert abs(moving - static) > 1.0  # the acceleration matters at this pose
+        assert tau_ff[4, j] == pytest.approx(moving, abs=0.2)
+
+
+def test_feedforward_holds_a_loaded_pose_where_pure_pd_sags(mj_model, cfg):
+    reference = still(body_pose(**LOADED), frames=30)
+    with_ff, pure_pd = rollout_layer(mj_model, cfg, True), rollout_layer(mj_model, cfg, False)
+    ff_result, pd_result = with_ff.check(reference), pure_pd.check(reference)
+    sag = np.abs(with_ff.feedforward(reference)[-1]) / with_ff.servos.kp  # PD's steady-state error τ_g / k_p
+    assert ff_result.passed and servo_error(with_ff, reference).max() < 0.005
+    assert ff_result.metrics["max_servo_load"] < 0.9  # holds 75 N m within the 100 N m limit
+    worst = sag.argmax()  # torso_joint1, 75 N m: PD holds it only by lagging τ_g / k_p ≈ 0.04 rad (or more)
+    assert sag[worst] > 0.03 and servo_error(pure_pd, reference)[worst] >= 0.9 * sag[worst]
+    assert pd_result.metrics["max_servo_load"] > ff_result.metrics["max_servo_load"]
+
+
+def test_servo_force_stays_within_forcerange_when_the_reference_needs_more(mj_model, cfg):
+    rollout = rollout_layer(mj_model, cfg, True)
+    result = rollout.check(still(body_pose(**OVERLOAD), frames=30))
+    assert result.metrics["max_feedforward_load"] > 2.0  # the reference asks for 2.5× the torso's effort limit
+    assert result.metrics["max_servo_load"] <= 1.0 + 1e-9  # MuJoCo's forcerange clamps PD + τ_ff together
+    assert not result.passed and "needs" in result.reason and "torso_joint1 (limit 100)" in result.reason
+    assert not rollout.data.qfrc_applied.any()  # no torque enters outside the actuators
+
+
+def test_servos_refuse_an_actuator_that_is_not_a_position_servo(mj_model, cfg):
+    wheel = mj_model.actuator("wheel_motor_joint1").id
+    with pytest.raises(ModelError, match="wheel_motor_joint1.*not joint position servos"):
+        PositionServos.of(mj_model, np.array([wheel]))
 
 
 # ----- chain, report, command -------------------------------------------------------------------------

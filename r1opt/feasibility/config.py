@@ -21,6 +21,9 @@ class RolloutConfig(Section):
 
     max_tilt_deg: float = Field(gt=0.0)  # a frame fails once the base z axis leans this far from world z (a fall)
     max_base_error: float = Field(gt=0.0)  # m: ... or once the simulated base is this far (xy) from the reference base
+    # position servos take PD + the reference's inverse dynamics, u = q_ref + (τ_ff + k_v q̇_ref) / k_p (within
+    # forcerange); false: pure PD, u = q_ref (ablation)
+    feedforward: bool = True
 
 
 FeasibilityLayer = Literal["com", "zmp", "collision", "rollout"]

@@ -24,12 +24,20 @@ def frame_task_rows(placement, world_jacobian, support, target_rotation, target_
     columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
 
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
+
+    The 3×3 intermediates live in five scratch arrays allocated once per call (not ~12 per task).
     """
     nv = world_jacobian.shape[1]
+    E, jl, skew, rs_jl, rate_map = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), \
+        np.empty((3, 3))
+    log = np.empty(3)
     for k in range(placement.shape[0]):
         R, p, Rs = placement[k, :3, :3], placement[k, :3, 3], target_rotation[k]
-        log = log3(_mul3(Rs.T, R))
-        rate_map = _mul3(_mul3(Rs, jlog3(log)), R.T)  # R* Jlog3(E) Rᵀ
+        _mul3_into(Rs.T, R, E)
+        _log3_into(E, log)
+        _jlog3_into(log, skew, jl)
+        _mul3_into(Rs, jl, rs_jl)
+        _mul3_into(rs_jl, R.T, rate_map)  # R* Jlog3(E) Rᵀ
         row = 6 * k
         for i in range(3):
             error[row + i] = p[i] - target_translation[k, i]
@@ -65,13 +73,22 @@ def log3(R):
     ``θ/sin θ ≈ 1 + θ²/6`` near 0; near π the axis comes from ``R + Rᵀ = 2 cos θ I + 2 (1 − cos θ) a aᵀ``
     (largest diagonal entry first, sign from ``vee(R − Rᵀ) = 2 sin θ a``).
     """
-    vee = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    out = np.empty(3)
+    _log3_into(R, out)
+    return out
+
+
+@njit(**_COMPILE)
+def _log3_into(R, out):
+    """:func:`log3` written into ``out`` (3,)."""
+    v0, v1, v2 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
     cos = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    theta = np.arctan2(0.5 * np.sqrt(vee[0] ** 2 + vee[1] ** 2 + vee[2] ** 2), cos)  # well conditioned at 0 and π
-    if theta < _SMALL_ANGLE:
-        return 0.5 * (1.0 + theta * theta / 6.0) * vee
-    if np.pi - theta > _NEAR_PI:
-        return theta / (2.0 * np.sin(theta)) * vee
+    theta = np.arctan2(0.5 * np.sqrt(v0**2 + v1**2 + v2**2), cos)  # well conditioned at 0 and π
+    if theta < _SMALL_ANGLE or np.pi - theta > _NEAR_PI:
+        scale = 0.5 * (1.0 + theta * theta / 6.0) if theta < _SMALL_ANGLE else theta / (2.0 * np.sin(theta))
+        out[0], out[1], out[2] = scale * v0, scale * v1, scale * v2
+        return
+    vee = np.array([v0, v1, v2])
     axis_sq = np.array([(R[i, i] - cos) / (1.0 - cos) for i in range(3)])
     k = int(np.argmax(axis_sq))
     axis = np.empty(3)
@@ -79,7 +96,7 @@ def log3(R):
     for j in range(3):
         if j != k:
             axis[j] = (R[k, j] + R[j, k]) / (2.0 * (1.0 - cos) * axis[k])
-    return theta * axis / np.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
+    out[:] = theta * axis / np.sqrt(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2)
 
 
 @njit(**_COMPILE)
@@ -88,103 +105,149 @@ def jlog3(r):
 
         Jlog3 = I + ½ [r]× + (1/θ² − (1 + cos θ) / (2 θ sin θ)) [r]×²        (coefficient → 1/12 at θ → 0)
     """
+    out = np.empty((3, 3))
+    _jlog3_into(r, np.empty((3, 3)), out)
+    return out
+
+
+@njit(**_COMPILE)
+def _jlog3_into(r, skew, out):
+    """:func:`jlog3` written into ``out`` (3, 3), with ``skew`` (3, 3) as scratch for ``[r]×``."""
     theta = np.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
     if theta < _SMALL_ANGLE_JLOG:
         alpha = 1.0 / 12.0 + theta * theta / 720.0 + theta**4 / 30240.0
     else:
         alpha = 1.0 / (theta * theta) - (1.0 + np.cos(theta)) / (2.0 * theta * np.sin(theta))
-    S = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-    return np.eye(3) + 0.5 * S + alpha * _mul3(S, S)
+    skew[0, 0], skew[0, 1], skew[0, 2] = 0.0, -r[2], r[1]
+    skew[1, 0], skew[1, 1], skew[1, 2] = r[2], 0.0, -r[0]
+    skew[2, 0], skew[2, 1], skew[2, 2] = -r[1], r[0], 0.0
+    for i in range(3):
+        for j in range(3):
+            square = skew[i, 0] * skew[0, j] + skew[i, 1] * skew[1, j] + skew[i, 2] * skew[2, j]
+            out[i, j] = ((1.0 if i == j else 0.0) + 0.5 * skew[i, j]) + alpha * square
 
 
 @njit(**_COMPILE)
-def _mul3(A, B):
-    """``A B`` of two 3×3 matrices (any memory layout)."""
-    out = np.empty((3, 3))
+def _mul3_into(A, B, out):
+    """``out = A B`` of two 3×3 matrices (any memory layout; ``out`` distinct from both)."""
     for i in range(3):
         for j in range(3):
             out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
-    return out
 
 
 @njit(**_COMPILE)
 def normal_equations(jacobian, weights, error, posture_weights, posture_errors, damping, free):
     """``H = Jᵀ W J + diag(λ + Σ_p w_p)``, ``g = Jᵀ W e + Σ_p w_p e_p`` over the ``free`` columns (indices).
 
-    ``J, W, e``: the frame-task rows (zero-weight rows add nothing); each posture block ``p`` (rows of
-    ``posture_weights`` / ``posture_errors``, one per posture task) is the identity rows ``√w_p (I Δq + e_p)``.
+    ``J, W, e``: the frame-task rows; each posture block ``p`` (rows of ``posture_weights`` / ``posture_errors``, one
+    per posture task) is the identity rows ``√w_p (I Δq + e_p)``. Row by row, skipping the zero-weight rows and each
+    row's zero entries (the columns that do not move its frame), one triangle of ``H`` then mirrored.
     """
     n = free.shape[0]
-    A = np.empty((jacobian.shape[0], n))
-    for a in range(n):
-        A[:, a] = jacobian[:, free[a]]
-    WA = A * weights[:, None]
-    H = A.T @ WA
-    g = WA.T @ error
+    H, g = np.zeros((n, n)), np.zeros(n)
+    row, nonzero = np.empty(n), np.empty(n, np.int64)
+    for r in range(jacobian.shape[0]):
+        w = weights[r]
+        if w == 0.0:
+            continue
+        count = 0
+        for a in range(n):
+            row[a] = jacobian[r, free[a]]
+            if row[a] != 0.0:
+                nonzero[count] = a
+                count += 1
+        for i in range(count):
+            a = nonzero[i]
+            weighted = w * row[a]
+            g[a] += weighted * error[r]
+            for k in range(i, count):
+                H[a, nonzero[k]] += weighted * row[nonzero[k]]
     for a in range(n):
         H[a, a] += damping
         for p in range(posture_weights.shape[0]):
             H[a, a] += posture_weights[p, free[a]]
             g[a] += posture_weights[p, free[a]] * posture_errors[p, free[a]]
+        for b in range(a):
+            H[a, b] = H[b, a]
     return H, g
 
 
 @njit(**_COMPILE)
-def _spd_solve(H, b, free):
-    """``x_F = H_FF⁻¹ b_F`` by Cholesky (``free`` a boolean mask); ``ok`` False when ``H_FF`` is not pos. definite."""
-    index = np.flatnonzero(free)
-    n = index.shape[0]
-    L = np.zeros((n, n))
-    for i in range(n):
+def _spd_solve_into(H, b, index, m, L, y, x):
+    """``x_F = H_FF⁻¹ b_F`` by Cholesky ``H_FF = L Lᵀ`` over the ``m`` coordinates ``index[:m]``, written into
+    ``x[index[:m]]`` (``L`` (n, n) and ``y`` (n,) scratch); False when ``H_FF`` is not positive definite."""
+    for i in range(m):
         for j in range(i + 1):
             s = H[index[i], index[j]]
             for k in range(j):
                 s -= L[i, k] * L[j, k]
             if i == j:
                 if not s > 0.0:
-                    return np.zeros(n), False
+                    return False
                 L[i, i] = np.sqrt(s)
             else:
                 L[i, j] = s / L[j, j]
-    y = np.empty(n)
-    for i in range(n):
+    for i in range(m):
         s = b[index[i]]
         for k in range(i):
             s -= L[i, k] * y[k]
         y[i] = s / L[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
+    for i in range(m - 1, -1, -1):
         s = y[i]
-        for k in range(i + 1, n):
-            s -= L[k, i] * x[k]
-        x[i] = s / L[i, i]
-    return x, True
+        for k in range(i + 1, m):
+            s -= L[k, i] * x[index[k]]
+        x[index[i]] = s / L[i, i]
+    return True
 
 
 @njit(**_COMPILE)
 def box_active_set(H, g, lower, upper, max_changes):
     """``argmin ½ xᵀHx + gᵀx  s.t.  lower ≤ x ≤ upper`` for ``H ≻ 0``, primal active set (see
     :func:`r1opt.qp.step.box_active_set`). Returns ``(x, settled)``; ``settled`` False: not positive
-    definite, not finite, or still changing after ``max_changes`` rounds."""
+    definite, not finite, or still changing after ``max_changes`` rounds.
+
+    ``state`` holds the active set (−1 at the lower bound, +1 at the upper, 0 free); a round solves the free block
+    ``H_FF x_F = −(g_F + H_FA x_A)``, then moves the free coordinates outside their bounds onto them and releases the
+    active ones whose gradient ``(Hx + g)_i`` points out of the box. Loops over preallocated buffers (the
+    products ``Hx`` summed in index order): a whole solve allocates six arrays."""
     n = g.shape[0]
-    at_lower = np.zeros(n, np.bool_)
-    at_upper = np.zeros(n, np.bool_)
-    x = np.zeros(n)
+    state = np.zeros(n, np.int8)
+    x, rhs, y, index, L = np.zeros(n), np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty((n, n))
     for _ in range(max_changes + 1):
-        free = ~(at_lower | at_upper)
-        x = np.where(at_lower, lower, np.where(at_upper, upper, 0.0))
-        rhs = -(g + H @ np.where(free, 0.0, x))
-        x_free, ok = _spd_solve(H, rhs, free)
-        if not ok:
+        m = 0
+        for i in range(n):
+            x[i] = lower[i] if state[i] < 0 else (upper[i] if state[i] > 0 else 0.0)
+            if state[i] == 0:
+                index[m] = i
+                m += 1
+        for k in range(m):
+            i, s = index[k], 0.0
+            for j in range(n):
+                if state[j] != 0:
+                    s += H[i, j] * x[j]
+            rhs[i] = -(g[i] + s)
+        if not _spd_solve_into(H, rhs, index, m, L, y, x):
             return x, False
-        x[free] = x_free
-        gradient = H @ x + g
-        low, high = free & (x < lower), free & (x > upper)
-        release = (at_lower & (gradient < 0.0)) | (at_upper & (gradient > 0.0))
-        if not (low.any() or high.any() or release.any()):
+        changed = False
+        for i in range(n):
+            if state[i] == 0:
+                if x[i] < lower[i] or x[i] > upper[i]:
+                    rhs[i] = -1.0 if x[i] < lower[i] else 1.0  # the new state, applied after the gradients
+                    changed = True
+                else:
+                    rhs[i] = 0.0
+                continue
+            s = 0.0
+            for j in range(n):
+                s += H[i, j] * x[j]
+            gradient = s + g[i]
+            release = gradient < 0.0 if state[i] < 0 else gradient > 0.0
+            rhs[i] = 0.0 if release else state[i]
+            changed |= release
+        if not changed:
             return x, bool(np.isfinite(x).all())
-        at_lower = (at_lower & ~release) | low
-        at_upper = (at_upper & ~release) | high
+        for i in range(n):
+            state[i] = np.int8(rhs[i])
     return x, False
 
 
@@ -204,6 +267,23 @@ def task_norms(error, jacobian, dq, task_level, levels):
             square += value * value
         out[task_level[task]] += np.sqrt(square)
     return out
+
+
+@njit(**_COMPILE)
+def level_norms(weights, error, jacobian, dq, row_level, levels):
+    """Per level ``sqrt(Σ_{rows of k} w (e + J dq)²)`` over every row of a stack (``dq`` of length 0: ``sqrt(Σ w e²)``,
+    ``jacobian`` then unused), rows summed in order."""
+    out = np.zeros(levels)
+    nv = dq.shape[0]
+    for r in range(error.shape[0]):
+        value = error[r]
+        if nv:
+            step = 0.0
+            for c in range(nv):
+                step += jacobian[r, c] * dq[c]
+            value = value + step
+        out[row_level[r]] += weights[r] * (value * value)
+    return np.sqrt(out)
 
 
 @njit(**_COMPILE)

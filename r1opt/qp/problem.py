@@ -19,7 +19,8 @@ from r1opt.kinematics import RobotModel
 from r1opt.qp import kernels
 from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask, Task
 
-_NO_STEP = np.zeros(0)  # task_norms without a step
+_NO_STEP = np.zeros(0)  # task_norms / level_norms without a step
+_NO_ROWS = np.zeros((0, 0))
 
 
 @dataclass
@@ -175,8 +176,7 @@ class TaskStack:
 
     def is_evaluated_at(self, robot: RobotModel, q: np.ndarray) -> bool:
         """The rows hold ``q``'s residuals and Jacobians, and the robot's kinematics are at ``q`` too."""
-        return (self.evaluated_q is not None and np.array_equal(self.evaluated_q, q)
-                and robot.updated_q is not None and np.array_equal(robot.updated_q, q))
+        return same_configuration(self.evaluated_q, q) and same_configuration(robot.updated_q, q)
 
     def normal_equations(self, damping: float, error_damping: float,
                          free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -212,8 +212,8 @@ class TaskStack:
     def level_errors(self, dq: np.ndarray | None = None) -> np.ndarray:
         """``sqrt(Σ w e²)`` per level (K,); with a step ``dq`` (nv,), the linear model's prediction
         ``sqrt(Σ w (e + J dq)²)`` after it."""
-        residual = self.error if dq is None else self.error + self.jacobian @ dq
-        return _level_norms(self.weights, residual, self._row_level, len(self.level_rows))
+        return kernels.level_norms(self.weights, self.error, self.jacobian, _NO_STEP if dq is None else dq,
+                                   self._row_level, len(self.level_rows))
 
     def progress(self, metric: str, dq: np.ndarray | None = None) -> np.ndarray:
         """Per-level measure the solver judges steps by (K,), optionally after the linear step ``dq``:
@@ -237,6 +237,12 @@ class TaskStack:
                            self._frame_index)
 
 
+def same_configuration(a: np.ndarray | None, b: np.ndarray) -> bool:
+    """``a`` is a configuration equal to ``b`` entry for entry (``np.array_equal`` without its conversions: this is
+    asked several times a solve)."""
+    return a is not None and a.shape == b.shape and bool((a == b).all())
+
+
 @dataclass(frozen=True)
 class StackErrors:
     """Residuals and weights of a task stack at one configuration (a copy that later steps do not touch)."""
@@ -256,9 +262,4 @@ class StackErrors:
     @property
     def level_errors(self) -> np.ndarray:
         """(K,) ``sqrt(Σ w e²)`` per level."""
-        return _level_norms(self.weights, self.residual, self.row_level, self.levels)
-
-
-def _level_norms(weights: np.ndarray, residual: np.ndarray, row_level: np.ndarray, levels: int) -> np.ndarray:
-    """``sqrt(Σ_{rows of k} w e²)`` per level ``k``."""
-    return np.sqrt(np.bincount(row_level, weights=weights * residual**2, minlength=levels))
+        return kernels.level_norms(self.weights, self.residual, _NO_ROWS, _NO_STEP, self.row_level, self.levels)

@@ -1,6 +1,7 @@
 """Step-and-integrate differential IK: ``q ← q ⊕ Δq`` until the task error stops improving.
 
-Each iteration evaluates every task at ``q`` (one FK pass), solves one step (:mod:`r1opt.qp.step`),
+Each iteration evaluates every task at ``q`` (one FK pass; none for the first where the robot's kinematics are
+already at ``q``, e.g. from the previous solve on other tasks), solves one step (:mod:`r1opt.qp.step`),
 integrates with ``pinocchio.integrate`` and compares errors with tolerance ``δ = qp.convergence_tolerance``
 in the measure ``qp.progress_metric``: ``"weighted"``, per level ``ε_k = sqrt(Σ_{i∈k} w_i‖e_i‖²)`` (the QP
 objective), or ``"task_norms"``, per level ``Σ_{i∈k} ‖e_i‖`` (GMR's measure: every task counts alike, so
@@ -33,7 +34,7 @@ from r1opt.kinematics import RobotModel
 from r1opt.qp.backends import make_backend
 from r1opt.qp.config import QPConfig
 from r1opt.qp.limits import Limit, StepBox, default_limits
-from r1opt.qp.problem import StackErrors, TaskStack
+from r1opt.qp.problem import StackErrors, TaskStack, same_configuration
 from r1opt.qp.step import StepSolver
 from r1opt.qp.tasks import Task
 
@@ -117,8 +118,9 @@ class IKSolver:
             stack = self._stacks[key] = TaskStack(levels, self.robot.nv)
         return stack
 
-    def _evaluate(self, stack: TaskStack, q: np.ndarray) -> np.ndarray:
-        self.robot.update(q)
+    def _evaluate(self, stack: TaskStack, q: np.ndarray, kinematics_at_q: bool = False) -> np.ndarray:
+        if not kinematics_at_q:
+            self.robot.update(q)
         stack.evaluate(self.robot, q)
         return stack.progress(self.config.progress_metric)
 
@@ -144,7 +146,7 @@ class IKSolver:
         """
         robot, config = self.robot, self.config
         q = np.array(q, dtype=float)
-        if q.shape != (robot.nq,) or not np.isfinite(q).all():
+        if q.shape != (robot.nq,) or not math.isfinite(q.sum()):  # an inf or NaN entry makes the sum one
             raise ValueError(f"solve_ik: q must be {robot.nq} finite numbers, got shape {q.shape}: {q}")
         if free is not None and (free.shape != (robot.nv,) or free.dtype != bool):
             raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "
@@ -152,9 +154,12 @@ class IKSolver:
         stack = self._stack(levels)
         free_index = None if free is None or free.all() else np.flatnonzero(free)
         stack.refresh()
-        # the same q with the same targets (e.g. the next task table): reuse the rows, re-weighted
+        # the same q with the same targets (e.g. the next task table): reuse the rows, re-weighted; the kinematics
+        # at q (e.g. the previous solve's, on other tasks): reuse the FK
         metric = config.progress_metric
-        errors = stack.progress(metric) if stack.is_evaluated_at(robot, q) else self._evaluate(stack, q)
+        kinematics_at_q = same_configuration(robot.updated_q, q)
+        errors = (stack.progress(metric) if kinematics_at_q and same_configuration(stack.evaluated_q, q)
+                  else self._evaluate(stack, q, kinematics_at_q))
         if free_index is not None and free_index.size == 0:  # nothing may move
             return IKResult(q, 0, True, (), 0, stack.task_names, stack.snapshot())
         statuses: list[str] = []

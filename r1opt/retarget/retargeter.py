@@ -39,7 +39,6 @@ from __future__ import annotations
 import itertools
 import logging
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -62,6 +61,7 @@ from r1opt.qp import (
     coordinate_mask,
 )
 from r1opt.qp.config import QPConfig
+from r1opt.qp.problem import same_configuration
 from r1opt.retarget.heading import heading_yaw
 from r1opt.retarget.seeding import ArmChain, ArmSeeder
 from r1opt.retarget.squat import SquatGate, blend_torso, pelvis_tilt
@@ -75,17 +75,23 @@ BASE_YAW = IK_COORDS.index("yaw")
 
 @dataclass
 class StageTimer:
-    """Accumulated wall time per named stage (seconds): ``with timer("stage"): ...``."""
+    """Accumulated wall time per named stage (seconds): ``with timer("stage"): ...``. The timer is its own context
+    manager (``__call__`` names the stage): six stages a frame, and a ``contextlib`` generator costs a few µs each;
+    stages do not nest."""
 
     seconds: dict[str, float] = field(default_factory=dict)
+    _stage: str = ""
+    _start: float = 0.0
 
-    @contextmanager
-    def __call__(self, stage: str):
-        start = time.perf_counter()
-        try:
-            yield
-        finally:
-            self.seconds[stage] = self.seconds.get(stage, 0.0) + time.perf_counter() - start
+    def __call__(self, stage: str) -> StageTimer:
+        self._stage = stage
+        return self
+
+    def __enter__(self) -> None:
+        self._start = time.perf_counter()
+
+    def __exit__(self, *exc) -> None:
+        self.seconds[self._stage] = self.seconds.get(self._stage, 0.0) + time.perf_counter() - self._start
 
 
 @dataclass(frozen=True)
@@ -399,7 +405,7 @@ class Retargeter:
                 before = q.copy()
                 clip.seeded[t] = self.seeder.apply(q, clip.targets.positions[t], clip.targets.rotations[t],
                                                    clip.rate_limit)
-                seeded = not np.array_equal(before, q)
+                seeded = not same_configuration(before, q)
         else:
             seeded = False
         with self.timer("yaw_and_bookkeeping"):

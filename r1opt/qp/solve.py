@@ -146,7 +146,7 @@ class IKSolver:
         """
         robot, config = self.robot, self.config
         q = np.array(q, dtype=float)
-        if q.shape != (robot.nq,) or not math.isfinite(q.sum()):  # an inf or NaN entry makes the sum one
+        if q.shape != (robot.nq,) or not math.isfinite(np.add.reduce(q)):  # an inf or NaN entry makes the sum one
             raise ValueError(f"solve_ik: q must be {robot.nq} finite numbers, got shape {q.shape}: {q}")
         if free is not None and (free.shape != (robot.nv,) or free.dtype != bool):
             raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "

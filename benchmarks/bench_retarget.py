@@ -5,12 +5,14 @@
 
 For each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh when present), the
 targets are built once; every solver then runs on exactly those targets from the same start. One table:
-frames/s (wall, one process), per-stage ms per frame, mean task position / rotation error (FK of the
+frames/s (wall, one process), CPU (process) ms per frame (what a loaded machine does not inflate), per-stage ms
+per frame, mean task position / rotation error (FK of the
 result against the targets, all task links), max joint-limit violation, QP fallbacks, iterations/frame.
 The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, yaw safeguard, posture
 regularisation); the "IK only" row runs the configured solver on GMR's problem (no posture, yaw or squat
 step); the mink row runs GMR's two-table loop only. Each row is the best of ``--repeat`` runs, taken
-round-robin over a clip's rows (:func:`best_of`).
+round-robin over a clip's rows (:func:`best_of`), its wall and CPU times each their own best; "× mink" is the
+ratio of mink's CPU time to the row's.
 With ``qp.box_active_set_changes > 0`` (the default) a backend is only called for the QPs the exact box active-set
 solve does not settle.
 """
@@ -85,11 +87,11 @@ def ik_only(cfg: Config) -> Config:
 
 @dataclass(frozen=True)
 class Row:
-    """One table row: a solver set up on one clip. ``run_once`` returns (seconds, output); ``describe``
-    makes the row's result dict from the fastest run's output and time."""
+    """One table row: a solver set up on one clip. ``run_once`` returns (wall seconds, CPU seconds, output);
+    ``describe`` makes the row's result dict from the fastest run's output and wall time."""
 
     solver: str
-    run_once: Callable[[], tuple[float, object]]
+    run_once: Callable[[], tuple[float, float, object]]
     describe: Callable[[object, float], dict]
 
 
@@ -97,10 +99,10 @@ def r1opt_row(cfg: Config, motion: HumanMotion, backend: str, mode: str, label: 
     retargeter = Pipeline(cfg.replace(qp=cfg.qp.replace(backend=backend, mode=mode))).retargeter
     solver = f"r1opt {backend}/{mode}{label}"
 
-    def run_once() -> tuple[float, object]:
-        start = time.perf_counter()
+    def run_once() -> tuple[float, float, object]:
+        start, cpu_start = time.perf_counter(), time.process_time()
         result = retargeter.run(motion)
-        return time.perf_counter() - start, result
+        return time.perf_counter() - start, time.process_time() - cpu_start, result
 
     def describe(result, seconds: float) -> dict:
         T = result.num_frames
@@ -115,9 +117,9 @@ def mink_row(cfg: Config, targets: TargetSequence) -> Row:
     q0 = Retargeter(cfg).initial_configuration(targets)
     solver = "mink + daqp (GMR loop)"
 
-    def run_once() -> tuple[float, object]:
+    def run_once() -> tuple[float, float, object]:
         run = MinkRetargeter(cfg).run(targets, q0)
-        return run.seconds, run
+        return run.seconds, run.cpu_seconds, run
 
     def describe(run, seconds: float) -> dict:
         T = run.q.shape[0]
@@ -130,14 +132,18 @@ def mink_row(cfg: Config, targets: TargetSequence) -> Row:
 
 def best_of(rows: list[Row], repeat: int) -> list[dict]:
     """Every row once per round, ``repeat`` rounds; each row keeps its fastest run. Spreading a row's runs
-    over the whole measurement keeps a slow spell of this shared machine from landing on one row."""
+    over the whole measurement keeps a slow spell of this shared machine from landing on one row. Each result dict
+    gains ``cpu_ms``: the row's best CPU time per frame."""
     best: list[tuple[float, object]] = [(float("inf"), None)] * len(rows)
+    cpu = [float("inf")] * len(rows)
     for _ in range(repeat):
         for k, row in enumerate(rows):
-            seconds, output = row.run_once()
+            seconds, cpu_seconds, output = row.run_once()
+            cpu[k] = min(cpu[k], cpu_seconds)
             if seconds < best[k][0]:
                 best[k] = (seconds, output)
-    return [row.describe(output, seconds) for row, (seconds, output) in zip(rows, best)]
+    described = [row.describe(output, seconds) for row, (seconds, output) in zip(rows, best)]
+    return [{**d, "cpu_ms": 1e3 * c / d["q"].shape[0]} for d, c in zip(described, cpu)]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -156,7 +162,8 @@ def main(argv: list[str] | None = None) -> int:
     console = Console()
     cpu = platform.processor() or platform.machine()
     table = Table(title=f"Retargeting on {cpu}, {os.cpu_count()} cores, one process")
-    columns = ["clip", "solver", "frames/s", "ms/frame by stage", "pos err m", "rot err deg", "max limit viol",
+    columns = ["clip", "solver", "frames/s", "cpu ms/frame", "× mink (cpu)", "ms/frame by stage", "pos err m",
+               "rot err deg", "max limit viol",
                "fallbacks", "iter/frame"]
     for c in columns:
         table.add_column(c)
@@ -166,10 +173,13 @@ def main(argv: list[str] | None = None) -> int:
         table_rows.append(r1opt_row(ik_only(cfg), motion, cfg.qp.backend, cfg.qp.mode, ", IK only"))
         if not args.no_mink:
             table_rows.append(mink_row(cfg, build_targets(motion, cfg.retarget)))
-        for run in best_of(table_rows, args.repeat):
+        runs = best_of(table_rows, args.repeat)
+        mink_cpu = runs[-1]["cpu_ms"] if not args.no_mink else float("nan")
+        for run in runs:
             pos, rot = task_errors(robot, run["q"], run["targets"])
             stages = ", ".join(f"{k} {v:.2f}" for k, v in run["stages"].items())
-            row = [f"{name} ({motion.num_frames})", run["solver"], f"{run['fps']:.0f}", stages, f"{pos:.4f}",
+            row = [f"{name} ({motion.num_frames})", run["solver"], f"{run['fps']:.0f}", f"{run['cpu_ms']:.3f}",
+                   f"{mink_cpu / run['cpu_ms']:.2f}", stages, f"{pos:.4f}",
                    f"{rot:.2f}", f"{limit_violation(robot, run['q']):.1e}", str(run["fallbacks"]),
                    f"{run['iterations']:.1f}"]
             rows.append(row)

@@ -42,11 +42,12 @@ def planar_base_model(mjcf: str) -> mujoco.MjModel:
 
 @dataclass(frozen=True)
 class MinkRun:
-    """Output of the baseline: configurations in the r1opt order (T, 21) and wall time."""
+    """Output of the baseline: configurations in the r1opt order (T, 21), wall and CPU (process) time."""
 
     q: np.ndarray
     seconds: float
     iterations: np.ndarray
+    cpu_seconds: float
 
 
 class MinkRetargeter:
@@ -88,7 +89,7 @@ class MinkRetargeter:
         qpos[self.qpos_index] = q0
         self.configuration.update(qpos)
         out, iterations = np.empty((T, 21)), np.zeros(T, int)
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.process_time()
         for t in range(T):
             for tasks in self.tables:
                 for k, link in enumerate(targets.link_names):
@@ -97,4 +98,4 @@ class MinkRetargeter:
                     tasks[link].set_target(pose)
                 iterations[t] += self._solve_table(list(tasks.values()))
             out[t] = self.configuration.q[self.qpos_index]
-        return MinkRun(out, time.perf_counter() - start, iterations)
+        return MinkRun(out, time.perf_counter() - start, iterations, time.process_time() - cpu_start)

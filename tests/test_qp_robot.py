@@ -379,3 +379,26 @@ def test_a_per_call_iteration_cap_bounds_that_call_only(cfg, ik_robot):
     assert capped.iterations == 1 and not capped.converged
     free = solver.solve(start, [tasks])
     assert free.iterations > 1 and free.task_errors[:, 0].max() < capped.task_errors[:, 0].max()
+
+
+def test_a_solve_from_the_robots_q_reuses_its_kinematics(cfg, ik_robot, monkeypatch):
+    """A solve that starts where the previous one (on other tasks) left the robot skips that first FK pass and takes
+    the same steps as with fresh kinematics; from another ``q`` it runs the FK pass as before."""
+    rng = np.random.default_rng(11)
+    goal = _random_q(ik_robot, rng, 0.3)
+    body = _targets_at(ik_robot, goal, ("base_link", "torso_link4"))
+    arm = _targets_at(ik_robot, goal + 0.2 * rng.standard_normal(ik_robot.nv), ("left_arm_link4", "left_arm_link7"))
+    free = coordinate_mask(ik_robot, LEFT_ARM_JOINTS)
+    solver = IKSolver(ik_robot, _config(cfg, max_iterations=3))
+    q = solver.solve(goal + 0.1 * rng.standard_normal(ik_robot.nv), [body]).q
+    updates = []
+    update = type(ik_robot).update
+    monkeypatch.setattr(type(ik_robot), "update", lambda robot, q_: (updates.append(q_.copy()), update(robot, q_)))
+    reused = solver.solve(q, [arm], free=free)
+    assert updates and not any(np.array_equal(u, q) for u in updates)  # the steps' FK only
+    update(ik_robot, goal)  # the kinematics elsewhere: the solve must evaluate q itself
+    updates.clear()
+    fresh = IKSolver(ik_robot, _config(cfg, max_iterations=3)).solve(q, [arm], free=free)
+    assert np.array_equal(updates[0], q)
+    np.testing.assert_array_equal(reused.q, fresh.q)
+    np.testing.assert_array_equal(reused.task_errors, fresh.task_errors)

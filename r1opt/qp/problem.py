@@ -174,9 +174,10 @@ class TaskStack:
             np.subtract(q, posture.reference, out=self.error[block])
         self.evaluated_q = q
 
-    def is_evaluated_at(self, robot: RobotModel, q: np.ndarray) -> bool:
-        """The rows hold ``q``'s residuals and Jacobians, and the robot's kinematics are at ``q`` too."""
-        return same_configuration(self.evaluated_q, q) and same_configuration(robot.updated_q, q)
+    def is_evaluated_at(self, q: np.ndarray) -> bool:
+        """The rows hold ``q``'s residuals and Jacobians (whether the robot's kinematics are at ``q`` too is the
+        caller's to ask: ``same_configuration(robot.updated_q, q)``)."""
+        return same_configuration(self.evaluated_q, q)
 
     def normal_equations(self, damping: float, error_damping: float,
                          free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:

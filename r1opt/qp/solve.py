@@ -158,7 +158,7 @@ class IKSolver:
         # at q (e.g. the previous solve's, on other tasks): reuse the FK
         metric = config.progress_metric
         kinematics_at_q = same_configuration(robot.updated_q, q)
-        errors = (stack.progress(metric) if kinematics_at_q and same_configuration(stack.evaluated_q, q)
+        errors = (stack.progress(metric) if kinematics_at_q and stack.is_evaluated_at(q)
                   else self._evaluate(stack, q, kinematics_at_q))
         if free_index is not None and free_index.size == 0:  # nothing may move
             return IKResult(q, 0, True, (), 0, stack.task_names, stack.snapshot())

@@ -5,8 +5,8 @@
 
 For each clip (the demo clip, and the CMU BVH clips in ../shared/motions/cmu_bvh when present), the
 targets are built once; every solver then runs on exactly those targets from the same start. One table:
-frames/s (wall, one process), CPU (process) ms per frame (what a loaded machine does not inflate), per-stage ms
-per frame, mean task position / rotation error (FK of the
+frames/s (wall, one process), CPU (process) ms per frame (a loaded machine inflates it less than wall time, but
+it does: compare rows of one run), per-stage ms per frame, mean task position / rotation error (FK of the
 result against the targets, all task links), max joint-limit violation, QP fallbacks, iterations/frame.
 The r1opt rows run the whole Algorithm 1 (both tables, squat blend + arm re-IK, yaw safeguard, posture
 regularisation); the "IK only" row runs the configured solver on GMR's problem (no posture, yaw or squat

@@ -23,14 +23,18 @@ SEEDS = st.integers(0, 2**32 - 1)
 
 @pytest.fixture(scope="module")
 def stage(cfg, ik_robot) -> TrajectoryStage:
-    return TrajectoryStage(cfg, cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10), ik_robot)
+    """Without the effort rows: the random motions below ask for arbitrary torques, and a clip within every
+    kinematic limit must come back with its motion (the effort rows: ``test_executable_squat.py``)."""
+    settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, effort=False)
+    return TrajectoryStage(cfg, settings, ik_robot)
 
 
 @pytest.fixture(scope="module")
 def unbalanced_stage(cfg, ik_robot) -> TrajectoryStage:
     """Without the balance rows: the random motions below put the COM outside the wheel triangle, so a stage
     with them cannot reach their targets (the property tested here is the retiming)."""
-    settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, balance=False)
+    settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, balance=False,
+                                                 effort=False)
     return TrajectoryStage(cfg, settings, ik_robot)
 
 
@@ -143,3 +147,13 @@ def test_standing_still_gives_a_still_base_and_no_retiming(stage, cfg):
     assert out.report.held_frames == T - 1  # held still throughout: the wheels get no command at all
     assert np.ptp(base, axis=0).max() < 1e-6
     assert np.mean(out.result.task_errors[..., 0]) < 0.02  # the body takes up the pelvis's jitter
+
+
+def test_a_window_the_effort_rows_make_unsolvable_is_solved_without_them(cfg, ik_robot):
+    """The 6x-too-fast draw: with the torque rows one of its QPs had no solution and the output broke the limits;
+    the window is solved again without them."""
+    settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, effort=True)
+    stage = TrajectoryStage(cfg, settings, ik_robot)
+    out = stage.run(_result(stage, _motion(stage, np.random.default_rng(3944300), 51, 6.0, 0)))
+    assert out.report.solver_failures == 0
+    _within_limits(stage, _output(out.result))

@@ -41,7 +41,7 @@ class TrajectoryConfig(Section):
     zmp_inset: float = Field(default=0.02, ge=0.0)
     # joint torques (inverse dynamics, linearised) within (1 − effort_margin) of the URDF effort (effort.py), rows
     # where |τ| at the linearisation point exceeds effort_select of it
-    effort: bool = False
+    effort: bool = True
     effort_margin: float = Field(default=0.2, ge=0.0, lt=1.0)
     effort_select: float = Field(default=0.5, ge=0.0, le=1.0)
     max_step: float = Field(default=0.3, gt=0.0)  # rad per output frame, every joint (eval's step threshold)

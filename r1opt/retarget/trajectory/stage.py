@@ -274,8 +274,12 @@ class TrajectoryStage:
             window_targets = TargetSequence(targets.link_names, targets.positions[frames], targets.rotations[frames])
             smoothing = self._smoothing(override[frames], acceleration)
             known_here = None if known is None else known.subset(frames)
-            q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h,
-                                               known_here, None if hold is None else hold[first:end - 1])
+            window = (q_ik[frames], fixed, window_targets, smoothing, h, known_here,
+                      None if hold is None else hold[first:end - 1])
+            q_lin, counts = self._gauss_newton(q[frames].copy(), *window, effort=self.effort is not None)
+            if counts[3] and self.effort is not None:  # the torque rows made a QP unsolvable: the window without them
+                q_lin, again = self._gauss_newton(q[frames].copy(), *window, effort=False)
+                counts = (*(a + b for a, b in zip(counts[:3], again[:3])), again[3])
             totals = (solves, iterations, fallbacks, failures)
             solves, iterations, fallbacks, failures = (a + b for a, b in zip(totals, counts))
             keep = end if end == M else end - settings.window_overlap
@@ -287,27 +291,28 @@ class TrajectoryStage:
 
     def _gauss_newton(self, q_lin: np.ndarray, anchor: np.ndarray, fixed: np.ndarray, targets: TargetSequence,
                       smoothing: Smoothing, h: float, known: Linearization | None = None,
-                      hold: np.ndarray | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
+                      hold: np.ndarray | None = None, effort: bool = False) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
         next ones with the yaw term in its trust region ``δ 2^{1−k}`` at iteration ``k``
         (:func:`~r1opt.retarget.trajectory.problem.window_qp`) — and up to :data:`TWIST_ITERATIONS` more while the
         exact base twist breaks its bounds or the COM / ZMP its triangle (the yaw term and the balance rows are
         linearised, so a fast turn or a deep bend needs a few); with balance rows the body joints keep within a
-        trust region ``δ_b 2^{1−k}`` of ``q̄`` too. Where a QP has no solution, it is solved again without the body's
-        trust region, then without the balance rows (the limits first). Returns the window's sequence and (QPs,
+        trust region ``δ_b 2^{1−k}`` of ``q̄`` too; with ``effort`` the torque rows are in every QP. Where a QP has no
+        solution, it is solved again without the body's trust region, then without the balance rows (the limits
+        first). Returns the window's sequence and (QPs,
         solver iterations, fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
             centroidal = None if region is None else BalanceLinearization.at(self.robot, q_lin)
-            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed)):
+            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed), effort):
                 break
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = WindowData(q_lin, lin.error, lin.jacobian, self.row_weights, anchor, fixed, hold, centroidal)
             shrink = 0.5 ** (iteration - 1)
             trust = settings.yaw_trust_region * shrink if iteration > 0 else None
             body = settings.body_trust_region * shrink if iteration > 0 and region is not None else None
-            extra = () if self.effort is None else (effort_rows(self.robot, q_lin, h, self.effort, len(fixed)),)
+            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed)),) if effort else ()
             # the QP, then where it has no solution: without the body's trust region, then without the balance and
             # effort rows (the limits first)
             variants = [(region, body, extra), (region, None, extra), (None, None, ())]
@@ -326,16 +331,17 @@ class TrajectoryStage:
             q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
         return q_lin, (solves, iterations, fallbacks, failures)
 
-    def _within(self, q: np.ndarray, centroidal: BalanceLinearization | None, h: float, fixed: int) -> bool:
-        """The exact base twist and twist rate of (N, 21) configurations within their bounds, and the COM and
-        ZMP (``centroidal`` at ``q``) inside the support triangle."""
+    def _within(self, q: np.ndarray, centroidal: BalanceLinearization | None, h: float, fixed: int,
+                effort: bool) -> bool:
+        """The exact base twist and twist rate of (N, 21) configurations within their bounds, the COM and
+        ZMP (``centroidal`` at ``q``) inside the support triangle and, with ``effort``, the torques within theirs."""
         if len(q) < 3:
             return True
         twist = base_twist(q, h)
         within = bool(np.all(np.abs(twist) <= self.limits.twist) and
                       np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
         return (within and (centroidal is None or balance_within(centroidal, h, self.region, fixed)) and
-                (self.effort is None or effort_within(self.robot, q, h, self.effort, fixed)))
+                (not effort or effort_within(self.robot, q, h, self.effort, fixed)))
 
     def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
         """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""

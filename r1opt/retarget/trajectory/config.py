@@ -23,6 +23,10 @@ class TrajectoryConfig(Section):
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
     anchor_weight: float = Field(default=1.0, ge=0.0)  # a: body joints toward the per-frame IK solution (per rad²)
     gate_weight: float = Field(default=100.0, ge=0.0)  # + ρ_t × this on torso joints 1–3: the squat gate's torso held
+    # the IK's arm pass in the QP ([retarget.reroot]; arms.py): elbow / wrist rows re-rooted at the shoulder, the
+    # arms' orientation weights yielding from this much (m) below the pass's arm_start (measured after the pass)
+    arm_pass: bool = True
+    arm_yield_lead: float = Field(default=0.05, ge=0.0)
     yaw_trust_region: float = Field(default=0.05, gt=0.0)  # rad: |ψ − ψ̄| per linearisation after the first
     # rad: |q − q̄| of the body joints per linearisation after the first, with balance rows (their COM error
     # ~ ‖Δq‖² is amplified by κ/h² ≈ 50 in the ZMP: 01_03's torso moved 1.5 rad between linearisations)

@@ -79,7 +79,7 @@ class Smoothing:
 @dataclass(frozen=True)
 class WindowData:
     """One window: linearisation point ``q̄`` (N, 21), task rows ``e`` (N, R), ``J`` (N, R, 21), row weights
-    ``w`` (R,), the anchor ``q^ik`` (N, 21) and the values of its first ``fixed`` frames."""
+    ``w`` (R,) or per frame (N, R), the anchor ``q^ik`` (N, 21) and the values of its first ``fixed`` frames."""
 
     q_lin: np.ndarray
     error: np.ndarray
@@ -124,7 +124,7 @@ def cost(data: WindowData, smoothing: Smoothing, h: float) -> tuple[sp.csc_matri
     docstring), term by term: the task blocks ``2 J_tᵀ W J_t`` and ``2 J_tᵀ W (e_t − J_t q̄_t)``, the diagonal of
     the anchor and Levenberg terms, and ``2 Dₖᵀ diag(w / h^{2k}) Dₖ`` of the differences of order ``k``."""
     N = data.frames
-    weighted = data.weights[None, :, None] * data.jacobian  # W J_t
+    weighted = np.broadcast_to(data.weights, data.error.shape)[:, :, None] * data.jacobian  # W_t J_t
     blocks = np.einsum("nrc,nrd->ncd", weighted, data.jacobian)
     linear = np.einsum("nrc,nr->nc", weighted, np.einsum("nrc,nc->nr", data.jacobian, data.q_lin) - data.error)
     P = _block_diagonal(blocks) + sp.diags(smoothing.anchor.ravel() + smoothing.levenberg)

@@ -40,6 +40,7 @@ from r1opt.retarget.retargeter import RetargetResult, stage_weights
 from r1opt.retarget.squat import SquatGate
 from r1opt.retarget.targets import TargetSequence
 from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky
+from r1opt.retarget.trajectory.arms import ArmRows, ArmState
 from r1opt.retarget.trajectory.backends import TrajectorySolver
 from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
 from r1opt.retarget.trajectory.config import TrajectoryConfig
@@ -162,6 +163,7 @@ class TrajectoryStage:
                                        feasibility.gravity) if settings.balance else None
         self.effort = EffortLimits.of(self.robot, settings.effort_margin, settings.effort_select) \
             if settings.effort else None
+        self.arms = ArmRows.of(cfg, self.links, settings.arm_yield_lead) if settings.arm_pass else None
 
     def frame_limits(self, h: float) -> RobotLimits:
         """The limits at frame period ``h``: joint speeds within the URDF's and within ``max_step`` per frame (the
@@ -209,15 +211,24 @@ class TrajectoryStage:
         error = self.linearize(q, targets).error
         return np.linalg.norm(error.reshape(len(q), -1, 2, 3), axis=-1)
 
+    def window_data(self, lin: Linearization, arms: ArmState | None, anchor: np.ndarray, fixed: np.ndarray,
+                    hold: np.ndarray | None = None, balance: BalanceLinearization | None = None) -> WindowData:
+        """The window's task rows at ``lin`` — with the arm pass's re-rooted rows and weights (``arms``,
+        :mod:`~r1opt.retarget.trajectory.arms`) — its anchor, fixed frames, held base and balance rows."""
+        error, jacobian, weights = (lin.error, lin.jacobian, self.row_weights) if arms is None else \
+            arms.rows(lin.error, lin.jacobian, self.row_weights)
+        return WindowData(lin.q, error, jacobian, weights, anchor, fixed, hold, balance)
+
     def smoothed(self, q: np.ndarray, targets: TargetSequence, override: np.ndarray,
-                 h: float) -> tuple[np.ndarray, np.ndarray, Linearization]:
+                 h: float) -> tuple[np.ndarray, np.ndarray, Linearization, ArmState | None]:
         """The QP's minimiser without its hard limits, linearised at ``q`` (one banded solve), the
-        acceleration weights (:meth:`acceleration_weights`) and the linearisation."""
+        acceleration weights (:meth:`acceleration_weights`), the linearisation and the arm pass's state there."""
         lin = self.linearize(q, targets)
         acceleration = self.acceleration_weights(lin.jacobian)
-        data = WindowData(q, lin.error, lin.jacobian, self.row_weights, q, np.zeros((0, NV)))
+        arms = None if self.arms is None else self.arms.state(lin.error, override)
+        data = self.window_data(lin, arms, q, np.zeros((0, NV)))
         P, c = cost(data, self._smoothing(override, acceleration), h)
-        return BandedCholesky(P).solve(-c).reshape(q.shape), acceleration, lin
+        return BandedCholesky(P).solve(-c).reshape(q.shape), acceleration, lin, arms
 
     def run(self, result: RetargetResult) -> TrajectoryResult:
         """Re-solve the per-frame IK's sequence (module docstring)."""
@@ -229,7 +240,7 @@ class TrajectoryStage:
         q_ik[:, 2] = np.unwrap(q_ik[:, 2])
         override = result.gate.override
         toppra = self.cfg.planner.toppra
-        smooth, acceleration, known = self.smoothed(q_ik, result.targets, override, h)
+        smooth, acceleration, known, arms = self.smoothed(q_ik, result.targets, override, h)
         judged = np.hstack([  # the base as the planner filters it; the body by a second-order filter
             zero_phase_low_pass(smooth[:, :3], result.fps, toppra.base_cutoff_hz, toppra.base_filter_order),
             zero_phase_low_pass(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz, 2)])
@@ -244,10 +255,11 @@ class TrajectoryStage:
             targets = TargetSequence(result.targets.link_names, interpolate(result.targets.positions, s),
                                      interpolate_rotations(result.targets.rotations, s))
             q_ik, override, known = interpolate(q_ik, s), interpolate(override, s), None
+            arms = None if arms is None else arms.resampled(s)
             hold = None if hold is None else nearest(np.r_[hold, hold[-1:]], s)[:-1]
         else:
             targets = result.targets
-        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known, hold)
+        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known, arms, hold)
         errors = self.task_errors(q, targets)
         seconds = time.perf_counter() - start
         report = TrajectoryReport(
@@ -258,7 +270,7 @@ class TrajectoryStage:
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
     def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray, acceleration: np.ndarray,
-                       h: float, known: Linearization | None,
+                       h: float, known: Linearization | None, arms: ArmState | None,
                        hold: np.ndarray | None) -> tuple[np.ndarray, tuple[int, ...]]:
         """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations,
         fallbacks, failures)."""
@@ -275,7 +287,8 @@ class TrajectoryStage:
             smoothing = self._smoothing(override[frames], acceleration)
             known_here = None if known is None else known.subset(frames)
             q_lin, counts = self._gauss_newton(q[frames].copy(), q_ik[frames], fixed, window_targets, smoothing, h,
-                                               known_here, None if hold is None else hold[first:end - 1])
+                                               known_here, None if arms is None else arms.subset(frames),
+                                               None if hold is None else hold[first:end - 1])
             totals = (solves, iterations, fallbacks, failures)
             solves, iterations, fallbacks, failures = (a + b for a, b in zip(totals, counts))
             keep = end if end == M else end - settings.window_overlap
@@ -287,6 +300,7 @@ class TrajectoryStage:
 
     def _gauss_newton(self, q_lin: np.ndarray, anchor: np.ndarray, fixed: np.ndarray, targets: TargetSequence,
                       smoothing: Smoothing, h: float, known: Linearization | None = None,
+                      arms: ArmState | None = None,
                       hold: np.ndarray | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
         next ones with the yaw term in its trust region ``δ 2^{1−k}`` at iteration ``k``
@@ -303,7 +317,7 @@ class TrajectoryStage:
             if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed)):
                 break
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
-            data = WindowData(q_lin, lin.error, lin.jacobian, self.row_weights, anchor, fixed, hold, centroidal)
+            data = self.window_data(lin, arms, anchor, fixed, hold, centroidal)
             shrink = 0.5 ** (iteration - 1)
             trust = settings.yaw_trust_region * shrink if iteration > 0 else None
             body = settings.body_trust_region * shrink if iteration > 0 and region is not None else None

@@ -75,14 +75,15 @@ class TrajectorySolver:
     qpsolvers name. A QP ADMM does not settle within its iteration cap goes to the ``fallback`` (an
     interior-point method: ours, ``banded_ipm``, or clarabel), which the solution records."""
 
-    def __init__(self, name: str, settings: ADMMSettings, fallback: str = "clarabel"):
+    def __init__(self, name: str, settings: ADMMSettings, fallback: str = "clarabel", ipm_max_iter: int = 60):
         for value in (name, fallback):
             if value not in TRAJECTORY_SOLVERS:
                 raise ValueError(f"unknown trajectory solver {value!r}; valid: {', '.join(TRAJECTORY_SOLVERS)}")
         self.name, self.fallback = name, fallback
         self.settings = settings
         self._admm = BandedADMM(settings)
-        self._ipm = BandedInteriorPoint(IPMSettings(settings.eps_primal, settings.eps_abs, settings.eps_rel))
+        self._ipm = BandedInteriorPoint(IPMSettings(settings.eps_primal, settings.eps_abs, settings.eps_rel,
+                                                    ipm_max_iter))
 
     def solve(self, qp: SparseQP, x0: np.ndarray, y0: np.ndarray | None = None) -> TrajectorySolution:
         """Solve ``qp`` from the warm start ``x0`` (and duals ``y0``): ours in the step ``δ = x − x0``

@@ -59,6 +59,9 @@ class TrajectoryConfig(Section):
     eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
     # ADMM iteration cap per QP, then the fallback (01_03: 200 left 5 of 15 QPs to clarabel and took 1.6x the time)
     max_iter: int = Field(default=500, ge=1)
+    # interior-point iterations per QP before it counts as unsolved (then the next variant: balance.py, stage.py);
+    # converged QPs took <= 20 (05_06; demo, 01_03, squat, walks <= 9), an infeasible one all of them
+    ipm_max_iter: int = Field(default=30, ge=1)
 
     @model_validator(mode="after")
     def _overlap(self) -> "TrajectoryConfig":

@@ -157,7 +157,7 @@ class TrajectoryStage:
         self.wheel_reach = wheel_reach(cfg)
         admm = ADMMSettings(eps_primal=settings.eps_primal, eps_abs=settings.eps_primal, eps_rel=settings.eps_dual,
                             max_iter=settings.max_iter)
-        self.solver = TrajectorySolver(settings.solver, admm, settings.fallback_solver)
+        self.solver = TrajectorySolver(settings.solver, admm, settings.fallback_solver, settings.ipm_max_iter)
         feasibility = cfg.feasibility
         self.region = SupportRegion.of(self.robot, feasibility.support_scale, settings.com_inset, settings.zmp_inset,
                                        feasibility.gravity) if settings.balance else None

@@ -15,6 +15,7 @@ from r1opt.retarget.trajectory import (
     ADMMSettings,
     BandedADMM,
     BandedCholesky,
+    SparseQP,
     TrajectorySolver,
     solve_with_qpsolvers,
 )
@@ -144,3 +145,20 @@ def test_admm_output_meets_the_limits(seed, frames, jumps):
     twist = base_twist(q, H)
     assert np.all(np.abs(twist) <= limits.twist)  # exact twist: the yaw linearisation stays within the margin
     assert np.all(np.abs(np.diff(twist, axis=0)) <= limits.twist_rate * H)
+
+
+def test_interior_point_gives_up_early_on_an_infeasible_qp():
+    """A window QP with one joint also held above its upper position limit (the balance rows of a bend the body
+    cannot balance): reported unsolved by the stall rule, long before the iteration cap; the same QP without that
+    row converges."""
+    rng = np.random.default_rng(3)
+    qp = window_qp(_window(rng, 12, fixed=3), _smoothing(12), _limits(), H, 0.05)
+    column = 8 * NV + 5  # a body joint of a free frame, |q| ≤ 1
+    row = sp.csc_matrix(([1.0], ([0], [column])), shape=(1, qp.n))
+    A = sp.vstack([qp.A, row], format="csc")
+    infeasible = SparseQP(qp.P, qp.q, A, np.r_[qp.lower, 1.5], np.r_[qp.upper, np.inf])
+    settings = IPMSettings(max_iter=60)
+    stuck = BandedInteriorPoint(settings).solve(infeasible)
+    assert not stuck.converged and stuck.primal_residual > settings.stall_violation
+    assert settings.stall_after <= stuck.iterations < settings.max_iter
+    assert BandedInteriorPoint(settings).solve(qp).converged

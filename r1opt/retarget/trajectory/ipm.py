@@ -15,7 +15,11 @@ by a compiled kernel (:func:`add_gram_band`) and factorised by ``pbtrf`` (``O(n 
 — this takes 15–30 factorisations, whatever the conditioning.
 
 Stopping: every row within ``eps_primal`` of its bounds, ``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the
-mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows).
+mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows). Unsolved: after
+``max_iter`` iterations, or from iteration ``stall_after`` on where the largest violation is still above one limit
+(``stall_violation``) and less than halved over the last ``stall_window`` iterations — an infeasible QP (the balance
+rows of a bend the body cannot balance: stuck at 10–20 limits) rather than a slow one (the trajectory stage's
+converged QPs had a violation below 1 or falling ≥ 3x per 6 iterations by iteration 12: demo, 01_03, 05_06, bend).
 """
 
 from __future__ import annotations
@@ -68,6 +72,9 @@ class IPMSettings:
     eps_rel: float = 1e-3
     max_iter: int = 60
     delta: float = 1e-8  # regularisation of the equality rows
+    stall_after: int = 12  # unsolved from this iteration on where the violation ...
+    stall_violation: float = 1.0  # ... is above this (a fraction of a limit, as eps_primal) ...
+    stall_window: int = 6  # ... and less than halved over this many iterations (module docstring)
     step: float = 0.99  # fraction of the step to the boundary
 
 
@@ -101,6 +108,7 @@ class BandedInteriorPoint:
         inv_delta = np.where(equality, 1.0 / s_.delta, 0.0)
         count = max(int(has_lo.sum() + has_up.sum()), 1)
         primal = dual = np.inf
+        history = []  # the largest violation per iteration
         for k in range(1, s_.max_iter + 1):
             Ax, Px = A @ x, P @ x
             r_l = np.where(has_lo, Ax - lo_f - s_l, 0.0)
@@ -114,6 +122,9 @@ class BandedInteriorPoint:
             dual_n = max(np.max(np.abs(Px / D), initial=0.0), np.max(np.abs(q / D), initial=0.0))
             if primal <= s_.eps_primal and dual <= s_.eps_abs + s_.eps_rel * dual_n and mu <= s_.eps_abs:
                 return ADMMResult(D * x, E * (z_u - z_l + y), k, k - 1, True, primal, dual)
+            history.append(primal)
+            if k >= s_.stall_after and primal > max(s_.stall_violation, 0.5 * history[-1 - s_.stall_window]):
+                return ADMMResult(D * x, E * (z_u - z_l + y), k, k - 1, False, primal, dual)
             W = np.where(has_lo, z_l / s_l, 0.0) + np.where(has_up, z_u / s_u, 0.0) + inv_delta
             band = P_band.copy(order="F")
             add_gram_band(A.indptr, A.indices, A.data, W, band)

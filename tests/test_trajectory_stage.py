@@ -149,9 +149,9 @@ def test_standing_still_gives_a_still_base_and_no_retiming(stage, cfg):
     assert np.mean(out.result.task_errors[..., 0]) < 0.02  # the body takes up the pelvis's jitter
 
 
-def test_a_window_the_effort_rows_make_unsolvable_is_solved_without_them(cfg, ik_robot):
+def test_a_clip_the_effort_rows_make_unsolvable_is_solved_without_them(cfg, ik_robot):
     """The 6x-too-fast draw: with the torque rows one of its QPs had no solution and the output broke the limits;
-    the window is solved again without them."""
+    the clip is solved again without them."""
     settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, effort=True)
     stage = TrajectoryStage(cfg, settings, ik_robot)
     out = stage.run(_result(stage, _motion(stage, np.random.default_rng(3944300), 51, 6.0, 0)))

@@ -14,6 +14,7 @@ import torch
 from r1opt.config import DEFAULT_CONFIG, load_config
 from r1opt.io import RawMotion, save_raw, save_reference
 from r1opt.kinematics import BODY_JOINTS, WHEEL_LINKS
+from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.planner import plan_reference
 from r1opt.track import NUM_ACTIONS, OBS_SIZE, ContactCurriculum, DirectionalScaling, TrackingEnv, TrackingReward
 from r1opt.track.__main__ import main as track_main
@@ -352,15 +353,16 @@ def test_action_group_stats_match_torch_distributions():
 def test_anything_but_a_wheel_on_the_floor_is_seen_and_ends_the_episode(moving, cfg, full_robot, monkeypatch):
     env = TrackingEnv(moving, cfg, 1, robot=full_robot)
     env.reset(frame=10)
-    forces, other = env.sensors.floor_contacts(env.data[0])
-    assert not other and (forces > cfg.track.reward.contact_force_min).all()  # on the reference: wheels only
+    forces, depth = env.sensors.floor_contacts(env.data[0])
+    assert depth == 0.0 and (forces > cfg.track.reward.contact_force_min).all()  # on the reference: wheels only
     data = env.data[0]
     data.qpos[env.sensors.base_qpos + 2] -= 0.25  # sunk: the chassis reaches the floor
     mujoco.mj_forward(env.model, data)
-    assert env.sensors.floor_contacts(data)[1]
+    depth = env.sensors.floor_contacts(data)[1]
+    assert depth == pytest.approx(env.sensors.contacts.depths(data)[1]) and depth > 0.01  # the rollout's reading
     env.reset(frame=10)
     real = env.sensors.floor_contacts
-    monkeypatch.setattr(env.sensors, "floor_contacts", lambda d: (real(d)[0], True))
+    monkeypatch.setattr(env.sensors, "floor_contacts", lambda d: (real(d)[0], 1e-4))
     result = env.step(np.zeros((1, NUM_ACTIONS)))
     assert result.terminated[0] and result.position_error[0] < 0.05  # on the reference otherwise
 
@@ -402,7 +404,7 @@ def test_the_physics_timestep_keeps_servos_and_wheel_contacts_stable(still, movi
     assert np.median(np.abs(coarse - moving.joint_pos[1:41, :18])) < 0.01  # the servos follow (torso_joint1 sags)
     held, held_terms, env = _pd_replay(still, cfg, full_robot, 28)
     assert np.abs(held - still.joint_pos[0, :18]).max() < 0.01 and (held_terms[:, 3] == 0).all()
-    assert np.linalg.norm(env.data[0].qvel) < 0.05 and env.errors(0)[0].max() < 1e-3
+    assert np.linalg.norm(env.data[0].qvel) < 0.05 and np.abs(env.track(0).pose_error[:2]).max() < 1e-3
 
 
 def test_pd_replay_writes_the_errors_json_of_a_policy_rollout(reference_file, smoke_config, moving, tmp_path):
@@ -522,10 +524,26 @@ def test_wheel_forces_are_the_contact_forces_on_the_wheel_bodies(still, cfg, ful
     for _ in range(15):
         env.step(np.zeros((1, NUM_ACTIONS)))
     model, data = env.model, env.data[0]
-    forces, other = env.sensors.floor_contacts(data)
+    forces, depth = env.sensors.floor_contacts(data)
     mujoco.mj_rnePostConstraint(model, data)
     wheels = [model.body(name).id for name in WHEEL_LINKS]
     per_body = np.linalg.norm(data.cfrc_ext[wheels, 3:], axis=1)
-    assert not other and np.allclose(forces, per_body, rtol=2e-3)
+    assert depth == 0.0 and np.allclose(forces, per_body, rtol=2e-3)
     weight = model.body_subtreemass[0] * -model.opt.gravity[2]
     assert forces.sum() == pytest.approx(weight, rel=0.01)
+
+
+def test_the_fall_test_is_the_rollout_layers_rule(cfg):
+    """One rule for the rollout layer and the env: tilt beyond the bound, a non-wheel floor penetration deeper than
+    zero (a contact that only touches is no fall), a non-finite state; lost beyond max_base_error."""
+    from r1opt.feasibility.fall import FallTest
+    from r1opt.feasibility.rollout import RolloutLayer
+
+    fall = FallTest.from_config(cfg.feasibility.rollout)
+    tilt = np.radians(cfg.feasibility.rollout.max_tilt_deg)
+    assert not fall.down(tilt - 1e-6, 0.0, True) and fall.down(tilt + 1e-6, 0.0, True)
+    assert fall.down(0.0, 1e-6, True) and not fall.down(0.0, 0.0, True) and fall.down(0.0, 0.0, False)
+    limit = cfg.feasibility.rollout.max_base_error
+    assert fall.lost(limit + 1e-6) and not fall.lost(limit) and list(fall.lost(np.array([0.0, 2 * limit]))) == [0, 1]
+    layer = RolloutLayer(load_mujoco_model(cfg.robot.mjcf), cfg.feasibility.rollout, 0.0)
+    assert layer.fall == fall

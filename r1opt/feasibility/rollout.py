@@ -8,7 +8,8 @@ would drift by up to a half step per frame: 2 % at 30 fps and 2 ms). The base mo
 contacts. Frame ``t`` fails when the robot falls — the base tilt ``θ = arccos(1 − 2 (q_x² + q_y²))`` (angle of
 the base z axis from world z) exceeds ``max_tilt_deg``, or a body other than the wheels touches the floor (a torso
 the servos cannot hold up) —
-or when the simulated base is farther than ``max_base_error`` (xy) from the reference base. The robot
+or when the simulated base is farther than ``max_base_error`` (xy) from the reference base
+(:class:`~r1opt.feasibility.fall.FallTest`, the tracking environment's termination too). The robot
 cannot get up: after a fall the rollout stops and every later frame fails.
 """
 
@@ -21,6 +22,7 @@ import numpy as np
 
 from r1opt.feasibility.collision import RobotContacts
 from r1opt.feasibility.config import RolloutConfig
+from r1opt.feasibility.fall import FallTest
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.feasibility.result import LayerResult
 from r1opt.io import Reference
@@ -43,6 +45,7 @@ class RolloutLayer:
         self.actuator = np.array([self.model.actuator(name).id for name in ACTIVE_JOINTS])
         self.rolling = np.isin(ACTIVE_JOINTS, ROLL_JOINTS)
         self.contacts = RobotContacts(self.model)
+        self.fall = FallTest.from_config(config)
 
     def commands(self, reference: Reference) -> np.ndarray:
         """(T, nu) actuator commands: joint targets for position servos, rolling rates for the wheel servos."""
@@ -62,20 +65,19 @@ class RolloutLayer:
         base = self.states.base_qpos
         T = reference.num_frames
         tilt, error, down = np.full(T, np.inf), np.full(T, np.inf), np.ones(T, dtype=bool)
-        max_tilt = np.radians(self.config.max_tilt_deg)
         for t in range(T):
             data.ctrl[:] = ctrl[t]
             mujoco.mj_step(model, data, nstep=substeps)
             tilt[t] = self.states.tilt(data.qpos)
             error[t] = np.linalg.norm(data.qpos[base : base + 2] - reference.base_pose[t, :2])
-            down[t] = tilt[t] > max_tilt or self.contacts.depths(data)[1] > 0.0 or not np.isfinite(data.qpos).all()
+            down[t] = self.fall.down(tilt[t], self.contacts.depths(data)[1], bool(np.isfinite(data.qpos).all()))
             if down[t]:
                 break
         return tilt, error, down
 
     def check(self, reference: Reference) -> LayerResult:
         tilt, error, down = self.simulate(reference)
-        lost = error > self.config.max_base_error
+        lost = self.fall.lost(error)
         first = int(np.argmax(down | lost))
         if down[first]:
             reason = (f"the robot falls (tilt {np.degrees(tilt[first]):.1f} deg, a body on the floor or tilt > "

@@ -13,12 +13,16 @@ stepped on ``track.threads`` threads (``mj_step`` releases the GIL), and advance
   body joint velocities, their reference (18 each); steering angles and rolling rates (3 each); the base-frame
   pose error to the reference ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]``; the base-frame twist; gravity in the
   base frame; the previous (clipped) action (21).
-* **termination**: a fall as the rollout layer defines it (``[feasibility.rollout]``: base tilt above
-  ``max_tilt_deg``, base xy error above ``max_base_error``), anything but a wheel touching the floor, or a
-  non-finite state. BeyondMimic's tracking task ends an episode on the anchor body's position error (0.5 m, as
-  ``max_base_error`` here) and orientation error (0.8 rad; the 15° tilt here is stricter) and penalises undesired
-  contacts; a wheeled base has no feet to replace, so any other body on the floor is a fall;
+* **termination**: a fall as the rollout layer defines it (:class:`~r1opt.feasibility.fall.FallTest` on
+  ``[feasibility.rollout]``: base tilt above ``max_tilt_deg``, anything but a wheel in the floor, a non-finite
+  state, base xy error above ``max_base_error``). BeyondMimic's tracking task ends an episode on the anchor
+  body's height error (0.25 m) and orientation error (0.8 rad; the 15° tilt here is stricter) and on an end
+  effector's height error (0.25 m), and penalises undesired contacts; a wheeled base has no feet to replace, so
+  any other body on the floor is a fall;
   **time-out**: the reference's last frame or ``episode_seconds``. A finished environment is reset at once.
+
+Each step reads every environment's state once (:class:`Tracking`: frame, base reading, pose and joint errors);
+the observation, reward, termination and the next step's base decoding use that one reading.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import mujoco
 import numpy as np
 
 from r1opt.config import Config
+from r1opt.feasibility.fall import FallTest
 from r1opt.io import Reference
 from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
@@ -57,6 +62,17 @@ class StepResult:
     position_error: np.ndarray  # (N,) m, base xy
     yaw_error: np.ndarray  # (N,) rad, |wrapped|
     joint_rmse: np.ndarray  # (N,) rad, body joints
+    tilt: np.ndarray  # (N,) rad, base tilt
+
+
+@dataclass(frozen=True)
+class Tracking:
+    """One environment's state against its current reference frame, read once per step."""
+
+    frame: int
+    base: BaseReading
+    pose_error: np.ndarray  # (3,) [R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)], base frame
+    joint_error: np.ndarray  # (18,) q − q_ref of the body joints
 
 
 @dataclass
@@ -65,6 +81,7 @@ class _Episode:
     steps: int  # policy steps since the reset
     base: BaseState
     action: np.ndarray  # (21,) previous clipped action
+    tracking: Tracking | None = None  # the state read after the last step (or the reset)
 
 
 def build_decoder(config: Config, model: mujoco.MjModel, robot: RobotModel, body_qpos: np.ndarray) -> BaseDecode:
@@ -101,8 +118,7 @@ class TrackingEnv:
         self.substeps = track.substeps
         self.frames_per_step = reference.fps / track.policy_hz
         self.max_steps = max(1, round(track.episode_seconds * track.policy_hz))
-        self.fall = config.feasibility.rollout  # termination bounds: a fall as the rollout layer defines it
-        self.max_tilt = np.radians(self.fall.max_tilt_deg)
+        self.fall = FallTest.from_config(config.feasibility.rollout)  # a fall as the rollout layer defines it
         self.contact_weight = 0.0  # w_c(k), set by the trainer's curriculum
         self.rng = np.random.default_rng(seed)
         self.episodes: list[_Episode] = [None] * num_envs  # type: ignore[list-item]
@@ -143,48 +159,46 @@ class TrackingEnv:
         self.sensors.set_state(self.data[i], self.qpos_ref[f], self.qvel_ref[f])
         base = self.decode.initial_state(ref.base_twist[f], ref.steer_angle[f], ref.wheel_rate[f])
         self.episodes[i] = _Episode(f, 0, base, np.zeros(NUM_ACTIONS))
+        self.episodes[i].tracking = self.track(i)
 
     # ----- observations and rewards ------------------------------------------------------------------------
-    def read_base(self, i: int) -> BaseReading:
-        return self.sensors.base(self.data[i], float(self.reference.base_pose[self.frame(i), 2]))
+    def track(self, i: int) -> Tracking:
+        """Read environment ``i``'s state against its current reference frame (once per step: :meth:`step` keeps
+        it in the episode for the observation, the reward and the next action's decoding)."""
+        f, ref, data = self.frame(i), self.reference, self.data[i]
+        base = self.sensors.base(data, float(ref.base_pose[f, 2]))
+        joints = data.qpos[self.sensors.joint_qpos[:NB]] - ref.joint_pos[f, :NB]
+        return Tracking(f, base, pose_error(ref.base_pose[f], base.pose), joints)
 
-    def observation(self, i: int, base: BaseReading | None = None) -> np.ndarray:
-        """The observation vector of environment ``i`` (see the module docstring for its layout); ``base``: its
-        base reading when already taken in this state."""
-        data, ref, f, s = self.data[i], self.reference, self.frame(i), self.sensors
-        base = self.read_base(i) if base is None else base
+    def observation(self, i: int) -> np.ndarray:
+        """The observation vector of environment ``i`` in the state last read (see the module docstring)."""
+        data, ref, s, episode = self.data[i], self.reference, self.sensors, self.episodes[i]
+        tracking, f = episode.tracking, episode.tracking.frame
         phase = f / max(1, self.last_frame)
         return np.concatenate([
             [phase], data.qpos[s.joint_qpos[:NB]], ref.joint_pos[f, :NB], data.qvel[s.joint_dof[:NB]],
             ref.joint_vel[f, :NB], data.qpos[s.joint_qpos[NB : NB + 3]], data.qvel[s.joint_dof[NB + 3 :]],
-            pose_error(ref.base_pose[f], base.pose), base.twist, base.gravity, self.episodes[i].action,
+            tracking.pose_error, tracking.base.twist, tracking.base.gravity, episode.action,
         ]).astype(np.float32)
 
     def observations(self) -> np.ndarray:
         return np.stack([self.observation(i) for i in range(self.num_envs)])
 
-    def errors(self, i: int) -> tuple[np.ndarray, float, np.ndarray, BaseReading]:
-        """World xy position error (2,), wrapped yaw error, body joint error (18,) to the current frame, and the
-        base."""
-        f, base = self.frame(i), self.read_base(i)
-        ref = self.reference
-        error = pose_error(ref.base_pose[f], base.pose)
-        joints = self.data[i].qpos[self.sensors.joint_qpos[:NB]] - ref.joint_pos[f, :NB]
-        return ref.base_pose[f, :2] - base.pose[:2], float(error[2]), joints, base
-
     def evaluate(self, i: int) -> RewardTerms:
-        """The reward terms of environment ``i``'s current state against its current reference frame."""
-        position, yaw, joints, _ = self.errors(i)
+        """The reward terms of environment ``i``'s state last read. The base term takes the base-frame position
+        error: ``‖R(ψ)ᵀ Δp‖ = ‖Δp‖``."""
+        tracking = self.episodes[i].tracking
         forces, _ = self.sensors.floor_contacts(self.data[i])
-        return self.reward(position, yaw, joints, forces, self.contact_weight)
+        return self.reward(tracking.pose_error[:2], float(tracking.pose_error[2]), tracking.joint_error, forces,
+                           self.contact_weight)
 
     # ----- step --------------------------------------------------------------------------------------------
     def command(self, i: int, action: np.ndarray) -> None:
-        """Decode ``action`` for environment ``i`` and write its actuator targets."""
+        """Decode ``action`` for environment ``i`` (from its state last read) and write its actuator targets."""
         episode, ref, data, s = self.episodes[i], self.reference, self.data[i], self.sensors
-        f = self.frame(i)
+        f = episode.tracking.frame
         command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f],
-                                            ref.joint_pos[self.frame(i, ahead=1), :NB], self.read_base(i).pose,
+                                            ref.joint_pos[self.frame(i, ahead=1), :NB], episode.tracking.base.pose,
                                             episode.base)
         episode.action = command.action
         data.ctrl[s.actuator[:NB]] = command.body
@@ -209,27 +223,27 @@ class TrackingEnv:
         n = self.num_envs
         reward, terms = np.zeros(n), np.zeros((n, 4))
         terminated, timed_out = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-        position, yaw, rmse = np.zeros(n), np.zeros(n), np.zeros(n)
+        position, yaw, rmse, tilt = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         observations = np.empty((n, OBS_SIZE), dtype=np.float32)
         actions = np.asarray(actions, dtype=float)
         for i in range(n):
             self.command(i, actions[i])
         self.physics()
         for i in range(n):
-            position_error, yaw[i], joints, base = self.errors(i)
-            position[i], yaw[i], rmse[i] = np.linalg.norm(position_error), abs(yaw[i]), np.sqrt(np.mean(joints**2))
-            finite = bool(np.isfinite(self.data[i].qpos).all())
-            forces, other_contact = self.sensors.floor_contacts(self.data[i])
-            terminated[i] = (not finite or base.tilt > self.max_tilt or position[i] > self.fall.max_base_error
-                             or other_contact)
+            episode, data = self.episodes[i], self.data[i]
+            tracking = episode.tracking = self.track(i)
+            error = tracking.pose_error
+            position[i], yaw[i] = math.hypot(error[0], error[1]), abs(error[2])
+            rmse[i] = math.sqrt(float(np.dot(tracking.joint_error, tracking.joint_error)) / NB)
+            tilt[i] = tracking.base.tilt
+            finite = bool(np.isfinite(data.qpos).all())
+            forces, ground_depth = self.sensors.floor_contacts(data)
+            terminated[i] = self.fall.down(tracking.base.tilt, ground_depth, finite) or self.fall.lost(position[i])
             if finite:
-                r = self.reward(position_error, yaw[i], joints, forces, self.contact_weight)
+                r = self.reward(error[:2], float(error[2]), tracking.joint_error, forces, self.contact_weight)
                 reward[i], terms[i] = r.total, (r.base, r.joint, r.focus, r.contact)
-            timed_out[i] = not terminated[i] and (self.frame(i) >= self.last_frame
-                                                  or self.episodes[i].steps >= self.max_steps)
+            timed_out[i] = not terminated[i] and (tracking.frame >= self.last_frame or episode.steps >= self.max_steps)
             if terminated[i] or timed_out[i]:
                 self.reset_env(i)
-                observations[i] = self.observation(i)
-            else:
-                observations[i] = self.observation(i, base)  # the same state the errors were read in
-        return StepResult(observations, reward, terminated, timed_out, terms, position, yaw, rmse)
+            observations[i] = self.observation(i)
+        return StepResult(observations, reward, terminated, timed_out, terms, position, yaw, rmse, tilt)

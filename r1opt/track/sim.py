@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from r1opt.feasibility.collision import FLOOR_GEOM
+from r1opt.feasibility.collision import RobotContacts
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.kinematics import ACTIVE_JOINTS, WHEEL_LINKS
 from r1opt.kinematics.planar import to_heading_frame, wrap_angle
@@ -36,7 +36,7 @@ class RobotSensors:
         self.base_qpos, self.base_dof = states.base_qpos, states.base_dof
         self.joint_qpos, self.joint_dof = states.joint_qpos, states.joint_dof  # ACTIVE_JOINTS order
         self.actuator = np.array([model.actuator(name).id for name in ACTIVE_JOINTS])
-        self.floor = model.geom(FLOOR_GEOM).id
+        self.contacts = RobotContacts(model)
         wheel_bodies = [model.body(name).id for name in WHEEL_LINKS]
         self.wheel_of_geom = np.full(model.ngeom, -1)
         for i, body in enumerate(wheel_bodies):
@@ -56,22 +56,23 @@ class RobotSensors:
         return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]),
                            np.array([velocity[0], velocity[1], data.qvel[d + 5]]), self.states.tilt(data.qpos), gravity)
 
-    def floor_contacts(self, data: mujoco.MjData) -> tuple[np.ndarray, bool]:
-        """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts, and whether anything
-        but a wheel touches the floor (BeyondMimic's termination on an undesired ground contact)."""
-        force, other = [0.0, 0.0, 0.0], False
-        floor = self.floor
-        for i, (a, b) in enumerate(data.contact.geom.tolist()):
-            if floor != a and floor != b:
-                continue
-            wheel = self.wheel_of_geom[b if a == floor else a]
-            if wheel < 0:
-                other = True
-                continue
+    def floor_contacts(self, data: mujoco.MjData) -> tuple[np.ndarray, float]:
+        """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts, and the deepest floor
+        penetration by any other robot geom (m, ≥ 0; :class:`~r1opt.feasibility.collision.RobotContacts`' split,
+        the :class:`~r1opt.feasibility.fall.FallTest` input: BeyondMimic's termination on an undesired contact)."""
+        force, n = [0.0, 0.0, 0.0], data.ncon
+        if n == 0:
+            return np.zeros(3), 0.0
+        geoms = data.contact.geom[:n]
+        self_hit, ground = self.contacts.classify(geoms)
+        depth = float(-data.contact.dist[:n][ground].min(initial=0.0))
+        floor = self.contacts.floor
+        for i in np.flatnonzero(~self_hit & ~ground).tolist():  # floor contacts of the wheels
+            a, b = geoms[i].tolist()
             mujoco.mj_contactForce(self.model, data, i, self._force)
             fx, fy, fz = self._force[:3].tolist()
-            force[wheel] += math.sqrt(fx * fx + fy * fy + fz * fz)
-        return np.array(force), other
+            force[self.wheel_of_geom[b if a == floor else a]] += math.sqrt(fx * fx + fy * fy + fz * fz)
+        return np.array(force), depth
 
     def set_state(self, data: mujoco.MjData, qpos: np.ndarray, qvel: np.ndarray) -> None:
         """Reset ``data`` to a state (e.g. a reference frame's row) and run ``mj_forward``."""

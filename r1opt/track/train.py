@@ -237,29 +237,34 @@ def play(reference: Reference, config: Config, checkpoint: Path) -> dict:
     return {**run_meta(reference, config), "checkpoint": str(checkpoint), **_rollout(vecenv.env, act)}
 
 
-def play_pd(reference: Reference, config: Config) -> dict:
-    """The PD replay baseline: the :func:`play` rollout with no policy, in residual mode with the zero action."""
+def play_pd(reference: Reference, config: Config, env_class: type[TrackingEnv] = TrackingEnv) -> dict:
+    """The PD replay baseline: the :func:`play` rollout with no policy, in residual mode with the zero action
+    (``env_class``: another interface, e.g. :class:`~r1opt.track.evaluate.DirectWheelEnv`)."""
     config = config.override("track.action_mode", "residual")
-    env = TrackingEnv(reference, config, 1, 0)
+    env = env_class(reference, config, 1, 0)
     return {**run_meta(reference, config), "checkpoint": "pd",
             **_rollout(env, lambda obs: np.zeros((1, NUM_ACTIONS)))}
 
 
 def _rollout(env: TrackingEnv, act) -> dict:
-    """One episode of environment 0 from frame 0 to the reference's end or a termination; its errors."""
+    """One episode of environment 0 from frame 0 to the reference's end or a termination; its errors, the wheels
+    pressing less than ``contact_force_min`` (mean count per step, share of steps with one) and the largest tilt."""
     env.contact_weight = env.config.track.reward.contact_weight
     env.max_steps = math.ceil(env.last_frame / env.frames_per_step) + 1
     env.reset_env(0, frame=0)
     obs, rows = env.observations(), []
     for _ in range(env.max_steps):
         result = env.step(act(obs))
-        rows.append((result.position_error[0], result.yaw_error[0], result.joint_rmse[0], result.reward[0]))
+        rows.append((result.position_error[0], result.yaw_error[0], result.joint_rmse[0], result.reward[0],
+                     -result.terms[0, 3], result.tilt[0]))
         obs = result.obs
         if result.terminated[0] or result.timed_out[0]:
             break
     env.close()
-    position, yaw, rmse, reward = np.array(rows).T
+    position, yaw, rmse, reward, unloaded, tilt = np.array(rows).T
     return {"steps": len(rows), "fell": bool(result.terminated[0]), "reached_end": bool(result.timed_out[0]),
             "base_position_error_m": {"mean": float(position.mean()), "max": float(position.max())},
             "yaw_error_rad": {"mean": float(yaw.mean()), "max": float(yaw.max())},
-            "joint_rmse_rad": float(np.sqrt(np.mean(rmse**2))), "mean_step_reward": float(reward.mean())}
+            "joint_rmse_rad": float(np.sqrt(np.mean(rmse**2))), "mean_step_reward": float(reward.mean()),
+            "unloaded_wheels_mean": float(unloaded.mean()), "wheel_contact_loss_share": float(np.mean(unloaded > 0)),
+            "max_tilt_deg": float(np.degrees(tilt.max()))}

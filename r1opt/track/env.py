@@ -168,7 +168,8 @@ class TrackingEnv:
         f, ref, data = self.frame(i), self.reference, self.data[i]
         base = self.sensors.base(data, float(ref.base_pose[f, 2]))
         joints = data.qpos[self.sensors.joint_qpos[:NB]] - ref.joint_pos[f, :NB]
-        return Tracking(f, base, pose_error(ref.base_pose[f], base.pose), joints)
+        error = pose_error(ref.base_pose[f].tolist(), base.pose.tolist(), math)  # on floats: one pose
+        return Tracking(f, base, np.array(error), joints)
 
     def observation(self, i: int) -> np.ndarray:
         """The observation vector of environment ``i`` in the state last read (see the module docstring)."""

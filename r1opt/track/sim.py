@@ -37,10 +37,10 @@ class RobotSensors:
         self.joint_qpos, self.joint_dof = states.joint_qpos, states.joint_dof  # ACTIVE_JOINTS order
         self.actuator = np.array([model.actuator(name).id for name in ACTIVE_JOINTS])
         self.contacts = RobotContacts(model)
-        wheel_bodies = [model.body(name).id for name in WHEEL_LINKS]
-        self.wheel_of_geom = np.full(model.ngeom, -1)
-        for i, body in enumerate(wheel_bodies):
-            self.wheel_of_geom[model.geom_bodyid == body] = i
+        wheel_of_geom = np.full(model.ngeom, -1)  # the wheel (0-2) a geom belongs to, -1: not a wheel
+        for i, name in enumerate(WHEEL_LINKS):
+            wheel_of_geom[model.geom_bodyid == model.body(name).id] = i
+        self.wheel_of_geom = wheel_of_geom.tolist()
         self._force = np.zeros(6)
 
     def base(self, data: mujoco.MjData, near_yaw: float) -> BaseReading:
@@ -58,20 +58,20 @@ class RobotSensors:
 
     def floor_contacts(self, data: mujoco.MjData) -> tuple[np.ndarray, float]:
         """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts, and the deepest floor
-        penetration by any other robot geom (m, ≥ 0; :class:`~r1opt.feasibility.collision.RobotContacts`' split,
-        the :class:`~r1opt.feasibility.fall.FallTest` input: BeyondMimic's termination on an undesired contact)."""
-        force, n = [0.0, 0.0, 0.0], data.ncon
-        if n == 0:
-            return np.zeros(3), 0.0
-        geoms = data.contact.geom[:n]
-        self_hit, ground = self.contacts.classify(geoms)
-        depth = float(-data.contact.dist[:n][ground].min(initial=0.0))
-        floor = self.contacts.floor
-        for i in np.flatnonzero(~self_hit & ~ground).tolist():  # floor contacts of the wheels
-            a, b = geoms[i].tolist()
+        penetration by any other robot geom (m, ≥ 0): :meth:`~r1opt.feasibility.collision.RobotContacts.classify`'s
+        ground contacts, the :class:`~r1opt.feasibility.fall.FallTest` input (BeyondMimic's termination on an
+        undesired contact). A loop on Python ints: a step has a handful of contacts, too few for numpy to pay."""
+        force, depth, floor = [0.0, 0.0, 0.0], 0.0, self.contacts.floor
+        for i, (a, b) in enumerate(data.contact.geom[: data.ncon].tolist()):
+            if floor != a and floor != b:
+                continue  # a self-collision
+            wheel = self.wheel_of_geom[b if a == floor else a]
+            if wheel < 0:  # ground contact of another geom
+                depth = max(depth, -float(data.contact.dist[i]))
+                continue
             mujoco.mj_contactForce(self.model, data, i, self._force)
             fx, fy, fz = self._force[:3].tolist()
-            force[self.wheel_of_geom[b if a == floor else a]] += math.sqrt(fx * fx + fy * fy + fz * fz)
+            force[wheel] += math.sqrt(fx * fx + fy * fy + fz * fz)
         return np.array(force), depth
 
     def set_state(self, data: mujoco.MjData, qpos: np.ndarray, qvel: np.ndarray) -> None:

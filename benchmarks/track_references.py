@@ -7,7 +7,10 @@ Each clip of :func:`clips.benchmark_clips` (the demo, the synthetic bend / overh
 of ``../shared``) is cut into windows of ``--seconds`` starting every ``--stride`` seconds (default: consecutive);
 each window goes through the pipeline (retarget, plan, the ``[feasibility]`` screening: paper §10) and is written
 as ``DIR/<clip>_<start frame>.npz`` when it passes, until ``--count`` references. A table lists every window's
-verdict. Then ``python -m r1opt.track eval DIR/*.npz -o EVAL`` trains and evaluates a policy on each.
+verdict. It also writes ``DIR/ablation/circle_walk.npz``, the planned reference of :func:`circle_walk` (the turning
+reference of the planner-and-contact ablation; the paper's is a "circle walk", its motion D). Then
+``python -m r1opt.track eval DIR/*.npz -o EVAL --ablation DIR/ablation/circle_walk.npz`` trains and evaluates a
+policy on each.
 """
 
 from __future__ import annotations
@@ -16,12 +19,24 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 from clips import MarkdownTable, benchmark_clips
 
 from r1opt.config import load_config
 from r1opt.errors import R1optError
-from r1opt.io import save_reference
+from r1opt.io import RawMotion, save_reference
 from r1opt.pipeline import Pipeline
+from r1opt.planner import plan_reference
+
+
+def circle_walk(seconds: float = 6.0, radius: float = 0.8, speed: float = 0.4, fps: float = 30.0) -> RawMotion:
+    """A walk along a circle, facing along it (yaw rate ``speed / radius``), the elbows bending."""
+    t = np.arange(round(seconds * fps)) / fps
+    angle = speed / radius * t
+    base = np.c_[radius * np.sin(angle), radius * (1 - np.cos(angle)), angle]
+    joints = np.zeros((len(t), 18))
+    joints[:, 7] = joints[:, 14] = -0.3 * (1 - np.cos(2 * t))  # the elbows (arm_joint4) bend and stretch
+    return RawMotion(fps, base, joints, {"dataset": "synthetic", "name": "circle_walk"})
 
 
 def main() -> None:
@@ -56,7 +71,9 @@ def main() -> None:
             cell = path.name if result.report.passed else str(result.report.first_failure)
             table.add([f"{name} @{start}", str(result.reference.num_frames), result.report.status, cell])
     table.finish()
-    print(f"{kept} references in {args.output}")
+    (args.output / "ablation").mkdir(exist_ok=True)
+    save_reference(args.output / "ablation" / "circle_walk.npz", plan_reference(circle_walk(), config))
+    print(f"{kept} references in {args.output}, the ablation's circle walk in {args.output / 'ablation'}")
 
 
 if __name__ == "__main__":

@@ -90,3 +90,12 @@ def test_the_ablation_interfaces_change_what_they_name(turning, cfg, full_robot)
     assert np.array_equal(direct.data[0].ctrl[sensors.actuator[18:21]], turning.steer_angle[11])
     assert np.array_equal(direct.data[0].ctrl[sensors.actuator[21:]], turning.wheel_rate[11])
     assert np.array_equal(direct.data[0].ctrl[sensors.actuator[:18]], turning.joint_pos[11, :18])
+
+
+def test_eval_of_a_file_that_is_not_a_reference_is_one_line(files, tmp_path, capsys):
+    reference, config = files
+    bad = tmp_path / "clip.npz"
+    bad.write_bytes(b"not a zip")
+    assert track_main(["eval", str(reference), str(bad), "-o", str(tmp_path / "e"), "--config", str(config)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith(f"error: {bad}: not a readable reference npz") and not (tmp_path / "e").exists()

@@ -99,12 +99,13 @@ def test_residual_body_action_is_the_reference_plus_the_scaled_residual(env, cfg
 def test_base_actions_are_scaled_to_the_base_noise(env, cfg):
     """The base dimensions are scaled by k = base_init_noise_std / init_noise_std: a policy output of ±1/k reaches
     the full offset, and the policy's own std σ explores the base with the paper's k σ."""
-    ppo = cfg.track.ppo
+    ppo, c = cfg.track.ppo, cfg.track.action_clip
     k = ppo.base_init_noise_std / ppo.init_noise_std
-    assert k == pytest.approx(0.08)
+    assert np.allclose(env.decode.scale, np.r_[np.full(3, k), np.ones(18)]) and k < 1
     assert env.decode.offset_max.tolist() == list(cfg.track.base_offset_max)
     state = env.decode.initial_state(np.zeros(3), np.zeros(3), np.zeros(3))
-    for base, offset in ((np.array([1 / k, 0, 0]), np.array([1.0, 0, 0])), (np.array([0, -0.5, 20.0]), [0, -k / 2, 1])):
+    for base, offset in ((np.array([1 / k, 0, 0]), np.array([1.0, 0, 0])),
+                         (np.array([0, -0.5, 2 * c / k]), [0, -k / 2, c])):  # clipped at ±c
         command, _ = env.decode(np.r_[base, np.zeros(18)], np.zeros(3), np.zeros(3), np.zeros(18), np.zeros(3), state)
         assert np.allclose(command.action[:3], offset)
         assert np.allclose(env.decode.commanded_pose(command.action[:3], np.zeros(3)),
@@ -226,15 +227,16 @@ def test_ppo_smoke_run_writes_a_checkpoint_that_play_loads(reference_file, smoke
     summary = json.loads((run / "track.json").read_text())
     assert summary["iterations"] == 2 and summary["env_steps"] == 2 * 4 * 4
     assert len(summary["mean_step_reward"]) == 2 and (run / summary["checkpoint"]).is_file()
+    sigma = load_config(smoke_config).track.ppo.init_noise_std
     std = torch.load(run / "model_0.pt", weights_only=True)["actor_state_dict"]["distribution.std_param"]
-    assert torch.allclose(std, torch.tensor(0.25), atol=0.01)  # one std for all: the base is scaled instead
+    assert torch.allclose(std, torch.tensor(sigma), rtol=0.04)  # one std for all: the base is scaled instead
     history = summary["history"]
     assert len(history) == 2 and summary["mean_step_reward"] == [row["reward"] for row in history]
     for row in history:
         assert row["kl_base"] >= 0 and row["kl_body"] >= 0 and row["learning_rate"] > 0
-        # entropy of a group: Σ ½ log(2πe σ²) over its dimensions, at σ ≈ 0.25 after two small updates
-        assert row["entropy_base"] == pytest.approx(3 * 0.5 * np.log(2 * np.pi * np.e * 0.25**2), abs=0.1)
-        assert row["entropy_body"] == pytest.approx(18 * 0.5 * np.log(2 * np.pi * np.e * 0.25**2), abs=0.5)
+        # entropy of a group: Σ ½ log(2πe σ²) over its dimensions, at σ ≈ init_noise_std after two small updates
+        assert row["entropy_base"] == pytest.approx(3 * 0.5 * np.log(2 * np.pi * np.e * sigma**2), abs=0.1)
+        assert row["entropy_body"] == pytest.approx(18 * 0.5 * np.log(2 * np.pi * np.e * sigma**2), abs=0.5)
         assert 0 <= row["r_base"] <= 1 and 0 <= row["r_joint"] <= 1 and -3 <= row["r_contact"] <= 0
     assert (run / "learning_curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     out = tmp_path / "play.json"

@@ -13,7 +13,8 @@ reference time agree (n steps of the MJCF's own Δt_sim would drift by up to a h
 contacts. Frame ``t`` fails when the robot falls — the base tilt ``θ = arccos(1 − 2 (q_x² + q_y²))`` (angle of
 the base z axis from world z) exceeds ``max_tilt_deg``, or a body other than the wheels touches the floor (a torso
 the servos cannot hold up) —
-or when the simulated base is farther than ``max_base_error`` (xy) from the reference base. The robot
+or when the simulated base is farther than ``max_base_error`` (xy) from the reference base
+(:class:`~r1opt.feasibility.fall.FallTest`, the tracking environment's termination too). The robot
 cannot get up: after a fall the rollout stops and every later frame fails. Metrics add the largest position
 servo force as a fraction of its ``forcerange`` (``max_servo_load``, 1.0 = saturated, over every physics step)
 and the servo that reached it, and the reference's own demand ``max |τ_ff| / limit`` (``max_feedforward_load``;
@@ -29,6 +30,7 @@ import numpy as np
 
 from r1opt.feasibility.collision import RobotContacts
 from r1opt.feasibility.config import RolloutConfig
+from r1opt.feasibility.fall import FallTest
 from r1opt.feasibility.feedforward import PositionServos, feedforward_targets, feedforward_torques
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.feasibility.result import LayerResult
@@ -53,6 +55,7 @@ class RolloutLayer:
         self.rolling = np.isin(ACTIVE_JOINTS, ROLL_JOINTS)
         self.contacts = RobotContacts(self.model)
         self.servos = PositionServos.of(self.model, self.actuator[~self.rolling])
+        self.fall = FallTest.from_config(config)
 
     def feedforward(self, reference: Reference) -> np.ndarray:
         """(T, k) ``τ_ff``: the reference's inverse dynamics at each position servo's joint."""
@@ -86,7 +89,6 @@ class RolloutLayer:
         tilt, error, down = np.full(T, np.inf), np.full(T, np.inf), np.ones(T, dtype=bool)
         load = np.zeros((T, len(self.servos.actuator)))
         limit = np.abs(self.servos.force_range).max(axis=1)
-        max_tilt = np.radians(self.config.max_tilt_deg)
         ramp = np.arange(1, substeps + 1)[:, None] / substeps
         for t in range(T):
             # frame 0 is the initial state; the commands ramp linearly from frame t - 1's to frame t's
@@ -96,7 +98,7 @@ class RolloutLayer:
                 np.maximum(load[t], np.abs(data.actuator_force[self.servos.actuator]) / limit, out=load[t])
             tilt[t] = self.states.tilt(data.qpos)
             error[t] = np.linalg.norm(data.qpos[base : base + 2] - reference.base_pose[t, :2])
-            down[t] = tilt[t] > max_tilt or self.contacts.depths(data)[1] > 0.0 or not np.isfinite(data.qpos).all()
+            down[t] = self.fall.down(tilt[t], self.contacts.depths(data)[1], bool(np.isfinite(data.qpos).all()))
             if down[t]:
                 break
         return tilt, error, down, load
@@ -104,7 +106,7 @@ class RolloutLayer:
     def check(self, reference: Reference) -> LayerResult:
         tau_ff = self.feedforward(reference)
         tilt, error, down, load = self.simulate(reference, tau_ff)
-        lost = error > self.config.max_base_error
+        lost = self.fall.lost(error)
         first = int(np.argmax(down | lost))
         if down[first]:
             reason = (f"the robot falls (tilt {np.degrees(tilt[first]):.1f} deg, a body on the floor or tilt > "

@@ -1,11 +1,10 @@
-"""The tracking env's observation vector, reference-frame clock and termination, batched over leading axes on numpy
+"""The tracking env's observation vector and reference-frame clock, batched over leading axes on numpy
 arrays or torch tensors alike: one implementation for the CPU environments (:mod:`r1opt.track.env`) and the MuJoCo
 Warp worlds (:mod:`r1opt.track.warp_env`)."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from r1opt.kinematics.planar import clamp
 from r1opt.track.action import Array, array_module
@@ -27,17 +26,3 @@ def reference_frame(start, steps, frames_per_step: float, last: int):
     step gave 0, 2, 3, 4, 6, ...); ints, or integer arrays / tensors."""
     floor = math.floor if isinstance(steps, int) else array_module(steps).floor
     return clamp(start + floor(steps * frames_per_step + 0.5), 0, last)
-
-
-@dataclass(frozen=True)
-class Termination:
-    """An episode ends on a fall as the rollout layer defines one (``[feasibility.rollout]``: base tilt above
-    ``max_tilt`` rad, base xy error above ``max_base_error`` m), anything but a wheel touching the floor, or a
-    non-finite state."""
-
-    max_tilt: float
-    max_base_error: float
-
-    def __call__(self, finite: Array, tilt: Array, position_error: Array, other_contact: Array) -> Array:
-        """Elementwise over booleans (numpy or torch; not Python bools: ``~``) and errors."""
-        return ~finite | (tilt > self.max_tilt) | (position_error > self.max_base_error) | other_contact

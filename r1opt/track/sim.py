@@ -9,7 +9,7 @@ from types import ModuleType
 import mujoco
 import numpy as np
 
-from r1opt.feasibility.collision import FLOOR_GEOM
+from r1opt.feasibility.collision import RobotContacts
 from r1opt.feasibility.mujoco_state import MujocoStates
 from r1opt.kinematics import ACTIVE_JOINTS, WHEEL_LINKS
 from r1opt.kinematics.planar import clamp, to_heading_frame, wrap_angle
@@ -56,11 +56,11 @@ class RobotSensors:
         self.base_qpos, self.base_dof = states.base_qpos, states.base_dof
         self.joint_qpos, self.joint_dof = states.joint_qpos, states.joint_dof  # ACTIVE_JOINTS order
         self.actuator = np.array([model.actuator(name).id for name in ACTIVE_JOINTS])
-        self.floor = model.geom(FLOOR_GEOM).id
-        wheel_bodies = [model.body(name).id for name in WHEEL_LINKS]
-        self.wheel_of_geom = np.full(model.ngeom, -1)
-        for i, body in enumerate(wheel_bodies):
-            self.wheel_of_geom[model.geom_bodyid == body] = i
+        self.contacts = RobotContacts(model)
+        wheel_of_geom = np.full(model.ngeom, -1)  # the wheel (0-2) a geom belongs to, -1: not a wheel
+        for i, name in enumerate(WHEEL_LINKS):
+            wheel_of_geom[model.geom_bodyid == model.body(name).id] = i
+        self.wheel_of_geom = wheel_of_geom.tolist()
         self._force = np.zeros(6)
 
     def base(self, data: mujoco.MjData, near_yaw: float) -> BaseReading:
@@ -73,22 +73,23 @@ class RobotSensors:
         return BaseReading(np.array([data.qpos[b], data.qpos[b + 1], yaw]), np.array([vx, vy, data.qvel[d + 5]]),
                            tilt, np.array(gravity))
 
-    def floor_contacts(self, data: mujoco.MjData) -> tuple[np.ndarray, bool]:
-        """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts, and whether anything
-        but a wheel touches the floor (BeyondMimic's termination on an undesired ground contact)."""
-        force, other = [0.0, 0.0, 0.0], False
-        floor = self.floor
-        for i, (a, b) in enumerate(data.contact.geom.tolist()):
+    def floor_contacts(self, data: mujoco.MjData) -> tuple[np.ndarray, float]:
+        """(3,) norm of the floor's contact force on each wheel (N), summed over its contacts, and the deepest floor
+        penetration by any other robot geom (m, ≥ 0): :meth:`~r1opt.feasibility.collision.RobotContacts.classify`'s
+        ground contacts, the :class:`~r1opt.feasibility.fall.FallTest` input (BeyondMimic's termination on an
+        undesired contact). A loop on Python ints: a step has a handful of contacts, too few for numpy to pay."""
+        force, depth, floor = [0.0, 0.0, 0.0], 0.0, self.contacts.floor
+        for i, (a, b) in enumerate(data.contact.geom[: data.ncon].tolist()):
             if floor != a and floor != b:
-                continue
+                continue  # a self-collision
             wheel = self.wheel_of_geom[b if a == floor else a]
-            if wheel < 0:
-                other = True
+            if wheel < 0:  # ground contact of another geom
+                depth = max(depth, -float(data.contact.dist[i]))
                 continue
             mujoco.mj_contactForce(self.model, data, i, self._force)
             fx, fy, fz = self._force[:3].tolist()
             force[wheel] += math.sqrt(fx * fx + fy * fy + fz * fz)
-        return np.array(force), other
+        return np.array(force), depth
 
     def set_state(self, data: mujoco.MjData, qpos: np.ndarray, qvel: np.ndarray) -> None:
         """Reset ``data`` to a state (e.g. a reference frame's row) and run ``mj_forward``."""

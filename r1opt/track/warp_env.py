@@ -12,7 +12,7 @@ The maths is the CPU env's, one implementation of each: :class:`~r1opt.track.act
 
 * **floor contacts**: the contact forces of every active contact (``mujoco_warp.contact_force``, contact frame,
   as ``mj_contactForce``), the norm of the force part summed per (world, wheel) for the contacts of a wheel geom
-  with the floor; any other geom on the floor flags its world (a termination);
+  with the floor; the deepest floor penetration of any other geom per world (the fall test's input);
 * **reset**: ``mujoco_warp.reset_data`` on the finished worlds (as ``mj_resetData``), then the reference frame's
   ``qpos`` / ``qvel``; the frame is drawn with a torch generator (``seed``), uniform in ``[0, T − 1)``.
 
@@ -25,13 +25,13 @@ is not done.
 from __future__ import annotations
 
 import contextlib
-import math
 from types import ModuleType
 
 import numpy as np
 
 from r1opt.config import Config
 from r1opt.errors import R1optError
+from r1opt.feasibility.fall import FallTest
 from r1opt.io import Reference
 from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
@@ -39,7 +39,7 @@ from r1opt.kinematics.planar import pose_error
 from r1opt.planner import DecoderState
 from r1opt.track.action import BaseState
 from r1opt.track.env import NUM_ACTIONS, StepResult, build_decoder
-from r1opt.track.observation import Termination, observation_vector, reference_frame
+from r1opt.track.observation import observation_vector, reference_frame
 from r1opt.track.rewards import TrackingReward
 from r1opt.track.sim import RobotSensors, base_motion
 
@@ -91,6 +91,7 @@ class WarpTrackingEnv:
         d = self.mjw_data
         self.qpos, self.qvel, self.ctrl = wp.to_torch(d.qpos), wp.to_torch(d.qvel), wp.to_torch(d.ctrl)
         self._geoms, self._worlds = wp.to_torch(d.contact.geom), wp.to_torch(d.contact.worldid)
+        self._dist = wp.to_torch(d.contact.dist)
         self._nacon, self._forces = wp.to_torch(d.nacon), wp.to_torch(self._contact_force)
         tensor, states = self.tensor, sensors.states
         self.qpos_ref, self.qvel_ref = (tensor(states.reference_qpos(reference)),
@@ -100,8 +101,7 @@ class WarpTrackingEnv:
         robot = robot if robot is not None else RobotModel.full(config.robot.urdf)
         self.decode = build_decoder(config, model, robot, sensors.joint_qpos[:NB]).to(tensor)
         self.reward = TrackingReward(track.reward, 1.0 / track.policy_hz)
-        fall = config.feasibility.rollout
-        self.termination = Termination(math.radians(fall.max_tilt_deg), fall.max_base_error)
+        self.fall = FallTest.from_config(config.feasibility.rollout)
         self.index = {name: torch.as_tensor(np.asarray(value), device=self.device) for name, value in (
             ("joint_q", sensors.joint_qpos[:NB]), ("joint_v", sensors.joint_dof[:NB]),
             ("steer_q", sensors.joint_qpos[NB : NB + 3]), ("wheel_v", sensors.joint_dof[NB + 3 :]),
@@ -185,13 +185,13 @@ class WarpTrackingEnv:
         return pose, torch.stack([vx, vy, v[:, d + 5]], -1), torch.stack(gravity, -1), tilt
 
     def floor_contacts(self):
-        """(N, 3) norm of the floor's contact force on each wheel (N), summed over its contacts, and (N,) whether
-        anything but a wheel touches the floor."""
+        """(N, 3) norm of the floor's contact force on each wheel (N), summed over its contacts, and (N,) the deepest
+        floor penetration by any other geom (m, ≥ 0: the fall test's input)."""
         torch, n = self.torch, self.num_envs
         with self.warp_scope():
             self.mjw.contact_force(self.mjw_model, self.mjw_data, self._contact_ids, False, self._contact_force)
         geoms, worlds = self._geoms.long(), self._worlds.long()
-        floor = self.sensors.floor
+        floor = self.sensors.contacts.floor
         active = torch.arange(len(worlds), device=self.device) < self._nacon[0]
         on_floor = active & ((geoms[:, 0] == floor) | (geoms[:, 1] == floor))
         other = torch.where(geoms[:, 0] == floor, geoms[:, 1], geoms[:, 0]).clamp(min=0)
@@ -199,9 +199,9 @@ class WarpTrackingEnv:
         on_wheel = on_floor & (wheel >= 0)
         slot = torch.where(on_wheel, worlds * 3 + wheel, 3 * n)  # the last slot gathers everything else
         force = torch.zeros(3 * n + 1, device=self.device).index_add_(0, slot, self._forces[:, :3].norm(dim=-1))
-        foreign = torch.zeros(n + 1, device=self.device).index_add_(
-            0, torch.where(on_floor & (wheel < 0), worlds, n), torch.ones(len(worlds), device=self.device))
-        return force[:-1].reshape(n, 3), foreign[:-1] > 0
+        depth = torch.zeros(n + 1, device=self.device).scatter_reduce_(
+            0, torch.where(on_floor & (wheel < 0), worlds, n), -self._dist, reduce="amax")
+        return force[:-1].reshape(n, 3), depth[:-1]
 
     def observations(self, base=None):
         """(N, OBS_SIZE) float32 observations (:func:`~r1opt.track.observation.observation_vector`); ``base``: the
@@ -246,8 +246,8 @@ class WarpTrackingEnv:
         joints = self.qpos[:, self.index["joint_q"]] - ref["joint_pos"][f, :NB]
         position = position_error.norm(dim=-1)
         finite = torch.isfinite(self.qpos).all(-1)
-        forces, other_contact = self.floor_contacts()
-        terminated = self.termination(finite, tilt, position, other_contact)
+        forces, ground_depth = self.floor_contacts()
+        terminated = self.fall.down(tilt, ground_depth, finite) | self.fall.lost(position)
         terms, reward = self.reward.terms(position_error, yaw_error, joints, forces, self.contact_weight)
         terms, reward = torch.where(finite[:, None], terms, 0.0), torch.where(finite, reward, 0.0)
         timed_out = ~terminated & ((f >= self.last_frame) | (self.steps >= self.max_steps))
@@ -257,4 +257,4 @@ class WarpTrackingEnv:
             base = None
         obs = self.observations(base)
         return StepResult(obs, reward, terminated, timed_out, terms, position, yaw_error.abs(),
-                          joints.square().mean(-1).sqrt())
+                          joints.square().mean(-1).sqrt(), tilt)

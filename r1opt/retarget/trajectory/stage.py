@@ -261,7 +261,7 @@ class TrajectoryStage:
             targets = result.targets
         q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known, arms, hold,
                                         self.effort is not None)
-        if counts[-1] and self.effort is not None:  # the torque rows made a QP unsolvable: the clip without them
+        if counts[-1] and self.effort is not None:  # a window solved without them still had none: the whole clip
             q, again = self._solve_windows(q_ik, targets, override, acceleration, h, known, arms, hold, False)
             counts = (*(a + b for a, b in zip(counts[:-1], again[:-1])), again[-1])
         errors = self.task_errors(q, targets)
@@ -293,6 +293,9 @@ class TrajectoryStage:
             window = (q_ik[frames], fixed, window_targets, smoothing, h, known_here,
                       None if arms is None else arms.subset(frames), None if hold is None else hold[first:end - 1])
             q_lin, counts = self._gauss_newton(q[frames].copy(), *window, effort=effort)
+            if effort and counts[3]:  # the torque rows made a QP unsolvable: the window without them
+                q_lin, again = self._gauss_newton(q[frames].copy(), *window, effort=False)
+                counts = (*(a + b for a, b in zip(counts[:3], again[:3])), again[3])
             totals = (solves, iterations, fallbacks, failures)
             solves, iterations, fallbacks, failures = (a + b for a, b in zip(totals, counts))
             keep = end if end == M else end - settings.window_overlap

@@ -12,6 +12,8 @@ import tomllib
 import torch
 
 from r1opt.config import DEFAULT_CONFIG, load_config
+from r1opt.feasibility.feedforward import feedforward_targets
+from r1opt.feasibility.rollout import RolloutLayer
 from r1opt.io import RawMotion, save_raw, save_reference
 from r1opt.kinematics import BODY_JOINTS, WHEEL_LINKS
 from r1opt.kinematics.mujoco_model import load_mujoco_model
@@ -19,6 +21,8 @@ from r1opt.planner import plan_reference
 from r1opt.track import NUM_ACTIONS, OBS_SIZE, ContactCurriculum, DirectionalScaling, TrackingEnv, TrackingReward
 from r1opt.track.__main__ import main as track_main
 from r1opt.track.vecenv import TrackingVecEnv
+from tests.test_feasibility import LOADED, body_pose
+from tests.test_feasibility import still as still_reference
 
 FPS = 30.0
 
@@ -407,6 +411,24 @@ def test_the_physics_timestep_keeps_servos_and_wheel_contacts_stable(still, movi
     held, held_terms, env = _pd_replay(still, cfg, full_robot, 28)
     assert np.abs(held - still.joint_pos[0, :18]).max() < 0.01 and (held_terms[:, 3] == 0).all()
     assert np.linalg.norm(env.data[0].qvel) < 0.05 and np.abs(env.track(0).pose_error[:2]).max() < 1e-3
+
+
+def test_servo_feedforward_holds_a_loaded_pose_that_pure_pd_lets_sag(cfg, full_robot):
+    """PD replay of a held forward-leaning pose (torso_joint1 ≈ 75 N m of gravity): with ``track.feedforward`` the
+    body servos track it within 1 mrad; pure PD lags by ≈ τ_g / k_p. The env's offsets are the rollout layer's
+    feed-forward targets minus the reference joints (one implementation)."""
+    reference = still_reference(body_pose(**LOADED), frames=30)
+    held, _, env = _pd_replay(reference, cfg, full_robot, 28)
+    sagged, _, pure = _pd_replay(reference, _with_track(cfg, feedforward=False), full_robot, 28)
+    rollout = RolloutLayer(env.model, cfg.feasibility.rollout, 0.0)
+    qpos, qvel = env.qpos_ref, env.qvel_ref
+    targets = feedforward_targets(env.model, rollout.servos, qpos, qvel, rollout.feedforward(reference))
+    assert np.allclose(env.servo_offset, targets[:, :18] - reference.joint_pos[:, :18], atol=1e-9)
+    assert not pure.servo_offset.any()
+    torso = BODY_JOINTS.index("torso_joint1")
+    assert abs(env.servo_offset[-1, torso]) > 0.03  # the gravity load / k_p the target is shifted by
+    assert np.abs(held[-1] - reference.joint_pos[-1, :18]).max() < 0.001
+    assert abs(sagged[-1, torso] - reference.joint_pos[-1, torso]) > 0.9 * abs(env.servo_offset[-1, torso])
 
 
 def test_pd_replay_writes_the_errors_json_of_a_policy_rollout(reference_file, smoke_config, moving, tmp_path):

@@ -83,6 +83,9 @@ class TrackConfig(Section):
     base_offset_max: Positive3  # virtual base target offset (m, m, rad) at ā = ±1, in the reference base frame
     action_mode: Literal["residual", "absolute"]  # body targets: reference + residual, or the paper's around q_def
     residual_scale: float = Field(gt=0.0)  # σ_r (rad): residual mode's joint offset at ā = ±1
+    # body servos: PD + the reference's inverse dynamics, the rollout layer's feed-forward (a per-frame target offset
+    # (τ_ff + k_v q̇_ref) / k_p added to the decoded body target); false: pure PD (the ablation)
+    feedforward: bool
     threads: int = Field(ge=1)  # threads stepping the environments' physics in parallel (MuJoCo releases the GIL)
     # the physics engine: "mujoco" (CPU MuJoCo, one MjData per environment) or "warp" (MuJoCo Warp, N worlds on
     # the GPU, or the CPU for development; needs the ``gpu`` extra: r1opt.track.warp_env)

@@ -2,7 +2,9 @@
 
 One ``MjModel``, one ``MjData`` per environment (CPU). Each policy step decodes the 21-D action of every
 environment (:class:`~r1opt.track.action.BaseDecode`; residual mode targets the reference joints of the frame the
-step ends on), holds the actuator targets for ``substeps`` physics steps of ``1 / (policy_hz · substeps)`` s,
+step ends on; with ``track.feedforward`` the body targets are shifted by that frame's servo feed-forward offset
+``(τ_ff + k_v q̇_ref) / k_p``, :func:`servo_offsets`, as the rollout layer drives its servos), holds the actuator
+targets for ``substeps`` physics steps of ``1 / (policy_hz · substeps)`` s,
 stepped on ``track.threads`` threads (``mj_step`` releases the GIL), and advances the reference by
 ``fps / policy_hz`` frames.
 
@@ -36,6 +38,7 @@ import numpy as np
 
 from r1opt.config import Config
 from r1opt.feasibility.fall import FallTest
+from r1opt.feasibility.feedforward import PositionServos, feedforward_torques
 from r1opt.io import Reference
 from r1opt.kinematics import BODY_JOINTS, RobotModel
 from r1opt.kinematics.mujoco_model import load_mujoco_model
@@ -100,6 +103,18 @@ def build_decoder(config: Config, model: mujoco.MjModel, robot: RobotModel, body
                       decoder)
 
 
+def servo_offsets(model: mujoco.MjModel, sensors: RobotSensors, qpos_ref: np.ndarray, qvel_ref: np.ndarray,
+                  fps: float, enabled: bool) -> np.ndarray:
+    """(T, 18) per-frame offsets of the body servos' targets, ``u − q_ref = (τ_ff + k_v q̇_ref) / k_p``: the
+    rollout layer's inverse-dynamics feed-forward (:mod:`r1opt.feasibility.feedforward`) along the reference states,
+    added to whatever body target the action decodes to (``track.feedforward``; zeros when off: pure PD)."""
+    if not enabled:
+        return np.zeros((len(qpos_ref), NB))
+    servos = PositionServos.of(model, sensors.actuator[:NB])
+    tau_ff = feedforward_torques(model, servos, qpos_ref, qvel_ref, fps)
+    return servos.targets(np.zeros_like(tau_ff), qvel_ref[:, servos.dof], tau_ff)
+
+
 class TrackingEnv:
     """N environments tracking ``reference``; numpy in, numpy out (see :mod:`r1opt.track.vecenv` for torch)."""
 
@@ -113,6 +128,8 @@ class TrackingEnv:
         self.sensors = RobotSensors(self.model)
         states = self.sensors.states
         self.qpos_ref, self.qvel_ref = states.reference_qpos(reference), states.reference_qvel(reference)
+        self.servo_offset = servo_offsets(self.model, self.sensors, self.qpos_ref, self.qvel_ref, reference.fps,
+                                          track.feedforward)
         robot = robot if robot is not None else RobotModel.full(config.robot.urdf)
         self.decode = build_decoder(config, self.model, robot, self.sensors.joint_qpos[:NB])
         self.reward = TrackingReward(track.reward, 1.0 / track.policy_hz)
@@ -197,12 +214,11 @@ class TrackingEnv:
     def command(self, i: int, action: np.ndarray) -> None:
         """Decode ``action`` for environment ``i`` (from its state last read) and write its actuator targets."""
         episode, ref, data, s = self.episodes[i], self.reference, self.data[i], self.sensors
-        f = episode.tracking.frame
-        command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f],
-                                            ref.joint_pos[self.frame(i, ahead=1), :NB], episode.tracking.base.pose,
-                                            episode.base)
+        f, target = episode.tracking.frame, self.frame(i, ahead=1)
+        command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f], ref.joint_pos[target, :NB],
+                                            episode.tracking.base.pose, episode.base)
         episode.action = command.action
-        data.ctrl[s.actuator[:NB]] = command.body
+        data.ctrl[s.actuator[:NB]] = command.body + self.servo_offset[target]
         data.ctrl[s.actuator[NB : NB + 3]] = command.steer
         data.ctrl[s.actuator[NB + 3 :]] = command.rate
 

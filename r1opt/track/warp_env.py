@@ -38,7 +38,7 @@ from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.kinematics.planar import pose_error
 from r1opt.planner import DecoderState
 from r1opt.track.action import BaseState
-from r1opt.track.env import NUM_ACTIONS, StepResult, build_decoder
+from r1opt.track.env import NUM_ACTIONS, StepResult, build_decoder, servo_offsets
 from r1opt.track.observation import observation_vector, reference_frame
 from r1opt.track.rewards import TrackingReward
 from r1opt.track.sim import RobotSensors, base_motion
@@ -98,6 +98,8 @@ class WarpTrackingEnv:
                                         tensor(states.reference_qvel(reference)))
         self.ref = {name: tensor(getattr(reference, name)) for name in
                     ("base_pose", "base_twist", "joint_pos", "joint_vel", "steer_angle", "wheel_rate")}
+        self.servo_offset = tensor(servo_offsets(model, sensors, states.reference_qpos(reference),
+                                                 states.reference_qvel(reference), reference.fps, track.feedforward))
         robot = robot if robot is not None else RobotModel.full(config.robot.urdf)
         self.decode = build_decoder(config, model, robot, sensors.joint_qpos[:NB]).to(tensor)
         self.reward = TrackingReward(track.reward, 1.0 / track.policy_hz)
@@ -217,12 +219,12 @@ class WarpTrackingEnv:
     # ----- step --------------------------------------------------------------------------------------------
     def command(self, actions) -> None:
         """Decode (N, 21) ``actions`` and write the actuator targets of every world."""
-        f, ref, index = self.frame(), self.ref, self.index
+        f, target, ref, index = self.frame(), self.frame(ahead=1), self.ref, self.index
         pose = self.read_base(f)[0]
         command, self.base_state = self.decode(actions, ref["base_pose"][f], ref["base_twist"][f],
-                                               ref["joint_pos"][self.frame(ahead=1), :NB], pose, self.base_state)
+                                               ref["joint_pos"][target, :NB], pose, self.base_state)
         self.action = command.action
-        self.ctrl[:, index["body_u"]] = command.body
+        self.ctrl[:, index["body_u"]] = command.body + self.servo_offset[target]
         self.ctrl[:, index["steer_u"]] = command.steer
         self.ctrl[:, index["wheel_u"]] = command.rate
 

@@ -119,6 +119,9 @@ def test_warp_worlds_agree_with_cpu_mujoco_on_a_short_rollout(moving, cfg, full_
         actions[1] = rng.uniform(-0.5, 0.5, NUM_ACTIONS)
         a, b = cpu.step(actions), warp.step(torch.as_tensor(actions, device=warp.device))
         qpos_cpu, qpos_warp = np.array([d.qpos for d in cpu.data]), warp.qpos.cpu().numpy()
+        body_u = cpu.sensors.actuator[:18]  # the same body targets, the servo feed-forward offsets included
+        assert np.allclose(warp.ctrl.cpu().numpy()[:, body_u], np.array([d.ctrl for d in cpu.data])[:, body_u],
+                           atol=1e-5)
         assert np.abs(qpos_cpu[:, body_q] - qpos_warp[:, body_q]).max() < 5e-3  # rad
         assert np.abs(qpos_cpu[:, :2] - qpos_warp[:, :2]).max() < 2e-3  # m
         assert np.allclose(b.yaw_error.cpu().numpy(), a.yaw_error, atol=2e-3)
@@ -132,6 +135,7 @@ def test_warp_worlds_agree_with_cpu_mujoco_on_a_short_rollout(moving, cfg, full_
         loads_cpu.append([cpu.sensors.floor_contacts(d)[0] for d in cpu.data])
         loads_warp.append(warp.floor_contacts()[0].cpu().numpy())
     cpu.close()
+    assert np.abs(cpu.servo_offset).max() > 1e-3  # the offsets were on (rad)
     mean_cpu, mean_warp = np.mean(loads_cpu, axis=0), np.mean(loads_warp, axis=0)
     assert np.allclose(mean_warp, mean_cpu, rtol=0.05)  # N per wheel
     weight = cpu.model.body_subtreemass[0] * -cpu.model.opt.gravity[2]

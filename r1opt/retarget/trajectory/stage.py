@@ -314,12 +314,14 @@ class TrajectoryStage:
         (:func:`~r1opt.retarget.trajectory.problem.window_qp`) — and up to :data:`TWIST_ITERATIONS` more while the
         exact base twist breaks its bounds or the COM / ZMP its triangle (the yaw term and the balance rows are
         linearised, so a fast turn or a deep bend needs a few); with balance rows the body joints keep within a
-        trust region ``δ_b 2^{1−k}`` of ``q̄`` too; with ``effort`` the torque rows are in every QP. Where a QP has no
+        trust region ``δ_b 2^{1−k}`` of ``q̄`` too; with ``effort`` the torque rows join from the first linearisation
+        whose exact torques break a limit (a window within them pays one RNEA a frame). Where a QP has no
         solution, it is solved again without the body's trust region, then without the balance rows (the limits
         first). Returns the window's sequence and (QPs,
         solver iterations, fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
+        torque_rows = False
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
             centroidal = None if region is None else BalanceLinearization.at(self.robot, q_lin)
             if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed), effort):
@@ -329,7 +331,9 @@ class TrajectoryStage:
             shrink = 0.5 ** (iteration - 1)
             trust = settings.yaw_trust_region * shrink if iteration > 0 else None
             body = settings.body_trust_region * shrink if iteration > 0 and region is not None else None
-            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed)),) if effort else ()
+            # torque rows from the first linearisation whose exact torques break a limit on, then in every QP
+            torque_rows = torque_rows or (effort and not effort_within(self.robot, q_lin, h, self.effort, len(fixed)))
+            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed)),) if torque_rows else ()
             # the QP, then where it has no solution: without the body's trust region, then without the balance and
             # effort rows (the limits first)
             variants = [(region, body, extra), (region, None, extra), (None, None, ())]

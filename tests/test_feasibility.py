@@ -11,22 +11,14 @@ import numpy as np
 import pytest
 
 from r1opt.errors import ModelError
-from r1opt.feasibility import (
-    CollisionLayer,
-    ComLayer,
-    FeasibilityFilter,
-    RobotTrajectory,
-    RolloutLayer,
-    ZmpLayer,
-    scale_polygon,
-    signed_distance,
-)
+from r1opt.feasibility import CollisionLayer, ComLayer, FeasibilityFilter, RobotTrajectory, RolloutLayer, ZmpLayer
 from r1opt.feasibility.feedforward import PositionServos, feedforward_targets
 from r1opt.filter import main as filter_main
 from r1opt.io import ContractError, RawMotion, Reference, load_report, save_reference, save_report
 from r1opt.kinematics import BODY_JOINTS
 from r1opt.kinematics.mujoco_model import load_mujoco_model
 from r1opt.kinematics.planar import world_to_base
+from r1opt.kinematics.support import scale_polygon, signed_distance
 from r1opt.planner import plan_reference
 
 FPS = 30.0

@@ -7,8 +7,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from r1opt.feasibility import RobotTrajectory, scale_polygon, signed_distance, zero_moment_point
+from r1opt.feasibility import RobotTrajectory, zero_moment_point
 from r1opt.kinematics.robot import counter_clockwise
+from r1opt.kinematics.support import scale_polygon, signed_distance
 from r1opt.retarget.trajectory import TrajectoryStage
 from r1opt.retarget.trajectory.balance import (
     BALANCE_SCALE,

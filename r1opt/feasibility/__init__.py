@@ -16,7 +16,6 @@ _EXPORTS = {
     "mujoco_state": ["MujocoStates"],
     "result": ["LayerResult"],
     "rollout": ["RolloutLayer"],
-    "support": ["half_planes", "scale_polygon", "signed_distance"],
     "trajectory": ["RobotTrajectory"],
     "zmp": ["ZmpLayer", "zero_moment_point"],
 }

@@ -1,7 +1,7 @@
 """Layer 1, static stability (paper §8): the ground projection of the COM inside the support polygon.
 
 Frame ``t`` passes when ``d(c_xy,t ; P'_t) ≥ 0``: the COM's xy lies inside the wheel-contact triangle
-scaled by ``support_scale`` about its centroid (see :mod:`r1opt.feasibility.support`).
+scaled by ``support_scale`` about its centroid (see :mod:`r1opt.kinematics.support`).
 """
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from r1opt.feasibility.result import LayerResult
-from r1opt.feasibility.support import scale_polygon, signed_distance
 from r1opt.feasibility.trajectory import RobotTrajectory
+from r1opt.kinematics.support import scale_polygon, signed_distance
 
 
 class ComLayer:

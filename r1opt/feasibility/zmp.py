@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from r1opt.feasibility.result import LayerResult
-from r1opt.feasibility.support import scale_polygon, signed_distance
 from r1opt.feasibility.trajectory import RobotTrajectory
+from r1opt.kinematics.support import scale_polygon, signed_distance
 
 
 def zero_moment_point(trajectory: RobotTrajectory, gravity: float) -> tuple[np.ndarray, np.ndarray]:

@@ -2,13 +2,13 @@
 
 The screening layers (:mod:`r1opt.feasibility.com`, :mod:`r1opt.feasibility.zmp`) test, per frame, the COM's
 ground projection and the multi-body ZMP against the wheel-contact triangle scaled by ``support_scale``
-(:mod:`r1opt.feasibility.support`). The stage imposes the same tests as linear rows, inset by ``com_inset`` /
+(:mod:`r1opt.kinematics.support`). The stage imposes the same tests as linear rows, inset by ``com_inset`` /
 ``zmp_inset`` (m) to absorb what the stage does not see exactly (the planner's own base path, its wheels'
 steering, the linearisation)::
 
     n_kᵀ c^b_t ≥ b_k + inset_c,        n_kᵀ z^b_t ≥ b_k + inset_z            (k = 1 … 3)
 
-with ``(n_k, b_k)`` the half-planes of the triangle in the base frame (:func:`~r1opt.feasibility.support.
+with ``(n_k, b_k)`` the half-planes of the triangle in the base frame (:func:`~r1opt.kinematics.support.
 half_planes`; the triangle is fixed in the base frame: steering does not move the contacts) and, in the base
 frame of frame ``t`` (``R_t = R(ψ_t)``, ``p_t`` the base's xy):
 
@@ -37,8 +37,8 @@ import numpy as np
 import pinocchio as pin
 import scipy.sparse as sp
 
-from r1opt.feasibility.support import half_planes, scale_polygon
 from r1opt.kinematics import RobotModel
+from r1opt.kinematics.support import half_planes, scale_polygon
 
 #: length (m) balance rows are divided by: the solver's relative tolerance ε is then ε × 1 cm of margin
 BALANCE_SCALE = 0.01

@@ -1,4 +1,4 @@
-"""Support-polygon geometry, vectorised over frames (paper §8, layers 1–2).
+"""Support-polygon geometry, vectorised over frames (paper §8, layers 1–2; the trajectory stage's balance rows).
 
 The R1 Pro stands on three wheel contacts; its support polygon is their triangle ``P`` (counter-clockwise,
 world xy). The safety margin scales it about its centroid ``c``:  ``P' = c + s (P − c)``, ``0 < s ≤ 1``

@@ -167,7 +167,7 @@ class Retargeter:
         self.posture, self._posture_pull = _posture_task(self.robot, cfg)
         self.levels = _levels(self.tasks, cfg)
         self.levels[-1].append(self.posture)
-        self.arm_chains = _arm_chains(cfg)
+        self.arm_chains = arm_chains(cfg)
         self.arm_passes = _arm_passes(self.robot, self.tasks, self.arm_chains)
         self._arm_frames = [[self.robot.frame_id(link) for link in chain] for chain in self.arm_chains.values()]
         self.lower, self.upper = self.robot.position_limits()
@@ -464,7 +464,7 @@ def stage_weights(cfg: Config, stage: str) -> list[tuple[float, float]]:
     return [(w_p**power, w_r**power) for w_p, w_r in (getattr(t, stage) for t in cfg.retarget.tasks)]
 
 
-def _arm_chains(cfg: Config) -> dict[str, list[str]]:
+def arm_chains(cfg: Config) -> dict[str, list[str]]:
     """Arm chain root link (an arm task without parent) -> the links of its chain, root first."""
     by_human = {t.human: t for t in cfg.retarget.tasks}
     chains: dict[str, list[str]] = {}
@@ -494,7 +494,7 @@ def _arm_passes(robot: RobotModel, tasks: dict[str, FrameTask], arm_chains: dict
 
 def _seeded_arms(arm_chains: dict[str, list[str]], links: list[str]) -> list[ArmChain]:
     """The two arms of :mod:`r1opt.retarget.seeding`: each arm chain's shoulder, elbow and wrist task links
-    (root first, as :func:`_arm_chains` orders them) and their columns in the targets."""
+    (root first, as :func:`arm_chains` orders them) and their columns in the targets."""
     chains = []
     for root, chain in arm_chains.items():
         shoulder, elbow, wrist = chain

@@ -25,7 +25,7 @@ import numpy as np
 
 from r1opt.config import Config
 from r1opt.qp import TASK_ROWS
-from r1opt.retarget.retargeter import _arm_chains
+from r1opt.retarget.retargeter import arm_chains
 from r1opt.retarget.trajectory.timescale import interpolate
 
 
@@ -47,7 +47,7 @@ class ArmRows:
         reroot = cfg.retarget.reroot
         if not reroot.enabled:
             return None
-        chains = tuple(tuple(links.index(link) for link in chain) for chain in _arm_chains(cfg).values())
+        chains = tuple(tuple(links.index(link) for link in chain) for chain in arm_chains(cfg).values())
         return cls(chains, reroot.start, reroot.ramp, max(reroot.arm_start - lead, 0.0), reroot.arm_ramp,
                    reroot.orientation_scale)
 

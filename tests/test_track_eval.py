@@ -89,7 +89,10 @@ def test_the_ablation_interfaces_change_what_they_name(turning, cfg, full_robot)
     sensors = direct.sensors
     assert np.array_equal(direct.data[0].ctrl[sensors.actuator[18:21]], turning.steer_angle[11])
     assert np.array_equal(direct.data[0].ctrl[sensors.actuator[21:]], turning.wheel_rate[11])
-    assert np.array_equal(direct.data[0].ctrl[sensors.actuator[:18]], turning.joint_pos[11, :18])
+    # the body servos as in every other row: the reference joints plus the servo feed-forward
+    body = turning.joint_pos[11, :18] + direct.servo_offset[11]
+    assert np.array_equal(direct.data[0].ctrl[sensors.actuator[:18]], body)
+    assert np.abs(direct.servo_offset[11]).max() > 1e-3
 
 
 def test_eval_of_a_file_that_is_not_a_reference_is_one_line(files, tmp_path, capsys):

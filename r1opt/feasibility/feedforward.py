@@ -39,6 +39,11 @@ class PositionServos:
     kv: np.ndarray  # (k,) N·m·s/rad
     force_range: np.ndarray  # (k, 2) N·m, inf where the actuator is not force-limited
 
+    @property
+    def force_limit(self) -> np.ndarray:
+        """(k,) the larger |bound| of each force range (N·m): the load's denominator."""
+        return np.abs(self.force_range).max(axis=1)
+
     @classmethod
     def of(cls, model: mujoco.MjModel, actuator: np.ndarray) -> PositionServos:
         """Read ``gainprm`` / ``biasprm`` / ``forcerange``; an actuator that is not a position servo is an error."""

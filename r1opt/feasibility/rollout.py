@@ -57,38 +57,43 @@ class RolloutLayer:
         self.servos = PositionServos.of(self.model, self.actuator[~self.rolling])
         self.fall = FallTest.from_config(config)
 
-    def feedforward(self, reference: Reference) -> np.ndarray:
-        """(T, k) ``τ_ff``: the reference's inverse dynamics at each position servo's joint."""
-        qpos, qvel = self.states.reference_qpos(reference), self.states.reference_qvel(reference)
+    def reference_states(self, reference: Reference) -> tuple[np.ndarray, np.ndarray]:
+        """(T, nq) positions and (T, nv) velocities of the MJCF at the reference's frames."""
+        return self.states.reference_qpos(reference), self.states.reference_qvel(reference)
+
+    def feedforward(self, reference: Reference, states: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """(T, k) ``τ_ff``: the reference's inverse dynamics at each position servo's joint (``states``: its
+        :meth:`reference_states` when already built)."""
+        qpos, qvel = states or self.reference_states(reference)
         return feedforward_torques(self.model, self.servos, qpos, qvel, reference.fps)
 
-    def commands(self, reference: Reference, tau_ff: np.ndarray) -> np.ndarray:
+    def commands(self, reference: Reference, states: tuple[np.ndarray, np.ndarray], tau_ff: np.ndarray) -> np.ndarray:
         """(T, nu) actuator commands: joint targets (+ ``τ_ff`` with ``feedforward``) for position servos, rolling
         rates for the wheel servos."""
         ctrl = np.zeros((reference.num_frames, self.model.nu))
         if self.config.feedforward:
-            qpos, qvel = self.states.reference_qpos(reference), self.states.reference_qvel(reference)
-            ctrl[:, self.servos.actuator] = feedforward_targets(self.model, self.servos, qpos, qvel, tau_ff)
+            ctrl[:, self.servos.actuator] = feedforward_targets(self.model, self.servos, *states, tau_ff)
         else:
             ctrl[:, self.servos.actuator] = reference.joint_pos[:, ~self.rolling]
         ctrl[:, self.actuator[self.rolling]] = reference.wheel_rate
         return ctrl
 
-    def simulate(self, reference: Reference, tau_ff: np.ndarray) -> tuple[np.ndarray, ...]:
+    def simulate(self, reference: Reference, states: tuple[np.ndarray, np.ndarray],
+                 tau_ff: np.ndarray) -> tuple[np.ndarray, ...]:
         """Per frame after its physics steps: base tilt (rad), base xy error (m), whether the robot is
         down (fallen over or lying on the floor); frames after a fall are down with inf tilt and error; and
         (T, k) the largest |force| / limit of each position servo over the frame's steps (0 after a fall).
-        ``tau_ff`` is :meth:`feedforward` (used with ``feedforward = true``)."""
+        ``states`` are :meth:`reference_states`, ``tau_ff`` :meth:`feedforward` (used with ``feedforward = true``)."""
         model, data = self.model, self.data
-        self.states.set_state(data, self.states.reference_qpos(reference)[0], self.states.reference_qvel(reference)[0])
+        self.states.set_state(data, states[0][0], states[1][0])
         substeps = max(1, round(1.0 / (reference.fps * self.base_timestep)))
         model.opt.timestep = 1.0 / (reference.fps * substeps)  # exactly one frame per `substeps` steps: no drift
-        ctrl = self.commands(reference, tau_ff)
+        ctrl = self.commands(reference, states, tau_ff)
         base = self.states.base_qpos
         T = reference.num_frames
         tilt, error, down = np.full(T, np.inf), np.full(T, np.inf), np.ones(T, dtype=bool)
         load = np.zeros((T, len(self.servos.actuator)))
-        limit = np.abs(self.servos.force_range).max(axis=1)
+        limit = self.servos.force_limit
         ramp = np.arange(1, substeps + 1)[:, None] / substeps
         for t in range(T):
             # frame 0 is the initial state; the commands ramp linearly from frame t - 1's to frame t's
@@ -104,8 +109,9 @@ class RolloutLayer:
         return tilt, error, down, load
 
     def check(self, reference: Reference) -> LayerResult:
-        tau_ff = self.feedforward(reference)
-        tilt, error, down, load = self.simulate(reference, tau_ff)
+        states = self.reference_states(reference)
+        tau_ff = self.feedforward(reference, states)
+        tilt, error, down, load = self.simulate(reference, states, tau_ff)
         lost = self.fall.lost(error)
         first = int(np.argmax(down | lost))
         if down[first]:
@@ -114,7 +120,7 @@ class RolloutLayer:
         else:
             reason = (f"the base drifts {error[first]:.2f} m (> {self.config.max_base_error:g} m) from the reference "
                       f"at frame {first}")
-        limit = np.abs(self.servos.force_range).max(axis=1)
+        limit = self.servos.force_limit
         demand = np.abs(tau_ff) / limit
         if (demand > 1.0).any():
             t, j = np.unravel_index(demand.argmax(), demand.shape)

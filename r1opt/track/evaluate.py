@@ -42,12 +42,13 @@ class EvalInputError(R1optError):
 
 class DirectWheelEnv(TrackingEnv):
     """The direct wheel–steer interface at its zero action: each step the body servos take the next frame's
-    reference joints and the wheel servos the next frame's reference steering angles and rolling rates (the
-    planner's commands, as the rollout layer sends them); no base feedback."""
+    reference joints (with the same servo feed-forward as the other rows) and the wheel servos the next frame's
+    reference steering angles and rolling rates (the planner's commands, as the rollout layer sends them); no base
+    feedback."""
 
     def command(self, i: int, action: np.ndarray) -> None:
         ref, data, s, f = self.reference, self.data[i], self.sensors, self.frame(i, ahead=1)
-        data.ctrl[s.actuator[:NB]] = ref.joint_pos[f, :NB]
+        data.ctrl[s.actuator[:NB]] = ref.joint_pos[f, :NB] + self.servo_offset[f]
         data.ctrl[s.actuator[NB : NB + 3]] = ref.steer_angle[f]
         data.ctrl[s.actuator[NB + 3 :]] = ref.wheel_rate[f]
 

@@ -162,3 +162,17 @@ def test_interior_point_gives_up_early_on_an_infeasible_qp():
     assert not stuck.converged and stuck.primal_residual > settings.stall_violation
     assert settings.stall_after <= stuck.iterations < settings.max_iter
     assert BandedInteriorPoint(settings).solve(qp).converged
+
+
+def test_a_backend_that_raises_is_a_failed_solve(monkeypatch):
+    """A qpsolvers backend that raises on a window (as clarabel or osqp can on a degenerate QP) counts as one
+    failed solve for the stage to handle, instead of ending the clip."""
+    import qpsolvers
+
+    def raises(*args, **kwargs):
+        raise ValueError("the solver gave up")
+
+    monkeypatch.setattr(qpsolvers, "solve_problem", raises)
+    qp = window_qp(_window(np.random.default_rng(3), 12, fixed=3), _smoothing(12), _limits(), H, 0.05)
+    solution = solve_with_qpsolvers(qp, "clarabel", 1e-9)
+    assert not solution.ok and solution.x.shape == (qp.n,)

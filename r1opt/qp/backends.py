@@ -40,7 +40,7 @@ assert tuple(_ACCURACY_OPTIONS) == QPSOLVERS_BACKENDS, "r1opt.qp.config.QPSOLVER
 #: qpsolvers backends that use a primal initial guess (the others ignore it or warn)
 _WARM_STARTABLE = frozenset({"osqp", "proxqp"})
 #: exceptions a backend raises on a problem it cannot solve (a failed QPSolution), besides qpsolvers.SolverError
-_SOLVER_FAILURES = (ValueError, ArithmeticError, RuntimeError)
+SOLVER_FAILURES = (ValueError, ArithmeticError, RuntimeError)
 
 
 class QPBackend(Protocol):
@@ -136,7 +136,7 @@ class QpsolversBackend:
         qp = qpsolvers.Problem(P, problem.g, G, h, None, None, lb, ub)
         try:
             solution = qpsolvers.solve_problem(qp, solver=self.name, initvals=initvals, **self.options)
-        except (*_SOLVER_FAILURES, qpsolvers.SolverError) as exc:
+        except (*SOLVER_FAILURES, qpsolvers.SolverError) as exc:
             return QPSolution(None, False, f"error: {exc}")
         x = solution.x
         ok = bool(solution.found) and x is not None and bool(np.isfinite(x).all())

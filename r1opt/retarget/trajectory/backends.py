@@ -56,8 +56,11 @@ def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix, np.ndarray, sp.csc_matrix 
 
 
 def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySolution:
-    """Solve with one sparse qpsolvers backend (absolute accuracy ``eps`` where it takes one)."""
+    """Solve with one sparse qpsolvers backend (absolute accuracy ``eps`` where it takes one); a backend that
+    raises on the problem is a failed solve, as in the per-frame IK's backends."""
     import qpsolvers  # here: importing it loads every installed solver (~0.15 s), before a clip's first frame
+
+    from r1opt.qp.backends import SOLVER_FAILURES
 
     if solver not in SPARSE_BACKENDS:
         raise ValueError(f"unknown sparse QP backend {solver!r}; valid: {', '.join(SPARSE_BACKENDS)}")
@@ -65,7 +68,10 @@ def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySol
     options = {"osqp": {"eps_abs": eps, "eps_rel": eps, "max_iter": 100000, "polishing": True},
                "clarabel": {"tol_gap_abs": eps, "tol_feas": eps}, "piqp": {"eps_abs": eps}, "highs": {}}[solver]
     problem = qpsolvers.Problem(_canonical(qp.P), qp.q, G, h, A_eq, b)
-    solution = qpsolvers.solve_problem(problem, solver=solver, **options)
+    try:
+        solution = qpsolvers.solve_problem(problem, solver=solver, **options)
+    except (*SOLVER_FAILURES, qpsolvers.SolverError):
+        return TrajectorySolution(np.zeros(qp.n), None, 0, False)
     ok = solution.found and solution.x is not None and np.isfinite(solution.x).all()
     return TrajectorySolution(solution.x if ok else np.zeros(qp.n), None, 0, bool(ok))
 

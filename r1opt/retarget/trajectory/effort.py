@@ -52,11 +52,14 @@ def torques(robot: RobotModel, q: np.ndarray, h: float) -> np.ndarray:
     return np.array([pin.rnea(robot.model, robot.data, q[t + 1], v[t], a[t]) for t in range(len(v))])
 
 
-def effort_within(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits, fixed: int = 0) -> bool:
-    """Every body joint's exact torque within its limit on the frames the rows constrain."""
+def effort_within(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits, fixed: int = 0,
+                  tau: np.ndarray | None = None) -> bool:
+    """Every body joint's exact torque within its limit on the frames the rows constrain (``tau``: the
+    :func:`torques` of ``q`` when already computed)."""
     if len(q) < 3:
         return True
-    return bool(np.all(np.abs(torques(robot, q, h)[max(fixed - 2, 0):]) <= effort.limit))
+    tau = torques(robot, q, h) if tau is None else tau
+    return bool(np.all(np.abs(tau[max(fixed - 2, 0):]) <= effort.limit))
 
 
 def _derivatives(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -74,16 +77,16 @@ def _derivatives(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray)
     return dq, dv, M
 
 
-def effort_rows(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits,
-                fixed: int) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+def effort_rows(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits, fixed: int,
+                tau: np.ndarray | None = None) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
     """Rows ``G``, bounds ``l ≤ G x ≤ u`` of the selected torques of frames ``t ≥ max(fixed − 1, 1)`` (module
-    docstring), each divided by its joint's limit."""
+    docstring), each divided by its joint's limit (``tau``: the :func:`torques` of ``q`` when already computed)."""
     N, nv = q.shape
     first = max(fixed - 1, 1)
     rows, cols, data, lows, highs, count = [], [], [], [], [], 0
     if N >= 3 and first <= N - 2:
         v, a = differences(q, h)
-        tau = torques(robot, q, h)
+        tau = torques(robot, q, h) if tau is None else tau
         bounded = np.isfinite(effort.limit)
         threshold = np.where(bounded, effort.select * np.where(bounded, effort.limit, 0.0), 0.0)
         for t in range(first, N - 1):

@@ -44,7 +44,7 @@ from r1opt.retarget.trajectory.arms import ArmRows, ArmState
 from r1opt.retarget.trajectory.backends import TrajectorySolver
 from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
 from r1opt.retarget.trajectory.config import TrajectoryConfig
-from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, effort_within
+from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, effort_within, torques
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp
 from r1opt.retarget.trajectory.timescale import (
     interpolate,
@@ -324,7 +324,8 @@ class TrajectoryStage:
         torque_rows = False
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
             centroidal = None if region is None else BalanceLinearization.at(self.robot, q_lin)
-            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed), effort):
+            tau = torques(self.robot, q_lin, h) if effort and len(q_lin) >= 3 else None  # once per linearisation
+            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed), tau):
                 break
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = self.window_data(lin, arms, anchor, fixed, hold, centroidal)
@@ -332,8 +333,9 @@ class TrajectoryStage:
             trust = settings.yaw_trust_region * shrink if iteration > 0 else None
             body = settings.body_trust_region * shrink if iteration > 0 and region is not None else None
             # torque rows from the first linearisation whose exact torques break a limit on, then in every QP
-            torque_rows = torque_rows or (effort and not effort_within(self.robot, q_lin, h, self.effort, len(fixed)))
-            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed)),) if torque_rows else ()
+            torque_rows = torque_rows or (effort and not effort_within(self.robot, q_lin, h, self.effort, len(fixed),
+                                                                       tau))
+            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed), tau),) if torque_rows else ()
             # the QP, then where it has no solution: without the body's trust region, then without the balance and
             # effort rows (the limits first)
             variants = [(region, body, extra), (region, None, extra), (None, None, ())]
@@ -353,16 +355,17 @@ class TrajectoryStage:
         return q_lin, (solves, iterations, fallbacks, failures)
 
     def _within(self, q: np.ndarray, centroidal: BalanceLinearization | None, h: float, fixed: int,
-                effort: bool) -> bool:
+                tau: np.ndarray | None) -> bool:
         """The exact base twist and twist rate of (N, 21) configurations within their bounds, the COM and
-        ZMP (``centroidal`` at ``q``) inside the support triangle and, with ``effort``, the torques within theirs."""
+        ZMP (``centroidal`` at ``q``) inside the support triangle and the torques ``tau`` at ``q`` (None: not
+        checked) within theirs."""
         if len(q) < 3:
             return True
         twist = base_twist(q, h)
         within = bool(np.all(np.abs(twist) <= self.limits.twist) and
                       np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
         return (within and (centroidal is None or balance_within(centroidal, h, self.region, fixed)) and
-                (not effort or effort_within(self.robot, q, h, self.effort, fixed)))
+                (tau is None or effort_within(self.robot, q, h, self.effort, fixed, tau)))
 
     def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
         """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""

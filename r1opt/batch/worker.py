@@ -112,9 +112,10 @@ def _frame_range(motion: HumanMotion, clip: Clip) -> HumanMotion:
                                source={**source, "frames": [start, stop]})
 
 
-def pipeline_for(config: Config) -> Pipeline:
-    """This process's :class:`Pipeline` of ``config``, built on first use (models, compiled kernels, constraints)."""
-    digest = stage_hash(config, "batch")
+def pipeline_for(config: Config, digest: str | None = None) -> Pipeline:
+    """This process's :class:`Pipeline` of ``config`` (``digest``: its ``stage_hash(config, "batch")`` when already
+    computed), built on first use (models, compiled kernels, constraints)."""
+    digest = digest or stage_hash(config, "batch")
     if digest not in _PIPELINES:
         _PIPELINES[digest] = Pipeline(config)
     return _PIPELINES[digest]
@@ -142,12 +143,11 @@ def process_clip(job: ClipJob) -> ClipRecord:
     clip, config, out_dir = job.clip, job.config, job.out_dir
     if clip.path is None:
         return missing_record(clip)
-    pipeline = pipeline_for(config)
-    screen = pipeline.filter
     digest = stage_hash(config, "batch")
     outputs = ClipOutputs.of(clip, out_dir)
     if not job.force and (done := _finished(clip, outputs, out_dir, digest)) is not None:
-        return done
+        return done  # before any stage is built: a resumed clip needs none
+    pipeline = pipeline_for(config, digest)
     start, cpu_start = time.perf_counter(), time.process_time()
     identity = _input_identity(clip)
     stage, frames, fps, input_frames = "load", 0, 0.0, 0
@@ -179,7 +179,7 @@ def process_clip(job: ClipJob) -> ClipRecord:
                                 f"to max_frames {limits.max_frames}")
         report = pipeline.run(motion, on_start=started, on_output=finished).report
     except Exception as exc:  # noqa: BLE001 -- a failing clip is recorded with its reason; the batch goes on
-        report = _failed_report(screen, stage, exc, frames, fps)
+        report = _failed_report(pipeline.filter, stage, exc, frames, fps)
     for key, path, _ in files.values():
         if key not in written:  # an earlier run's file, not this config's: the report would not list it
             path.unlink(missing_ok=True)

@@ -46,7 +46,6 @@ from tqdm import tqdm
 
 from r1opt.config import Config
 from r1opt.human.motion import HumanMotion
-from r1opt.human.skeleton import wxyz_to_matrices
 from r1opt.kinematics import IK_COORDS, LEFT_ARM_JOINTS, RIGHT_ARM_JOINTS, TORSO_JOINTS, RobotModel
 from r1opt.kinematics.planar import low_pass, wrap_angle
 from r1opt.qp import (
@@ -149,7 +148,7 @@ def _levels(tasks: dict[str, FrameTask], cfg: Config) -> list[list[FrameTask]]:
 def chest_relative_yaw(motion: HumanMotion) -> np.ndarray:
     """(T,) heading of spine3 relative to the pelvis's (:func:`r1opt.retarget.heading.heading_yaw`), in [−π, π)."""
     def yaw(joint: str) -> np.ndarray:
-        return heading_yaw(wxyz_to_matrices(motion.rotations[:, motion.index(joint)]))
+        return heading_yaw(motion.rotation_matrices[:, motion.index(joint)])
     return wrap_angle(yaw("spine3") - yaw("pelvis"))
 
 
@@ -174,6 +173,8 @@ class Retargeter:
         # one throwaway solve loads the compiled QP kernels (once per process, ~0.5 s from numba's disk
         # cache) here rather than inside the first clip's timings
         IKSolver(self.robot, self.qp).solve(self.robot.neutral(), self.levels)
+        levels, free = self.arm_passes[frozenset(self.arm_chains)]  # the arm pass's weighted-progress kernel too
+        IKSolver(self.robot, self._arm_qp()).solve(self.robot.neutral(), levels, free=free)
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
         self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets

@@ -40,9 +40,19 @@ def base_to_world(yaw: np.ndarray, vec_xy: np.ndarray) -> np.ndarray:
     return world_to_base(-np.asarray(yaw), vec_xy)
 
 
+def array_module(value) -> ModuleType:
+    """The module whose functions apply to ``value``: ``torch`` for a tensor, else ``numpy`` (whose names the code
+    written for both shares with torch: ``where``, ``stack``, ``round``, ``arctan2``, ``hypot``, ``exp``, ...)."""
+    if type(value).__module__.startswith("torch"):
+        import torch
+
+        return torch
+    return np
+
+
 def _is_array(value) -> bool:
     """A numpy array or a torch tensor (batched along leading axes)."""
-    return isinstance(value, np.ndarray) or type(value).__module__.startswith("torch")
+    return isinstance(value, np.ndarray) or array_module(value) is not np
 
 
 def _components(pose):

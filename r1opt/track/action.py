@@ -37,25 +37,24 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from types import ModuleType
 from typing import Any, Callable
 
 import numpy as np
 
-from r1opt.kinematics.planar import clamp, low_pass_step, pose_error, rate_limit, saturate, to_heading_frame
+from r1opt.kinematics.planar import (
+    array_module,
+    clamp,
+    low_pass_step,
+    pose_error,
+    rate_limit,
+    saturate,
+    to_heading_frame,
+)
 from r1opt.planner import DecoderState, ReactivePlanner, WheelDecoder
 
 Array = Any  # a numpy array or a torch tensor
 
 
-def array_module(value: Array) -> ModuleType:
-    """The module whose functions apply to ``value``: ``torch`` for a tensor, else ``numpy`` (whose names the code
-    here shares with torch: ``where``, ``stack``, ``round``, ``arctan2``, ``hypot``, ``exp``, ...)."""
-    if type(value).__module__.startswith("torch"):
-        import torch
-
-        return torch
-    return np
 
 
 @dataclass(frozen=True)

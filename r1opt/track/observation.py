@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import math
 
-from r1opt.kinematics.planar import clamp
-from r1opt.track.action import Array, array_module
+from r1opt.kinematics.planar import array_module, clamp
+from r1opt.track.action import Array
 
 
 def observation_vector(phase: Array, joints: Array, joints_ref: Array, joint_vel: Array, joint_vel_ref: Array,

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from r1opt.kinematics import BODY_JOINTS
-from r1opt.track.action import Array, array_module
+from r1opt.kinematics.planar import array_module
+from r1opt.track.action import Array
 from r1opt.track.config import TrackRewardConfig
 
 

@@ -19,7 +19,8 @@ from r1opt.retarget.trajectory import (
     TrajectorySolver,
     solve_with_qpsolvers,
 )
-from r1opt.retarget.trajectory.ipm import BandedInteriorPoint, IPMSettings, add_gram_band, band_of, row_span
+from r1opt.retarget.trajectory.admm import band_of
+from r1opt.retarget.trajectory.ipm import BandedInteriorPoint, IPMSettings, add_gram_band, row_span
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, window_qp
 
 SEEDS = st.integers(0, 2**32 - 1)
@@ -102,7 +103,7 @@ def test_gram_band_is_the_band_of_the_weighted_gram_matrix(seed, n, width):
     weights = rng.uniform(0.0, 2.0, A.shape[0])
     kd = max(row_span(A), 2)
     band = band_of(P, kd)
-    add_gram_band(A.indptr, A.indices, A.data, weights, band)
+    add_gram_band(A.indptr, A.indices, A.data, weights, band, np.zeros(A.shape[0]), -1.0)
     np.testing.assert_allclose(band, band_of(P + A.T @ sp.diags(weights) @ A, kd), atol=1e-12)
 
 

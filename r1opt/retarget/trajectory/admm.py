@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.linalg import lapack
 
 
@@ -108,15 +109,30 @@ def bandwidth(matrix: sp.spmatrix) -> int:
     return int(np.max(np.abs(coo.row - coo.col), initial=0))
 
 
+@njit(cache=True, nogil=True)
+def _pack_lower(indptr, indices, data, band):
+    """``band[i − j, j] += K_ij`` for the stored entries ``i ≥ j`` of a CSC ``K`` (duplicates summed)."""
+    for j in range(len(indptr) - 1):
+        for k in range(indptr[j], indptr[j + 1]):
+            if indices[k] >= j:
+                band[indices[k] - j, j] += data[k]
+
+
+def band_of(matrix: sp.spmatrix, kd: int | None = None) -> np.ndarray:
+    """(kd + 1, n) LAPACK lower band storage (Fortran order, ``band[i − j, j] = K_ij``) of a symmetric sparse
+    matrix of half-bandwidth ≤ ``kd`` (default: its own)."""
+    K = sp.csc_matrix(matrix)
+    kd = bandwidth(K) if kd is None else kd
+    band = np.zeros((kd + 1, K.shape[0]), order="F")
+    _pack_lower(K.indptr, K.indices, K.data.astype(float), band)
+    return band
+
+
 class BandedCholesky:
     """``K = L Lᵀ`` of a symmetric positive definite sparse ``K`` stored as LAPACK's lower band (``pbtrf``)."""
 
     def __init__(self, K: sp.spmatrix):
-        lower = sp.tril(K).tocoo()
-        kd = int(np.max(lower.row - lower.col, initial=0))
-        band = np.zeros((kd + 1, K.shape[0]), order="F")
-        band[lower.row - lower.col, lower.col] = lower.data
-        self.factor, info = lapack.dpbtrf(band, lower=1, overwrite_ab=1)
+        self.factor, info = lapack.dpbtrf(band_of(K), lower=1, overwrite_ab=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"banded Cholesky: matrix not positive definite (pbtrf info {info})")
 

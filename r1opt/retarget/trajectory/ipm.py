@@ -5,14 +5,32 @@ Problem (:class:`~r1opt.retarget.trajectory.admm.SparseQP`): ``min ½ xᵀPx + q
 ``z_l, z_u ≥ 0``; rows with ``l = u`` a multiplier ``y``. One Newton step of the perturbed KKT conditions
 (``s ∘ z = σμ``) reduces to one banded system (Nocedal & Wright, *Numerical Optimization*, §16.6)::
 
-    (P + Aᵀ W A + A_Eᵀ A_E / δ) Δx = −r_d − Aᵀ c − A_Eᵀ r_E / δ,     W = z_l / s_l + z_u / s_u
+    K Δx = −r_d − Aᵀ c,     K = P + Aᵀ W A,     W = z_l / s_l + z_u / s_u + 1/δ [l = u]
 
-with ``r_d = Px + q + Aᵀ(z_u − z_l) + A_Eᵀ y``, ``r_E = A_E x − b`` and ``c`` the complementarity and primal
+with ``r_d = Px + q + Aᵀ(z_u − z_l + y)``, ``r_E = A_E x − b`` and ``c`` the complementarity and primal
 residual terms; ``δ`` regularises the equality rows (the residual ``r_E`` is recomputed exactly every
-iteration, so ``x`` still converges to ``A_E x = b``). ``Aᵀ W A`` is added into LAPACK's lower band storage
-by a compiled kernel (:func:`add_gram_band`) and factorised by ``pbtrf`` (``O(n b²)``). Where ADMM
+iteration, so ``x`` still converges to ``A_E x = b``). ``K`` is assembled in LAPACK's lower band storage by a
+compiled kernel (:func:`add_gram_band`) and factorised by ``pbtrf`` (``O(n b²)``); the residuals, the right-hand
+side, the recovery of ``Δs, Δz, Δy`` and the step length are compiled kernels over the CSR arrays of the scaled
+``A`` (no transpose is formed: ``Aᵀv`` is scattered row by row). Where ADMM
 (:mod:`~r1opt.retarget.trajectory.admm`) needs hundreds of iterations — the balance rows' long active stretches
-— this takes 15–30 factorisations, whatever the conditioning.
+— this takes 6–30 factorisations, whatever the conditioning.
+
+Skipped rows (an inexact Newton step): an inactive row's weight ``W_i = z_i / s_i`` falls like ``μ / s_i²``, so
+most rows of the trajectory QP (frames within their limits) add almost nothing to ``K``. A row with
+``W_i ‖a_i‖² ≤ τ`` (``gram_cutoff``; the scaled ``P`` has a unit diagonal, so ``τ`` is relative to ``diag P``) is
+left out of ``K``: the assembled ``K̃ = K − ΔK`` has ``|ΔK_jk| ≤ τ · (rows touching column j)`` relative to
+``K_jj ≥ 1``. The step then solves the Newton system with the residual ``ΔK Δx`` (``‖ΔK‖ ≤ τ × a few tens``);
+an inexact Newton step whose residual is a fraction ``η < 1`` of the right-hand side keeps the method's
+convergence (Dembo, Eisenstat & Steihaug 1982; for interior points Gondzio 2013), and since every residual
+``r_d, r_l, r_u, r_E, μ`` is computed exactly at every iterate, the stopping test — and so the returned
+point — is the exact method's.
+
+Starting point: ``x = 0`` (the caller's warm start: the trajectory stage solves for the step from its
+linearisation point), and per inequality side the slack at its residual pushed into the interior (Mehrotra 1992
+§7, Gertz & Wright 2003): ``s = max(r, s_min)``, ``z = μ₀ / s`` with ``μ₀`` the mean of the pushed slacks'
+products — far from their bound a row starts with a small multiplier and a small weight (skipped at once),
+near it with a large one.
 
 Stopping: every row within ``eps_primal`` of its bounds, ``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the
 mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows). Unsolved: after
@@ -31,22 +49,35 @@ import scipy.sparse as sp
 from numba import njit
 from scipy.linalg import lapack
 
-from r1opt.retarget.trajectory.admm import ADMMResult, SparseQP, _Scaling, bandwidth
+from r1opt.retarget.trajectory.admm import ADMMResult, SparseQP, band_of, bandwidth
+
+LOWER, UPPER, EQUAL = 1, 2, 4  # row kinds (bit flags): a finite lower side, a finite upper side, l = u
 
 
 @njit(cache=True, nogil=True)
-def add_gram_band(indptr, indices, data, weights, band):
-    """``band += lower band of Aᵀ diag(w) A`` (in place; ``band[i − j, j]`` holds entry ``(i, j)``, ``i ≥ j``) for a
-    CSR ``A`` with sorted column indices: per row, the outer product of its few nonzeros."""
+def add_gram_band(indptr, indices, data, weights, band, norms, cutoff):
+    """``band += lower band of Σ_i w_i a_i a_iᵀ`` over the rows with ``w_i norms_i > cutoff`` (in place;
+    ``band[i − j, j]`` holds entry ``(i, j)``, ``i ≥ j``) for a CSR ``A`` with sorted column indices: per row, the
+    outer product of its few nonzeros. Returns the number of rows with ``w_i > 0`` left out."""
+    skipped = 0
     for row in range(len(indptr) - 1):
         w = weights[row]
-        if w == 0.0:
+        if w * norms[row] <= cutoff:
+            skipped += w > 0.0
             continue
         start, stop = indptr[row], indptr[row + 1]
-        for a in range(start, stop):
-            i, value = indices[a], w * data[a]
-            for b in range(start, a + 1):
-                band[i - indices[b], indices[b]] += value * data[b]
+        if stop > start and indices[stop - 1] - indices[start] == stop - start - 1:  # contiguous: a dense triangle
+            first, count = indices[start], stop - start
+            for b in range(count):
+                column, values, value = band[:, first + b], data[start + b:stop], w * data[start + b]
+                for a in range(count - b):
+                    column[a] += value * values[a]
+            continue
+        for b in range(start, stop):
+            j, value = indices[b], w * data[b]
+            for a in range(b, stop):
+                band[indices[a] - j, j] += value * data[a]
+    return skipped
 
 
 def row_span(A: sp.csr_matrix) -> int:
@@ -57,12 +88,188 @@ def row_span(A: sp.csr_matrix) -> int:
     return int(np.max(A.indices[A.indptr[1:][filled] - 1] - A.indices[A.indptr[:-1][filled]]))
 
 
-def band_of(matrix: sp.spmatrix, kd: int) -> np.ndarray:
-    """(kd + 1, n) LAPACK lower band storage of a symmetric sparse matrix of half-bandwidth ≤ ``kd``."""
-    lower = sp.tril(matrix).tocoo()
-    band = np.zeros((kd + 1, matrix.shape[0]), order="F")
-    np.add.at(band, (lower.row - lower.col, lower.col), lower.data)
-    return band
+@njit(cache=True, nogil=True)
+def _scaled_rows(indptr, indices, data, D):
+    """``Â = E A D`` (CSR data), ``E`` scaling every row of ``A D`` to unit ∞-norm (``_Scaling.jacobi``'s rule) and
+    the rows' squared 2-norms ``‖â_i‖²``."""
+    m = len(indptr) - 1
+    out, E, norms = np.empty_like(data), np.empty(m), np.empty(m)
+    for i in range(m):
+        big = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            out[k] = data[k] * D[indices[k]]
+            big = max(big, abs(out[k]))
+        E[i] = 1.0 / max(big, 1e-8)
+        total = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            out[k] *= E[i]
+            total += out[k] * out[k]
+        norms[i] = total
+    return out, E, norms
+
+
+@njit(cache=True, nogil=True)
+def _residuals(indptr, indices, data, P_band, q, lo, up, kind, D, E, x, s_l, s_u, z_l, z_u, y, Ax, r_l, r_u, r_e,
+               r_d, Px):
+    """``Ax``, ``Px``, the residuals ``r_l = Ax − l − s_l``, ``r_u = u − Ax − s_u``, ``r_E = Ax − b``,
+    ``r_d = Px + q + Aᵀ(z_u − z_l + y)`` (in place) and ``(μ, unscaled violation, unscaled ‖r_d‖∞, ‖Px‖∞ ∨ ‖q‖∞)``."""
+    n, m, kd = len(x), len(kind), P_band.shape[0] - 1
+    for j in range(n):
+        Px[j] = P_band[0, j] * x[j]
+    for j in range(n):
+        for d in range(1, min(kd, n - 1 - j) + 1):
+            v = P_band[d, j]
+            if v != 0.0:
+                Px[j + d] += v * x[j]
+                Px[j] += v * x[j + d]
+    for j in range(n):
+        r_d[j] = Px[j] + q[j]
+    gap, count, primal = 0.0, 0, 0.0
+    for i in range(m):
+        total = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            total += data[k] * x[indices[k]]
+        Ax[i] = total
+        worst = 0.0
+        if kind[i] & LOWER:
+            r_l[i] = total - lo[i] - s_l[i]
+            gap += s_l[i] * z_l[i]
+            count += 1
+            worst = max(worst, lo[i] - total)
+        if kind[i] & UPPER:
+            r_u[i] = up[i] - total - s_u[i]
+            gap += s_u[i] * z_u[i]
+            count += 1
+            worst = max(worst, total - up[i])
+        if kind[i] & EQUAL:
+            r_e[i] = total - lo[i]
+            worst = max(worst, abs(r_e[i]))
+        primal = max(primal, worst / E[i])
+        v = z_u[i] - z_l[i] + y[i]
+        if v != 0.0:
+            for k in range(indptr[i], indptr[i + 1]):
+                r_d[indices[k]] += data[k] * v
+    dual = dual_n = 0.0
+    for j in range(n):
+        dual = max(dual, abs(r_d[j] / D[j]))
+        dual_n = max(dual_n, abs(Px[j] / D[j]), abs(q[j] / D[j]))
+    return gap / max(count, 1), primal, dual, dual_n
+
+
+@njit(cache=True, nogil=True)
+def _system(P_band, indptr, indices, data, kind, s_l, s_u, z_l, z_u, inv_delta, norms, cutoff, band):
+    """``band = P + Aᵀ W A`` (the rows above the cutoff, :func:`add_gram_band`); returns the rows left out."""
+    W = np.empty(len(kind))
+    for i in range(len(kind)):
+        w = inv_delta[i]
+        if kind[i] & LOWER:
+            w += z_l[i] / s_l[i]
+        if kind[i] & UPPER:
+            w += z_u[i] / s_u[i]
+        W[i] = w
+    for j in range(band.shape[1]):  # band = P (Fortran order: column by column)
+        for d in range(band.shape[0]):
+            band[d, j] = P_band[d, j]
+    return add_gram_band(indptr, indices, data, W, band, norms, cutoff)
+
+
+@njit(cache=True, nogil=True)
+def _targets(kind, s_l, s_u, z_l, z_u, ds_l, ds_u, dz_l, dz_u, sigma_mu, corrector, c_l, c_u):
+    """Complementarity targets ``s z = −c`` per side: ``c = −s z`` (affine) or, for the corrector,
+    ``c = −s z − Δs_aff Δz_aff + σμ`` (Mehrotra), zero on absent sides (in place)."""
+    for i in range(len(kind)):
+        c_l[i] = c_u[i] = 0.0
+        if kind[i] & LOWER:
+            c_l[i] = -s_l[i] * z_l[i] + (sigma_mu - ds_l[i] * dz_l[i] if corrector else 0.0)
+        if kind[i] & UPPER:
+            c_u[i] = -s_u[i] * z_u[i] + (sigma_mu - ds_u[i] * dz_u[i] if corrector else 0.0)
+
+
+@njit(cache=True, nogil=True)
+def _rhs(indptr, indices, data, kind, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, r_d, c_l, c_u, rhs):
+    """``rhs = −r_d − Aᵀc`` with ``c = (c_u − z_u r_u)/s_u − (c_l − z_l r_l)/s_l + r_E/δ`` (in place)."""
+    for j in range(len(r_d)):
+        rhs[j] = -r_d[j]
+    for i in range(len(kind)):
+        c = inv_delta[i] * r_e[i] if kind[i] & EQUAL else 0.0
+        if kind[i] & UPPER:
+            c += (c_u[i] - z_u[i] * r_u[i]) / s_u[i]
+        if kind[i] & LOWER:
+            c += (z_l[i] * r_l[i] - c_l[i]) / s_l[i]
+        if c != 0.0:
+            for k in range(indptr[i], indptr[i + 1]):
+                rhs[indices[k]] -= data[k] * c
+
+
+@njit(cache=True, nogil=True)
+def _recover(indptr, indices, data, kind, dx, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, c_l, c_u, ds_l, ds_u,
+             dz_l, dz_u, dy):
+    """``Δs_l = AΔx + r_l``, ``Δs_u = −AΔx + r_u``, ``Δz = (c − z Δs)/s``, ``Δy = (AΔx + r_E)/δ`` (in place) and the
+    largest ``α ≤ 1`` keeping every slack and multiplier positive, then the mean complementarity at that ``α``."""
+    alpha = 1.0
+    for i in range(len(kind)):
+        Adx = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            Adx += data[k] * dx[indices[k]]
+        if kind[i] & LOWER:
+            ds_l[i] = Adx + r_l[i]
+            dz_l[i] = (c_l[i] - z_l[i] * ds_l[i]) / s_l[i]
+            if ds_l[i] < 0.0:
+                alpha = min(alpha, -s_l[i] / ds_l[i])
+            if dz_l[i] < 0.0:
+                alpha = min(alpha, -z_l[i] / dz_l[i])
+        if kind[i] & UPPER:
+            ds_u[i] = -Adx + r_u[i]
+            dz_u[i] = (c_u[i] - z_u[i] * ds_u[i]) / s_u[i]
+            if ds_u[i] < 0.0:
+                alpha = min(alpha, -s_u[i] / ds_u[i])
+            if dz_u[i] < 0.0:
+                alpha = min(alpha, -z_u[i] / dz_u[i])
+        if kind[i] & EQUAL:
+            dy[i] = inv_delta[i] * (Adx + r_e[i])
+    gap, count = 0.0, 0
+    for i in range(len(kind)):
+        if kind[i] & LOWER:
+            gap += (s_l[i] + alpha * ds_l[i]) * (z_l[i] + alpha * dz_l[i])
+            count += 1
+        if kind[i] & UPPER:
+            gap += (s_u[i] + alpha * ds_u[i]) * (z_u[i] + alpha * dz_u[i])
+            count += 1
+    return alpha, gap / max(count, 1)
+
+
+@njit(cache=True, nogil=True)
+def _advance(alpha, x, dx, s_l, s_u, z_l, z_u, y, ds_l, ds_u, dz_l, dz_u, dy):
+    """The iterate plus ``α`` times the step (in place)."""
+    for j in range(len(x)):
+        x[j] += alpha * dx[j]
+    for i in range(len(s_l)):
+        s_l[i] += alpha * ds_l[i]
+        s_u[i] += alpha * ds_u[i]
+        z_l[i] += alpha * dz_l[i]
+        z_u[i] += alpha * dz_u[i]
+        y[i] += alpha * dy[i]
+
+
+@njit(cache=True, nogil=True)
+def _start(indptr, indices, data, lo, up, kind, x, s_min, s_l, s_u, z_l, z_u):
+    """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers ``z = μ₀ / s`` with ``μ₀`` the
+    mean of ``max(s, s_min)·s_min`` (module docstring; in place)."""
+    total, count = 0.0, 0
+    for i in range(len(kind)):
+        Ax = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            Ax += data[k] * x[indices[k]]
+        s_l[i] = max(Ax - lo[i], s_min) if kind[i] & LOWER else 1.0
+        s_u[i] = max(up[i] - Ax, s_min) if kind[i] & UPPER else 1.0
+        for side, s in ((LOWER, s_l[i]), (UPPER, s_u[i])):
+            if kind[i] & side:
+                total += s * s_min
+                count += 1
+    mu0 = total / max(count, 1)
+    for i in range(len(kind)):
+        z_l[i] = mu0 / s_l[i] if kind[i] & LOWER else 0.0
+        z_u[i] = mu0 / s_u[i] if kind[i] & UPPER else 0.0
 
 
 @dataclass(frozen=True)
@@ -76,6 +283,43 @@ class IPMSettings:
     stall_violation: float = 1.0  # ... is above this (a fraction of a limit, as eps_primal) ...
     stall_window: int = 6  # ... and less than halved over this many iterations (module docstring)
     step: float = 0.99  # fraction of the step to the boundary
+    gram_cutoff: float = 1e-6  # τ: rows with W ‖a‖² ≤ τ (relative to the scaled diag P = 1) left out of K
+    start_slack: float = 1.0  # s_min of the starting point (scaled rows: a fraction of a limit)
+
+
+@dataclass
+class _Scaled:
+    """The problem scaled as ours (``x = D x̂``, rows ``E``) in the kernels' arrays."""
+
+    D: np.ndarray
+    E: np.ndarray
+    P_band: np.ndarray  # (kd + 1, n) lower band of D P D
+    indptr: np.ndarray  # CSR of E A D
+    indices: np.ndarray
+    data: np.ndarray
+    norms: np.ndarray  # ‖â_i‖²
+    q: np.ndarray
+    lo: np.ndarray  # E l (0 where absent; b on equality rows)
+    up: np.ndarray
+    kind: np.ndarray  # LOWER | UPPER | EQUAL flags
+
+    @classmethod
+    def of(cls, qp: SparseQP) -> "_Scaled":
+        """Jacobi variables ``D = diag(P)^(−1/2)``, unit rows (``_Scaling.jacobi``'s scaling)."""
+        D = 1.0 / np.sqrt(np.clip(qp.P.diagonal(), 1e-8, None))
+        A = qp.A.tocsr()
+        A.sum_duplicates()  # canonical: sorted indices, no duplicates
+        data, E, norms = _scaled_rows(A.indptr, A.indices, A.data, D)
+        kd = max(bandwidth(qp.P), row_span(A))
+        P_band = band_of(qp.P, kd)
+        for d in range(kd + 1):
+            P_band[d, : qp.n - d] *= D[d:] * D[: qp.n - d]
+        lo, up = E * qp.lower, E * qp.upper
+        equality = (up - lo) < 1e-9 * np.maximum(1.0, np.abs(lo))
+        has_lo, has_up = np.isfinite(lo) & ~equality, np.isfinite(up) & ~equality
+        kind = (LOWER * has_lo + UPPER * has_up + EQUAL * equality).astype(np.int8)
+        return cls(D, E, P_band, A.indptr, A.indices, data, norms, D * qp.q, np.where(has_lo | equality, lo, 0.0),
+                   np.where(has_up, up, 0.0), kind)
 
 
 class BandedInteriorPoint:
@@ -86,85 +330,47 @@ class BandedInteriorPoint:
 
     def solve(self, qp: SparseQP, x0: None = None, y0: np.ndarray | None = None) -> ADMMResult:
         """From ``x = 0`` (interior-point methods gain little from warm starts: ``x0``, ``y0`` are ignored)."""
-        s_ = self.settings
-        scale = _Scaling.jacobi(qp)
-        D, E = scale.D, scale.E
-        P = (sp.diags(D) @ qp.P @ sp.diags(D)).tocsc()
-        A = (sp.diags(E) @ qp.A @ sp.diags(D)).tocsr()
-        A.sort_indices()
-        q, lo, up = D * qp.q, E * qp.lower, E * qp.upper
-        equality = (up - lo) < 1e-9 * np.maximum(1.0, np.abs(lo))
-        has_lo, has_up = np.isfinite(lo) & ~equality, np.isfinite(up) & ~equality
-        lo_f, up_f, b = np.where(has_lo, lo, 0.0), np.where(has_up, up, 0.0), np.where(equality, lo, 0.0)
-        kd = max(bandwidth(P), row_span(A))
-        P_band = band_of(P, kd)
-        AT = A.T.tocsr()
-        n, m = qp.n, A.shape[0]
+        s_, p = self.settings, _Scaled.of(qp)
+        csr, kind = (p.indptr, p.indices, p.data), p.kind
+        n, m = qp.n, len(kind)
         x = np.zeros(n)
-        Ax = A @ x
-        s_l = np.where(has_lo, np.maximum(Ax - lo_f, 1.0), 1.0)
-        s_u = np.where(has_up, np.maximum(up_f - Ax, 1.0), 1.0)
-        z_l, z_u, y = has_lo.astype(float), has_up.astype(float), np.zeros(m)
-        inv_delta = np.where(equality, 1.0 / s_.delta, 0.0)
-        count = max(int(has_lo.sum() + has_up.sum()), 1)
+        s_l, s_u, z_l, z_u = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+        _start(*csr, p.lo, p.up, kind, x, s_.start_slack, s_l, s_u, z_l, z_u)
+        y = np.zeros(m)
+        inv_delta = np.where(kind & EQUAL, 1.0 / s_.delta, 0.0)
+        Ax, r_l, r_u, r_e = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+        r_d, Px, rhs = np.zeros(n), np.zeros(n), np.zeros(n)
+        c_l, c_u = np.zeros(m), np.zeros(m)
+        affine = [np.zeros(m) for _ in range(5)]  # Δs_l, Δs_u, Δz_l, Δz_u, Δy
+        step = [np.zeros(m) for _ in range(5)]
+        band = np.empty_like(p.P_band, order="F")
         primal = dual = np.inf
         history = []  # the largest violation per iteration
+        self.skipped = 0  # rows left out of K over the last solve's iterations (module docstring)
         for k in range(1, s_.max_iter + 1):
-            Ax, Px = A @ x, P @ x
-            r_l = np.where(has_lo, Ax - lo_f - s_l, 0.0)
-            r_u = np.where(has_up, up_f - Ax - s_u, 0.0)
-            r_e = np.where(equality, Ax - b, 0.0)
-            r_d = Px + q + AT @ (z_u - z_l + y)
-            mu = float((np.sum(s_l * z_l * has_lo) + np.sum(s_u * z_u * has_up)) / count)
-            violation = np.maximum(np.where(has_lo, lo_f - Ax, 0.0), np.where(has_up, Ax - up_f, 0.0))
-            primal = float(np.max(np.maximum(violation, np.abs(r_e)) / E, initial=0.0))
-            dual = float(np.max(np.abs(r_d / D), initial=0.0))
-            dual_n = max(np.max(np.abs(Px / D), initial=0.0), np.max(np.abs(q / D), initial=0.0))
+            mu, primal, dual, dual_n = _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l,
+                                                  z_u, y, Ax, r_l, r_u, r_e, r_d, Px)
             if primal <= s_.eps_primal and dual <= s_.eps_abs + s_.eps_rel * dual_n and mu <= s_.eps_abs:
-                return ADMMResult(D * x, E * (z_u - z_l + y), k, k - 1, True, primal, dual)
+                return ADMMResult(p.D * x, p.E * (z_u - z_l + y), k, k - 1, True, primal, dual)
             history.append(primal)
             if k >= s_.stall_after and primal > max(s_.stall_violation, 0.5 * history[-1 - s_.stall_window]):
-                return ADMMResult(D * x, E * (z_u - z_l + y), k, k - 1, False, primal, dual)
-            W = np.where(has_lo, z_l / s_l, 0.0) + np.where(has_up, z_u / s_u, 0.0) + inv_delta
-            band = P_band.copy(order="F")
-            add_gram_band(A.indptr, A.indices, A.data, W, band)
+                return ADMMResult(p.D * x, p.E * (z_u - z_l + y), k, k - 1, False, primal, dual)
+            self.skipped += _system(p.P_band, *csr, kind, s_l, s_u, z_l, z_u, inv_delta, p.norms, s_.gram_cutoff,
+                                    band)
             factor, info = lapack.dpbtrf(band, lower=1, overwrite_ab=1)
             if info != 0:
                 break
 
-            def direction(c_l: np.ndarray, c_u: np.ndarray):
-                """Δ of (x, s_l, s_u, z_l, z_u, y) for complementarity targets ``s z = −c`` (per side)."""
-                c = (np.where(has_up, (c_u - z_u * r_u) / s_u, 0.0) + np.where(has_lo, (-c_l + z_l * r_l) / s_l, 0.0)
-                     + inv_delta * r_e)
-                dx, _ = lapack.dpbtrs(factor, -r_d - AT @ c, lower=1)
-                Adx = A @ dx
-                ds_l, ds_u = np.where(has_lo, Adx + r_l, 0.0), np.where(has_up, -Adx + r_u, 0.0)
-                dz_l = np.where(has_lo, (c_l - z_l * ds_l) / s_l, 0.0)
-                dz_u = np.where(has_up, (c_u - z_u * ds_u) / s_u, 0.0)
-                dy = inv_delta * (Adx + r_e)
-                return dx, ds_l, ds_u, dz_l, dz_u, dy
+            def direction(into: list[np.ndarray]) -> tuple[np.ndarray, float, float]:
+                """Δ of (x, s, z, y) for the targets ``c_l, c_u`` into ``into``; the step to the boundary, μ there."""
+                _rhs(*csr, kind, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, r_d, c_l, c_u, rhs)
+                dx, _ = lapack.dpbtrs(factor, rhs, lower=1)
+                return (dx, *_recover(*csr, kind, dx, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, c_l, c_u, *into))
 
-            affine = direction(-s_l * z_l * has_lo, -s_u * z_u * has_up)
-            alpha = self._step_length(s_l, s_u, z_l, z_u, affine, has_lo, has_up, 1.0)
-            mu_aff = float((np.sum((s_l + alpha * affine[1]) * (z_l + alpha * affine[3]) * has_lo)
-                            + np.sum((s_u + alpha * affine[2]) * (z_u + alpha * affine[4]) * has_up)) / count)
+            _targets(kind, s_l, s_u, z_l, z_u, *affine[:4], 0.0, False, c_l, c_u)
+            _, _, mu_aff = direction(affine)
             sigma = (mu_aff / max(mu, 1e-300)) ** 3
-            c_l = np.where(has_lo, -s_l * z_l - affine[1] * affine[3] + sigma * mu, 0.0)
-            c_u = np.where(has_up, -s_u * z_u - affine[2] * affine[4] + sigma * mu, 0.0)
-            step = direction(c_l, c_u)
-            alpha = self._step_length(s_l, s_u, z_l, z_u, step, has_lo, has_up, s_.step)
-            x = x + alpha * step[0]
-            s_l, s_u = s_l + alpha * step[1], s_u + alpha * step[2]
-            z_l, z_u, y = z_l + alpha * step[3], z_u + alpha * step[4], y + alpha * step[5]
-        return ADMMResult(D * x, E * (z_u - z_l + y), s_.max_iter, s_.max_iter, False, primal, dual)
-
-    @staticmethod
-    def _step_length(s_l, s_u, z_l, z_u, step, has_lo, has_up, fraction: float) -> float:
-        """Largest ``α ≤ 1`` (times ``fraction``) keeping every slack and multiplier positive."""
-        alpha = 1.0
-        for value, delta, mask in ((s_l, step[1], has_lo), (s_u, step[2], has_up), (z_l, step[3], has_lo),
-                                   (z_u, step[4], has_up)):
-            shrinking = mask & (delta < 0.0)
-            if shrinking.any():
-                alpha = min(alpha, float(np.min(-value[shrinking] / delta[shrinking])))
-        return min(1.0, fraction * alpha)
+            _targets(kind, s_l, s_u, z_l, z_u, *affine[:4], sigma * mu, True, c_l, c_u)
+            dx, alpha, _ = direction(step)
+            _advance(min(1.0, s_.step * alpha), x, dx, s_l, s_u, z_l, z_u, y, *step)
+        return ADMMResult(p.D * x, p.E * (z_u - z_l + y), s_.max_iter, s_.max_iter, False, primal, dual)

@@ -9,6 +9,7 @@ import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.linalg import lapack
 
 from r1opt.retarget.trajectory import (
     SPARSE_BACKENDS,
@@ -20,7 +21,22 @@ from r1opt.retarget.trajectory import (
     solve_with_qpsolvers,
 )
 from r1opt.retarget.trajectory.admm import band_of
-from r1opt.retarget.trajectory.ipm import BandedInteriorPoint, IPMSettings, add_gram_band, row_span
+from r1opt.retarget.trajectory.ipm import (
+    EQUAL,
+    LOWER,
+    UPPER,
+    BandedInteriorPoint,
+    IPMSettings,
+    _recover,
+    _residuals,
+    _rhs,
+    _Scaled,
+    _start,
+    _system,
+    _targets,
+    add_gram_band,
+    row_span,
+)
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, window_qp
 
 SEEDS = st.integers(0, 2**32 - 1)
@@ -103,7 +119,7 @@ def test_gram_band_is_the_band_of_the_weighted_gram_matrix(seed, n, width):
     weights = rng.uniform(0.0, 2.0, A.shape[0])
     kd = max(row_span(A), 2)
     band = band_of(P, kd)
-    add_gram_band(A.indptr, A.indices, A.data, weights, band, np.zeros(A.shape[0]), -1.0)
+    add_gram_band(A.indptr, A.indices, A.data, weights, band)
     np.testing.assert_allclose(band, band_of(P + A.T @ sp.diags(weights) @ A, kd), atol=1e-12)
 
 
@@ -112,6 +128,7 @@ def test_interior_point_agrees_with_the_backends(backend):
     """Our interior-point method on the window QP of :func:`test_sparse_backends_agree_with_ours`."""
     rng = np.random.default_rng(3)
     qp = window_qp(_window(rng, 12, fixed=3), _smoothing(12), _limits(), H, 0.05)
+    assert np.count_nonzero(qp.lower == qp.upper) == 3 * NV  # the fixed frames: equality rows
     ours = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-8, eps_rel=1e-8)).solve(qp)
     theirs = solve_with_qpsolvers(qp, backend, 1e-9)
     assert ours.converged and theirs.ok and ours.iterations < 40
@@ -177,3 +194,86 @@ def test_a_backend_that_raises_is_a_failed_solve(monkeypatch):
     qp = window_qp(_window(np.random.default_rng(3), 12, fixed=3), _smoothing(12), _limits(), H, 0.05)
     solution = solve_with_qpsolvers(qp, "clarabel", 1e-9)
     assert not solution.ok and solution.x.shape == (qp.n,)
+
+
+def _banded_qp(rng: np.random.Generator, n: int, width: int) -> tuple[SparseQP, np.ndarray]:
+    """A random convex QP banded in the variables: rows on ``width`` consecutive columns (dense, as the balance
+    rows) or a few scattered ones, two-sided, one-sided and equality rows, all feasible at a random ``x*``."""
+    M = sp.random(n, n, density=0.3, random_state=rng, format="csr")
+    P = sp.csc_matrix(sp.triu(sp.tril(M @ M.T, width), -width) + 0.1 * sp.identity(n))
+    rows, m = [], 3 * n
+    for k in range(m):
+        start = int(rng.integers(0, n - width + 1))
+        cols = np.arange(start, start + width) if k % 3 == 0 else np.unique(rng.integers(start, start + width, 3))
+        rows.append(sp.csr_matrix((rng.normal(size=len(cols)), (np.zeros(len(cols), int), cols)), shape=(1, n)))
+    A = sp.vstack(rows, format="csc")
+    x_star = rng.normal(size=n)
+    Ax = A @ x_star
+    lower, upper = Ax - rng.uniform(0.0, 1.0, m), Ax + rng.uniform(0.0, 1.0, m)
+    kind = rng.choice(4, m, p=[0.4, 0.25, 0.25, 0.1])  # 0: two-sided, 1: lower only, 2: upper only, 3: equality
+    upper[kind == 1], lower[kind == 2] = np.inf, -np.inf
+    lower[kind == 3] = upper[kind == 3] = Ax[kind == 3]
+    return SparseQP(P, rng.normal(size=n) * 10.0, A, lower, upper), kind
+
+
+@pytest.mark.parametrize("backend", ["clarabel", "piqp", "osqp"])
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS, n=st.integers(10, 60), width=st.integers(2, 8))
+def test_interior_point_agrees_with_the_backends_on_random_banded_qps(backend, seed, n, width):
+    """Random banded QPs with every row kind (equality rows and one-sided rows of either side): the same minimiser
+    and objective as the backend's (which reads ``l = −inf`` rows as inequalities, not equalities)."""
+    qp, _ = _banded_qp(np.random.default_rng(seed), n, width)
+    ours = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-9, eps_rel=1e-9)).solve(qp)
+    theirs = solve_with_qpsolvers(qp, backend, 1e-9)
+    assert ours.converged and theirs.ok
+    assert qp.violation(ours.x) < 1e-6
+    assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-6 * max(1.0, abs(qp.objective(theirs.x)))
+    np.testing.assert_allclose(ours.x, theirs.x, atol=1e-4)
+
+
+@settings(max_examples=10, deadline=None)
+@given(SEEDS, st.integers(10, 40), st.integers(2, 6), st.booleans())
+def test_interior_point_step_solves_the_newton_system(seed, n, width, corrector):
+    """One step of the compiled kernels (residuals, K, right-hand side, recovery) from the starting point solves
+    the linearised KKT conditions of the scaled problem: ``P̂Δx + Âᵀ(Δz_u − Δz_l + Δy) = −r_d``,
+    ``Δs_l = ÂΔx + r_l``, ``Δs_u = −ÂΔx + r_u``, ``z Δs + s Δz = c`` per side and ``ÂΔx + r_E = δ Δy``, with ``r_d``
+    the scaled dual residual ``P̂x + q̂ + Âᵀ(z_u − z_l + y)``."""
+    rng = np.random.default_rng(seed)
+    qp, _ = _banded_qp(rng, n, width)
+    p, settings_ = _Scaled.of(qp), IPMSettings()
+    csr, kind, m = (p.indptr, p.indices, p.data), p.kind, len(p.kind)
+    x = rng.normal(size=n) * 0.1
+    s_l, s_u, z_l, z_u = (np.empty(m) for _ in range(4))
+    _start(*csr, p.lo, p.up, kind, x, settings_.start_slack, settings_.start_mu, s_l, s_u, z_l, z_u)
+    y = np.where(kind & EQUAL, rng.normal(size=m), 0.0)
+    inv_delta = np.where(kind & EQUAL, 1.0 / settings_.delta, 0.0)
+    (Ax, r_l, r_u, r_e), r_d, Px = (np.zeros(m) for _ in range(4)), np.zeros(n), np.zeros(n)
+    _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l, z_u, y, Ax, r_l, r_u, r_e, r_d, Px)
+    A = sp.csr_matrix((p.data, p.indices, p.indptr), shape=(m, n))
+    P = sp.diags(p.D) @ qp.P @ sp.diags(p.D)
+    np.testing.assert_allclose(r_d, P @ x + p.q + A.T @ (z_u - z_l + y), rtol=1e-10, atol=1e-10)
+    band = np.empty_like(p.P_band, order="F")
+    _system(p.P_band, *csr, kind, s_l, s_u, z_l, z_u, inv_delta, band)
+    factor, info = lapack.dpbtrf(band, lower=1, overwrite_ab=1)
+    assert info == 0
+    zeros = [np.zeros(m) for _ in range(4)]
+    sigma_mu = rng.uniform(0.0, 1.0) if corrector else 0.0
+    step = [rng.normal(size=m) * 0.1 for _ in range(4)] if corrector else zeros  # an affine step's Δs, Δz
+    c_l, c_u, rhs = np.zeros(m), np.zeros(m), np.zeros(n)
+    _targets(kind, s_l, s_u, z_l, z_u, *step, sigma_mu, corrector, c_l, c_u)
+    _rhs(*csr, kind, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, r_d, c_l, c_u, rhs)
+    dx, _ = lapack.dpbtrs(factor, rhs, lower=1)
+    ds_l, ds_u, dz_l, dz_u, dy = (np.zeros(m) for _ in range(5))
+    alpha, _ = _recover(*csr, kind, dx, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, c_l, c_u, ds_l, ds_u, dz_l,
+                        dz_u, dy)
+    lo, up, eq = (kind & LOWER) > 0, (kind & UPPER) > 0, (kind & EQUAL) > 0
+    scale = max(1.0, np.abs(r_d).max())
+    np.testing.assert_allclose(P @ dx + A.T @ (dz_u - dz_l + dy), -r_d, atol=1e-6 * scale)
+    Adx = A @ dx
+    np.testing.assert_allclose(ds_l[lo], Adx[lo] + r_l[lo], atol=1e-9)
+    np.testing.assert_allclose(ds_u[up], -Adx[up] + r_u[up], atol=1e-9)
+    np.testing.assert_allclose((z_l * ds_l + s_l * dz_l)[lo], c_l[lo], atol=1e-9)
+    np.testing.assert_allclose((z_u * ds_u + s_u * dz_u)[up], c_u[up], atol=1e-9)
+    np.testing.assert_allclose(Adx[eq] + r_e[eq], settings_.delta * dy[eq], atol=1e-9)
+    positive = [v + alpha * d for v, d in ((s_l, ds_l), (z_l, dz_l))]  # the step to the boundary keeps them ≥ 0
+    assert 0.0 < alpha <= 1.0 and all(np.all(v[lo] >= -1e-12) for v in positive)

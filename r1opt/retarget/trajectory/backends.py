@@ -45,7 +45,8 @@ def _canonical(matrix: sp.spmatrix) -> sp.csc_matrix:
 def _split_rows(qp: SparseQP) -> tuple[sp.csc_matrix, np.ndarray, sp.csc_matrix | None, np.ndarray | None]:
     """``G x ≤ h`` from the finite sides of the inequality rows, ``A_eq x = b`` from the rows with ``l = u``."""
     A = qp.A.tocsr()
-    equality = qp.upper - qp.lower <= 1e-12 * np.maximum(1.0, np.abs(qp.lower))
+    with np.errstate(invalid="ignore"):  # −inf lower sides: not equalities (|l| = inf would make every row one)
+        equality = np.isfinite(qp.lower) & (qp.upper - qp.lower <= 1e-12 * np.maximum(1.0, np.abs(qp.lower)))
     upper = ~equality & np.isfinite(qp.upper)
     lower = ~equality & np.isfinite(qp.lower)
     G = _canonical(sp.vstack([A[upper], -A[lower]]))

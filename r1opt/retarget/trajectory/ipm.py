@@ -16,28 +16,26 @@ side, the recovery of ``Δs, Δz, Δy`` and the step length are compiled kernels
 (:mod:`~r1opt.retarget.trajectory.admm`) needs hundreds of iterations — the balance rows' long active stretches
 — this takes 6–30 factorisations, whatever the conditioning.
 
-Skipped rows (an inexact Newton step): an inactive row's weight ``W_i = z_i / s_i`` falls like ``μ / s_i²``, so
-most rows of the trajectory QP (frames within their limits) add almost nothing to ``K``. A row with
-``W_i ‖a_i‖² ≤ τ`` (``gram_cutoff``; the scaled ``P`` has a unit diagonal, so ``τ`` is relative to ``diag P``) is
-left out of ``K``: the assembled ``K̃ = K − ΔK`` has ``|ΔK_jk| ≤ τ · (rows touching column j)`` relative to
-``K_jj ≥ 1``. The step then solves the Newton system with the residual ``ΔK Δx`` (``‖ΔK‖ ≤ τ × a few tens``);
-an inexact Newton step whose residual is a fraction ``η < 1`` of the right-hand side keeps the method's
-convergence (Dembo, Eisenstat & Steihaug 1982; for interior points Gondzio 2013), and since every residual
-``r_d, r_l, r_u, r_E, μ`` is computed exactly at every iterate, the stopping test — and so the returned
-point — is the exact method's.
+Not done, measured: leaving rows of small weight ``W_i ‖a_i‖²`` out of ``K`` (an inexact Newton step). On the
+trajectory QP 97 % of the Gram work is the balance and torque rows (18–63 nonzeros each), and at the stopping
+tolerance (``μ ≤ 10⁻²``) over 90 % of that work has ``W_i ‖a_i‖² > 10⁻²`` relative to the scaled ``diag P = 1`` at
+every iteration: a bound safe for the convergence skipped under 3 % of the rows, the sparse ones.
 
 Starting point: ``x = 0`` (the caller's warm start: the trajectory stage solves for the step from its
-linearisation point), and per inequality side the slack at its residual pushed into the interior (Mehrotra 1992
-§7, Gertz & Wright 2003): ``s = max(r, s_min)``, ``z = μ₀ / s`` with ``μ₀`` the mean of the pushed slacks'
-products — far from their bound a row starts with a small multiplier and a small weight (skipped at once),
-near it with a large one.
+linearisation point), and per inequality side the slack at its residual pushed into the interior,
+``s = max(r, s_min)``, with ``z = μ₀ / s`` (Gertz & Wright's rule, *OOQP*, 2003: every product ``s z = μ₀``, so far
+from its bound a row starts with a small multiplier). ``μ₀ = 30`` (scaled rows): 143 iterations on the demo's 14
+QPs, 723 on 01_03's 60 (``μ₀`` 1: 177 / 959, 10: 149 / 764, 100: 144 / 728; the former ``s = max(r, 1)``, ``z = 1``:
+159 / 791). The duals are not warm-started: consecutive linearisations of a window have different rows (the
+balance and torque rows come and go), so a row's multiplier has no successor to start.
 
 Stopping: every row within ``eps_primal`` of its bounds, ``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the
 mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows). Unsolved: after
 ``max_iter`` iterations, or from iteration ``stall_after`` on where the largest violation is still above one limit
 (``stall_violation``) and less than halved over the last ``stall_window`` iterations — an infeasible QP (the balance
-rows of a bend the body cannot balance: stuck at 10–20 limits) rather than a slow one (the trajectory stage's
-converged QPs had a violation below 1 or falling ≥ 3x per 6 iterations by iteration 12: demo, 01_03, 05_06, bend).
+rows of a bend the body cannot balance: stuck at 1–20 limits) rather than a slow one. On the 140 QPs of the
+demo, bend and 01_03 stages, ``stall_after`` 8 with ``stall_window`` 4 ends the same QPs unsolved as 12 with 6 (bend:
+721 → 558 iterations, most of them in its unsolvable balance QPs); 6 with 3 ends two QPs of 01_03 that converge.
 """
 
 from __future__ import annotations
@@ -55,15 +53,13 @@ LOWER, UPPER, EQUAL = 1, 2, 4  # row kinds (bit flags): a finite lower side, a f
 
 
 @njit(cache=True, nogil=True)
-def add_gram_band(indptr, indices, data, weights, band, norms, cutoff):
-    """``band += lower band of Σ_i w_i a_i a_iᵀ`` over the rows with ``w_i norms_i > cutoff`` (in place;
-    ``band[i − j, j]`` holds entry ``(i, j)``, ``i ≥ j``) for a CSR ``A`` with sorted column indices: per row, the
-    outer product of its few nonzeros. Returns the number of rows with ``w_i > 0`` left out."""
-    skipped = 0
+def add_gram_band(indptr, indices, data, weights, band):
+    """``band += lower band of Aᵀ diag(w) A`` (in place; ``band[i − j, j]`` holds entry ``(i, j)``, ``i ≥ j``) for a
+    CSR ``A`` with sorted column indices: per row, the outer product of its few nonzeros (a row on consecutive
+    columns — the balance and torque rows — as a dense triangle, column by column: contiguous in the band)."""
     for row in range(len(indptr) - 1):
         w = weights[row]
-        if w * norms[row] <= cutoff:
-            skipped += w > 0.0
+        if w == 0.0:
             continue
         start, stop = indptr[row], indptr[row + 1]
         if stop > start and indices[stop - 1] - indices[start] == stop - start - 1:  # contiguous: a dense triangle
@@ -77,7 +73,6 @@ def add_gram_band(indptr, indices, data, weights, band, norms, cutoff):
             j, value = indices[b], w * data[b]
             for a in range(b, stop):
                 band[indices[a] - j, j] += value * data[a]
-    return skipped
 
 
 def row_span(A: sp.csr_matrix) -> int:
@@ -90,22 +85,18 @@ def row_span(A: sp.csr_matrix) -> int:
 
 @njit(cache=True, nogil=True)
 def _scaled_rows(indptr, indices, data, D):
-    """``Â = E A D`` (CSR data), ``E`` scaling every row of ``A D`` to unit ∞-norm (``_Scaling.jacobi``'s rule) and
-    the rows' squared 2-norms ``‖â_i‖²``."""
+    """``Â = E A D`` (CSR data), ``E`` scaling every row of ``A D`` to unit ∞-norm (``_Scaling.jacobi``'s rule)."""
     m = len(indptr) - 1
-    out, E, norms = np.empty_like(data), np.empty(m), np.empty(m)
+    out, E = np.empty_like(data), np.empty(m)
     for i in range(m):
         big = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             out[k] = data[k] * D[indices[k]]
             big = max(big, abs(out[k]))
         E[i] = 1.0 / max(big, 1e-8)
-        total = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             out[k] *= E[i]
-            total += out[k] * out[k]
-        norms[i] = total
-    return out, E, norms
+    return out, E
 
 
 @njit(cache=True, nogil=True)
@@ -157,8 +148,8 @@ def _residuals(indptr, indices, data, P_band, q, lo, up, kind, D, E, x, s_l, s_u
 
 
 @njit(cache=True, nogil=True)
-def _system(P_band, indptr, indices, data, kind, s_l, s_u, z_l, z_u, inv_delta, norms, cutoff, band):
-    """``band = P + Aᵀ W A`` (the rows above the cutoff, :func:`add_gram_band`); returns the rows left out."""
+def _system(P_band, indptr, indices, data, kind, s_l, s_u, z_l, z_u, inv_delta, band):
+    """``band = K = P + Aᵀ W A`` (:func:`add_gram_band`) in place."""
     W = np.empty(len(kind))
     for i in range(len(kind)):
         w = inv_delta[i]
@@ -170,7 +161,7 @@ def _system(P_band, indptr, indices, data, kind, s_l, s_u, z_l, z_u, inv_delta, 
     for j in range(band.shape[1]):  # band = P (Fortran order: column by column)
         for d in range(band.shape[0]):
             band[d, j] = P_band[d, j]
-    return add_gram_band(indptr, indices, data, W, band, norms, cutoff)
+    add_gram_band(indptr, indices, data, W, band)
 
 
 @njit(cache=True, nogil=True)
@@ -252,21 +243,15 @@ def _advance(alpha, x, dx, s_l, s_u, z_l, z_u, y, ds_l, ds_u, dz_l, dz_u, dy):
 
 
 @njit(cache=True, nogil=True)
-def _start(indptr, indices, data, lo, up, kind, x, s_min, s_l, s_u, z_l, z_u):
-    """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers ``z = μ₀ / s`` with ``μ₀`` the
-    mean of ``max(s, s_min)·s_min`` (module docstring; in place)."""
-    total, count = 0.0, 0
+def _start(indptr, indices, data, lo, up, kind, x, s_min, mu0, s_l, s_u, z_l, z_u):
+    """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers ``z = μ₀ / s`` (module
+    docstring; in place)."""
     for i in range(len(kind)):
         Ax = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             Ax += data[k] * x[indices[k]]
         s_l[i] = max(Ax - lo[i], s_min) if kind[i] & LOWER else 1.0
         s_u[i] = max(up[i] - Ax, s_min) if kind[i] & UPPER else 1.0
-        for side, s in ((LOWER, s_l[i]), (UPPER, s_u[i])):
-            if kind[i] & side:
-                total += s * s_min
-                count += 1
-    mu0 = total / max(count, 1)
     for i in range(len(kind)):
         z_l[i] = mu0 / s_l[i] if kind[i] & LOWER else 0.0
         z_u[i] = mu0 / s_u[i] if kind[i] & UPPER else 0.0
@@ -279,12 +264,12 @@ class IPMSettings:
     eps_rel: float = 1e-3
     max_iter: int = 60
     delta: float = 1e-8  # regularisation of the equality rows
-    stall_after: int = 12  # unsolved from this iteration on where the violation ...
+    stall_after: int = 8  # unsolved from this iteration on where the violation ...
     stall_violation: float = 1.0  # ... is above this (a fraction of a limit, as eps_primal) ...
-    stall_window: int = 6  # ... and less than halved over this many iterations (module docstring)
+    stall_window: int = 4  # ... and less than halved over this many iterations (module docstring)
     step: float = 0.99  # fraction of the step to the boundary
-    gram_cutoff: float = 1e-6  # τ: rows with W ‖a‖² ≤ τ (relative to the scaled diag P = 1) left out of K
     start_slack: float = 1.0  # s_min of the starting point (scaled rows: a fraction of a limit)
+    start_mu: float = 30.0  # μ₀ of the starting point: z = μ₀ / s
 
 
 @dataclass
@@ -297,7 +282,6 @@ class _Scaled:
     indptr: np.ndarray  # CSR of E A D
     indices: np.ndarray
     data: np.ndarray
-    norms: np.ndarray  # ‖â_i‖²
     q: np.ndarray
     lo: np.ndarray  # E l (0 where absent; b on equality rows)
     up: np.ndarray
@@ -309,7 +293,7 @@ class _Scaled:
         D = 1.0 / np.sqrt(np.clip(qp.P.diagonal(), 1e-8, None))
         A = qp.A.tocsr()
         A.sum_duplicates()  # canonical: sorted indices, no duplicates
-        data, E, norms = _scaled_rows(A.indptr, A.indices, A.data, D)
+        data, E = _scaled_rows(A.indptr, A.indices, A.data, D)
         kd = max(bandwidth(qp.P), row_span(A))
         P_band = band_of(qp.P, kd)
         for d in range(kd + 1):
@@ -318,7 +302,7 @@ class _Scaled:
         equality = (up - lo) < 1e-9 * np.maximum(1.0, np.abs(lo))
         has_lo, has_up = np.isfinite(lo) & ~equality, np.isfinite(up) & ~equality
         kind = (LOWER * has_lo + UPPER * has_up + EQUAL * equality).astype(np.int8)
-        return cls(D, E, P_band, A.indptr, A.indices, data, norms, D * qp.q, np.where(has_lo | equality, lo, 0.0),
+        return cls(D, E, P_band, A.indptr, A.indices, data, D * qp.q, np.where(has_lo | equality, lo, 0.0),
                    np.where(has_up, up, 0.0), kind)
 
 
@@ -329,13 +313,13 @@ class BandedInteriorPoint:
         self.settings = settings or IPMSettings()
 
     def solve(self, qp: SparseQP, x0: None = None, y0: np.ndarray | None = None) -> ADMMResult:
-        """From ``x = 0`` (interior-point methods gain little from warm starts: ``x0``, ``y0`` are ignored)."""
+        """From ``x = 0`` and the pushed slacks (module docstring: ``x0``, ``y0`` are ignored)."""
         s_, p = self.settings, _Scaled.of(qp)
         csr, kind = (p.indptr, p.indices, p.data), p.kind
         n, m = qp.n, len(kind)
         x = np.zeros(n)
         s_l, s_u, z_l, z_u = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-        _start(*csr, p.lo, p.up, kind, x, s_.start_slack, s_l, s_u, z_l, z_u)
+        _start(*csr, p.lo, p.up, kind, x, s_.start_slack, s_.start_mu, s_l, s_u, z_l, z_u)
         y = np.zeros(m)
         inv_delta = np.where(kind & EQUAL, 1.0 / s_.delta, 0.0)
         Ax, r_l, r_u, r_e = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
@@ -346,7 +330,6 @@ class BandedInteriorPoint:
         band = np.empty_like(p.P_band, order="F")
         primal = dual = np.inf
         history = []  # the largest violation per iteration
-        self.skipped = 0  # rows left out of K over the last solve's iterations (module docstring)
         for k in range(1, s_.max_iter + 1):
             mu, primal, dual, dual_n = _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l,
                                                   z_u, y, Ax, r_l, r_u, r_e, r_d, Px)
@@ -355,8 +338,7 @@ class BandedInteriorPoint:
             history.append(primal)
             if k >= s_.stall_after and primal > max(s_.stall_violation, 0.5 * history[-1 - s_.stall_window]):
                 return ADMMResult(p.D * x, p.E * (z_u - z_l + y), k, k - 1, False, primal, dual)
-            self.skipped += _system(p.P_band, *csr, kind, s_l, s_u, z_l, z_u, inv_delta, p.norms, s_.gram_cutoff,
-                                    band)
+            _system(p.P_band, *csr, kind, s_l, s_u, z_l, z_u, inv_delta, band)
             factor, info = lapack.dpbtrf(band, lower=1, overwrite_ab=1)
             if info != 0:
                 break

@@ -234,7 +234,7 @@ def test_interior_point_agrees_with_the_backends_on_random_banded_qps(backend, s
 @settings(max_examples=10, deadline=None)
 @given(SEEDS, st.integers(10, 40), st.integers(2, 6), st.booleans())
 def test_interior_point_step_solves_the_newton_system(seed, n, width, corrector):
-    """One step of the compiled kernels (residuals, K, right-hand side, recovery) from the starting point solves
+    """One step of the compiled kernels (residuals, K, right-hand side, recovery) from an interior point solves
     the linearised KKT conditions of the scaled problem: ``P̂Δx + Âᵀ(Δz_u − Δz_l + Δy) = −r_d``,
     ``Δs_l = ÂΔx + r_l``, ``Δs_u = −ÂΔx + r_u``, ``z Δs + s Δz = c`` per side and ``ÂΔx + r_E = δ Δy``, with ``r_d``
     the scaled dual residual ``P̂x + q̂ + Âᵀ(z_u − z_l + y)``."""
@@ -244,7 +244,9 @@ def test_interior_point_step_solves_the_newton_system(seed, n, width, corrector)
     csr, kind, m = (p.indptr, p.indices, p.data), p.kind, len(p.kind)
     x = rng.normal(size=n) * 0.1
     s_l, s_u, z_l, z_u = (np.empty(m) for _ in range(4))
-    _start(*csr, p.lo, p.up, kind, x, settings_.start_slack, settings_.start_mu, s_l, s_u, z_l, z_u)
+    _start(*csr, p.lo, p.up, kind, x, settings_.start_slack, s_l, s_u, z_l, z_u)
+    for v in (s_l, s_u, z_l, z_u):  # an interior iterate: any positive slacks and multipliers
+        v *= rng.uniform(0.1, 10.0, m)
     y = np.where(kind & EQUAL, rng.normal(size=m), 0.0)
     inv_delta = np.where(kind & EQUAL, 1.0 / settings_.delta, 0.0)
     (Ax, r_l, r_u, r_e), r_d, Px = (np.zeros(m) for _ in range(4)), np.zeros(n), np.zeros(n)

@@ -22,20 +22,20 @@ tolerance (``μ ≤ 10⁻²``) over 90 % of that work has ``W_i ‖a_i‖² > 10
 every iteration: a bound safe for the convergence skipped under 3 % of the rows, the sparse ones.
 
 Starting point: ``x = 0`` (the caller's warm start: the trajectory stage solves for the step from its
-linearisation point), and per inequality side the slack at its residual pushed into the interior,
-``s = max(r, s_min)``, with ``z = μ₀ / s`` (Gertz & Wright's rule, *OOQP*, 2003: every product ``s z = μ₀``, so far
-from its bound a row starts with a small multiplier). ``μ₀ = 30`` (scaled rows): 143 iterations on the demo's 14
-QPs, 723 on 01_03's 60 (``μ₀`` 1: 177 / 959, 10: 149 / 764, 100: 144 / 728; the former ``s = max(r, 1)``, ``z = 1``:
-159 / 791). The duals are not warm-started: consecutive linearisations of a window have different rows (the
-balance and torque rows come and go), so a row's multiplier has no successor to start.
+linearisation point), slacks at their residuals pushed into the interior, ``s = max(r, 1)`` (scaled rows: one
+limit), and ``z = 1``. Measured against Gertz & Wright's ``z = μ₀ / s`` (*OOQP*, 2003): ``μ₀ = 30`` saved 10 % of
+the iterations on the demo and 01_03 (159 → 143, 791 → 723) but stalled two slowly converging QPs of 05_06
+(22 and 25 iterations from this start), which changes the stage's output; ``μ₀`` 1 or 10 cost more
+iterations. The duals are not warm-started: consecutive linearisations of a window have different rows (the balance
+and torque rows come and go), so a row's multiplier has no successor to start.
 
 Stopping: every row within ``eps_primal`` of its bounds, ``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the
 mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows). Unsolved: after
 ``max_iter`` iterations, or from iteration ``stall_after`` on where the largest violation is still above one limit
 (``stall_violation``) and less than halved over the last ``stall_window`` iterations — an infeasible QP (the balance
-rows of a bend the body cannot balance: stuck at 1–20 limits) rather than a slow one. On the 140 QPs of the
-demo, bend and 01_03 stages, ``stall_after`` 8 with ``stall_window`` 4 ends the same QPs unsolved as 12 with 6 (bend:
-721 → 558 iterations, most of them in its unsolvable balance QPs); 6 with 3 ends two QPs of 01_03 that converge.
+rows of a bend the body cannot balance: stuck at 1–20 limits) rather than a slow one. On the 199 QPs of the
+demo, bend, 01_03, 05_06 and squat stages, ``stall_after`` 8 with ``stall_window`` 4 ends the same QPs unsolved as
+12 with 6 (bend: 721 → 572 iterations, most of them in its unsolvable balance QPs).
 """
 
 from __future__ import annotations
@@ -243,8 +243,8 @@ def _advance(alpha, x, dx, s_l, s_u, z_l, z_u, y, ds_l, ds_u, dz_l, dz_u, dy):
 
 
 @njit(cache=True, nogil=True)
-def _start(indptr, indices, data, lo, up, kind, x, s_min, mu0, s_l, s_u, z_l, z_u):
-    """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers ``z = μ₀ / s`` (module
+def _start(indptr, indices, data, lo, up, kind, x, s_min, s_l, s_u, z_l, z_u):
+    """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers 1 on every finite side (module
     docstring; in place)."""
     for i in range(len(kind)):
         Ax = 0.0
@@ -253,8 +253,8 @@ def _start(indptr, indices, data, lo, up, kind, x, s_min, mu0, s_l, s_u, z_l, z_
         s_l[i] = max(Ax - lo[i], s_min) if kind[i] & LOWER else 1.0
         s_u[i] = max(up[i] - Ax, s_min) if kind[i] & UPPER else 1.0
     for i in range(len(kind)):
-        z_l[i] = mu0 / s_l[i] if kind[i] & LOWER else 0.0
-        z_u[i] = mu0 / s_u[i] if kind[i] & UPPER else 0.0
+        z_l[i] = 1.0 if kind[i] & LOWER else 0.0
+        z_u[i] = 1.0 if kind[i] & UPPER else 0.0
 
 
 @dataclass(frozen=True)
@@ -269,7 +269,6 @@ class IPMSettings:
     stall_window: int = 4  # ... and less than halved over this many iterations (module docstring)
     step: float = 0.99  # fraction of the step to the boundary
     start_slack: float = 1.0  # s_min of the starting point (scaled rows: a fraction of a limit)
-    start_mu: float = 30.0  # μ₀ of the starting point: z = μ₀ / s
 
 
 @dataclass
@@ -319,7 +318,7 @@ class BandedInteriorPoint:
         n, m = qp.n, len(kind)
         x = np.zeros(n)
         s_l, s_u, z_l, z_u = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-        _start(*csr, p.lo, p.up, kind, x, s_.start_slack, s_.start_mu, s_l, s_u, z_l, z_u)
+        _start(*csr, p.lo, p.up, kind, x, s_.start_slack, s_l, s_u, z_l, z_u)
         y = np.zeros(m)
         inv_delta = np.where(kind & EQUAL, 1.0 / s_.delta, 0.0)
         Ax, r_l, r_u, r_e = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)

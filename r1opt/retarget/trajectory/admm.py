@@ -110,21 +110,22 @@ def bandwidth(matrix: sp.spmatrix) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _pack_lower(indptr, indices, data, band):
-    """``band[i − j, j] += K_ij`` for the stored entries ``i ≥ j`` of a CSC ``K`` (duplicates summed)."""
+def _pack_lower(indptr, indices, data, scale, band):
+    """``band[i − j, j] += s_i K_ij s_j`` for the stored entries ``i ≥ j`` of a CSC ``K`` (duplicates summed)."""
     for j in range(len(indptr) - 1):
         for k in range(indptr[j], indptr[j + 1]):
-            if indices[k] >= j:
-                band[indices[k] - j, j] += data[k]
+            i = indices[k]
+            if i >= j:
+                band[i - j, j] += scale[i] * data[k] * scale[j]
 
 
-def band_of(matrix: sp.spmatrix, kd: int | None = None) -> np.ndarray:
+def band_of(matrix: sp.spmatrix, kd: int | None = None, scale: np.ndarray | None = None) -> np.ndarray:
     """(kd + 1, n) LAPACK lower band storage (Fortran order, ``band[i − j, j] = K_ij``) of a symmetric sparse
-    matrix of half-bandwidth ≤ ``kd`` (default: its own)."""
+    matrix of half-bandwidth ≤ ``kd`` (default: its own), or of ``diag(scale) K diag(scale)``."""
     K = sp.csc_matrix(matrix)
     kd = bandwidth(K) if kd is None else kd
     band = np.zeros((kd + 1, K.shape[0]), order="F")
-    _pack_lower(K.indptr, K.indices, K.data.astype(float), band)
+    _pack_lower(K.indptr, K.indices, K.data.astype(float), np.ones(K.shape[0]) if scale is None else scale, band)
     return band
 
 

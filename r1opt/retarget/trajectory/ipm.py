@@ -55,24 +55,43 @@ LOWER, UPPER, EQUAL = 1, 2, 4  # row kinds (bit flags): a finite lower side, a f
 @njit(cache=True, nogil=True)
 def add_gram_band(indptr, indices, data, weights, band):
     """``band += lower band of Aᵀ diag(w) A`` (in place; ``band[i − j, j]`` holds entry ``(i, j)``, ``i ≥ j``) for a
-    CSR ``A`` with sorted column indices: per row, the outer product of its few nonzeros (a row on consecutive
-    columns — the balance and torque rows — as a dense triangle, column by column: contiguous in the band)."""
-    for row in range(len(indptr) - 1):
-        w = weights[row]
-        if w == 0.0:
-            continue
+    CSR ``A`` with sorted column indices: per row, the outer product of its few nonzeros. Rows on consecutive
+    columns — the balance and torque rows — are dense triangles, added column by column (contiguous in the band),
+    up to three consecutive rows on the same columns at once (one pass over the band for the three: the
+    support triangle's edges)."""
+    row, m = 0, len(indptr) - 1
+    while row < m:
         start, stop = indptr[row], indptr[row + 1]
-        if stop > start and indices[stop - 1] - indices[start] == stop - start - 1:  # contiguous: a dense triangle
-            first, count = indices[start], stop - start
-            for b in range(count):
-                column, values, value = band[:, first + b], data[start + b:stop], w * data[start + b]
-                for a in range(count - b):
-                    column[a] += value * values[a]
+        if stop - start > 1 and indices[stop - 1] - indices[start] == stop - start - 1:  # consecutive columns
+            group = 1  # the following rows on the same columns
+            while (group < 3 and row + group < m and indptr[row + group + 1] - indptr[row + group] == stop - start
+                   and indices[indptr[row + group]] == indices[start]
+                   and indices[indptr[row + group + 1] - 1] == indices[stop - 1]):
+                group += 1
+            _add_dense_rows(data, indptr, row, group, indices[start], stop - start, weights, band)
+            row += group
             continue
+        w = weights[row]
         for b in range(start, stop):
             j, value = indices[b], w * data[b]
             for a in range(b, stop):
                 band[indices[a] - j, j] += value * data[a]
+        row += 1
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _add_dense_rows(data, indptr, row, group, first, count, weights, band):
+    """The lower triangles of ``group`` (1–3) rows on columns ``first … first + count − 1``, weighted, into ``band``."""
+    r0, r1, r2 = indptr[row], indptr[row + min(1, group - 1)], indptr[row + min(2, group - 1)]
+    w0 = weights[row]
+    w1 = weights[row + 1] if group > 1 else 0.0
+    w2 = weights[row + 2] if group > 2 else 0.0
+    for b in range(count):
+        column = band[:, first + b]
+        v0, v1, v2 = w0 * data[r0 + b], w1 * data[r1 + b], w2 * data[r2 + b]
+        x0, x1, x2 = data[r0 + b:r0 + count], data[r1 + b:r1 + count], data[r2 + b:r2 + count]
+        for a in range(count - b):
+            column[a] += v0 * x0[a] + v1 * x1[a] + v2 * x2[a]
 
 
 def row_span(A: sp.csr_matrix) -> int:
@@ -294,9 +313,7 @@ class _Scaled:
         A.sum_duplicates()  # canonical: sorted indices, no duplicates
         data, E = _scaled_rows(A.indptr, A.indices, A.data, D)
         kd = max(bandwidth(qp.P), row_span(A))
-        P_band = band_of(qp.P, kd)
-        for d in range(kd + 1):
-            P_band[d, : qp.n - d] *= D[d:] * D[: qp.n - d]
+        P_band = band_of(qp.P, kd, D)
         lo, up = E * qp.lower, E * qp.upper
         equality = (up - lo) < 1e-9 * np.maximum(1.0, np.abs(lo))
         has_lo, has_up = np.isfinite(lo) & ~equality, np.isfinite(up) & ~equality

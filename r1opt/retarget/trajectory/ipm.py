@@ -12,14 +12,19 @@ residual terms; ``δ`` regularises the equality rows (the residual ``r_E`` is re
 iteration, so ``x`` still converges to ``A_E x = b``). ``K`` is assembled in LAPACK's lower band storage by a
 compiled kernel (:func:`add_gram_band`) and factorised by ``pbtrf`` (``O(n b²)``); the residuals, the right-hand
 side, the recovery of ``Δs, Δz, Δy`` and the step length are compiled kernels over the CSR arrays of the scaled
-``A`` (no transpose is formed: ``Aᵀv`` is scattered row by row). Where ADMM
+``A`` (no transpose is formed: ``Aᵀv`` is scattered row by row). An iteration on a 150-frame window (3,213
+variables, half-bandwidth 63) costs ≈ 3.4 ms at best: ``pbtrf`` 1.6, the Gram 0.5, two ``pbtrs`` 0.4, the rest 0.9
+(8.7–10.5 ms with SciPy products and NumPy masks). Where ADMM
 (:mod:`~r1opt.retarget.trajectory.admm`) needs hundreds of iterations — the balance rows' long active stretches
 — this takes 6–30 factorisations, whatever the conditioning.
 
 Not done, measured: leaving rows of small weight ``W_i ‖a_i‖²`` out of ``K`` (an inexact Newton step). On the
 trajectory QP 97 % of the Gram work is the balance and torque rows (18–63 nonzeros each), and at the stopping
 tolerance (``μ ≤ 10⁻²``) over 90 % of that work has ``W_i ‖a_i‖² > 10⁻²`` relative to the scaled ``diag P = 1`` at
-every iteration: a bound safe for the convergence skipped under 3 % of the rows, the sparse ones.
+every iteration: a bound safe for the convergence skipped under 3 % of the rows, the sparse ones. Nor Gondzio's
+centrality correctors (1996) after Mehrotra's: one or two saved 11–21 % of the iterations on the demo and 01_03
+(902 → 800 / 745) at the same outcomes, but each costs a solve, a right-hand side and a recovery, and the QPs took
+4 % / 9 % longer.
 
 Starting point: ``x = 0`` (the caller's warm start: the trajectory stage solves for the step from its
 linearisation point), slacks at their residuals pushed into the interior, ``s = max(r, 1)`` (scaled rows: one

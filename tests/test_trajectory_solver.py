@@ -105,13 +105,17 @@ def test_sparse_backends_agree_with_ours(backend):
 @settings(max_examples=10, deadline=None)
 @given(SEEDS, st.integers(5, 80), st.integers(1, 12))
 def test_gram_band_is_the_band_of_the_weighted_gram_matrix(seed, n, width):
-    """``P + Aᵀ diag(w) A`` in LAPACK's lower band storage, assembled row by row, equals SciPy's product."""
+    """``P + Aᵀ diag(w) A`` in LAPACK's lower band storage, assembled row by row, equals SciPy's product: scattered
+    rows, and runs of 1–5 rows on the same consecutive columns (dense triangles, added up to three at once)."""
     rng = np.random.default_rng(seed)
     rows = []
     for _ in range(3 * n):  # rows touching ``width`` consecutive columns at most, as the window QP's do
         start = int(rng.integers(0, n))
-        cols = np.unique(rng.integers(start, min(start + width, n), 4))
-        rows.append(sp.csr_matrix((rng.normal(size=len(cols)), (np.zeros(len(cols), int), cols)), shape=(1, n)))
+        dense = rng.random() < 0.5
+        cols = np.arange(start, min(start + width, n)) if dense else np.unique(rng.integers(start, min(start + width,
+                                                                                                     n), 4))
+        for _ in range(int(rng.integers(1, 6)) if dense else 1):
+            rows.append(sp.csr_matrix((rng.normal(size=len(cols)), (np.zeros(len(cols), int), cols)), shape=(1, n)))
     A = sp.vstack(rows, format="csr")
     A.sort_indices()
     M = sp.random(n, n, density=0.2, random_state=rng, format="csr")

@@ -22,25 +22,26 @@ Not done, measured: leaving rows of small weight ``W_i ‖a_i‖²`` out of ``K`
 trajectory QP 97 % of the Gram work is the balance and torque rows (18–63 nonzeros each), and at the stopping
 tolerance (``μ ≤ 10⁻²``) over 90 % of that work has ``W_i ‖a_i‖² > 10⁻²`` relative to the scaled ``diag P = 1`` at
 every iteration: a bound safe for the convergence skipped under 3 % of the rows, the sparse ones. Nor Gondzio's
-centrality correctors (1996) after Mehrotra's: one or two saved 11–21 % of the iterations on the demo and 01_03
-(902 → 800 / 745) at the same outcomes, but each costs a solve, a right-hand side and a recovery, and the QPs took
-4 % / 9 % longer.
+centrality correctors (1996) after Mehrotra's: one or two saved 11–17 % of the iterations on the demo and 01_03
+(902 → 800 / 745, measured with the stall rule below at 8 / 4) at the same outcomes, but each costs a solve, a
+right-hand side and a recovery, and the QPs took 4 % / 9 % longer.
 
 Starting point: ``x = 0`` (the caller's warm start: the trajectory stage solves for the step from its
 linearisation point), slacks at their residuals pushed into the interior, ``s = max(r, 1)`` (scaled rows: one
 limit), and ``z = 1``. Measured against Gertz & Wright's ``z = μ₀ / s`` (*OOQP*, 2003): ``μ₀ = 30`` saved 10 % of
-the iterations on the demo and 01_03 (159 → 143, 791 → 723) but stalled two slowly converging QPs of 05_06
-(22 and 25 iterations from this start), which changes the stage's output; ``μ₀`` 1 or 10 cost more
-iterations. The duals are not warm-started: consecutive linearisations of a window have different rows (the balance
+the iterations on the demo and 01_03 (159 → 143, 791 → 723) but a slowly converging QP of 05_06 (25 iterations
+from this start) stalled, which changes the stage's output; ``μ₀`` 1 or 10 cost more iterations. The duals are not warm-started: consecutive linearisations of a window have different rows (the balance
 and torque rows come and go), so a row's multiplier has no successor to start.
 
 Stopping: every row within ``eps_primal`` of its bounds, ``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the
 mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows). Unsolved: after
 ``max_iter`` iterations, or from iteration ``stall_after`` on where the largest violation is still above one limit
 (``stall_violation``) and less than halved over the last ``stall_window`` iterations — an infeasible QP (the balance
-rows of a bend the body cannot balance: stuck at 1–20 limits) rather than a slow one. On the 199 QPs of the
-demo, bend, 01_03, 05_06 and squat stages, ``stall_after`` 8 with ``stall_window`` 4 ends the same QPs unsolved as
-12 with 6 (bend: 721 → 572 iterations, most of them in its unsolvable balance QPs).
+rows of a bend the body cannot balance: stuck at 1–20 limits) rather than a slow one (the trajectory stage's
+converged QPs had a violation below 1 or falling ≥ 3x per 6 iterations by iteration 12: demo, 01_03, 05_06, bend).
+Earlier is not safe: ``stall_after`` 8 with ``stall_window`` 4 (or 10 with 5) ends the same QPs unsolved on the
+199 QPs of the demo, bend, 01_03, 05_06 and squat stages (bend 721 → 572 iterations), but also a converging QP of
+the stage test's draw 3944300 (``tests/test_trajectory_stage.py``), which then keeps its previous iterate.
 """
 
 from __future__ import annotations
@@ -288,9 +289,9 @@ class IPMSettings:
     eps_rel: float = 1e-3
     max_iter: int = 60
     delta: float = 1e-8  # regularisation of the equality rows
-    stall_after: int = 8  # unsolved from this iteration on where the violation ...
+    stall_after: int = 12  # unsolved from this iteration on where the violation ...
     stall_violation: float = 1.0  # ... is above this (a fraction of a limit, as eps_primal) ...
-    stall_window: int = 4  # ... and less than halved over this many iterations (module docstring)
+    stall_window: int = 6  # ... and less than halved over this many iterations (module docstring)
     step: float = 0.99  # fraction of the step to the boundary
     start_slack: float = 1.0  # s_min of the starting point (scaled rows: a fraction of a limit)
 

@@ -30,8 +30,9 @@ Starting point: ``x = 0`` (the caller's warm start: the trajectory stage solves 
 linearisation point), slacks at their residuals pushed into the interior, ``s = max(r, 1)`` (scaled rows: one
 limit), and ``z = 1``. Measured against Gertz & Wright's ``z = μ₀ / s`` (*OOQP*, 2003): ``μ₀ = 30`` saved 10 % of
 the iterations on the demo and 01_03 (159 → 143, 791 → 723) but a slowly converging QP of 05_06 (25 iterations
-from this start) stalled, which changes the stage's output; ``μ₀`` 1 or 10 cost more iterations. The duals are not warm-started: consecutive linearisations of a window have different rows (the balance
-and torque rows come and go), so a row's multiplier has no successor to start.
+from this start) stalled, which changes the stage's output; ``μ₀`` 1 or 10 cost more iterations. The duals are
+not warm-started: consecutive linearisations of a window have different rows (the balance and torque rows come and
+go), so a row's multiplier has no successor to start.
 
 Stopping: every row within ``eps_primal`` of its bounds, ``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the
 mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows). Unsolved: after

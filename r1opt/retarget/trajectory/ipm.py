@@ -125,20 +125,27 @@ def _scaled_rows(indptr, indices, data, D):
     return out, E
 
 
+@njit(cache=True, nogil=True, fastmath=True)
+def _band_product(band, x, out):
+    """``out = K x`` for a symmetric ``K`` in lower band storage: column ``j`` of the band adds ``K_{j+d, j} x_j``
+    below the diagonal and ``Σ_d K_{j+d, j} x_{j+d}`` to row ``j`` (both contiguous in the band)."""
+    n, kd = len(x), band.shape[0] - 1
+    out[:] = 0.0
+    for j in range(n):
+        column, xj, total = band[:, j], x[j], band[0, j] * x[j]
+        for d in range(1, min(kd, n - 1 - j) + 1):
+            out[j + d] += column[d] * xj
+            total += column[d] * x[j + d]
+        out[j] += total
+
+
 @njit(cache=True, nogil=True)
 def _residuals(indptr, indices, data, P_band, q, lo, up, kind, D, E, x, s_l, s_u, z_l, z_u, y, Ax, r_l, r_u, r_e,
                r_d, Px):
     """``Ax``, ``Px``, the residuals ``r_l = Ax − l − s_l``, ``r_u = u − Ax − s_u``, ``r_E = Ax − b``,
     ``r_d = Px + q + Aᵀ(z_u − z_l + y)`` (in place) and ``(μ, unscaled violation, unscaled ‖r_d‖∞, ‖Px‖∞ ∨ ‖q‖∞)``."""
-    n, m, kd = len(x), len(kind), P_band.shape[0] - 1
-    for j in range(n):
-        Px[j] = P_band[0, j] * x[j]
-    for j in range(n):
-        for d in range(1, min(kd, n - 1 - j) + 1):
-            v = P_band[d, j]
-            if v != 0.0:
-                Px[j + d] += v * x[j]
-                Px[j] += v * x[j + d]
+    n, m = len(x), len(kind)
+    _band_product(P_band, x, Px)
     for j in range(n):
         r_d[j] = Px[j] + q[j]
     gap, count, primal = 0.0, 0, 0.0

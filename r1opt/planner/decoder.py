@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -77,9 +78,14 @@ class WheelGeometry:
         the stacked 6×3 system is solved with its pseudo-inverse.
         """
         velocity = self.radius * rate[..., None] * np.stack([np.cos(steer), np.sin(steer)], axis=-1)
+        return velocity.reshape(*velocity.shape[:-2], 6) @ self._wheels_to_twist.T
+
+    @cached_property
+    def _wheels_to_twist(self) -> np.ndarray:
+        """(3, 6) pseudo-inverse of the stacked contact rows ``A_i`` (:meth:`twist_from_wheels`), built once."""
         x, y = self.contacts[:, 0], self.contacts[:, 1]
         rows = np.stack([np.stack([np.ones(3), np.zeros(3), -y], -1), np.stack([np.zeros(3), np.ones(3), x], -1)], 1)
-        return velocity.reshape(*velocity.shape[:-2], 6) @ np.linalg.pinv(rows.reshape(6, 3)).T
+        return np.linalg.pinv(rows.reshape(6, 3))
 
 
 def twist_errors(geometry: WheelGeometry, wheels: WheelCommands, twist: np.ndarray, moving_speed: float

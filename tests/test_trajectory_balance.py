@@ -20,6 +20,7 @@ from r1opt.retarget.trajectory.balance import (
     zmp_base,
 )
 from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, torques
+from r1opt.retarget.trajectory.rows import stack
 from tests.test_trajectory_stage import _output, _result, _within_limits
 
 H = 1.0 / 30.0
@@ -92,7 +93,7 @@ def test_balance_rows_are_the_first_order_model(ik_robot, fixed):
     q = _smooth_motion(ik_robot, 20)
     region = SupportRegion.of(ik_robot, 1.0, 0.0, 0.0, GRAVITY)
     direction = np.random.default_rng(1).normal(0.0, 1.0, q.shape)
-    G, _ = balance_rows(BalanceLinearization.at(ik_robot, q), H, region, fixed)
+    G, _, _ = stack(balance_rows(BalanceLinearization.at(ik_robot, q), H, region, fixed), q.size)
     K = len(region.offsets)
 
     def exact(x):
@@ -119,7 +120,7 @@ def test_balance_rows_are_the_first_order_model(ik_robot, fixed):
 def test_effort_rows_are_the_first_order_model(ik_robot):
     q = _smooth_motion(ik_robot, 12, lean=0.6)
     effort = EffortLimits.of(ik_robot, 0.0, 0.0)  # every bounded joint gets its rows
-    G, low, high = effort_rows(ik_robot, q, H, effort, 0)
+    G, low, high = stack([effort_rows(ik_robot, q, H, effort, 0)], q.size)
     assert G.shape[0] == 18 * (len(q) - 2)
     direction = np.random.default_rng(2).normal(0.0, 1.0, q.shape)
 

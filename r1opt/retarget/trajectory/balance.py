@@ -35,10 +35,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-import scipy.sparse as sp
 
 from r1opt.kinematics import RobotModel
 from r1opt.kinematics.support import half_planes, scale_polygon
+from r1opt.retarget.trajectory.rows import Rows
 
 #: length (m) balance rows are divided by: the solver's relative tolerance ε is then ε × 1 cm of margin
 BALANCE_SCALE = 0.01
@@ -134,46 +134,41 @@ def balance_within(lin: BalanceLinearization, h: float, region: SupportRegion, f
     return bool(inside and np.all(zmp >= 0.0))
 
 
-def balance_rows(lin: BalanceLinearization, h: float, region: SupportRegion,
-                 fixed: int) -> tuple[sp.csr_matrix, np.ndarray]:
-    """Rows ``G`` and lower bounds ``l`` (``G x ≥ l``) of the COM rows of the free frames and the ZMP rows of every
-    frame ``t`` (1 … N − 2) that touches one, linearised at ``lin.q`` (module docstring), divided by
-    :data:`BALANCE_SCALE`."""
+def balance_rows(lin: BalanceLinearization, h: float, region: SupportRegion, fixed: int) -> tuple[Rows, Rows]:
+    """Rows ``G x ≥ l`` of the COM of the free frames (21 columns: frame ``t``) and of the ZMP of every frame ``t``
+    (1 … N − 2) that touches one (63 columns: frames ``t − 1 … t + 1``), linearised at ``lin.q`` (module
+    docstring), divided by :data:`BALANCE_SCALE`."""
     (N, nv), K = lin.q.shape, len(region.offsets)
     Rt = _rotations_transposed(lin.q[:, 2])
     n = region.normals
     body = np.zeros((N, 2, nv))  # ∂c^b_t / ∂q_t
     body[:, :, 3:] = np.einsum("nij,njc->nic", Rt, lin.com_jacobian[:, :2, 3:])
-    blocks, cols, lows = [], [], []  # per row group: (R, W) coefficients, (R, W) columns, (R,) lower bounds
     frames = np.arange(fixed, N)
-    if frames.size:
-        coefficient = np.einsum("kd,ndc->nkc", n, body[frames])  # (F', K, 21)
-        constant = com_base(lin)[frames] @ n.T - np.einsum("nkc,nc->nk", coefficient, lin.q[frames])
-        blocks.append(coefficient.reshape(-1, nv))
-        cols.append(np.repeat(frames * nv, K)[:, None] + np.arange(nv))
-        lows.append((region.offsets + region.com_inset - constant).ravel())
+    coefficient = np.einsum("kd,ndc->nkc", n, body[frames])  # (F', K, 21)
+    constant = com_base(lin)[frames] @ n.T - np.einsum("nkc,nc->nk", coefficient, lin.q[frames])
+    com = _at_least(np.repeat(frames * nv, K)[:, None] + np.arange(nv), coefficient.reshape(-1, nv),
+                    (region.offsets + region.com_inset - constant).ravel())
     first = max(fixed - 1, 1)
-    if N >= 3 and first <= N - 2:
-        kappa, mu = _dynamic_factors(lin, h, region)
-        half = 0.5 * (lin.momentum[1:] + lin.momentum[:-1])
-        t = np.arange(first, N - 1)
-        k, m = kappa[t - 1, None, None], mu[t - 1, None, None]
-        Jc = lin.com_jacobian[:, :2]
-        S_before, S_after = _S @ half[t - 1], _S @ half[t]  # (T', 2, 21)
-        inner = {-1: k * Jc[t - 1] + m * S_before, 0: -2.0 * k * Jc[t] - m * (S_after + S_before),
-                 1: k * Jc[t + 1] + m * S_after}
-        coefficient = np.concatenate([body[t] * (shift == 0) - np.einsum("nij,njc->nic", Rt[t], inner[shift])
-                                      for shift in (-1, 0, 1)], axis=-1)  # (T', 2, 63)
-        coefficient = np.einsum("kd,ndc->nkc", n, coefficient)  # (T', K, 63)
-        stacked = np.concatenate([lin.q[t - 1], lin.q[t], lin.q[t + 1]], axis=-1)
-        constant = zmp_base(lin, h, region)[t - 1] @ n.T - np.einsum("nkc,nc->nk", coefficient, stacked)
-        blocks.append(coefficient.reshape(-1, 3 * nv))
-        cols.append(np.repeat((t - 1) * nv, K)[:, None] + np.arange(3 * nv))
-        lows.append((region.offsets + region.zmp_inset - constant).ravel())
-    rows = [np.repeat(np.arange(len(b)), b.shape[1]) for b in blocks]
-    offsets = np.cumsum([0] + [len(b) for b in blocks])
-    data = np.concatenate([b.ravel() for b in blocks]) if blocks else np.zeros(0)
-    row = np.concatenate([r + o for r, o in zip(rows, offsets)]) if blocks else np.zeros(0, int)
-    col = np.concatenate([c.ravel() for c in cols]) if blocks else np.zeros(0, int)
-    G = sp.csr_matrix((data / BALANCE_SCALE, (row, col)), shape=(offsets[-1], N * nv))
-    return G, (np.concatenate(lows) if lows else np.zeros(0)) / BALANCE_SCALE
+    if N < 3 or first > N - 2:
+        return com, _at_least(np.zeros((0, 3 * nv), int), np.zeros((0, 3 * nv)), np.zeros(0))
+    kappa, mu = _dynamic_factors(lin, h, region)
+    half = 0.5 * (lin.momentum[1:] + lin.momentum[:-1])
+    t = np.arange(first, N - 1)
+    k, m = kappa[t - 1, None, None], mu[t - 1, None, None]
+    Jc = lin.com_jacobian[:, :2]
+    S_before, S_after = _S @ half[t - 1], _S @ half[t]  # (T', 2, 21)
+    inner = {-1: k * Jc[t - 1] + m * S_before, 0: -2.0 * k * Jc[t] - m * (S_after + S_before),
+             1: k * Jc[t + 1] + m * S_after}
+    coefficient = np.concatenate([body[t] * (shift == 0) - np.einsum("nij,njc->nic", Rt[t], inner[shift])
+                                  for shift in (-1, 0, 1)], axis=-1)  # (T', 2, 63)
+    coefficient = np.einsum("kd,ndc->nkc", n, coefficient)  # (T', K, 63)
+    stacked = np.concatenate([lin.q[t - 1], lin.q[t], lin.q[t + 1]], axis=-1)
+    constant = zmp_base(lin, h, region)[t - 1] @ n.T - np.einsum("nkc,nc->nk", coefficient, stacked)
+    zmp = _at_least(np.repeat((t - 1) * nv, K)[:, None] + np.arange(3 * nv), coefficient.reshape(-1, 3 * nv),
+                    (region.offsets + region.zmp_inset - constant).ravel())
+    return com, zmp
+
+
+def _at_least(columns: np.ndarray, values: np.ndarray, lower: np.ndarray) -> Rows:
+    """``values · x[columns] ≥ lower``, divided by :data:`BALANCE_SCALE`."""
+    return Rows(columns, values, lower, np.full(len(lower), np.inf)).scaled(BALANCE_SCALE)

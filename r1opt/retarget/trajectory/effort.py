@@ -20,9 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-import scipy.sparse as sp
 
 from r1opt.kinematics import RobotModel
+from r1opt.retarget.trajectory.rows import Rows
+
+FD_STEP = 1e-6  # rad/s or m/s: the base-velocity columns' finite-difference step
 
 
 @dataclass(frozen=True)
@@ -62,50 +64,45 @@ def effort_within(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimi
     return bool(np.all(np.abs(tau[max(fixed - 2, 0):]) <= effort.limit))
 
 
-def _derivatives(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
-    """``∂τ/∂q``, ``∂τ/∂v``, ``M`` (21, 21) by ``computeRNEADerivatives``, with the planar base's columns replaced:
+def _derivatives(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """(3, 21, 21) ``∂τ/∂q``, ``∂τ/∂v``, ``M`` by ``computeRNEADerivatives``, with the planar base's columns replaced:
     its composite joint's are wrong there (pinocchio 3, checked against finite differences). The torques do
     not depend on the base pose (gravity is along z: planar motions leave it alone), and their base-velocity
-    columns are central differences of the RNEA."""
+    columns are forward differences of the RNEA from ``tau`` (its value at ``(q, v, a)``): ``τ`` is quadratic in
+    ``v``, so a step of ``ε`` is off by ``ε ∂²τ/∂v²`` (1e-6 of the Coriolis terms)."""
     model, data = robot.model, robot.data
-    dq, dv, M = (np.array(d) for d in pin.computeRNEADerivatives(model, data, q, v, a))
-    dq[:, :3] = 0.0
+    out = np.array(pin.computeRNEADerivatives(model, data, q, v, a))
+    out[0, :, :3] = 0.0
     for k in range(3):
-        step = np.zeros_like(v)
-        step[k] = 1e-6
-        dv[:, k] = (pin.rnea(model, data, q, v + step, a) - pin.rnea(model, data, q, v - step, a)) / 2e-6
-    return dq, dv, M
+        step = v.copy()
+        step[k] += FD_STEP
+        out[1, :, k] = (pin.rnea(model, data, q, step, a) - tau) / FD_STEP
+    return out
 
 
 def effort_rows(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits, fixed: int,
-                tau: np.ndarray | None = None) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
-    """Rows ``G``, bounds ``l ≤ G x ≤ u`` of the selected torques of frames ``t ≥ max(fixed − 1, 1)`` (module
-    docstring), each divided by its joint's limit (``tau``: the :func:`torques` of ``q`` when already computed)."""
+                tau: np.ndarray | None = None) -> Rows:
+    """Rows ``l ≤ G x ≤ u`` (63 columns: frames ``t − 1 … t + 1``) of the selected torques of frames
+    ``t ≥ max(fixed − 1, 1)`` (module docstring), frame by frame and joint by joint, each divided by its joint's
+    limit (``tau``: the :func:`torques` of ``q`` when already computed)."""
     N, nv = q.shape
     first = max(fixed - 1, 1)
-    rows, cols, data, lows, highs, count = [], [], [], [], [], 0
+    selected = np.zeros((max(N - 2, 0), nv), dtype=bool)  # frames 1 … N − 2
     if N >= 3 and first <= N - 2:
-        v, a = differences(q, h)
         tau = torques(robot, q, h) if tau is None else tau
         bounded = np.isfinite(effort.limit)
-        threshold = np.where(bounded, effort.select * np.where(bounded, effort.limit, 0.0), 0.0)
-        for t in range(first, N - 1):
-            joints = np.flatnonzero(bounded & (np.abs(tau[t - 1]) > threshold))
-            if not joints.size:
-                continue
-            dq, dv, M = (np.array(d)[joints] for d in _derivatives(robot, q[t], v[t - 1], a[t - 1]))
-            blocks = np.concatenate([-dv / (2 * h) + M / (h * h), dq - 2.0 * M / (h * h), dv / (2 * h) + M / (h * h)],
-                                    axis=1)  # (J, 63): frames t − 1, t, t + 1
-            scale = effort.limit[joints]
-            constant = tau[t - 1, joints] - blocks @ q[t - 1:t + 2].ravel()
-            keep = (1.0 - effort.margin) * scale
-            rows.append(np.repeat(count + np.arange(len(joints)), 3 * nv))
-            cols.append(np.tile((t - 1) * nv + np.arange(3 * nv), len(joints)))
-            data.append((blocks / scale[:, None]).ravel())
-            lows.append((-keep - constant) / scale)
-            highs.append((keep - constant) / scale)
-            count += len(joints)
-    if not count:
-        return sp.csr_matrix((0, N * nv)), np.zeros(0), np.zeros(0)
-    G = sp.csr_matrix((np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(count, N * nv))
-    return G, np.concatenate(lows), np.concatenate(highs)
+        selected[first - 1:] = bounded & (np.abs(tau[first - 1:]) > effort.select * np.where(bounded, effort.limit, 0))
+    frames = np.flatnonzero(selected.any(axis=1)) + 1
+    if not frames.size:
+        return Rows(np.zeros((0, 3 * nv), int), np.zeros((0, 3 * nv)), np.zeros(0), np.zeros(0))
+    v, a = differences(q, h)
+    derivatives = np.array([_derivatives(robot, q[t], v[t - 1], a[t - 1], tau[t - 1]) for t in frames])
+    dq, dv, M = derivatives.transpose(1, 0, 2, 3)
+    blocks = np.concatenate([-dv / (2 * h) + M / (h * h), dq - 2.0 * M / (h * h), dv / (2 * h) + M / (h * h)],
+                            axis=2)  # (T', 21, 63): frames t − 1, t, t + 1
+    which, joint = np.nonzero(selected[frames - 1])  # frame-major, joints ascending
+    rows, frame = blocks[which, joint], frames[which]
+    constant = tau[frame - 1, joint] - np.einsum("rc,rc->r", rows, np.hstack([q[frame - 1], q[frame], q[frame + 1]]))
+    keep = (1.0 - effort.margin) * effort.limit[joint]
+    return Rows((frame - 1)[:, None] * nv + np.arange(3 * nv), rows, -keep - constant,
+                keep - constant).scaled(effort.limit[joint])

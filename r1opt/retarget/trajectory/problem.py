@@ -46,12 +46,14 @@ import scipy.sparse as sp
 from r1opt.kinematics.planar import world_to_base
 from r1opt.retarget.trajectory.admm import SparseQP
 from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_rows
+from r1opt.retarget.trajectory.rows import Rows, stack
 
 NV = 21  # coordinates per frame
 #: free frames after the fixed ones whose position limits are inset by m/2 only (a joint braking at its limit
 #: in the previous window, met there within the solver's tolerance, stops within them)
 EASED_FRAMES = 10
 BASE_XY, BASE_YAW = slice(0, 2), 2
+COEFFICIENTS = {1: (-1.0, 1.0), 2: (1.0, -2.0, 1.0), 3: (-1.0, 3.0, -3.0, 1.0)}  # forward differences
 
 
 @dataclass(frozen=True)
@@ -99,10 +101,9 @@ class WindowData:
 def difference(frames: int, order: int) -> sp.csr_matrix:
     """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major); built
     once per window length (callers do not modify it)."""
-    coefficients = {1: [-1.0, 1.0], 2: [1.0, -2.0, 1.0], 3: [-1.0, 3.0, -3.0, 1.0]}[order]
     n = frames * NV
     rows = max(frames - order, 0) * NV
-    return sp.diags(coefficients, [NV * k for k in range(order + 1)], shape=(rows, n), format="csr")
+    return sp.diags(COEFFICIENTS[order], [NV * k for k in range(order + 1)], shape=(rows, n), format="csr")
 
 
 def _select(frames: int, coords: np.ndarray, rows_per_frame: int | None = None) -> np.ndarray:
@@ -110,57 +111,104 @@ def _select(frames: int, coords: np.ndarray, rows_per_frame: int | None = None) 
     return (np.arange(frames)[:, None] * (rows_per_frame or NV) + coords[None, :]).ravel()
 
 
-def _block_diagonal(blocks: np.ndarray) -> sp.csc_matrix:
-    """(N·21, N·21) sparse block diagonal of (N, 21, 21) blocks."""
-    N = blocks.shape[0]
-    index = np.arange(N)[:, None] * NV + np.arange(NV)[None, :]  # (N, 21)
-    rows = np.broadcast_to(index[:, :, None], blocks.shape)
-    cols = np.broadcast_to(index[:, None, :], blocks.shape)
-    return sp.csc_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(N * NV, N * NV))
+@dataclass(frozen=True)
+class _Pattern:
+    """The CSC structure of ``P`` for a window of N frames — the 21 × 21 block of every frame and each coordinate's
+    couplings up to three frames apart (the jerk term) — and where the blocks and the diagonal sit in its values."""
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    blocks: np.ndarray  # (N·21·21,) value positions of the blocks, in (frame, row, column) order
+    diagonal: np.ndarray  # (N·21,)
+
+    def positions(self, matrix: sp.spmatrix) -> np.ndarray:
+        """Value positions of the entries of a matrix of this pattern (or a part of it), in its COO order."""
+        coo = matrix.tocoo()
+        return self._find(coo.row, coo.col)
+
+    def _find(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        n = len(self.indptr) - 1
+        keys = np.repeat(np.arange(n, dtype=np.int64), np.diff(self.indptr)) * n + self.indices
+        return np.searchsorted(keys, cols.astype(np.int64) * n + rows)
+
+
+@lru_cache(maxsize=16)
+def _pattern(frames: int) -> _Pattern:
+    """:class:`_Pattern` of ``frames`` frames, built once per window length."""
+    n = frames * NV
+    index = np.arange(frames)[:, None] * NV + np.arange(NV)[None, :]
+    rows = np.broadcast_to(index[:, :, None], (frames, NV, NV)).ravel()
+    cols = np.broadcast_to(index[:, None, :], (frames, NV, NV)).ravel()
+    blocks = sp.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    offsets = [NV * k for k in range(-3, 4) if abs(NV * k) < n]
+    template = (blocks + sp.diags([np.ones(n - abs(k)) for k in offsets], offsets, shape=(n, n))).tocsc()
+    template.sort_indices()
+    pattern = _Pattern(template.indptr, template.indices, np.zeros(0, int), np.zeros(0, int))
+    return _Pattern(template.indptr, template.indices, pattern._find(rows, cols),
+                    pattern._find(np.arange(n), np.arange(n)))
+
+
+@lru_cache(maxsize=64)
+def _smoothing_values(frames: int, acceleration: tuple[float, ...], jerk: tuple[float, ...], h: float) -> np.ndarray:
+    """Values (in :func:`_pattern`'s layout) of ``Σₖ Dₖᵀ diag(w / h^{2k}) Dₖ``: the same for every window of a clip
+    of this length, built once."""
+    pattern = _pattern(frames)
+    values = np.zeros(len(pattern.indices))
+    for order, weight in ((2, np.array(acceleration)), (3, np.array(jerk))):
+        if frames > order and np.any(weight > 0):
+            D = difference(frames, order)
+            block = (D.T @ sp.diags(np.tile(weight / h ** (2 * order), frames - order)) @ D).tocoo()
+            np.add.at(values, pattern.positions(block), block.data)
+    return values
 
 
 def cost(data: WindowData, smoothing: Smoothing, h: float) -> tuple[sp.csc_matrix, np.ndarray]:
     """``P = 2 CᵀC`` and ``q = −2 Cᵀd`` of the sum of squares ``Σ ‖C x − d‖²`` of every term (module
     docstring), term by term: the task blocks ``2 J_tᵀ W J_t`` and ``2 J_tᵀ W (e_t − J_t q̄_t)``, the diagonal of
-    the anchor and Levenberg terms, and ``2 Dₖᵀ diag(w / h^{2k}) Dₖ`` of the differences of order ``k``."""
+    the anchor and Levenberg terms, and ``2 Dₖᵀ diag(w / h^{2k}) Dₖ`` of the differences of order ``k`` (their
+    values cached per window length: only the blocks and the diagonal are filled per linearisation)."""
     N = data.frames
     weighted = np.broadcast_to(data.weights, data.error.shape)[:, :, None] * data.jacobian  # W_t J_t
-    blocks = np.einsum("nrc,nrd->ncd", weighted, data.jacobian)
+    blocks = np.matmul(weighted.transpose(0, 2, 1), data.jacobian)
     linear = np.einsum("nrc,nr->nc", weighted, np.einsum("nrc,nc->nr", data.jacobian, data.q_lin) - data.error)
-    P = _block_diagonal(blocks) + sp.diags(smoothing.anchor.ravel() + smoothing.levenberg)
+    pattern = _pattern(N)
+    values = _smoothing_values(N, tuple(smoothing.acceleration), tuple(smoothing.jerk), h).copy()
+    values[pattern.blocks] += blocks.ravel()
+    values[pattern.diagonal] += smoothing.anchor.ravel() + smoothing.levenberg
     q = linear.ravel() + smoothing.anchor.ravel() * data.anchor.ravel() + smoothing.levenberg * data.q_lin.ravel()
-    for order, weight in ((2, smoothing.acceleration), (3, smoothing.jerk)):
-        if N > order and np.any(weight > 0):
-            P = P + _smoothing_block(N, order, tuple(weight / h ** (2 * order)))
-    return (2.0 * P).tocsc(), -2.0 * q
+    P = sp.csc_matrix((2.0 * values, pattern.indices, pattern.indptr), shape=(N * NV, N * NV))
+    P.has_sorted_indices = True
+    return P, -2.0 * q
 
 
-@lru_cache(maxsize=64)
-def _smoothing_block(frames: int, order: int, weights: tuple[float, ...]) -> sp.csr_matrix:
-    """``Dₖᵀ diag(w) Dₖ`` (w per coordinate, (21,)): the same for every window of a clip, built once."""
-    D = difference(frames, order)
-    return (D.T @ sp.diags(np.tile(np.asarray(weights), frames - order)) @ D).tocsr()
+def _differences(frames: np.ndarray, coords: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Columns and values (R, order + 1) of the forward differences of ``order`` from each of ``frames`` of each
+    of ``coords`` (time-major: the rows of :func:`difference` at those frames and coordinates)."""
+    start = (frames[:, None] * NV + coords[None, :]).ravel()
+    columns = start[:, None] + NV * np.arange(order + 1)
+    return columns, np.broadcast_to(np.array(COEFFICIENTS[order]), columns.shape)
 
 
-def _twist_rows(q_lin: np.ndarray, first_order: bool) -> tuple[sp.csr_matrix, np.ndarray]:
-    """Rows ``B`` (3(N−1), 21N) and offsets ``b`` with ``ξ_t h ≈ (B x − b)_t`` (yaw-linearised, module
+def _base_columns(first: np.ndarray, span: int) -> np.ndarray:
+    """(R, 3·span) columns of the base's x, y, yaw on frames ``first … first + span − 1`` of each row."""
+    return (first[:, None, None] + np.arange(span)[None, :, None]) * NV + np.arange(3)[None, None, :]
+
+
+def _twist_rows(q_lin: np.ndarray, first_order: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients ``K`` (N−1, 3, 2, 3) — per transition ``t``, twist component, frame ``t`` / ``t + 1`` and base
+    coordinate — and offsets ``b`` (N−1, 3) with ``ξ_t h ≈ K_t [q_t; q_{t+1}]_base − b_t`` (yaw-linearised, module
     docstring; without ``first_order`` the rotation is frozen at ``ψ̄``, ``R(ψ)ᵀΔp ≈ R(ψ̄)ᵀΔp``)."""
-    N = q_lin.shape[0]
     yaw = q_lin[:-1, BASE_YAW]
     c, s = np.cos(yaw), np.sin(yaw)
     dx, dy = np.diff(q_lin[:, 0]), np.diff(q_lin[:, 1])
     g_x, g_y = -s * dx + c * dy, -c * dx - s * dy  # (dRᵀ/dψ) Δp̄
     if not first_order:
         g_x, g_y = np.zeros_like(g_x), np.zeros_like(g_y)
-    t = np.arange(N - 1)
-    row_x, row_y, row_w = 3 * t, 3 * t + 1, 3 * t + 2
-    now, nxt = NV * t, NV * (t + 1)
-    rows = np.concatenate([row_x, row_x, row_x, row_x, row_x, row_y, row_y, row_y, row_y, row_y, row_w, row_w])
-    cols = np.concatenate([nxt, now, nxt + 1, now + 1, now + 2, nxt, now, nxt + 1, now + 1, now + 2, nxt + 2, now + 2])
-    data = np.concatenate([c, -c, s, -s, g_x, -s, s, c, -c, g_y, np.ones(N - 1), -np.ones(N - 1)])
-    B = sp.csr_matrix((data, (rows, cols)), shape=(3 * (N - 1), NV * N))
-    offset = np.stack([g_x * yaw, g_y * yaw, np.zeros(N - 1)], axis=1).ravel()
-    return B, offset
+    zero, one = np.zeros_like(c), np.ones_like(c)
+    K = np.stack([np.stack([np.stack([-c, -s, g_x], -1), np.stack([c, s, zero], -1)], -2),
+                  np.stack([np.stack([s, -c, g_y], -1), np.stack([-s, c, zero], -1)], -2),
+                  np.stack([np.stack([zero, zero, -one], -1), np.stack([zero, zero, one], -1)], -2)], 1)
+    return K, np.stack([g_x * yaw, g_y * yaw, zero], axis=1)
 
 
 def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
@@ -169,78 +217,87 @@ def step_scale(limits: RobotLimits, h: float) -> np.ndarray:
     return np.where(np.isfinite(limits.velocity), limits.velocity, np.r_[base, np.ones(NV - 3)]) * h
 
 
-def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
-                region: SupportRegion | None = None, body_trust: float | None = None,
-                extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> tuple[sp.csr_matrix, np.ndarray,
-                                                                                            np.ndarray]:
-    """``(A, l, u)`` of every constraint of the window (module docstring), every row divided by its limit
-    (difference rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest
-    step in one frame: a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
+def limit_rows(data: WindowData, limits: RobotLimits, h: float, margin: float) -> list[Rows]:
+    """The rows of a window that do not depend on its linearisation point (module docstring): the fixed frames,
+    position limits, joint speed and acceleration and the held base, every row divided by its limit (difference
+    rows: ``|row| ≤ 1 − m``) or, for position and fixed-frame rows, by the coordinate's largest step in one frame:
+    a violation of ``ε`` in any row is then a fraction ``ε`` of a limit or of one frame's step."""
     N, keep, step = data.frames, 1.0 - margin, step_scale(limits, h)
-    blocks, lows, highs = [], [], []
-
-    def add(rows: sp.spmatrix, low: np.ndarray, high: np.ndarray, scale: np.ndarray) -> None:
-        blocks.append(sp.diags(1.0 / scale) @ rows), lows.append(low / scale), highs.append(high / scale)
-
-    identity = sp.identity(N * NV, format="csr")
     F = data.fixed.shape[0]  # rows among the fixed frames alone are left out: the previous window met them
-    if F:
-        add(identity[: F * NV], data.fixed.ravel(), data.fixed.ravel(), np.tile(step, F))
+    blocks = [Rows.bounds(np.arange(F * NV), data.fixed.ravel(), data.fixed.ravel()).scaled(np.tile(step, F))]
     bounded = np.flatnonzero(np.isfinite(limits.lower) | np.isfinite(limits.upper))
     inset = margin * step[bounded] * np.where(np.arange(N - F) < (EASED_FRAMES if F else 0), 0.5, 1.0)[:, None]
-    add(identity[_select(N, bounded)[F * len(bounded):]], (limits.lower[bounded] + inset).ravel(),
-        (limits.upper[bounded] - inset).ravel(), np.tile(step[bounded], N - F))
+    blocks.append(Rows.bounds(_select(N, bounded)[F * len(bounded):], (limits.lower[bounded] + inset).ravel(),
+                              (limits.upper[bounded] - inset).ravel()).scaled(np.tile(step[bounded], N - F)))
     for order, limit in ((1, limits.velocity * h), (2, limits.acceleration * h * h)):
         coords, first = np.flatnonzero(np.isfinite(limit)), max(F - order, 0)
         if N > order and coords.size:
             bound = np.tile(limit[coords], N - order - first)
-            rows = difference(N, order)[_select(N - order, coords)[first * len(coords):]]
-            add(rows, -keep * bound, keep * bound, bound)
+            columns, values = _differences(np.arange(first, N - order), coords, order)
+            blocks.append(Rows(columns, values / bound[:, None], np.full(len(bound), -keep), np.full(len(bound), keep)))
     if data.hold is not None and data.hold[F:].any():  # a still base: Δ(x, y, ψ) = 0 (before F: already fixed)
         held = np.flatnonzero(data.hold)
         held = held[held >= max(F - 1, 0)]
-        rows = difference(N, 1)[_select(N - 1, np.arange(3))].tocsr()[(held[:, None] * 3 + np.arange(3)).ravel()]
-        add(rows, np.zeros(rows.shape[0]), np.zeros(rows.shape[0]), np.tile(step[:3], len(held)))
+        columns, values = _differences(held, np.arange(3), 1)
+        zero = np.zeros(len(columns))
+        blocks.append(Rows(columns, values, zero, zero).scaled(np.tile(step[:3], len(held))))
+    return blocks
+
+
+def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
+                region: SupportRegion | None = None, body_trust: float | None = None,
+                extra: tuple[Rows, ...] = (), fixed_rows: list[Rows] | None = None) -> tuple[sp.csr_matrix, np.ndarray,
+                                                                                            np.ndarray]:
+    """``(A, l, u)`` of every constraint of the window (module docstring), scaled as :func:`limit_rows`' (the
+    trust regions by one frame's step, the twist rows by their bounds); ``fixed_rows``: :func:`limit_rows` of
+    the window when already built (they are the same at every linearisation)."""
+    N, keep, step = data.frames, 1.0 - margin, step_scale(limits, h)
+    F = data.fixed.shape[0]
+    blocks = list(limit_rows(data, limits, h, margin) if fixed_rows is None else fixed_rows)
     if body_trust is not None:  # |q − q̄| ≤ δ_b on the body: the balance rows' COM error ~ ‖Δq‖², × κ/h² in the ZMP
-        body = _select(N, np.arange(3, NV))[F * (NV - 3):]
         centre = data.q_lin[F:, 3:].ravel()
-        add(identity[body], centre - body_trust, centre + body_trust, np.tile(step[3:], N - F))
+        blocks.append(Rows.bounds(_select(N, np.arange(3, NV))[F * (NV - 3):], centre - body_trust,
+                                  centre + body_trust).scaled(np.tile(step[3:], N - F)))
     if N > 1:
-        B, offset = _twist_rows(data.q_lin, yaw_trust is not None)
+        K, offset = _twist_rows(data.q_lin, yaw_trust is not None)
         if yaw_trust is not None:  # |ψ − ψ̄| ≤ δ: the yaw term's error, ~|Δp| δ²/2, stays far inside the margin
-            yaw = _select(N, np.array([BASE_YAW]))[F:]
-            add(identity[yaw], data.q_lin[F:, BASE_YAW] - yaw_trust, data.q_lin[F:, BASE_YAW] + yaw_trust,
-                np.full(N - F, step[BASE_YAW]))
+            yaw = data.q_lin[F:, BASE_YAW]
+            blocks.append(Rows.bounds(_select(N, np.array([BASE_YAW]))[F:], yaw - yaw_trust,
+                                      yaw + yaw_trust).scaled(step[BASE_YAW]))
         first = max(F - 1, 0)
         bound = np.tile(limits.twist * h, N - 1 - first)
-        add(B[3 * first:], offset[3 * first:] - keep * bound, offset[3 * first:] + keep * bound, bound)
+        b = offset[first:].ravel()
+        columns = np.repeat(_base_columns(np.arange(first, N - 1), 2).reshape(-1, 6), 3, axis=0)
+        blocks.append(Rows(columns, K[first:].reshape(-1, 6), b - keep * bound, b + keep * bound).scaled(bound))
         if N > 2:
-            S = sp.diags([-1.0, 1.0], [0, 3], shape=(3 * (N - 2), 3 * (N - 1)), format="csr")[3 * max(F - 2, 0):]
-            rate = np.tile(limits.twist_rate * h * h, S.shape[0] // 3)
+            first = max(F - 2, 0)
+            rate = np.tile(limits.twist_rate * h * h, N - 2 - first)
             width = keep * rate
             if F >= 2:  # from a fixed twist beyond (1 − m) ξ_max (the previous window's yaw linearisation), the
                 # first rate row allows the step back within the bound (else no continuation is feasible)
                 fixed_twist = np.abs(base_twist(data.fixed[-2:], h)[0]) * h
                 width[:3] += np.maximum(fixed_twist - keep * limits.twist * h, 0.0)
-            add(S @ B, S @ offset - width, S @ offset + width, rate)
+            before, after = K[first:-1], K[first + 1:]  # the twist of transitions t and t + 1
+            change = np.concatenate([-before[:, :, :1], after[:, :, :1] - before[:, :, 1:], after[:, :, 1:]], axis=2)
+            b = (offset[first + 1:] - offset[first:-1]).ravel()
+            columns = np.repeat(_base_columns(np.arange(first, N - 2), 3).reshape(-1, 9), 3, axis=0)
+            blocks.append(Rows(columns, change.reshape(-1, 9), b - width, b + width).scaled(rate))
     if region is not None and data.balance is not None:  # rows already divided by their length scale
-        G, low = balance_rows(data.balance, h, region, F)
-        add(G, low, np.full(len(low), np.inf), np.ones(len(low)))
-    for rows, low, high in extra:  # already scaled (the joint torques: effort.py)
-        add(rows, low, high, np.ones(len(low)))
-    return sp.vstack(blocks, format="csr"), np.concatenate(lows), np.concatenate(highs)
+        blocks.extend(balance_rows(data.balance, h, region, F))
+    blocks.extend(extra)  # already scaled (the joint torques: effort.py)
+    return stack(blocks, N * NV)
 
 
 def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: float, margin: float,
               yaw_trust: float | None = None, region: SupportRegion | None = None, body_trust: float | None = None,
-              extra: tuple[tuple[sp.spmatrix, np.ndarray, np.ndarray], ...] = ()) -> SparseQP:
-    """The window's :class:`SparseQP`; with ``yaw_trust`` δ the twist rows carry the yaw term and the yaw is
-    held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`); with ``region`` (and
-    ``data.balance``) the balance rows; with ``body_trust`` δ_b every body joint within ``δ_b`` of ``q̄``;
-    ``extra``: more scaled rows ``(G, l, u)``."""
+              extra: tuple[Rows, ...] = (), fixed_rows: list[Rows] | None = None) -> SparseQP:
+    """The window's :class:`SparseQP` (``A`` in CSR); with ``yaw_trust`` δ the twist rows carry the yaw term and the
+    yaw is held within ``δ`` of ``ψ̄``, without it the rotation is frozen (:func:`_twist_rows`); with ``region``
+    (and ``data.balance``) the balance rows; with ``body_trust`` δ_b every body joint within ``δ_b`` of ``q̄``;
+    ``extra``: more scaled rows; ``fixed_rows``: the window's :func:`limit_rows` when already built."""
     P, q = cost(data, smoothing, h)
-    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra)
-    return SparseQP(P, q, A.tocsc(), lower, upper)
+    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra, fixed_rows)
+    return SparseQP(P, q, A, lower, upper)
 
 
 def base_twist(q: np.ndarray, h: float) -> np.ndarray:

@@ -45,7 +45,16 @@ from r1opt.retarget.trajectory.backends import TrajectorySolver
 from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
 from r1opt.retarget.trajectory.config import TrajectoryConfig
 from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, effort_within, torques
-from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp
+from r1opt.retarget.trajectory.problem import (
+    NV,
+    RobotLimits,
+    Smoothing,
+    WindowData,
+    base_twist,
+    cost,
+    limit_rows,
+    window_qp,
+)
 from r1opt.retarget.trajectory.timescale import (
     interpolate,
     interpolate_rotations,
@@ -62,6 +71,8 @@ FIXED_FRAMES = 3  # frames of the previous window a window starts from (speed, a
 #: exact as the iterations go (draw seed 3944300 of the limits test, 51 frames at 6x speed, 40-frame windows: a
 #: fixed region left 1.089 of the twist rate at a window junction; halving leaves 0.98-0.999)
 TWIST_ITERATIONS = 8
+#: rad (m for the base's x, y): a linearisation that moves no coordinate more than this ends the window's loop
+STEP_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -316,42 +327,63 @@ class TrajectoryStage:
         linearised, so a fast turn or a deep bend needs a few); with balance rows the body joints keep within a
         trust region ``δ_b 2^{1−k}`` of ``q̄`` too; with ``effort`` the torque rows join from the first linearisation
         whose exact torques break a limit (a window within them pays one RNEA a frame). Where a QP has no
-        solution, it is solved again without the body's trust region, then without the balance rows (the limits
-        first). Returns the window's sequence and (QPs,
-        solver iterations, fallbacks, failures)."""
+        solution, it is solved again without the body's trust region, then without the balance and torque rows
+        (the limits first).
+
+        Skip rules (each leaves out QPs whose answer is known): where the balance rows have no solution at two
+        linearisations in a row (after the first, the per-frame IK's point) from the solution of the QP without them
+        — the window's best motion is out of the robot's balance: a bend whose hands reach the floor — they are
+        given up for the window, and no longer a reason to re-linearise; and the loop stops at a fixed point: a
+        linearisation whose step is below :data:`STEP_TOLERANCE` and half of every trust region (none binds, so the
+        next QP, at the same point, would return the same). Returns the window's sequence and (QPs, solver
+        iterations, fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
-        torque_rows = False
+        torque_rows, first_variant, fixed_rows = False, 0, None
+        # linearisations in a row, at the unbalanced QP's solution, where the balance rows had no solution
+        unbalanced, from_unbalanced = 0, False
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
-            centroidal = None if region is None else BalanceLinearization.at(self.robot, q_lin)
-            tau = torques(self.robot, q_lin, h) if effort and len(q_lin) >= 3 else None  # once per linearisation
+            balanced = region is not None and first_variant < 2  # balance and torque rows still in the QPs
+            centroidal = BalanceLinearization.at(self.robot, q_lin) if balanced else None
+            tau = torques(self.robot, q_lin, h) if effort and first_variant < 2 and len(q_lin) >= 3 else None
             if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed), tau):
                 break
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = self.window_data(lin, arms, anchor, fixed, hold, centroidal)
+            fixed_rows = fixed_rows or limit_rows(data, limits, h, settings.limit_margin)  # the same every time
             shrink = 0.5 ** (iteration - 1)
             trust = settings.yaw_trust_region * shrink if iteration > 0 else None
             body = settings.body_trust_region * shrink if iteration > 0 and region is not None else None
             # torque rows from the first linearisation whose exact torques break a limit on, then in every QP
-            torque_rows = torque_rows or (effort and not effort_within(self.robot, q_lin, h, self.effort, len(fixed),
-                                                                       tau))
-            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed), tau),) if torque_rows else ()
+            torque_rows = torque_rows or (tau is not None and not effort_within(self.robot, q_lin, h, self.effort,
+                                                                                len(fixed), tau))
+            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed), tau),) if torque_rows and tau is not \
+                None else ()
             # the QP, then where it has no solution: without the body's trust region, then without the balance and
-            # effort rows (the limits first)
+            # effort rows (the limits first); variants given up in this window are left out
             variants = [(region, body, extra), (region, None, extra), (None, None, ())]
-            variants = [v for k, v in enumerate(variants) if k == 0 or v != variants[k - 1]]
-            for k, (rows, box, more) in enumerate(variants):
-                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, rows, box, more)
-                solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 and k == 0 else None)
+            tried = [k for k in range(first_variant, 3) if k == first_variant or variants[k] != variants[k - 1]]
+            for k in tried:
+                rows, box, more = variants[k]
+                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, rows, box, more, fixed_rows)
+                solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 and k == first_variant else None)
                 solves, iterations = solves + 1, iterations + solution.iterations
                 if solution.ok:
                     break
-            if k:
+            if first_variant < 2 and region is not None:  # the point: the unbalanced QP's solution, or not
+                unbalanced = unbalanced + 1 if iteration > 0 and from_unbalanced and k == 2 else 0
+                first_variant = 2 if unbalanced >= 2 else first_variant
+            from_unbalanced = k == 2
+            if k != tried[0]:
                 solution = dataclasses.replace(solution, y=None)  # its rows are not the next QP's
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
             if not solution.ok:
                 break
+            step = float(np.max(np.abs(solution.x - q_lin.ravel()), initial=0.0))
             q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
+            radii = [r for r in (trust, box) if r is not None]
+            if iteration >= settings.outer_iterations and step <= min([STEP_TOLERANCE, *radii]) / (2 if radii else 1):
+                break
         return q_lin, (solves, iterations, fallbacks, failures)
 
     def _within(self, q: np.ndarray, centroidal: BalanceLinearization | None, h: float, fixed: int,

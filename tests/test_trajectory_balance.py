@@ -21,7 +21,7 @@ from r1opt.retarget.trajectory.balance import (
 )
 from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, torques
 from r1opt.retarget.trajectory.rows import stack
-from tests.test_trajectory_stage import _output, _result, _within_limits
+from tests.test_trajectory_stage import _motion, _output, _result, _within_limits
 
 H = 1.0 / 30.0
 GRAVITY = 9.81
@@ -155,3 +155,35 @@ def test_stage_keeps_a_leaning_motion_balanced(cfg, ik_robot):
     assert region.distance(com_base(after)).min() >= 0.0
     assert region.distance(zmp_base(after, H, region)).min() >= 0.0
     _within_limits(stage, result)
+
+
+def _skipping_stage(cfg, ik_robot, **changes) -> TrajectoryStage:
+    settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, effort=False, **changes)
+    return TrajectoryStage(cfg, settings, ik_robot)
+
+
+def test_a_window_whose_balance_rows_are_given_up_still_meets_every_bound(cfg, ik_robot):
+    """COM rows inset past the triangle's middle (no COM can meet them): the balance rows have no solution at any
+    linearisation, so after two at the unbalanced QP's solution the windows give them up (≤ 2 + 3 + 3 QPs a window
+    instead of 2 + 8 × 3) and stop once the exact twist is within; the output is still within every limit."""
+    stage = _skipping_stage(cfg, ik_robot, com_inset=0.5)
+    out = stage.run(_result(stage, _smooth_motion(ik_robot, 70, lean=0.3)))
+    report = out.report
+    assert report.solver_failures == 0
+    assert report.qp_solves <= 8 * report.windows
+    _within_limits(stage, _output(out.result))
+    assert max(report.limit_use.values()) <= 1.0
+
+
+def test_a_window_whose_trust_region_is_given_up_still_meets_every_bound(cfg, ik_robot):
+    """A body trust region too small for the balance rows' re-linearisations to be met within it (1 mrad) on the
+    fast walk and turn that once broke the twist rate at a window junction: where the QP with it has no solution
+    at two linearisations in a row, the window re-linearises only while the exact twist breaks its bounds (17 QPs
+    in 5 windows; 36 without the rule) and the output is still within every limit."""
+    stage = _skipping_stage(cfg, ik_robot, body_trust_region=1e-3)
+    out = stage.run(_result(stage, _motion(stage, np.random.default_rng(3944300), 51, 6.0, 0)))
+    report = out.report
+    assert report.solver_failures == 0
+    assert report.qp_solves <= 4 * report.windows
+    _within_limits(stage, _output(out.result))
+    assert max(report.limit_use.values()) <= 1.0

@@ -45,16 +45,7 @@ from r1opt.retarget.trajectory.backends import TrajectorySolver
 from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
 from r1opt.retarget.trajectory.config import TrajectoryConfig
 from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, effort_within, torques
-from r1opt.retarget.trajectory.problem import (
-    NV,
-    RobotLimits,
-    Smoothing,
-    WindowData,
-    base_twist,
-    cost,
-    limit_rows,
-    window_qp,
-)
+from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, cost, limit_rows, window_qp
 from r1opt.retarget.trajectory.timescale import (
     interpolate,
     interpolate_rotations,
@@ -62,6 +53,7 @@ from r1opt.retarget.trajectory.timescale import (
     local_slowdown,
     nearest,
     path_times,
+    required_slowdown,
 )
 
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
@@ -255,7 +247,7 @@ class TrajectoryStage:
         judged = np.hstack([  # the base as the planner filters it; the body by a second-order filter
             zero_phase_low_pass(smooth[:, :3], result.fps, toppra.base_cutoff_hz, toppra.base_filter_order),
             zero_phase_low_pass(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz, 2)])
-        need = limit_ratios(judged, h, self.frame_limits(h))
+        need = required_slowdown(judged, h, self.frame_limits(h))
         hold = still_base(judged[:, :3], h, self.wheel_reach, self.cfg.planner.decoder.s_off,
                           int(round(settings.hold_min_s * result.fps))) if settings.hold_still_base else None
         slowdown = local_slowdown(need.per_frame, settings.speed_excess, toppra.max_slowdown, settings.retiming,
@@ -333,20 +325,26 @@ class TrajectoryStage:
         Skip rules (each leaves out QPs whose answer is known): where the balance rows have no solution at two
         linearisations in a row (after the first, the per-frame IK's point) from the solution of the QP without them
         — the window's best motion is out of the robot's balance: a bend whose hands reach the floor — they are
-        given up for the window, and no longer a reason to re-linearise; and the loop stops at a fixed point: a
+        given up for the window, and no longer a reason to re-linearise; where the body's trust region has no
+        solution at two linearisations in a row, the steps without it are not small (01_03, 05_06: 1–2.6 rad a
+        linearisation, the exact ZMP off by −0.3 to −33 cm from one to the next) and re-linearising does not
+        converge, so from then on only the exact twist is; and the loop stops at a fixed point: a
         linearisation whose step is below :data:`STEP_TOLERANCE` and half of every trust region (none binds, so the
         next QP, at the same point, would return the same). Returns the window's sequence and (QPs, solver
         iterations, fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
         torque_rows, first_variant, fixed_rows = False, 0, None
-        # linearisations in a row, at the unbalanced QP's solution, where the balance rows had no solution
-        unbalanced, from_unbalanced = 0, False
+        # linearisations in a row, at the unbalanced QP's solution, where the balance rows had no solution; in a row
+        # where the body's trust region had none
+        unbalanced, from_unbalanced, untrusted = 0, False, 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
             balanced = region is not None and first_variant < 2  # balance and torque rows still in the QPs
             centroidal = BalanceLinearization.at(self.robot, q_lin) if balanced else None
             tau = torques(self.robot, q_lin, h) if effort and first_variant < 2 and len(q_lin) >= 3 else None
-            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed), tau):
+            judged = untrusted < 2  # balance and torques a reason to re-linearise (see the skip rules)
+            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal if judged else None, h,
+                                                                       len(fixed), tau if judged else None):
                 break
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = self.window_data(lin, arms, anchor, fixed, hold, centroidal)
@@ -374,6 +372,7 @@ class TrajectoryStage:
                 unbalanced = unbalanced + 1 if iteration > 0 and from_unbalanced and k == 2 else 0
                 first_variant = 2 if unbalanced >= 2 else first_variant
             from_unbalanced = k == 2
+            untrusted = untrusted + 1 if body is not None and k == 1 else 0
             if k != tried[0]:
                 solution = dataclasses.replace(solution, y=None)  # its rows are not the next QP's
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
@@ -393,26 +392,20 @@ class TrajectoryStage:
         checked) within theirs."""
         if len(q) < 3:
             return True
-        twist = base_twist(q, h)
-        within = bool(np.all(np.abs(twist) <= self.limits.twist) and
-                      np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
+        ratios = limit_ratios(q, h, self.limits)
+        within = bool(ratios["twist"].max() <= 1.0 and ratios["twist_rate"].max() <= 1.0)
         return (within and (centroidal is None or balance_within(centroidal, h, self.region, fixed)) and
                 (tau is None or effort_within(self.robot, q, h, self.effort, fixed, tau)))
 
     def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
-        """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""
+        """Largest ``|value| / limit`` per kind over (M, 21) configurations (:func:`~r1opt.retarget.trajectory.
+        timescale.limit_ratios`; position: the excess beyond the range)."""
         lim, body = self.limits, slice(3, None)
         use = {"position_excess": float(np.max(np.maximum(lim.lower[body] - q[:, body], q[:, body] - lim.upper[body]),
                                                initial=0.0))}
-        if len(q) > 1:
-            twist = base_twist(q, h)
-            use["velocity"] = float(np.max(np.abs(np.diff(q[:, body], axis=0)) / (h * lim.velocity[body])))
-            use["twist"] = float(np.max(np.abs(twist) / lim.twist))
-        if len(q) > 2:
-            acceleration = np.abs(np.diff(q[:, body], 2, axis=0)) / (h * h * lim.acceleration[body])
-            use["acceleration"] = float(np.max(acceleration))
-            use["twist_rate"] = float(np.max(np.abs(np.diff(twist, axis=0)) / (h * lim.twist_rate)))
-        return use
+        order = ("velocity", "twist", "acceleration", "twist_rate")  # the report's
+        ratios = limit_ratios(q, h, lim)
+        return use | {kind: float(ratios[kind].max()) for kind in order if kind in ratios}
 
 
 def _resampled(result: RetargetResult, q: np.ndarray, targets: TargetSequence, errors: np.ndarray, s: np.ndarray,

@@ -7,7 +7,7 @@ without its hard limits) at the human's timing, the slowdown each frame needs is
 
     k*_t = max( |Δq̃|/(h v_max),  sqrt(|Δ²q̃|/(h² a_max)),  |ξ|/ξ_max,  sqrt(|Δξ|/(h a_ξ,max)) )
 
-over body joints and the base twist at the differences touching frame ``t`` (:func:`limit_ratios`), of
+over body joints and the base twist at the differences touching frame ``t`` (:func:`required_slowdown`), of
 ``q̃`` low-passed without lag (:func:`~r1opt.kinematics.planar.zero_phase_low_pass`: the body at
 ``retiming_cutoff_hz``, the base at the planner's ``base_cutoff_hz`` and ``base_filter_order``): jitter
 above the cutoffs — a standing pelvis's, mocap noise — is for the QP's hard limits to cut, not a reason to
@@ -27,16 +27,17 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import maximum_filter1d, uniform_filter1d
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from r1opt.retarget.trajectory.problem import RobotLimits, base_twist
 
 BODY = slice(3, None)
+SECOND_ORDER = ("acceleration", "twist_rate")
 
 
 @dataclass(frozen=True)
 class Slowdown:
-    """``k*`` of :func:`limit_ratios`: per frame (T,), and the largest with the limit that sets it
+    """``k*`` of :func:`required_slowdown`: per frame (T,), and the largest with the limit that sets it
     (``"velocity"``, ``"acceleration"``, ``"twist"``, ``"twist_rate"``), its coordinate and frame."""
 
     per_frame: np.ndarray
@@ -46,20 +47,31 @@ class Slowdown:
     frame: int
 
 
-def limit_ratios(q: np.ndarray, h: float, limits: RobotLimits) -> Slowdown:
-    """``k*_t`` (module docstring) of (T, 21) configurations sampled every ``h`` seconds."""
-    T = len(q)
-    candidates = []  # (name, (T − order, n) ratio, first coordinate, order)
+def limit_ratios(q: np.ndarray, h: float, limits: RobotLimits) -> dict[str, np.ndarray]:
+    """``|value| / limit`` of (T, 21) configurations sampled every ``h`` seconds, per kind: ``"velocity"``
+    ``|Δq|/(h v_max)`` (T − 1, 18 body joints), ``"twist"`` ``|ξ|/ξ_max`` (T − 1, 3), ``"acceleration"``
+    ``|Δ²q|/(h² a_max)`` (T − 2, 18) and ``"twist_rate"`` ``|Δξ|/(h a_ξ,max)`` (T − 2, 3), the kinds a clip
+    this short has (the one computation of the limits' use: the slowdown's need, the stage's report and its
+    exact twist test)."""
+    T, ratios = len(q), {}
     if T > 1:
         twist = base_twist(q, h)
-        candidates.append(("velocity", np.abs(np.diff(q[:, BODY], axis=0)) / (h * limits.velocity[BODY]), 3, 1))
-        candidates.append(("twist", np.abs(twist) / limits.twist, 0, 1))
+        ratios["velocity"] = np.abs(np.diff(q[:, BODY], axis=0)) / (h * limits.velocity[BODY])
+        ratios["twist"] = np.abs(twist) / limits.twist
         if T > 2:
-            acc = np.abs(np.diff(q[:, BODY], 2, axis=0)) / (h * h * limits.acceleration[BODY])
-            candidates.append(("acceleration", np.sqrt(acc), 3, 2))
-            candidates.append(("twist_rate", np.sqrt(np.abs(np.diff(twist, axis=0)) / (h * limits.twist_rate)), 0, 2))
+            ratios["acceleration"] = np.abs(np.diff(q[:, BODY], 2, axis=0)) / (h * h * limits.acceleration[BODY])
+            ratios["twist_rate"] = np.abs(np.diff(twist, axis=0)) / (h * limits.twist_rate)
+    return ratios
+
+
+def required_slowdown(q: np.ndarray, h: float, limits: RobotLimits) -> Slowdown:
+    """``k*_t`` (module docstring) of (T, 21) configurations sampled every ``h`` seconds: the
+    :func:`limit_ratios`, square roots of the second-order ones."""
+    T = len(q)
     per_frame, best = np.zeros(T), ("none", 0.0, -1, -1)
-    for name, ratio, first, order in candidates:
+    for name, ratio in limit_ratios(q, h, limits).items():
+        order, first = (2 if name in SECOND_ORDER else 1), (0 if name.startswith("twist") else 3)
+        ratio = np.sqrt(ratio) if order == 2 else ratio
         worst = ratio.max(axis=1)
         for shift in range(order + 1):  # a difference of order n touches frames t … t + n
             per_frame[shift:shift + len(worst)] = np.maximum(per_frame[shift:shift + len(worst)], worst)
@@ -101,9 +113,14 @@ def nearest(values: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 
 def interpolate_rotations(rotations: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """(T, L, 3, 3) rotation matrices slerped at fractional frames ``s`` (M,), per link."""
-    frames = np.arange(len(rotations))
-    out = np.empty((len(s), *rotations.shape[1:]))
-    for k in range(rotations.shape[1]):
-        out[:, k] = Slerp(frames, Rotation.from_matrix(rotations[:, k]))(np.clip(s, 0, frames[-1])).as_matrix()
-    return out
+    """(T, L, 3, 3) rotation matrices slerped at fractional frames ``s`` (M,): between the frames ``⌊s⌋`` and
+    ``⌊s⌋ + 1`` around each, ``R_a exp(w log(R_aᵀ R_b))``, ``w = s − ⌊s⌋`` (scipy's ``Slerp`` on each link's
+    key frames), for every output frame and link at once."""
+    T, L = rotations.shape[:2]
+    s = np.clip(s, 0, T - 1)
+    lower = np.minimum(np.floor(s).astype(int), T - 1)
+    upper = np.minimum(lower + 1, T - 1)
+    start = Rotation.from_matrix(rotations[lower].reshape(-1, 3, 3))
+    turn = (start.inv() * Rotation.from_matrix(rotations[upper].reshape(-1, 3, 3))).as_rotvec()
+    weight = np.repeat(s - lower, L)[:, None]
+    return (start * Rotation.from_rotvec(weight * turn)).as_matrix().reshape(len(s), L, 3, 3)

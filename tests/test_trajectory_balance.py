@@ -164,13 +164,13 @@ def _skipping_stage(cfg, ik_robot, **changes) -> TrajectoryStage:
 
 def test_a_window_whose_balance_rows_are_given_up_still_meets_every_bound(cfg, ik_robot):
     """COM rows inset past the triangle's middle (no COM can meet them): the balance rows have no solution at any
-    linearisation, so after two at the unbalanced QP's solution the windows give them up (≤ 2 + 3 + 3 QPs a window
-    instead of 2 + 8 × 3) and stop once the exact twist is within; the output is still within every limit."""
+    linearisation, so after one at the unbalanced QP's solution the windows give them up (2 + 3 QPs a window, then
+    one more while the exact twist breaks its bounds, instead of 2 + 8 × 3) and the output is within every limit."""
     stage = _skipping_stage(cfg, ik_robot, com_inset=0.5)
     out = stage.run(_result(stage, _smooth_motion(ik_robot, 70, lean=0.3)))
     report = out.report
     assert report.solver_failures == 0
-    assert report.qp_solves <= 8 * report.windows
+    assert report.qp_solves <= 6 * report.windows
     _within_limits(stage, _output(out.result))
     assert max(report.limit_use.values()) <= 1.0
 

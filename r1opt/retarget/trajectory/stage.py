@@ -63,8 +63,6 @@ FIXED_FRAMES = 3  # frames of the previous window a window starts from (speed, a
 #: exact as the iterations go (draw seed 3944300 of the limits test, 51 frames at 6x speed, 40-frame windows: a
 #: fixed region left 1.089 of the twist rate at a window junction; halving leaves 0.98-0.999)
 TWIST_ITERATIONS = 8
-#: rad (m for the base's x, y): a linearisation that moves no coordinate more than this ends the window's loop
-STEP_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -322,22 +320,20 @@ class TrajectoryStage:
         solution, it is solved again without the body's trust region, then without the balance and torque rows
         (the limits first).
 
-        Skip rules (each leaves out QPs whose answer is known): where the balance rows have no solution at two
-        linearisations in a row (after the first, the per-frame IK's point) from the solution of the QP without them
-        — the window's best motion is out of the robot's balance: a bend whose hands reach the floor — they are
-        given up for the window, and no longer a reason to re-linearise; where the body's trust region has no
-        solution at two linearisations in a row, the steps without it are not small (01_03, 05_06: 1–2.6 rad a
-        linearisation, the exact ZMP off by −0.3 to −33 cm from one to the next) and re-linearising does not
-        converge, so from then on only the exact twist is; and the loop stops at a fixed point: a
-        linearisation whose step is below :data:`STEP_TOLERANCE` and half of every trust region (none binds, so the
-        next QP, at the same point, would return the same). Returns the window's sequence and (QPs, solver
-        iterations, fallbacks, failures)."""
+        Skip rules (each leaves out QPs that cannot change the output's limits): where the balance rows have no
+        solution at a linearisation after the first (the per-frame IK's point) made at the solution of the QP
+        without them — the window's best motion is out of the robot's balance: a bend whose hands reach the floor —
+        they are given up for the window and are no longer a reason to re-linearise (the synthetic bend: 26 QPs a
+        window before, 8 linearisations of 3 QPs each); where the body's trust region has no solution at two
+        linearisations in a row, the steps without it are not small (01_03, 05_06: 1–2.6 rad a linearisation, the
+        exact ZMP moving by up to 30 cm from one to the next) and re-linearising does not converge, so from then
+        on only the exact twist is a reason to. Returns the window's sequence and (QPs, solver iterations,
+        fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
         torque_rows, first_variant, fixed_rows = False, 0, None
-        # linearisations in a row, at the unbalanced QP's solution, where the balance rows had no solution; in a row
-        # where the body's trust region had none
-        unbalanced, from_unbalanced, untrusted = 0, False, 0
+        # whether q_lin is the unbalanced QP's solution; linearisations in a row where the trust region had none
+        from_unbalanced, untrusted = False, 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
             balanced = region is not None and first_variant < 2  # balance and torque rows still in the QPs
             centroidal = BalanceLinearization.at(self.robot, q_lin) if balanced else None
@@ -368,9 +364,8 @@ class TrajectoryStage:
                 solves, iterations = solves + 1, iterations + solution.iterations
                 if solution.ok:
                     break
-            if first_variant < 2 and region is not None:  # the point: the unbalanced QP's solution, or not
-                unbalanced = unbalanced + 1 if iteration > 0 and from_unbalanced and k == 2 else 0
-                first_variant = 2 if unbalanced >= 2 else first_variant
+            if region is not None and iteration > 0 and from_unbalanced and k == 2:
+                first_variant = 2  # no balance from the window's best unbalanced motion: given up
             from_unbalanced = k == 2
             untrusted = untrusted + 1 if body is not None and k == 1 else 0
             if k != tried[0]:
@@ -378,11 +373,7 @@ class TrajectoryStage:
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
             if not solution.ok:
                 break
-            step = float(np.max(np.abs(solution.x - q_lin.ravel()), initial=0.0))
             q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
-            radii = [r for r in (trust, box) if r is not None]
-            if iteration >= settings.outer_iterations and step <= min([STEP_TOLERANCE, *radii]) / (2 if radii else 1):
-                break
         return q_lin, (solves, iterations, fallbacks, failures)
 
     def _within(self, q: np.ndarray, centroidal: BalanceLinearization | None, h: float, fixed: int,

@@ -10,13 +10,14 @@ sway per frame — a standing person whose base should stay still) the per-frame
 row is its output as it is (``--no-trajectory``), every other row
 the trajectory stage on it with one solver (ours, ``banded_ipm`` or ``banded_admm``, or a sparse qpsolvers
 backend). Columns: frames in → out, mean task position error (m, FK against the targets at the row's own timing),
-max joint step (rad per frame), max joint speed / URDF limit, max joint acceleration / ``body_acc_max``, max base
-twist-rate / limit, the stage's
-slowdown (duration ratio; the largest local one; the limit that set it), QPs our solver left to the
-fallback, stage seconds and frames/s (input frames; the best of ``--repeats``). With planning (default) each
-clip's IK-only and first-solver rows are also planned (``ReferencePlanner``) and screened: the planner's own
-TOPP-RA slowdown (1.00: it only confirmed the timing), planning seconds, the largest difference between the base
-twist re-composed from the wheel commands and the planned twist where the base moves (m/s), and every screening
+worst-side shoulder-relative elbow / wrist error (m, mean over frames: ``r1opt.eval.executability``), max joint
+step (rad per frame), max joint speed / URDF limit, max joint acceleration / ``body_acc_max``, max base
+twist-rate / limit, the stage's slowdown (duration ratio; the largest local one; the limit that set it), QPs our
+solver left to the fallback / QPs, QPs per window, stage seconds and frames/s (input frames; the best of
+``--repeats``). With planning (default) each clip's IK-only and first-solver rows are also planned
+(``ReferencePlanner``) and screened: the planner's own TOPP-RA slowdown (1.00: it only confirmed the timing),
+planning seconds, the largest difference between the base twist re-composed from the wheel commands and the
+planned twist where the base moves (m/s, the reference's ``meta["wheel_twist_error"]``), and every screening
 layer's verdict (all run, not short-circuited; ``--rollout`` adds the MuJoCo rollout): ``ok`` or the failing
 frames. Timings are one process on a shared machine: compare rows of one run, not runs.
 """
@@ -34,6 +35,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from clips import MarkdownTable, benchmark_clips  # noqa: E402
 
 from r1opt.config import Config, load_config  # noqa: E402
+from r1opt.eval.executability import executability  # noqa: E402
+from r1opt.eval.metrics import link_trajectories  # noqa: E402
 from r1opt.feasibility import FeasibilityFilter, RobotTrajectory, with_rollout  # noqa: E402
 from r1opt.human import HumanMotion  # noqa: E402
 from r1opt.human.synthetic import make_synthetic_motion  # noqa: E402
@@ -42,29 +45,16 @@ from r1opt.retarget import Retargeter, RetargetResult  # noqa: E402
 from r1opt.retarget.pipeline import to_raw  # noqa: E402
 from r1opt.retarget.trajectory import TRAJECTORY_SOLVERS, TrajectoryStage  # noqa: E402
 
-COLUMNS = ("clip", "row", "frames", "pos err m", "max step", "speed / limit", "acc / limit", "twist rate / limit",
-           "slowdown",
-           "max local", "binding", "fallbacks", "stage s", "frames/s", "TOPP-RA", "plan s", "wheel twist err m/s",
-           "screening")
-
-
-def wheel_twist_error(reference, geometry, moving_speed: float) -> float:
-    """Largest ``|ξ(wheels) − ξ_ref|`` (linear part, m/s) over frames where a wheel contact moves faster than
-    ``moving_speed``."""
-    recomposed = geometry.twist_from_wheels(reference.steer_angle, reference.wheel_rate)
-    speed = np.linalg.norm(geometry.contact_velocities(reference.base_twist), axis=-1).max(axis=-1)
-    moving = speed > moving_speed
-    if not moving.any():
-        return 0.0
-    return float(np.linalg.norm((recomposed - reference.base_twist)[moving, :2], axis=1).max())
+COLUMNS = ("clip", "row", "frames", "pos err m", "elbow / wrist m", "max step", "speed / limit", "acc / limit",
+           "twist rate / limit", "slowdown", "max local", "binding", "fallbacks / QPs", "QPs / window", "stage s",
+           "frames/s", "TOPP-RA", "plan s", "wheel twist err m/s", "screening")
 
 
 def plan_columns(raw, planner: ReferencePlanner, screen: FeasibilityFilter, cfg: Config) -> list[str]:
     start = time.perf_counter()
     reference = planner.plan(raw)
     seconds = time.perf_counter() - start
-    scaling = reference.meta["time_scaling"]
-    error = wheel_twist_error(reference, planner.geometry, cfg.planner.decoder.s_on)
+    scaling, error = reference.meta["time_scaling"], reference.meta["wheel_twist_error"]["max_m_s"]
     return [f"{scaling['slowdown']:.2f}", f"{seconds:.2f}", f"{error:.3f}", screening(screen, reference)]
 
 
@@ -75,11 +65,14 @@ def screening(screen: FeasibilityFilter, reference) -> str:
     return " ".join(f"{r.name} {'ok' if r.passed else r.failed_frames}" for r in results)
 
 
-def motion_columns(stage: TrajectoryStage, result: RetargetResult) -> list[str]:
+def motion_columns(stage: TrajectoryStage, result: RetargetResult, motion: HumanMotion, cfg: Config) -> list[str]:
     q = np.hstack([result.base_pose, result.joint_pos])
     use = stage.limit_use(q, 1.0 / result.fps)
     step = float(np.abs(np.diff(result.joint_pos, axis=0)).max(initial=0.0))
-    return [f"{result.num_frames}", f"{result.task_errors[..., 0].mean():.4f}", f"{step:.2f}", f"{use['velocity']:.2f}",
+    raw = to_raw(result, motion, cfg, 0.0)
+    arms = executability(raw, link_trajectories(raw, stage.robot), stage.robot.velocity_limits()[3:], cfg.eval)
+    return [f"{result.num_frames}", f"{result.task_errors[..., 0].mean():.4f}",
+            f"{arms.worst_elbow_mean:.3f} / {arms.worst_wrist_mean:.3f}", f"{step:.2f}", f"{use['velocity']:.2f}",
             f"{use['acceleration']:.2f}", f"{use['twist_rate']:.2f}"]
 
 
@@ -90,7 +83,7 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
     ik_seconds = time.perf_counter() - start
     rows = []
     stage = TrajectoryStage(cfg, robot=retargeter.robot)
-    ik_row = [name, f"IK only ({ik_seconds:.1f} s)"] + motion_columns(stage, result) + ["", "", "", "", "", ""]
+    ik_row = [name, f"IK only ({ik_seconds:.1f} s)"] + motion_columns(stage, result, motion, cfg) + [""] * 7
     if planner is not None:
         ik_row += plan_columns(to_raw(result, motion, cfg, ik_seconds), planner, screen, cfg)
     rows.append(ik_row)
@@ -102,10 +95,11 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
             out = stage.run(result)
             seconds = min(seconds, time.perf_counter() - start)
         r = out.report
-        row = [name, backend] + motion_columns(stage, out.result) + [
+        row = [name, backend] + motion_columns(stage, out.result, motion, cfg) + [
             f"{r.slowdown:.2f}", f"{r.max_local_slowdown:.2f}",
             r.binding.split(" (")[0] + f" ({r.required_slowdown:.1f})",
-            f"{r.solver_fallbacks}/{r.qp_solves}", f"{seconds:.2f}", f"{result.num_frames / seconds:.0f}"]
+            f"{r.solver_fallbacks}/{r.qp_solves}", f"{r.qp_solves / r.windows:.1f}", f"{seconds:.2f}",
+            f"{result.num_frames / seconds:.0f}"]
         if planner is not None:
             raw = to_raw(out.result, motion, cfg, ik_seconds + seconds, r)
             row += plan_columns(raw, planner, screen, cfg) if k == 0 else [""] * 4

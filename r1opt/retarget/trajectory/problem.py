@@ -132,9 +132,10 @@ class _Pattern:
         return np.searchsorted(keys, cols.astype(np.int64) * n + rows)
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=4)
 def _pattern(frames: int) -> _Pattern:
-    """:class:`_Pattern` of ``frames`` frames, built once per window length."""
+    """:class:`_Pattern` of ``frames`` frames, built once per window length (a clip's: its windows' three and its
+    own, for the smoothed solve; the last clip's are the ones kept)."""
     n = frames * NV
     index = np.arange(frames)[:, None] * NV + np.arange(NV)[None, :]
     rows = np.broadcast_to(index[:, :, None], (frames, NV, NV)).ravel()
@@ -148,7 +149,7 @@ def _pattern(frames: int) -> _Pattern:
                     pattern._find(np.arange(n), np.arange(n)))
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=4)
 def _smoothing_values(frames: int, acceleration: tuple[float, ...], jerk: tuple[float, ...], h: float) -> np.ndarray:
     """Values (in :func:`_pattern`'s layout) of ``Σₖ Dₖᵀ diag(w / h^{2k}) Dₖ``: the same for every window of a clip
     of this length, built once."""

@@ -20,7 +20,8 @@ from r1opt.retarget.trajectory.balance import (
     zmp_base,
 )
 from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, torques
-from tests.test_trajectory_stage import _output, _result, _within_limits
+from r1opt.retarget.trajectory.rows import stack
+from tests.test_trajectory_stage import _motion, _output, _result, _within_limits
 
 H = 1.0 / 30.0
 GRAVITY = 9.81
@@ -92,7 +93,7 @@ def test_balance_rows_are_the_first_order_model(ik_robot, fixed):
     q = _smooth_motion(ik_robot, 20)
     region = SupportRegion.of(ik_robot, 1.0, 0.0, 0.0, GRAVITY)
     direction = np.random.default_rng(1).normal(0.0, 1.0, q.shape)
-    G, _ = balance_rows(BalanceLinearization.at(ik_robot, q), H, region, fixed)
+    G, _, _ = stack(balance_rows(BalanceLinearization.at(ik_robot, q), H, region, fixed), q.size)
     K = len(region.offsets)
 
     def exact(x):
@@ -119,7 +120,7 @@ def test_balance_rows_are_the_first_order_model(ik_robot, fixed):
 def test_effort_rows_are_the_first_order_model(ik_robot):
     q = _smooth_motion(ik_robot, 12, lean=0.6)
     effort = EffortLimits.of(ik_robot, 0.0, 0.0)  # every bounded joint gets its rows
-    G, low, high = effort_rows(ik_robot, q, H, effort, 0)
+    G, low, high = stack([effort_rows(ik_robot, q, H, effort, 0)], q.size)
     assert G.shape[0] == 18 * (len(q) - 2)
     direction = np.random.default_rng(2).normal(0.0, 1.0, q.shape)
 
@@ -154,3 +155,35 @@ def test_stage_keeps_a_leaning_motion_balanced(cfg, ik_robot):
     assert region.distance(com_base(after)).min() >= 0.0
     assert region.distance(zmp_base(after, H, region)).min() >= 0.0
     _within_limits(stage, result)
+
+
+def _skipping_stage(cfg, ik_robot, **changes) -> TrajectoryStage:
+    settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, effort=False, **changes)
+    return TrajectoryStage(cfg, settings, ik_robot)
+
+
+def test_a_window_whose_balance_rows_are_given_up_still_meets_every_bound(cfg, ik_robot):
+    """COM rows inset past the triangle's middle (no COM can meet them): the balance rows have no solution at any
+    linearisation, so after one at the unbalanced QP's solution the windows give them up (2 + 3 QPs a window, then
+    one more while the exact twist breaks its bounds, instead of 2 + 8 × 3) and the output is within every limit."""
+    stage = _skipping_stage(cfg, ik_robot, com_inset=0.5)
+    out = stage.run(_result(stage, _smooth_motion(ik_robot, 70, lean=0.3)))
+    report = out.report
+    assert report.solver_failures == 0
+    assert report.qp_solves <= 6 * report.windows
+    _within_limits(stage, _output(out.result))
+    assert max(report.limit_use.values()) <= 1.0
+
+
+def test_a_window_whose_trust_region_is_given_up_still_meets_every_bound(cfg, ik_robot):
+    """A body trust region too small for the balance rows' re-linearisations to be met within it (1 mrad) on the
+    fast walk and turn that once broke the twist rate at a window junction: where the QP with it has no solution
+    at two linearisations in a row, the window re-linearises only while the exact twist breaks its bounds (17 QPs
+    in 5 windows; 36 without the rule) and the output is still within every limit."""
+    stage = _skipping_stage(cfg, ik_robot, body_trust_region=1e-3)
+    out = stage.run(_result(stage, _motion(stage, np.random.default_rng(3944300), 51, 6.0, 0)))
+    report = out.report
+    assert report.solver_failures == 0
+    assert report.qp_solves <= 4 * report.windows
+    _within_limits(stage, _output(out.result))
+    assert max(report.limit_use.values()) <= 1.0

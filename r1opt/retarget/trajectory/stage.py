@@ -45,7 +45,7 @@ from r1opt.retarget.trajectory.backends import TrajectorySolver
 from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
 from r1opt.retarget.trajectory.config import TrajectoryConfig
 from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, effort_within, torques
-from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, base_twist, cost, window_qp
+from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, cost, limit_rows, window_qp
 from r1opt.retarget.trajectory.timescale import (
     interpolate,
     interpolate_rotations,
@@ -53,6 +53,7 @@ from r1opt.retarget.trajectory.timescale import (
     local_slowdown,
     nearest,
     path_times,
+    required_slowdown,
 )
 
 TORSO_BLEND = slice(3, 6)  # torso joints 1–3 in the IK configuration
@@ -244,7 +245,7 @@ class TrajectoryStage:
         judged = np.hstack([  # the base as the planner filters it; the body by a second-order filter
             zero_phase_low_pass(smooth[:, :3], result.fps, toppra.base_cutoff_hz, toppra.base_filter_order),
             zero_phase_low_pass(smooth[:, 3:], result.fps, settings.retiming_cutoff_hz, 2)])
-        need = limit_ratios(judged, h, self.frame_limits(h))
+        need = required_slowdown(judged, h, self.frame_limits(h))
         hold = still_base(judged[:, :3], h, self.wheel_reach, self.cfg.planner.decoder.s_off,
                           int(round(settings.hold_min_s * result.fps))) if settings.hold_still_base else None
         slowdown = local_slowdown(need.per_frame, settings.speed_excess, toppra.max_slowdown, settings.retiming,
@@ -316,37 +317,58 @@ class TrajectoryStage:
         linearised, so a fast turn or a deep bend needs a few); with balance rows the body joints keep within a
         trust region ``δ_b 2^{1−k}`` of ``q̄`` too; with ``effort`` the torque rows join from the first linearisation
         whose exact torques break a limit (a window within them pays one RNEA a frame). Where a QP has no
-        solution, it is solved again without the body's trust region, then without the balance rows (the limits
-        first). Returns the window's sequence and (QPs,
-        solver iterations, fallbacks, failures)."""
+        solution, it is solved again without the body's trust region, then without the balance and torque rows
+        (the limits first).
+
+        Skip rules (each leaves out QPs that cannot change the output's limits): where the balance rows have no
+        solution at a linearisation after the first (the per-frame IK's point) made at the solution of the QP
+        without them — the window's best motion is out of the robot's balance: a bend whose hands reach the floor —
+        they are given up for the window and are no longer a reason to re-linearise (the synthetic bend: 26 QPs a
+        window before, 8 linearisations of 3 QPs each); where the body's trust region has no solution at two
+        linearisations in a row, the steps without it are not small (01_03, 05_06: 1–2.6 rad a linearisation, the
+        exact ZMP moving by up to 30 cm from one to the next) and re-linearising does not converge, so from then
+        on only the exact twist is a reason to. Returns the window's sequence and (QPs, solver iterations,
+        fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
-        torque_rows = False
+        torque_rows, first_variant, fixed_rows = False, 0, None
+        # whether q_lin is the unbalanced QP's solution; linearisations in a row where the trust region had none
+        from_unbalanced, untrusted = False, 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
-            centroidal = None if region is None else BalanceLinearization.at(self.robot, q_lin)
-            tau = torques(self.robot, q_lin, h) if effort and len(q_lin) >= 3 else None  # once per linearisation
-            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal, h, len(fixed), tau):
+            balanced = region is not None and first_variant < 2  # balance and torque rows still in the QPs
+            centroidal = BalanceLinearization.at(self.robot, q_lin) if balanced else None
+            tau = torques(self.robot, q_lin, h) if effort and first_variant < 2 and len(q_lin) >= 3 else None
+            judged = untrusted < 2  # balance and torques a reason to re-linearise (see the skip rules)
+            if iteration >= settings.outer_iterations and self._within(q_lin, centroidal if judged else None, h,
+                                                                       len(fixed), tau if judged else None):
                 break
             lin = self.linearize(q_lin, targets, known if iteration == 0 else None)
             data = self.window_data(lin, arms, anchor, fixed, hold, centroidal)
+            fixed_rows = fixed_rows or limit_rows(data, limits, h, settings.limit_margin)  # the same every time
             shrink = 0.5 ** (iteration - 1)
             trust = settings.yaw_trust_region * shrink if iteration > 0 else None
             body = settings.body_trust_region * shrink if iteration > 0 and region is not None else None
             # torque rows from the first linearisation whose exact torques break a limit on, then in every QP
-            torque_rows = torque_rows or (effort and not effort_within(self.robot, q_lin, h, self.effort, len(fixed),
-                                                                       tau))
-            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed), tau),) if torque_rows else ()
+            torque_rows = torque_rows or (tau is not None and not effort_within(self.robot, q_lin, h, self.effort,
+                                                                                len(fixed), tau))
+            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed), tau),) if torque_rows and tau is not \
+                None else ()
             # the QP, then where it has no solution: without the body's trust region, then without the balance and
-            # effort rows (the limits first)
+            # effort rows (the limits first); variants given up in this window are left out
             variants = [(region, body, extra), (region, None, extra), (None, None, ())]
-            variants = [v for k, v in enumerate(variants) if k == 0 or v != variants[k - 1]]
-            for k, (rows, box, more) in enumerate(variants):
-                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, rows, box, more)
-                solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 and k == 0 else None)
+            tried = [k for k in range(first_variant, 3) if k == first_variant or variants[k] != variants[k - 1]]
+            for k in tried:
+                rows, box, more = variants[k]
+                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, rows, box, more, fixed_rows)
+                solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 and k == first_variant else None)
                 solves, iterations = solves + 1, iterations + solution.iterations
                 if solution.ok:
                     break
-            if k:
+            if region is not None and iteration > 0 and from_unbalanced and k == 2:
+                first_variant = 2  # no balance from the window's best unbalanced motion: given up
+            from_unbalanced = k == 2
+            untrusted = untrusted + 1 if body is not None and k == 1 else 0
+            if k != tried[0]:
                 solution = dataclasses.replace(solution, y=None)  # its rows are not the next QP's
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
             if not solution.ok:
@@ -361,26 +383,20 @@ class TrajectoryStage:
         checked) within theirs."""
         if len(q) < 3:
             return True
-        twist = base_twist(q, h)
-        within = bool(np.all(np.abs(twist) <= self.limits.twist) and
-                      np.all(np.abs(np.diff(twist, axis=0)) <= self.limits.twist_rate * h))
+        ratios = limit_ratios(q, h, self.limits)
+        within = bool(ratios["twist"].max() <= 1.0 and ratios["twist_rate"].max() <= 1.0)
         return (within and (centroidal is None or balance_within(centroidal, h, self.region, fixed)) and
                 (tau is None or effort_within(self.robot, q, h, self.effort, fixed, tau)))
 
     def limit_use(self, q: np.ndarray, h: float) -> dict[str, float]:
-        """Largest ``|value| / limit`` per kind over (M, 21) configurations (position: excess beyond the range)."""
+        """Largest ``|value| / limit`` per kind over (M, 21) configurations (:func:`~r1opt.retarget.trajectory.
+        timescale.limit_ratios`; position: the excess beyond the range)."""
         lim, body = self.limits, slice(3, None)
         use = {"position_excess": float(np.max(np.maximum(lim.lower[body] - q[:, body], q[:, body] - lim.upper[body]),
                                                initial=0.0))}
-        if len(q) > 1:
-            twist = base_twist(q, h)
-            use["velocity"] = float(np.max(np.abs(np.diff(q[:, body], axis=0)) / (h * lim.velocity[body])))
-            use["twist"] = float(np.max(np.abs(twist) / lim.twist))
-        if len(q) > 2:
-            acceleration = np.abs(np.diff(q[:, body], 2, axis=0)) / (h * h * lim.acceleration[body])
-            use["acceleration"] = float(np.max(acceleration))
-            use["twist_rate"] = float(np.max(np.abs(np.diff(twist, axis=0)) / (h * lim.twist_rate)))
-        return use
+        order = ("velocity", "twist", "acceleration", "twist_rate")  # the report's
+        ratios = limit_ratios(q, h, lim)
+        return use | {kind: float(ratios[kind].max()) for kind in order if kind in ratios}
 
 
 def _resampled(result: RetargetResult, q: np.ndarray, targets: TargetSequence, errors: np.ndarray, s: np.ndarray,

@@ -61,11 +61,19 @@ class PipelineResult:
 
 
 def require_feasible_timing(reference: Reference, max_slowdown: float) -> None:
-    """Raise :class:`InfeasibleTiming` for a reference whose time scaling is marked infeasible."""
+    """Raise :class:`InfeasibleTiming` for a reference whose time scaling, or the trajectory stage before it
+    (``meta.raw_meta.trajectory``), marked it infeasible: the stage slows a clip by at most ``max_slowdown``, and
+    what it outputs beyond that breaks the limits by one-frame steps the planner's frame derivatives (central
+    differences) need not see."""
     timing = reference.meta.get("time_scaling", {})
+    stage = reference.meta.get("raw_meta", {}).get("trajectory", {})
+    name = reference.meta.get("source", {}).get("relative_path", "clip")
     if timing.get("feasible") is False:
-        raise InfeasibleTiming(f"{reference.meta.get('source', {}).get('relative_path', 'clip')}: needs slowdown "
-                               f"{timing.get('slowdown', float('nan')):.3f} > planner.toppra.max_slowdown "
+        raise InfeasibleTiming(f"{name}: needs slowdown {timing.get('slowdown', float('nan')):.3f} > "
+                               f"planner.toppra.max_slowdown {max_slowdown} to respect the limits; not screened")
+    if stage.get("feasible") is False:
+        raise InfeasibleTiming(f"{name}: the trajectory stage needs slowdown "
+                               f"{stage.get('required_slowdown', float('nan')):.3f} > planner.toppra.max_slowdown "
                                f"{max_slowdown} to respect the limits; not screened")
 
 

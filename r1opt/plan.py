@@ -20,10 +20,14 @@ def reference_summary(path: Path, reference: Reference, config: Config, source: 
     scaling, tracking = reference.meta["time_scaling"], reference.meta["tracking"]
     summary = (f"{path}: {reference.num_frames} frames at {reference.fps:g} fps, planner {reference.meta['planner']}, "
                f"max base error {tracking['max_position_error_m']:.4f} m, slowdown {scaling['slowdown']:.3f}")
-    if scaling["feasible"]:
-        return summary, None
-    return summary, (f"warning: {source}: infeasible within the planner limits (slowdown {scaling['slowdown']:.3f} > "
-                     f"planner.toppra.max_slowdown {config.planner.toppra.max_slowdown}); written at its own timing")
+    from r1opt.pipeline import InfeasibleTiming, require_feasible_timing
+
+    try:
+        require_feasible_timing(reference, config.planner.toppra.max_slowdown)
+    except InfeasibleTiming as infeasible:
+        reason = str(infeasible).removesuffix("; not screened")
+        return summary, f"warning: {source}: infeasible within the limits ({reason}); written as it is"
+    return summary, None
 
 
 @command

@@ -55,6 +55,16 @@ def test_an_infeasible_timing_is_not_screened(cfg, short):
     assert seen == ["retarget", "plan"]  # the reference reached on_output (to be written) before the refusal
 
 
+def test_a_clip_the_trajectory_stage_marks_infeasible_is_not_screened(cfg, short):
+    # the stage slows by at most max_slowdown: a tighter one than the clip needs leaves it marked infeasible
+    tight = cfg.override("planner.toppra.max_slowdown", 1.0).override("retarget.trajectory.speed_excess", 0.0)
+    pipeline = Pipeline(tight)
+    raw = pipeline.run(short, until="retarget").raw
+    assert raw.meta["trajectory"]["required_slowdown"] > 1.0 and raw.meta["trajectory"]["feasible"] is False
+    with pytest.raises(InfeasibleTiming, match="trajectory stage"):
+        pipeline.run(short)
+
+
 def test_retarget_cli_reference_is_the_plan_cli_reference(tmp_path):
     raw, ref, again = tmp_path / "demo.pkl", tmp_path / "demo.ref.npz", tmp_path / "again.ref.npz"
     assert retarget_main(["--demo", "-o", str(raw), "--reference", str(ref), "--no-progress"]) == 0

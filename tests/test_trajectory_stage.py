@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import example, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from r1opt.retarget.retargeter import RetargetResult
@@ -100,9 +100,19 @@ def _output(result: RetargetResult) -> np.ndarray:
 def test_output_is_within_every_limit(stage, seed, frames, speed, jumps):
     q = _motion(stage, np.random.default_rng(seed), frames, speed, jumps)
     out = stage.run(_result(stage, q))
+    assume(out.report.feasible)  # beyond max_slowdown: marked and refused (test_clip_beyond_max_slowdown_...)
     assert out.report.solver_failures == 0
     _within_limits(stage, _output(out.result))
     assert max(out.report.limit_use.values()) <= 1.0
+
+
+def test_clip_beyond_max_slowdown_is_slowed_by_the_most_and_marked(stage, cfg):
+    """A draw needing 6.2x (> max_slowdown 3): the stage slows it by 3 and says it is infeasible (the pipeline
+    refuses it: ``test_pipeline.py``)."""
+    q = _motion(stage, np.random.default_rng(0), 32, 6.0, 0)
+    report = stage.run(_result(stage, q)).report
+    assert not report.feasible and report.slowdown == pytest.approx(cfg.planner.toppra.max_slowdown)
+    assert report.required_slowdown > (1.0 + stage.settings.speed_excess) * cfg.planner.toppra.max_slowdown
 
 
 def test_clip_within_limits_keeps_its_timing_and_motion(stage):

@@ -17,11 +17,13 @@ _COMPILE = {"cache": True, "nogil": True}
 
 
 @njit(**_COMPILE)
-def frame_task_rows(placement, world_jacobian, support, target_rotation, target_translation, error, jacobian):
+def frame_task_rows(rotations, translations, world_jacobian, support, target_rotation, target_translation, error,
+                    jacobian):
     """Residual and Jacobian rows of every frame task (:class:`~r1opt.qp.tasks.FrameTaskBatch`), in place.
 
-    Task ``k`` at placement ``(R, p)`` with target ``(R*, p*)``, ``E = R*ᵀR``, the world joint Jacobian
-    columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
+    Task ``k`` at placement ``(R, p)`` = ``(rotations[k], translations[k])`` (a tuple of (3, 3) and one of (3,)
+    arrays: Pinocchio's own frame placements, read in place) with target ``(R*, p*)``, ``E = R*ᵀR``, the world
+    joint Jacobian columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
 
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
@@ -31,8 +33,8 @@ def frame_task_rows(placement, world_jacobian, support, target_rotation, target_
     E, jl, skew, rs_jl, rate_map = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), \
         np.empty((3, 3))
     log = np.empty(3)
-    for k in range(placement.shape[0]):
-        R, p, Rs = placement[k, :3, :3], placement[k, :3, 3], target_rotation[k]
+    for k in range(len(rotations)):
+        R, p, Rs = rotations[k], translations[k], target_rotation[k]
         _mul3_into(Rs.T, R, E)
         _log3_into(E, log)
         _jlog3_into(log, skew, jl)

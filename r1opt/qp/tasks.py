@@ -175,14 +175,16 @@ class FrameTaskBatch:
 
     From Pinocchio's joint Jacobians in the world frame (``data.J``, the columns ``[v_o; ω]`` of every
     joint's motion at the world origin, filled by ``computeJointJacobians``) and each frame's placement
-    ``(p, R) = oMi[parent] · placement``: the frame's columns are those of the joints that support it
-    (mask ``S``), its point velocity is ``ṗ = v_o + ω × p``, and ``Ṙ = [ω]× R`` is a right perturbation
+    ``(p, R)`` (``data.oMf``, filled by ``updateFramePlacements``): the frame's columns are those of the joints that
+    support it (mask ``S``), its point velocity is ``ṗ = v_o + ω × p``, and ``Ṙ = [ω]× R`` is a right perturbation
     of ``E = R*ᵀ R`` by the body rate ``Rᵀω``, while Pinocchio's ``Jlog3(E)`` is ``∂ log3(E exp(δ)) / ∂δ``,
     so::
 
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
-    Pinocchio answers the kinematic queries (placements in one list, joint Jacobians); ``log3``, ``Jlog3``
+    Pinocchio answers the kinematic queries (frame placements, joint Jacobians; the placements are read through
+    views of ``data.oMf`` taken once, which Pinocchio refills in place: building SE3 objects and their 4×4 matrices
+    every evaluation cost more than the kernel); ``log3``, ``Jlog3``
     and the products are one compiled kernel over the tasks. Targets are read by :meth:`read_targets` when they change.
     """
 
@@ -191,12 +193,12 @@ class FrameTaskBatch:
         count = len(self.tasks)
         self._target_rotation = np.zeros((count, 3, 3))
         self._target_translation = np.zeros((count, 3))
-        self._frames: dict[int, _FrameLayout] = {}  # per robot model (by id), resolved once
+        self._layout: _FrameLayout | None = None  # for one robot's data, resolved when first evaluated there
 
-    def _layout(self, robot: RobotModel) -> _FrameLayout:
-        layout = self._frames.get(id(robot.model))
-        if layout is None:
-            layout = self._frames[id(robot.model)] = _FrameLayout.of(robot, [task.frame for task in self.tasks])
+    def _layout_of(self, robot: RobotModel) -> _FrameLayout:
+        layout = self._layout
+        if layout is None or layout.data is not robot.data:
+            layout = self._layout = _FrameLayout.of(robot, [task.frame for task in self.tasks])
         return layout
 
     def read_targets(self) -> None:
@@ -212,34 +214,29 @@ class FrameTaskBatch:
         """Write ``e`` (6T,) and ``J`` (6T, nv) at the last ``robot.update(q)`` (targets as last read by
         :meth:`read_targets`), task after task, 3 position rows then 3 orientation rows each
         (:func:`~r1opt.qp.kernels.frame_task_rows`)."""
-        layout, data = self._layout(robot), robot.data
-        joints = data.oMi.tolist()
-        placement = np.array([joints[j].homogeneous for j in layout.parents])  # (T, 4, 4) oMi[parent]
-        if layout.offsets is not None:
-            placement = placement @ layout.offsets
-        kernels.frame_task_rows(placement, data.J, layout.support, self._target_rotation, self._target_translation,
-                                error, jacobian)
+        layout = self._layout_of(robot)
+        kernels.frame_task_rows(layout.rotations, layout.translations, robot.data.J, layout.support,
+                                self._target_rotation, self._target_translation, error, jacobian)
 
 
 @dataclass(frozen=True)
 class _FrameLayout:
-    """Where each task frame sits in the model: its parent joint, its placement on it (None when every
-    one is the identity) and the (T, nv) mask of the coordinates that move each."""
+    """Where each task frame's placement lives in one robot's data (views of ``data.oMf``, which Pinocchio writes in
+    place) and the (T, nv) mask of the coordinates that move each frame."""
 
-    parents: tuple[int, ...]
-    offsets: np.ndarray | None  # (T, 4, 4) frame placements in their parent joints
+    data: pin.Data  # the views' owner (a robot's data is created once, with the robot)
+    rotations: tuple[np.ndarray, ...]  # (3, 3) each
+    translations: tuple[np.ndarray, ...]  # (3,) each
     support: np.ndarray  # (T, nv) bool
 
     @classmethod
     def of(cls, robot: RobotModel, frames: Sequence[str]) -> _FrameLayout:
-        model = robot.model
-        placements = [model.frames[robot.frame_id(name)] for name in frames]
-        parents = tuple(int(frame.parentJoint) for frame in placements)
-        offsets = np.array([frame.placement.homogeneous for frame in placements])
+        model, data = robot.model, robot.data
+        ids = [robot.frame_id(name) for name in frames]
         support = np.zeros((len(frames), model.nv), dtype=bool)
-        for row, parent in zip(support, parents):
-            for joint in model.supports[parent][1:]:  # [0] is the universe
+        for row, frame in zip(support, ids):
+            for joint in model.supports[model.frames[frame].parentJoint][1:]:  # [0] is the universe
                 start = model.joints[joint].idx_v
                 row[start : start + model.joints[joint].nv] = True
-        identity = np.array_equal(offsets, np.broadcast_to(np.eye(4), offsets.shape))
-        return cls(parents, None if identity else offsets, support)
+        placements = [data.oMf[frame] for frame in ids]
+        return cls(data, tuple(m.rotation for m in placements), tuple(m.translation for m in placements), support)

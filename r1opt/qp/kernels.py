@@ -146,7 +146,17 @@ def normal_equations(jacobian, weights, error, posture_weights, posture_errors, 
     row's zero entries (the columns that do not move its frame), one triangle of ``H`` then mirrored.
     """
     n = free.shape[0]
-    H, g = np.zeros((n, n)), np.zeros(n)
+    H, g = np.empty((n, n)), np.empty(n)
+    _normal_equations_into(jacobian, weights, error, posture_weights, posture_errors, damping, free, H, g)
+    return H, g
+
+
+@njit(**_COMPILE)
+def _normal_equations_into(jacobian, weights, error, posture_weights, posture_errors, damping, free, H, g):
+    """:func:`normal_equations` written into ``H`` (n, n) and ``g`` (n,)."""
+    n = free.shape[0]
+    H[:, :] = 0.0
+    g[:] = 0.0
     row, nonzero = np.empty(n), np.empty(n, np.int64)
     for r in range(jacobian.shape[0]):
         w = weights[r]
@@ -171,7 +181,6 @@ def normal_equations(jacobian, weights, error, posture_weights, posture_errors, 
             g[a] += posture_weights[p, free[a]] * posture_errors[p, free[a]]
         for b in range(a):
             H[a, b] = H[b, a]
-    return H, g
 
 
 @njit(**_COMPILE)
@@ -206,15 +215,23 @@ def _spd_solve_into(H, b, index, m, L, y, x):
 def box_active_set(H, g, lower, upper, max_changes):
     """``argmin ½ xᵀHx + gᵀx  s.t.  lower ≤ x ≤ upper`` for ``H ≻ 0``, primal active set (see
     :func:`r1opt.qp.step.box_active_set`). Returns ``(x, settled)``; ``settled`` False: not positive
-    definite, not finite, or still changing after ``max_changes`` rounds.
-
-    ``state`` holds the active set (−1 at the lower bound, +1 at the upper, 0 free); a round solves the free block
-    ``H_FF x_F = −(g_F + H_FA x_A)``, then moves the free coordinates outside their bounds onto them and releases the
-    active ones whose gradient ``(Hx + g)_i`` points out of the box. Loops over preallocated buffers (the
-    products ``Hx`` summed in index order): a whole solve allocates six arrays."""
+    definite, not finite, or still changing after ``max_changes`` rounds."""
     n = g.shape[0]
-    state = np.zeros(n, np.int8)
-    x, rhs, y, index, L = np.zeros(n), np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty((n, n))
+    x = np.zeros(n)
+    settled = _box_active_set_into(H, g, lower, upper, max_changes, np.zeros(n, np.int8), x)
+    return x, settled
+
+
+@njit(**_COMPILE)
+def _box_active_set_into(H, g, lower, upper, max_changes, state, x):
+    """:func:`box_active_set` from the active set ``state`` (−1 at the lower bound, +1 at the upper, 0 free; updated
+    in place) into ``x``; returns ``settled``.
+
+    A round solves the free block ``H_FF x_F = −(g_F + H_FA x_A)``, then moves the free coordinates outside their bounds
+    onto them and releases the active ones whose gradient ``(Hx + g)_i`` points out of the box. Loops over
+    preallocated buffers (the products ``Hx`` summed in index order): a whole solve allocates four arrays."""
+    n = g.shape[0]
+    rhs, y, index, L = np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty((n, n))
     for _ in range(max_changes + 1):
         m = 0
         for i in range(n):
@@ -229,7 +246,7 @@ def box_active_set(H, g, lower, upper, max_changes):
                     s += H[i, j] * x[j]
             rhs[i] = -(g[i] + s)
         if not _spd_solve_into(H, rhs, index, m, L, y, x):
-            return x, False
+            return False
         changed = False
         for i in range(n):
             if state[i] == 0:
@@ -247,10 +264,26 @@ def box_active_set(H, g, lower, upper, max_changes):
             rhs[i] = 0.0 if release else state[i]
             changed |= release
         if not changed:
-            return x, bool(np.isfinite(x).all())
+            return bool(np.isfinite(x).all())
         for i in range(n):
             state[i] = np.int8(rhs[i])
-    return x, False
+    return False
+
+
+@njit(**_COMPILE)
+def box_step(q, a_lo, a_hi, gain, jacobian, weights, error, posture_weights, posture_errors, damping, free,
+             max_changes, state, H, g, lower, upper, x):
+    """One weighted step in one call (:meth:`r1opt.qp.step.StepSolver.solve_in_box`): the step box at ``q``
+    (:func:`step_box`) over the ``free`` coordinates into ``lower, upper``, the normal equations
+    (:func:`normal_equations`) into ``H, g``, and their box QP by the active set (:func:`box_active_set`, from
+    ``state``) into ``x``. Returns ``settled``; where it is False the caller hands ``H, g, lower, upper`` to a
+    backend."""
+    full_lower, full_upper = np.empty(q.shape[0]), np.empty(q.shape[0])
+    _step_box_into(q, a_lo, a_hi, gain, full_lower, full_upper)
+    for a in range(free.shape[0]):
+        lower[a], upper[a] = full_lower[free[a]], full_upper[free[a]]
+    _normal_equations_into(jacobian, weights, error, posture_weights, posture_errors, damping, free, H, g)
+    return _box_active_set_into(H, g, lower, upper, max_changes, state, x)
 
 
 @njit(**_COMPILE)
@@ -292,8 +325,15 @@ def level_norms(weights, error, jacobian, dq, row_level, levels):
 def step_box(q, a_lo, a_hi, gain):
     """``max_k (a_lo,k − g_k q) ≤ Δq ≤ min_k (a_hi,k − g_k q)`` per coordinate, an empty interval collapsed onto
     its end nearer zero (:class:`r1opt.qp.limits.StepBox`). Returns ``(lower, upper)``."""
+    lower, upper = np.empty(q.shape[0]), np.empty(q.shape[0])
+    _step_box_into(q, a_lo, a_hi, gain, lower, upper)
+    return lower, upper
+
+
+@njit(**_COMPILE)
+def _step_box_into(q, a_lo, a_hi, gain, lower, upper):
+    """:func:`step_box` written into ``lower``, ``upper``."""
     k, n = a_lo.shape
-    lower, upper = np.empty(n), np.empty(n)
     for j in range(n):
         low, high = -np.inf, np.inf
         for i in range(k):
@@ -302,4 +342,3 @@ def step_box(q, a_lo, a_hi, gain):
         if low > high:
             low = high = low if abs(low) < abs(high) else high
         lower[j], upper[j] = low, high
-    return lower, upper

@@ -11,6 +11,7 @@ bands) and intersects them at every step in one compiled call (:func:`r1opt.qp.k
 
 from __future__ import annotations
 
+import math
 from typing import Protocol, Sequence
 
 import numpy as np
@@ -70,19 +71,38 @@ class VelocityLimit(_Bounds):
         if not dt > 0.0:
             raise ValueError(f"VelocityLimit: dt must be > 0, got {dt!r}")
         self.max_step = robot.velocity_limits() * dt
-        self.anchor: np.ndarray | None = None
         self._free, self._anchored = np.zeros_like(self.max_step), np.ones_like(self.max_step)
+        self.anchor = None
+
+    @property
+    def anchor(self) -> np.ndarray | None:
+        """The configuration the box is centred on (None: the step alone is bounded)."""
+        return self._anchor
+
+    @anchor.setter
+    def anchor(self, anchor: np.ndarray | None) -> None:
+        self._anchor = anchor
+        if anchor is None:
+            self._affine = (-self.max_step, self.max_step, self._free)
+        else:  # the box, computed once per anchor (every solve of a frame reads it)
+            self._affine = (anchor - self.max_step, anchor + self.max_step, self._anchored)
 
     def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if self.anchor is None:
-            return -self.max_step, self.max_step, self._free
-        return self.anchor - self.max_step, self.anchor + self.max_step, self._anchored
+        return self._affine
 
     def clip(self, q: np.ndarray) -> np.ndarray:
         """``q`` clipped into the anchor's box (for values set directly rather than by a step)."""
         if self.anchor is None:
             return q
-        return np.clip(q, self.anchor - self.max_step, self.anchor + self.max_step)
+        low, high, _ = self._affine
+        return np.clip(q, low, high)
+
+    def interval(self, index: int) -> tuple[float, float]:
+        """The anchor's box on coordinate ``index``, ``q_anchor ± v_max dt`` (±inf without an anchor)."""
+        if self.anchor is None:
+            return -math.inf, math.inf
+        low, high, _ = self._affine
+        return float(low[index]), float(high[index])
 
     def toward(self, q: np.ndarray, target: np.ndarray, columns) -> np.ndarray:
         """``q`` with the ``columns`` moved from the anchor toward ``target`` along a straight line, as far as the box

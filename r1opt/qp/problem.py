@@ -17,6 +17,7 @@ import numpy as np
 
 from r1opt.kinematics import RobotModel
 from r1opt.qp import kernels
+from r1opt.qp.config import QPConfig
 from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask, Task
 
 _NO_STEP = np.zeros(0)  # task_norms / level_norms without a step
@@ -117,11 +118,12 @@ class TaskStack:
         dense = slice(0, rows - nv * len(self.postures))
         self._posture_rows = [slice(dense.stop + nv * i, dense.stop + nv * (i + 1)) for i in range(len(self.postures))]
         self._posture_block = slice(dense.stop, rows)  # every posture block, (P·nv,) rows
-        self._all_columns = np.arange(nv)
+        self.all_columns = np.arange(nv)  # every coordinate's index
         # views the kernels take (the buffers are only ever written in place)
         self._dense_views = (self.jacobian[dense], self.weights[dense], self.error[dense])
         self._posture_views = (self.weights[self._posture_block].reshape(-1, nv),
                                self.error[self._posture_block].reshape(-1, nv))
+        self._normal_rows = (*self._dense_views, *self._posture_views)
         if np.array_equal(self._frame_index, np.arange(len(self._frame_index))):  # the frame rows come first
             block = slice(0, len(self._frame_index))
             self._frame_views = (self.jacobian[block], self.weights[block], self.error[block])
@@ -179,6 +181,18 @@ class TaskStack:
         caller's to ask: ``same_configuration(robot.updated_q, q)``)."""
         return same_configuration(self.evaluated_q, q)
 
+    @property
+    def normal_rows(self) -> tuple[np.ndarray, ...]:
+        """The arrays :func:`~r1opt.qp.kernels.normal_equations` reads: the dense rows' ``J, w, e``, then the posture
+        blocks' weights and errors ``(P, nv)``."""
+        return self._normal_rows
+
+    def damping(self, config: QPConfig) -> float:
+        """``λ_e = λ + μ Σ w e²`` of the whole stack (``qp.damping``, ``qp.error_damping``)."""
+        if config.error_damping > 0.0:
+            return config.damping + config.error_damping * float(np.dot(self.weights, self.error**2))
+        return config.damping
+
     def normal_equations(self, damping: float, error_damping: float,
                          free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """``H = Jᵀ W J + λ_e I``, ``g = Jᵀ W e`` of every row of the stack (the weighted QP of paper eq. 3),
@@ -189,8 +203,7 @@ class TaskStack:
         (:func:`~r1opt.qp.kernels.normal_equations`)."""
         if error_damping > 0.0:
             damping += error_damping * float(np.dot(self.weights, self.error**2))
-        return kernels.normal_equations(*self._dense_views, *self._posture_views, damping,
-                                        self._all_columns if free is None else free)
+        return kernels.normal_equations(*self._normal_rows, damping, self.all_columns if free is None else free)
 
     def rows(self, block: slice, free: np.ndarray | None) -> TaskRows:
         """Positive-weight rows of a block, columns restricted to the ``free`` coordinate indices."""

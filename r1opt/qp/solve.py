@@ -110,13 +110,21 @@ class IKSolver:
         self.step_solver = StepSolver(config, make_backend(config))
         self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
+        self._free_indices: dict[bytes, np.ndarray | None] = {}
 
     def _stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
-        key = tuple(tuple(id(task) for task in level) for level in levels)
+        key = tuple(tuple(map(id, level)) for level in levels)
         stack = self._stacks.get(key)
         if stack is None:
             stack = self._stacks[key] = TaskStack(levels, self.robot.nv)
         return stack
+
+    def _free_index(self, free: np.ndarray) -> np.ndarray | None:
+        """The indices of a ``free`` mask (None when every coordinate is free), cached per mask."""
+        key = free.tobytes()
+        if key not in self._free_indices:
+            self._free_indices[key] = None if free.all() else np.flatnonzero(free)
+        return self._free_indices[key]
 
     def _evaluate(self, stack: TaskStack, q: np.ndarray, kinematics_at_q: bool = False) -> np.ndarray:
         if not kinematics_at_q:
@@ -152,7 +160,7 @@ class IKSolver:
             raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "
                              f"got {free.dtype} {free.shape}")
         stack = self._stack(levels)
-        free_index = None if free is None or free.all() else np.flatnonzero(free)
+        free_index = None if free is None else self._free_index(free)
         stack.refresh()
         # the same q with the same targets (e.g. the next task table): reuse the rows, re-weighted; the kinematics
         # at q (e.g. the previous solve's, on other tasks): reuse the FK
@@ -169,10 +177,7 @@ class IKSolver:
         cap = config.max_iterations if max_iterations is None else max_iterations
         while iterations < cap:
             iterations += 1
-            lower, upper = self._box.bounds(q)
-            if free_index is not None:
-                lower, upper = lower[free_index], upper[free_index]
-            step = self.step_solver.solve(stack, lower, upper, free_index)
+            step = self.step_solver.solve_in_box(stack, self._box, q, free_index)
             statuses.extend(step.statuses)
             fallbacks += step.fallbacks
             if free_index is None:

@@ -45,6 +45,7 @@ from scipy.linalg import qr
 from r1opt.qp import kernels
 from r1opt.qp.backends import QPBackend, QPSolution
 from r1opt.qp.config import QPConfig
+from r1opt.qp.limits import StepBox
 from r1opt.qp.problem import QPProblem, TaskRows, TaskStack
 
 _NO_ROWS = np.zeros((0, 0))
@@ -99,6 +100,30 @@ class StepSolver:
     def __init__(self, config: QPConfig, backend: QPBackend):
         self.config = config
         self.backend = backend
+        self._box_buffers: dict[int, tuple[np.ndarray, ...]] = {}  # per number of free coordinates
+
+    def solve_in_box(self, stack: TaskStack, box: StepBox, q: np.ndarray, free: np.ndarray | None) -> Step:
+        """:meth:`solve` within ``box`` at ``q`` over the ``free`` coordinate indices (None: all). In weighted mode
+        with the exact box solve (``qp.box_active_set_changes > 0``) the box, the normal equations and the active set
+        are one compiled call (:func:`~r1opt.qp.kernels.box_step`), the backend only asked where it has not settled."""
+        config = self.config
+        if config.mode != "weighted" or config.box_active_set_changes == 0:
+            lower, upper = box.bounds(q)
+            return self.solve(stack, lower, upper, free) if free is None else self.solve(
+                stack, lower[free], upper[free], free)
+        columns = stack.all_columns if free is None else free
+        buffers = self._box_buffers.get(columns.shape[0])
+        if buffers is None:
+            n = columns.shape[0]
+            buffers = self._box_buffers[n] = (np.zeros(n, np.int8), np.empty((n, n)), np.empty(n), np.empty(n),
+                                              np.empty(n), np.empty(n))
+        state, H, g, lower, upper, x = buffers
+        state[:] = 0
+        if kernels.box_step(q, box.a_lo, box.a_hi, box.gain, *stack.normal_rows, stack.damping(config), columns,
+                            config.box_active_set_changes, state, H, g, lower, upper, x):
+            return Step(x.copy(), (BOX_ACTIVE_SET,), 0)
+        return self._backend_step(QPProblem(H.copy(), g.copy(), _NO_ROWS.reshape(0, g.shape[0]), _NO_BOUNDS,
+                                            _NO_BOUNDS, lower.copy(), upper.copy()))
 
     def _damping(self, rows: TaskRows) -> float:
         """``λ + μ Σ w‖e‖²`` (the error term only computed when μ > 0: this runs every step)."""
@@ -117,7 +142,11 @@ class StepSolver:
             x = box_active_set(H, g, lower, upper, self.config.box_active_set_changes)
             if x is not None:
                 return Step(x, (BOX_ACTIVE_SET,), 0)
-        problem = QPProblem(H, g, _NO_ROWS.reshape(0, g.shape[0]), _NO_BOUNDS, _NO_BOUNDS, lower, upper)
+        return self._backend_step(QPProblem(H, g, _NO_ROWS.reshape(0, g.shape[0]), _NO_BOUNDS, _NO_BOUNDS, lower,
+                                            upper))
+
+    def _backend_step(self, problem: QPProblem) -> Step:
+        """The weighted QP by the backend, or the damped least-squares step where it fails."""
         solution = self.backend.solve(problem, slot=0)
         if solution.ok:
             return Step(solution.x, (solution.status,), 0)

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -70,6 +71,7 @@ LOG = logging.getLogger(__name__)
 TORSO_BLEND = [IK_COORDS.index(j) for j in TORSO_JOINTS[:3]]  # torso_joint1..3 in the IK configuration
 TORSO_YAW = IK_COORDS.index(TORSO_JOINTS[3])  # torso_joint4
 BASE_YAW = IK_COORDS.index("yaw")
+_ORIGIN = [0.0, 0.0, 0.0]
 
 
 @dataclass
@@ -180,6 +182,8 @@ class Retargeter:
         self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets
         self._arm_columns = [[self._columns[link] for link in chain] for chain in self.arm_chains.values()]
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
+        self._arm_rows: dict[tuple[str, ...], np.ndarray] = {}  # a solve's task order -> its arm position rows
+        self._arm_pass_columns: dict[tuple[str, ...], list[int]] = {}  # an arm pass's task order -> target columns
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
         stage2 = dict(zip(links, self._stage_weights["stage2"]))
@@ -251,12 +255,22 @@ class Retargeter:
             reached = np.array([[placements[i].translation for i in chain] for chain in self._arm_frames])
             miss = reached - clip.targets.positions[t, self._arm_columns]  # (C, 3, 3)
         else:
-            residual = body.errors.residual[body.errors.frame_rows].reshape(-1, 2, 3)[:, 0]
-            miss = residual[self._order(body.task_names)][self._arm_columns]
-        shoulder = np.sqrt(np.square(miss[:, 0]).sum(axis=1))
-        chain = np.sqrt(np.square(miss[:, 1:] - miss[:, :1]).sum(axis=2)).max(axis=1)
-        weights = [max(rho, _ramp(miss, cfg.start, cfg.ramp)) for miss in shoulder.tolist()]
-        return dict(zip(self.arm_chains, weights)), dict(zip(self.arm_chains, chain.tolist()))
+            miss = body.errors.residual[body.errors.frame_rows[self._arm_position_rows(body.task_names)]]  # (C, 3, 3)
+        weights, chains = {}, {}
+        for root, (shoulder, *links) in zip(self.arm_chains, miss.tolist()):
+            weights[root] = max(rho, _ramp(_distance(shoulder, _ORIGIN), cfg.start, cfg.ramp))
+            chains[root] = max(_distance(link, shoulder) for link in links)
+        return weights, chains
+
+    def _arm_position_rows(self, task_names: tuple[str, ...]) -> np.ndarray:
+        """(C, 3, 3) rows of a solve's frame-task residuals (6 a task, position first) that hold the position
+        residuals ``p − p*`` of each arm chain's links, cached per task order."""
+        rows = self._arm_rows.get(task_names)
+        if rows is None:
+            order = self._order(task_names)
+            rows = self._arm_rows[task_names] = np.array(
+                [[TASK_ROWS * order[column] + np.arange(3) for column in chain] for chain in self._arm_columns])
+        return rows
 
     def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float], misses: dict[str, float],
                      roots: frozenset[str]):
@@ -295,8 +309,15 @@ class Retargeter:
             arm, shifts = arm_pass
             residual = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
             residual[:, 0] += np.array([shifts[link] for link in arm.task_names])
-            errors[[self._columns[link] for link in arm.task_names]] = np.sqrt(np.square(residual).sum(axis=2))
+            errors[self._arm_targets(arm.task_names)] = np.sqrt(np.square(residual).sum(axis=2))
         return errors
+
+    def _arm_targets(self, task_names: tuple[str, ...]) -> list[int]:
+        """The target column of each task of an arm pass, in its task order (cached per order)."""
+        columns = self._arm_pass_columns.get(task_names)
+        if columns is None:
+            columns = self._arm_pass_columns[task_names] = [self._columns[link] for link in task_names]
+        return columns
 
     def _order(self, task_names: tuple[str, ...]) -> list[int]:
         """Index of each target link in a solve's task order (cached per order)."""
@@ -327,9 +348,8 @@ class Retargeter:
         as the frame's velocity bound lets torso_joint4 move (the rest is left to the next frame's IK)."""
         low, high = self._torso_yaw_band(chest_yaw)
         yaw = float(q[TORSO_YAW])
-        banded = q.copy()
-        banded[TORSO_YAW] = min(max(yaw, low), high)
-        excess = yaw - float(rate_limit.clip(banded)[TORSO_YAW])
+        slowest, fastest = rate_limit.interval(TORSO_YAW)
+        excess = yaw - min(max(min(max(yaw, low), high), slowest), fastest)
         q[TORSO_YAW] -= excess
         q[BASE_YAW] += excess
         return float(excess)
@@ -370,7 +390,9 @@ class Retargeter:
         4.5 → 3.4, 02_01 7.2 → 5.8 IK iterations per frame at equal error."""
         q = q.copy()
         if t >= 2:
-            q[2:] = np.clip(2.0 * q[2:] - clip.qs[t - 2, 2:], self.lower[2:], self.upper[2:])
+            joints = q[2:]
+            np.subtract(2.0 * joints, clip.qs[t - 2, 2:], out=joints)
+            np.minimum(np.maximum(joints, self.lower[2:], out=joints), self.upper[2:], out=joints)  # np.clip
         q[:2] = clip.targets.positions[t, 0, :2]
         return q
 
@@ -507,6 +529,12 @@ def _arm_joints(root: str) -> list[str]:
     """The joints of the arm whose chain starts at the link ``root`` (``left_…`` or ``right_…``)."""
     sides = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
     return next(joints for side, joints in sides.items() if root.startswith(side))
+
+
+def _distance(a: list[float], b: list[float]) -> float:
+    """``‖a − b‖`` of two 3-vectors as plain floats (a few a frame: NumPy's dispatch costs more than the sums)."""
+    x, y, z = a[0] - b[0], a[1] - b[1], a[2] - b[2]
+    return math.sqrt(x * x + y * y + z * z)
 
 
 def _ramp(value: float, start: float, width: float) -> float:

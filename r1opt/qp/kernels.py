@@ -232,6 +232,9 @@ def _box_active_set_into(H, g, lower, upper, max_changes, state, x):
     preallocated buffers (the products ``Hx`` summed in index order): a whole solve allocates four arrays."""
     n = g.shape[0]
     rhs, y, index, L = np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty((n, n))
+    for i in range(n):  # a warm start never holds a coordinate at an infinite bound
+        if (state[i] < 0 and not np.isfinite(lower[i])) or (state[i] > 0 and not np.isfinite(upper[i])):
+            state[i] = 0
     for _ in range(max_changes + 1):
         m = 0
         for i in range(n):
@@ -276,7 +279,7 @@ def box_step(q, a_lo, a_hi, gain, jacobian, weights, error, posture_weights, pos
     """One weighted step in one call (:meth:`r1opt.qp.step.StepSolver.solve_in_box`): the step box at ``q``
     (:func:`step_box`) over the ``free`` coordinates into ``lower, upper``, the normal equations
     (:func:`normal_equations`) into ``H, g``, and their box QP by the active set (:func:`box_active_set`, from
-    ``state``) into ``x``. Returns ``settled``; where it is False the caller hands ``H, g, lower, upper`` to a
+    ``state``: a warm start, updated in place) into ``x``. Returns ``settled``; where it is False the caller hands ``H, g, lower, upper`` to a
     backend."""
     full_lower, full_upper = np.empty(q.shape[0]), np.empty(q.shape[0])
     _step_box_into(q, a_lo, a_hi, gain, full_lower, full_upper)

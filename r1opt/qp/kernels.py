@@ -27,7 +27,8 @@ def frame_task_rows(rotations, translations, world_jacobian, support, target_rot
 
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
-    The 3×3 intermediates live in five scratch arrays allocated once per call (not ~12 per task).
+    The 3×3 intermediates live in five scratch arrays allocated once per call (not ~12 per task). Compiled once per
+    number of tasks (the tuples' length is part of the type).
     """
     nv = world_jacobian.shape[1]
     E, jl, skew, rs_jl, rate_map = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), \
@@ -279,8 +280,8 @@ def box_step(q, a_lo, a_hi, gain, jacobian, weights, error, posture_weights, pos
     """One weighted step in one call (:meth:`r1opt.qp.step.StepSolver.solve_in_box`): the step box at ``q``
     (:func:`step_box`) over the ``free`` coordinates into ``lower, upper``, the normal equations
     (:func:`normal_equations`) into ``H, g``, and their box QP by the active set (:func:`box_active_set`, from
-    ``state``: a warm start, updated in place) into ``x``. Returns ``settled``; where it is False the caller hands ``H, g, lower, upper`` to a
-    backend."""
+    ``state``: a warm start, updated in place) into ``x``. Returns ``settled``; where it is False the caller hands
+    ``H, g, lower, upper`` to a backend."""
     full_lower, full_upper = np.empty(q.shape[0]), np.empty(q.shape[0])
     _step_box_into(q, a_lo, a_hi, gain, full_lower, full_upper)
     for a in range(free.shape[0]):

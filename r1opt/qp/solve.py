@@ -111,6 +111,7 @@ class IKSolver:
         self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
         self._free_indices: dict[bytes, np.ndarray | None] = {}
+        self._q_shape, self._v_shape = (robot.nq,), (robot.nv,)
 
     def _stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
         key = tuple(tuple(map(id, level)) for level in levels)
@@ -154,9 +155,9 @@ class IKSolver:
         """
         robot, config = self.robot, self.config
         q = np.array(q, dtype=float)
-        if q.shape != (robot.nq,) or not math.isfinite(np.add.reduce(q)):  # an inf or NaN entry makes the sum one
+        if q.shape != self._q_shape or not math.isfinite(np.add.reduce(q)):  # an inf or NaN entry makes the sum one
             raise ValueError(f"solve_ik: q must be {robot.nq} finite numbers, got shape {q.shape}: {q}")
-        if free is not None and (free.shape != (robot.nv,) or free.dtype != bool):
+        if free is not None and (free.shape != self._v_shape or free.dtype != bool):
             raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "
                              f"got {free.dtype} {free.shape}")
         stack = self._stack(levels)

@@ -172,11 +172,12 @@ class Retargeter:
         self.arm_passes = _arm_passes(self.robot, self.tasks, self.arm_chains)
         self._arm_frames = [[self.robot.frame_id(link) for link in chain] for chain in self.arm_chains.values()]
         self.lower, self.upper = self.robot.position_limits()
-        # one throwaway solve loads the compiled QP kernels (once per process, ~0.5 s from numba's disk
-        # cache) here rather than inside the first clip's timings
+        # throwaway solves load the compiled QP kernels (once per process, ~0.5 s from numba's disk cache) here rather
+        # than inside the first clip's timings: the tables', and every arm pass's (its weighted-progress kernel, and
+        # the frame-task kernel's build for its number of tasks)
         IKSolver(self.robot, self.qp).solve(self.robot.neutral(), self.levels)
-        levels, free = self.arm_passes[frozenset(self.arm_chains)]  # the arm pass's weighted-progress kernel too
-        IKSolver(self.robot, self._arm_qp()).solve(self.robot.neutral(), levels, free=free)
+        for levels, free in self.arm_passes.values():
+            IKSolver(self.robot, self._arm_qp()).solve(self.robot.neutral(), levels, free=free)
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
         self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets
@@ -304,13 +305,13 @@ class Retargeter:
         the last table solve's, and where an arm pass followed it (``(its result, link -> target shift)``), its own
         for its links: their position residuals ``p − (p* + d)`` plus the shift ``d``, their rotation residuals as
         they are (the pass moves only its arms' joints, so the other links keep the table solve's errors)."""
-        errors = body.task_errors[self._order(body.task_names)]
+        residual = body.errors.residual[body.errors.frame_rows].reshape(-1, 2, 3)[self._order(body.task_names)]
         if arm_pass is not None:
             arm, shifts = arm_pass
-            residual = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
-            residual[:, 0] += np.array([shifts[link] for link in arm.task_names])
-            errors[self._arm_targets(arm.task_names)] = np.sqrt(np.square(residual).sum(axis=2))
-        return errors
+            moved = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
+            moved[:, 0] += np.array([shifts[link] for link in arm.task_names])
+            residual[self._arm_targets(arm.task_names)] = moved
+        return np.sqrt(np.square(residual).sum(axis=2))
 
     def _arm_targets(self, task_names: tuple[str, ...]) -> list[int]:
         """The target column of each task of an arm pass, in its task order (cached per order)."""

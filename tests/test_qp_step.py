@@ -8,7 +8,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepSolver, TaskStack, make_backend
+from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepBox, StepSolver, TaskStack, make_backend
 from r1opt.qp.step import BOX_ACTIVE_SET, box_active_set
 from r1opt.section import ConfigError
 
@@ -190,6 +190,39 @@ def test_box_active_set_equals_the_backend(cfg, seed, width):
         reference = _solver(cfg, mode="weighted", backend=backend).solve(stack, lower, upper, None).dq
         np.testing.assert_allclose(fast.dq, reference, atol=tolerance, err_msg=backend)
     assert (fast.dq >= lower - 1e-12).all() and (fast.dq <= upper + 1e-12).all()
+
+
+class _FixedBox:
+    """A limit whose step box does not depend on q (the Limit protocol: ``a_lo − 0 q ≤ Δq ≤ a_hi − 0 q``)."""
+
+    def __init__(self, lower: np.ndarray, upper: np.ndarray):
+        self._affine = (lower, upper, np.zeros_like(lower))
+
+    def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._affine
+
+
+@FEW
+@given(seed=SEEDS)
+def test_the_warm_started_box_step_equals_the_cold_active_set(cfg, seed):
+    """``solve_in_box`` (box, normal equations and active set in one compiled call, the active set started from the
+    previous step's) gives the cold active set's step on a run of problems whose active sets differ, some with a
+    bound the previous step held turned infinite, over all or some free coordinates."""
+    rng = np.random.default_rng(seed)
+    warm = _solver(cfg, mode="weighted", box_active_set_changes=50)
+    cold = _solver(cfg, mode="weighted", box_active_set_changes=50)
+    q = rng.standard_normal(NV)
+    for width in (0.05, 2.0, 0.01, 0.3, 0.02):
+        stack = _stack(rng, (1, 2))
+        lower, upper = _box(rng, width)
+        lower[rng.random(NV) < 0.2], upper[rng.random(NV) < 0.2] = -np.inf, np.inf
+        free = None if rng.random() < 0.5 else np.flatnonzero(rng.random(NV) < 0.7)
+        step = warm.solve_in_box(stack, StepBox([_FixedBox(lower, upper)], NV), q, free)
+        columns = slice(None) if free is None else free
+        reference = cold.solve(stack, lower[columns], upper[columns], free)
+        assume(reference.statuses == (BOX_ACTIVE_SET,))  # the cold start may cycle (rarely) and hand over
+        assert step.statuses == (BOX_ACTIVE_SET,)
+        np.testing.assert_allclose(step.dq, reference.dq, rtol=0.0, atol=1e-10)
 
 
 @settings(max_examples=40, deadline=None)

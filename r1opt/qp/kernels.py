@@ -17,25 +17,24 @@ _COMPILE = {"cache": True, "nogil": True}
 
 
 @njit(**_COMPILE)
-def frame_task_rows(rotations, translations, world_jacobian, support, target_rotation, target_translation, error,
-                    jacobian):
+def frame_task_rows(placements, frames, world_jacobian, support, target_rotation, target_translation, error, jacobian):
     """Residual and Jacobian rows of every frame task (:class:`~r1opt.qp.tasks.FrameTaskBatch`), in place.
 
-    Task ``k`` at placement ``(R, p)`` = ``(rotations[k], translations[k])`` (a tuple of (3, 3) and one of (3,)
-    arrays: Pinocchio's own frame placements, read in place) with target ``(R*, p*)``, ``E = R*ᵀR``, the world
-    joint Jacobian columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
+    Task ``k`` at the placement ``(R, p)`` of frame ``frames[k]`` (``placements``: one row of 12 per frame of the
+    model, ``R`` column-major then ``p``, Pinocchio's ``data.oMf`` read in place) with target ``(R*, p*)``,
+    ``E = R*ᵀR``, the world joint Jacobian columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
 
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
-    The 3×3 intermediates live in five scratch arrays allocated once per call (not ~12 per task). Compiled once per
-    number of tasks (the tuples' length is part of the type).
+    The 3×3 intermediates live in five scratch arrays allocated once per call (not ~12 per task).
     """
     nv = world_jacobian.shape[1]
     E, jl, skew, rs_jl, rate_map = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), \
         np.empty((3, 3))
     log = np.empty(3)
-    for k in range(len(rotations)):
-        R, p, Rs = rotations[k], translations[k], target_rotation[k]
+    for k in range(frames.shape[0]):
+        placement = placements[frames[k]]
+        R, p, Rs = placement[:9].reshape((3, 3)).T, placement[9:], target_rotation[k]
         _mul3_into(Rs.T, R, E)
         _log3_into(E, log)
         _jlog3_into(log, skew, jl)

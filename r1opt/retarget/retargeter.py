@@ -172,12 +172,11 @@ class Retargeter:
         self.arm_passes = _arm_passes(self.robot, self.tasks, self.arm_chains)
         self._arm_frames = [[self.robot.frame_id(link) for link in chain] for chain in self.arm_chains.values()]
         self.lower, self.upper = self.robot.position_limits()
-        # throwaway solves load the compiled QP kernels (once per process, ~0.5 s from numba's disk cache) here rather
-        # than inside the first clip's timings: the tables', and every arm pass's (its weighted-progress kernel, and
-        # the frame-task kernel's build for its number of tasks)
+        # one throwaway solve loads the compiled QP kernels (once per process, ~0.5 s from numba's disk
+        # cache) here rather than inside the first clip's timings
         IKSolver(self.robot, self.qp).solve(self.robot.neutral(), self.levels)
-        for levels, free in self.arm_passes.values():
-            IKSolver(self.robot, self._arm_qp()).solve(self.robot.neutral(), levels, free=free)
+        levels, free = self.arm_passes[frozenset(self.arm_chains)]  # the arm pass's weighted-progress kernel too
+        IKSolver(self.robot, self._arm_qp()).solve(self.robot.neutral(), levels, free=free)
         self._torso_yaw_range = (float(self.lower[TORSO_YAW]), float(self.upper[TORSO_YAW]))
         links = [t.link for t in cfg.retarget.tasks]  # the order of the targets' links
         self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets

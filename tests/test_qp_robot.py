@@ -26,7 +26,6 @@ from r1opt.qp import (
     solve_ik,
 )
 from r1opt.qp.solve import _BETTER, _STALLED, _WORSE, _compare
-from r1opt.qp.tasks import placement_rows
 
 LINKS = ("base_link", "torso_link4", "left_arm_link4", "left_arm_link7", "right_arm_link7")
 SEEDS = st.integers(0, 2**32 - 1)
@@ -95,7 +94,7 @@ def test_frame_task_residual_is_world_position_and_rotation_error(ik_robot):
 def test_placement_rows_are_the_frame_placements_in_place(ik_robot):
     """The (frames, 12) view the frame tasks read is ``data.oMf`` itself: after every update it holds each frame's
     rotation (column-major) and translation, with nothing to refresh."""
-    rows = placement_rows(ik_robot)
+    rows = ik_robot.placement_rows()
     rng = np.random.default_rng(3)
     for _ in range(2):
         ik_robot.update(_random_q(ik_robot, rng, 0.8))

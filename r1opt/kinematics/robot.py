@@ -52,6 +52,8 @@ class RobotModel:
         self.wheel_radius = wheel_radius
         self._frame_ids: dict[str, int] = {}
         self.updated_q: np.ndarray | None = None  # the configuration of the last update()
+        self._placement_rows: np.ndarray | None = None
+        self._frame_supports: dict[str, np.ndarray] = {}
         self._wheel_frames = [self.frame_id(name) for name in WHEEL_LINKS] if self.has_wheels else []
 
     # ----- construction -------------------------------------------------------------------
@@ -120,6 +122,19 @@ class RobotModel:
             self._frame_ids[name] = fid
         return fid
 
+    def frame_support(self, name: str) -> np.ndarray:
+        """(nv,) boolean mask of the coordinates that move a frame: those of every joint from the root to its parent
+        joint (cached per frame)."""
+        support = self._frame_supports.get(name)
+        if support is None:
+            model = self.model
+            support = np.zeros(model.nv, dtype=bool)
+            for joint in model.supports[model.frames[self.frame_id(name)].parentJoint][1:]:  # [0] is the universe
+                start = model.joints[joint].idx_v
+                support[start : start + model.joints[joint].nv] = True
+            self._frame_supports[name] = support
+        return support
+
     @property
     def link_names(self) -> tuple[str, ...]:
         """Every URDF link, in model order."""
@@ -171,6 +186,27 @@ class RobotModel:
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         self.updated_q = np.array(q, dtype=float)
+
+    def placement_rows(self) -> np.ndarray:
+        """(frames, 12) view of the frame placements ``data.oMf`` (row ``f``: frame ``f``'s rotation column-major, then
+        its translation), which :meth:`update` refills in place; built once.
+
+        ``data.oMf`` is a ``std::vector`` of SE3 (a 3×3 and a 3-vector of doubles, 96 bytes, no padding): the view
+        spans it from the first element's rotation, and every element's rotation and translation, as Pinocchio shows
+        them, are checked to sit where the view puts them (a ModelError otherwise)."""
+        if self._placement_rows is None:
+            placements = self.data.oMf
+            first = placements[0].rotation
+            rows = np.lib.stride_tricks.as_strided(first, shape=(len(placements), 12),
+                                                   strides=(12 * first.itemsize, first.itemsize))
+            for row, placement in zip(rows, placements):
+                rotation, translation = placement.rotation, placement.translation
+                if (rotation.ctypes.data != row.ctypes.data or rotation.strides != (8, 24)
+                        or translation.ctypes.data != row[9:].ctypes.data or translation.strides != (8,)):
+                    raise ModelError(f"{self.urdf}: Pinocchio's frame placements (data.oMf) are not 12 doubles each "
+                                     "(column-major rotation, translation); this Pinocchio build is not supported")
+            self._placement_rows = rows
+        return self._placement_rows
 
     def frame_placement(self, name: str) -> pin.SE3:
         """World placement of a frame (after :meth:`update`)."""

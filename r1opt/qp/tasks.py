@@ -15,7 +15,6 @@ from typing import Protocol, Sequence, runtime_checkable
 import numpy as np
 import pinocchio as pin
 
-from r1opt.errors import ModelError
 from r1opt.kinematics import RobotModel
 from r1opt.qp import kernels
 
@@ -184,9 +183,9 @@ class FrameTaskBatch:
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
     Pinocchio answers the kinematic queries (frame placements, joint Jacobians; the placements are read in place,
-    through one array view of ``data.oMf`` taken once (:func:`placement_rows`): building SE3 objects and their 4×4
-    matrices every evaluation cost more than the kernel); ``log3``, ``Jlog3``
-    and the products are one compiled kernel over the tasks. Targets are read by :meth:`read_targets` when they change.
+    through one array view of ``data.oMf``, :meth:`~r1opt.kinematics.RobotModel.placement_rows`: building SE3
+    objects and their 4×4 matrices every evaluation cost more than the kernel); ``log3``, ``Jlog3`` and the products
+    are one compiled kernel over the tasks. Targets are read by :meth:`read_targets` when they change.
     """
 
     def __init__(self, tasks: Sequence[FrameTask], nv: int):
@@ -220,30 +219,11 @@ class FrameTaskBatch:
                                 self._target_rotation, self._target_translation, error, jacobian)
 
 
-def placement_rows(robot: RobotModel) -> np.ndarray:
-    """(frames, 12) view of the robot's frame placements ``data.oMf`` (row ``f``: ``R`` column-major, then ``p``),
-    which Pinocchio refills in place at every :meth:`~r1opt.kinematics.RobotModel.update`.
-
-    ``data.oMf`` is a ``std::vector`` of SE3 (a 3×3 and a 3-vector of doubles, 96 bytes, no padding); the view spans
-    it from the first element's rotation, and every element's rotation and translation views from Pinocchio are
-    checked to sit where the view puts them (a ModelError otherwise)."""
-    placements = robot.data.oMf
-    first = placements[0].rotation
-    rows = np.lib.stride_tricks.as_strided(first, shape=(len(placements), 12), strides=(12 * first.itemsize,
-                                                                                       first.itemsize))
-    for row, placement in zip(rows, placements):
-        rotation, translation = placement.rotation, placement.translation
-        if (rotation.ctypes.data != row.ctypes.data or rotation.strides != (8, 24)
-                or translation.ctypes.data != row[9:].ctypes.data or translation.strides != (8,)):
-            raise ModelError(f"{robot.urdf}: Pinocchio's frame placements (data.oMf) are not laid out as 12 doubles "
-                             "each (column-major rotation, translation); this Pinocchio build is not supported")
-    return rows
-
-
 @dataclass(frozen=True)
 class _FrameLayout:
-    """Where each task frame's placement lives in one robot's data (a row of :func:`placement_rows`) and the (T, nv)
-    mask of the coordinates that move each frame."""
+    """Where each task frame's placement lives in one robot's data (a row of
+    :meth:`~r1opt.kinematics.RobotModel.placement_rows`) and the (T, nv) mask of the coordinates that move
+    each frame."""
 
     data: pin.Data  # the placements' owner (a robot's data is created once, with the robot)
     placements: np.ndarray  # (frames, 12) view of data.oMf
@@ -252,11 +232,6 @@ class _FrameLayout:
 
     @classmethod
     def of(cls, robot: RobotModel, frames: Sequence[str]) -> _FrameLayout:
-        model = robot.model
         ids = np.array([robot.frame_id(name) for name in frames], dtype=np.int64)
-        support = np.zeros((len(frames), model.nv), dtype=bool)
-        for row, frame in zip(support, ids):
-            for joint in model.supports[model.frames[int(frame)].parentJoint][1:]:  # [0] is the universe
-                start = model.joints[joint].idx_v
-                row[start : start + model.joints[joint].nv] = True
-        return cls(robot.data, placement_rows(robot), ids, support)
+        support = np.array([robot.frame_support(name) for name in frames]).reshape(len(frames), robot.nv)
+        return cls(robot.data, robot.placement_rows(), ids, support)

@@ -52,9 +52,9 @@ def motion_heading(motion: HumanMotion) -> np.ndarray:
 def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:
     """Tasks with every parent before its children (the arm chain is a tree over human joints)."""
     by_human = {t.human: t for t in tasks}
-    done: list[TaskConfig] = []
+    done: dict[int, TaskConfig] = {}  # by identity (comparing pydantic models field by field cost 0.5 ms a clip)
     def visit(task: TaskConfig, trail: tuple[str, ...]) -> None:
-        if task in done:
+        if id(task) in done:
             return
         if task.parent is not None:
             if task.parent not in by_human:
@@ -63,10 +63,10 @@ def _ordered(tasks: list[TaskConfig]) -> list[TaskConfig]:
             if task.parent in trail:
                 raise ConfigError(f"retarget.tasks: parent cycle through {task.parent!r}")
             visit(by_human[task.parent], trail + (task.human,))
-        done.append(task)
+        done[id(task)] = task
     for task in tasks:
         visit(task, ())
-    return done
+    return list(done.values())
 
 
 def build_targets(motion: HumanMotion, cfg: RetargetConfig) -> TargetSequence:
@@ -88,7 +88,7 @@ def build_targets(motion: HumanMotion, cfg: RetargetConfig) -> TargetSequence:
             local = np.einsum("tji,tj->ti", heading, P[:, j] - P[:, root]) * task.local_scale
             p = p_root + np.einsum("tij,tj->ti", heading, local)
         positions[task.human] = p
-    rest = {t.link: wxyz_to_matrices(np.asarray(t.rest_rotation)) for t in cfg.tasks}
+    rest = dict(zip((t.link for t in cfg.tasks), wxyz_to_matrices(np.array([t.rest_rotation for t in cfg.tasks]))))
     def orientation(task: TaskConfig) -> np.ndarray:  # the planar base's: the heading alone
         return (heading if task.human == cfg.root_human else R[:, motion.index(task.human)]) @ rest[task.link]
     return TargetSequence(

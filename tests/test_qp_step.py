@@ -240,6 +240,23 @@ def test_hierarchy_without_the_backend_equals_the_backend(cfg, seed, width):
     assume(fast.statuses[0] == BOX_ACTIVE_SET)  # the top level's active set may cycle (rarely) and hand over
 
 
+def test_box_active_set_leaves_a_block_pivoting_cycle():
+    """A box QP on which changing every wrong coordinate at once cycles for ever (found by search): after the block
+    rounds the active set changes one coordinate a round (Murty's rule) and settles on the solution, the point where
+    the KKT conditions hold (gradient 0 where free, pushing into the box where at a bound)."""
+    H = np.array([[3.31, 1.42, -4.24], [1.42, 1.79, -2.68], [-4.24, -2.68, 6.31]])
+    g = np.array([1.9, -3.0, -0.6])
+    lower, upper = -np.ones(3), np.ones(3)
+    x = box_active_set(H, g, lower, upper, max_changes=16)
+    assert x is not None
+    gradient = H @ x + g
+    at_lower, at_upper = np.isclose(x, lower, atol=1e-12), np.isclose(x, upper, atol=1e-12)
+    assert (x >= lower - 1e-12).all() and (x <= upper + 1e-12).all()
+    assert (gradient[at_lower] >= -1e-12).all() and (gradient[at_upper] <= 1e-12).all()
+    np.testing.assert_allclose(gradient[~(at_lower | at_upper)], 0.0, atol=1e-12)
+    assert (at_lower | at_upper).any()  # the box holds it
+
+
 def test_box_active_set_gives_up_to_the_backend_when_it_has_not_settled():
     H, g = np.eye(3), np.array([-5.0, -5.0, -5.0])
     assert box_active_set(H, g, np.zeros(3), np.ones(3), max_changes=0) is None  # one round is not enough

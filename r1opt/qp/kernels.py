@@ -211,6 +211,11 @@ def _spd_solve_into(H, b, index, m, L, y, x):
     return True
 
 
+#: rounds of block pivoting before the box active set changes one coordinate a round (05_06 and the demo, cold starts:
+#: 22 of 2,616 step QPs cycled unsettled past 16 rounds, 2 with this switch, at 2.83 rounds a QP instead of 2.77)
+_BLOCK_ROUNDS = 6
+
+
 @njit(**_COMPILE)
 def box_active_set(H, g, lower, upper, max_changes):
     """``argmin ½ xᵀHx + gᵀx  s.t.  lower ≤ x ≤ upper`` for ``H ≻ 0``, primal active set (see
@@ -228,14 +233,16 @@ def _box_active_set_into(H, g, lower, upper, max_changes, state, x):
     in place) into ``x``; returns ``settled``.
 
     A round solves the free block ``H_FF x_F = −(g_F + H_FA x_A)``, then moves the free coordinates outside their bounds
-    onto them and releases the active ones whose gradient ``(Hx + g)_i`` points out of the box. Loops over
-    preallocated buffers (the products ``Hx`` summed in index order): a whole solve allocates four arrays."""
+    onto them and releases the active ones whose gradient ``(Hx + g)_i`` points out of the box: every such change at
+    once for the first :data:`_BLOCK_ROUNDS` rounds (block pivoting, which can cycle), then only the last coordinate
+    that needs one (Murty's least-index rule, which cannot: ``H ≻ 0``). Loops over preallocated buffers (the products
+    ``Hx`` summed in index order): a whole solve allocates four arrays."""
     n = g.shape[0]
     rhs, y, index, L = np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty((n, n))
     for i in range(n):  # a warm start never holds a coordinate at an infinite bound
         if (state[i] < 0 and not np.isfinite(lower[i])) or (state[i] > 0 and not np.isfinite(upper[i])):
             state[i] = 0
-    for _ in range(max_changes + 1):
+    for round in range(max_changes + 1):
         m = 0
         for i in range(n):
             x[i] = lower[i] if state[i] < 0 else (upper[i] if state[i] > 0 else 0.0)
@@ -250,12 +257,12 @@ def _box_active_set_into(H, g, lower, upper, max_changes, state, x):
             rhs[i] = -(g[i] + s)
         if not _spd_solve_into(H, rhs, index, m, L, y, x):
             return False
-        changed = False
+        last = -1  # the last coordinate whose state changes
         for i in range(n):
             if state[i] == 0:
                 if x[i] < lower[i] or x[i] > upper[i]:
                     rhs[i] = -1.0 if x[i] < lower[i] else 1.0  # the new state, applied after the gradients
-                    changed = True
+                    last = i
                 else:
                     rhs[i] = 0.0
                 continue
@@ -265,11 +272,15 @@ def _box_active_set_into(H, g, lower, upper, max_changes, state, x):
             gradient = s + g[i]
             release = gradient < 0.0 if state[i] < 0 else gradient > 0.0
             rhs[i] = 0.0 if release else state[i]
-            changed |= release
-        if not changed:
+            if release:
+                last = i
+        if last < 0:
             return bool(np.isfinite(x).all())
-        for i in range(n):
-            state[i] = np.int8(rhs[i])
+        if round < _BLOCK_ROUNDS:
+            for i in range(n):
+                state[i] = np.int8(rhs[i])
+        else:
+            state[last] = np.int8(rhs[last])
     return False
 
 

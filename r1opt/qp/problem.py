@@ -10,6 +10,7 @@ so the QP has ``H = AᵀA + λI`` and ``g = Aᵀb`` (the common factor 2 does no
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -21,6 +22,7 @@ from r1opt.qp.config import QPConfig
 from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask, Task
 
 _NO_STEP = np.zeros(0)  # task_norms / level_norms without a step
+_TARGET_VERSION = operator.attrgetter("target_version")
 _NO_ROWS = np.zeros((0, 0))
 
 
@@ -151,11 +153,11 @@ class TaskStack:
                 self.weights[self._frame_index] = self._frame_views[1]
         for task, block in zip(self.others, self._other_rows):
             self.weights[block] = task.weights
-        for posture, block in zip(self.postures, self._posture_rows):
-            self.weights[block] = posture.weights
+        for posture, weights, error in zip(self.postures, *self._posture_views):
+            weights[:] = posture.weights
             if self.evaluated_q is not None:  # the reference may have moved: e = q − q*
-                np.subtract(self.evaluated_q, posture.reference, out=self.error[block])
-        versions = tuple(task.target_version for task in self.tasks)
+                np.subtract(self.evaluated_q, posture.reference, out=error)
+        versions = tuple(map(_TARGET_VERSION, self.tasks))
         if versions != self._targets_seen:
             self._targets_seen = versions
             self._batch.read_targets()
@@ -172,8 +174,8 @@ class TaskStack:
                 self.error[self._frame_index], self.jacobian[self._frame_index] = error, jacobian
         for task, block in zip(self.others, self._other_rows):
             task.fill(robot, q, self.error[block], self.jacobian[block])
-        for posture, block in zip(self.postures, self._posture_rows):
-            np.subtract(q, posture.reference, out=self.error[block])
+        for posture, error in zip(self.postures, self._posture_views[1]):
+            np.subtract(q, posture.reference, out=error)
         self.evaluated_q = q
 
     def is_evaluated_at(self, q: np.ndarray) -> bool:

@@ -165,7 +165,7 @@ class PostureTask:
     def set_reference(self, reference: np.ndarray) -> None:
         """The configuration ``q*`` the coordinates are pulled toward."""
         reference = np.array(reference, dtype=float)
-        if reference.shape != self.weights.shape or not np.isfinite(reference).all():
+        if reference.shape != self.weights.shape or not math.isfinite(np.add.reduce(reference)):  # inf/NaN: the sum
             raise ValueError(f"PostureTask: reference must be {self.weights.shape[0]} finite numbers, got {reference}")
         self.reference = reference
 

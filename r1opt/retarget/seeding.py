@@ -11,7 +11,10 @@ pinned in the corner while another branch reaches the target. Per arm and frame,
 2. **Search**: a fixed library of ``library_size`` joint-box samples ``q_k`` (drawn once, seeded) with their FK in
    the frame of the joint the arm hangs from (elbow and wrist relative to the shoulder, ``d_k``) is ranked by
    ``max_j ‖d_{k,j} − R_bᵀ (p*_j − p*_s)‖`` (no FK per frame); the ``candidates`` best are refined by an arm-only
-   IK (the arm's tasks, targets moved to the robot's shoulder, joint limits only) and scored
+   IK (the arm's tasks at their stage-2 weights, targets moved to the robot's shoulder, joint limits only; with the
+   arm pass's yielded orientation weights and stopping rule instead, the cartwheel 05_06's one search won at frame 74
+   and its transition raised the worst-side wrist / elbow max 0.34 / 0.42 → 0.62 / 0.56 m, no other clip changed)
+   and scored
    ``c = ε(q) + continuity · ‖q_arm − q_arm,prev‖``; one that ends pinned is another corner and is dropped.
    A candidate with ``c < ε_current − min_gain`` wins and
    becomes the arm's *goal*; the arm is not searched again for ``cooldown`` frames after a search that found

@@ -212,6 +212,10 @@ class RobotModel:
         """World placement of a frame (after :meth:`update`)."""
         return self.data.oMf[self.frame_id(name)]
 
+    def frame_position(self, name: str) -> np.ndarray:
+        """World position (3,) of a frame (after :meth:`update`): a view of :meth:`placement_rows`, no SE3 built."""
+        return self.placement_rows()[self.frame_id(name), 9:]
+
     def frame_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """World position (3,) and orientation as a wxyz quaternion (4,) of a frame (after :meth:`update`)."""
         placement = self.frame_placement(name)

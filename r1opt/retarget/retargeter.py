@@ -183,6 +183,7 @@ class Retargeter:
         self._arm_columns = [[self._columns[link] for link in chain] for chain in self.arm_chains.values()]
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
         self._arm_rows: dict[tuple[str, ...], np.ndarray] = {}  # a solve's task order -> its arm position rows
+        self._target_tasks: dict[tuple[str, ...], list[FrameTask]] = {}  # the targets' links -> their tasks
         self._arm_pass_columns: dict[tuple[str, ...], list[int]] = {}  # an arm pass's task order -> target columns
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
@@ -201,8 +202,11 @@ class Retargeter:
         return q
 
     def _set_targets(self, targets: TargetSequence, t: int) -> None:
-        for k, link in enumerate(targets.link_names):
-            self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
+        tasks = self._target_tasks.get(targets.link_names)
+        if tasks is None:
+            tasks = self._target_tasks[targets.link_names] = [self.tasks[link] for link in targets.link_names]
+        for task, rotation, position in zip(tasks, targets.rotations[t], targets.positions[t]):
+            task.set_target_arrays(rotation, position)
 
     def _set_stage(self, stage: str, muted: frozenset[str] = frozenset()) -> None:
         """Weights of one task table (:func:`stage_weights`, as row weights checked once by ``FrameTask``); the
@@ -251,8 +255,7 @@ class Retargeter:
         if not cfg.enabled:
             return dict.fromkeys(self.arm_chains, rho), dict.fromkeys(self.arm_chains, 0.0)
         if body is None:
-            placements = self.robot.data.oMf
-            reached = np.array([[placements[i].translation for i in chain] for chain in self._arm_frames])
+            reached = self.robot.placement_rows()[self._arm_frames, 9:]  # (C, 3, 3) the links' positions
             miss = reached - clip.targets.positions[t, self._arm_columns]  # (C, 3, 3)
         else:
             miss = body.errors.residual[body.errors.frame_rows[self._arm_position_rows(body.task_names)]]  # (C, 3, 3)
@@ -287,7 +290,7 @@ class Retargeter:
         stage2, shifts = self._stage_weights["stage2"], {}
         for root in roots:
             chain = self.arm_chains[root]
-            shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
+            shift = weights[root] * (self.robot.frame_position(root) - positions[columns[root]])
             scale = 1.0 - (1.0 - cfg.orientation_scale) * _ramp(misses[root], cfg.arm_start, cfg.arm_ramp)
             for link in chain:
                 shifts[link] = shift
@@ -391,7 +394,7 @@ class Retargeter:
         q = q.copy()
         if t >= 2:
             joints = q[2:]
-            np.subtract(2.0 * joints, clip.qs[t - 2, 2:], out=joints)
+            np.subtract(np.multiply(joints, 2.0, out=joints), clip.qs[t - 2, 2:], out=joints)
             np.minimum(np.maximum(joints, self.lower[2:], out=joints), self.upper[2:], out=joints)  # np.clip
         q[:2] = clip.targets.positions[t, 0, :2]
         return q

@@ -66,6 +66,9 @@ class ArmSeeder:
         self.robot, self.chains, self.config = robot, chains, config
         self.columns = [np.flatnonzero(coordinate_mask(robot, chain.joints)) for chain in chains]
         self.masks = [coordinate_mask(robot, chain.joints) for chain in chains]
+        # each arm's joints as a slice where they are consecutive (a view: _pinned runs every frame), else its indices
+        self._joint_slices = [slice(cols[0], cols[-1] + 1) if np.array_equal(cols, np.arange(cols[0], cols[-1] + 1))
+                              else cols for cols in self.columns]
         self.lower, self.upper = robot.position_limits()
         margin = config.limit_margin
         self._pinned_bounds = [(self.lower[cols] + margin, self.upper[cols] - margin) for cols in self.columns]
@@ -132,7 +135,7 @@ class ArmSeeder:
     def _pinned(self, k: int, q: np.ndarray) -> bool:
         """Arm ``k`` has ``pinned_joints`` joints within ``limit_margin`` of a bound (no FK: this runs every frame)."""
         low, high = self._pinned_bounds[k]
-        joints = q[self.columns[k]]
+        joints = q[self._joint_slices[k]]
         return int(np.count_nonzero((joints <= low) | (joints >= high))) >= self.config.pinned_joints
 
     def _search(self, k: int, q: np.ndarray, previous: np.ndarray, positions: np.ndarray,

@@ -193,6 +193,27 @@ def test_warm_started_solver_matches_a_fresh_one(cfg, ik_robot):
         q = warm.q
 
 
+def test_a_solve_on_the_solvers_stack_is_the_solve_on_its_levels(cfg, ik_robot):
+    """``solve(q, solver.stack(levels))`` is ``solve(q, levels)``: the stack is the one the levels map to, its targets
+    and weights read again at every call."""
+    rng = np.random.default_rng(8)
+    config = _config(cfg, max_iterations=3)
+    by_levels, by_stack = IKSolver(ik_robot, config), IKSolver(ik_robot, config)
+    tasks = [FrameTask(link, 1.0, 1.0) for link in LINKS]
+    stack = by_stack.stack([tasks])
+    assert by_stack.stack([tasks]) is stack
+    q = _random_q(ik_robot, rng, 0.0)
+    for weight in (1.0, 0.3):
+        ik_robot.update(_random_q(ik_robot, rng, 0.3))
+        for task in tasks:
+            task.set_target(ik_robot.frame_placement(task.frame))
+            task.set_weights(weight, 1.0)
+        expected, result = by_levels.solve(q, [tasks]), by_stack.solve(q, stack)
+        np.testing.assert_array_equal(result.q, expected.q)
+        assert result.iterations == expected.iterations
+        q = result.q
+
+
 class _FailingBackend:
     name = "failing"
 

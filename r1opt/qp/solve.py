@@ -113,7 +113,9 @@ class IKSolver:
         self._free_indices: dict[bytes, np.ndarray | None] = {}
         self._q_shape, self._v_shape = (robot.nq,), (robot.nv,)
 
-    def _stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
+    def stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
+        """The task stack of ``levels``, allocated on first use and kept (keyed by task identity). :meth:`solve` takes
+        it in place of ``levels``: a caller solving the same levels every frame skips the lookup."""
         key = tuple(tuple(map(id, level)) for level in levels)
         stack = self._stacks.get(key)
         if stack is None:
@@ -145,10 +147,11 @@ class IKSolver:
         return q_next, errors_next, verdict
 
     def solve(
-        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None,
+        self, q: np.ndarray, levels: Sequence[Sequence[Task]] | TaskStack, free: np.ndarray | None = None,
         max_iterations: int | None = None,
     ) -> IKResult:
-        """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode).
+        """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode), or on the
+        stack :meth:`stack` made of them.
 
         ``free``: optional boolean (nv,) mask of the coordinates that may move (:func:`coordinate_mask`);
         the others keep their value in ``q``. ``max_iterations``: this call's step cap (default ``qp.max_iterations``).
@@ -160,7 +163,7 @@ class IKSolver:
         if free is not None and (free.shape != self._v_shape or free.dtype != bool):
             raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "
                              f"got {free.dtype} {free.shape}")
-        stack = self._stack(levels)
+        stack = levels if isinstance(levels, TaskStack) else self.stack(levels)
         free_index = None if free is None else self._free_index(free)
         stack.refresh()
         # the same q with the same targets (e.g. the next task table): reuse the rows, re-weighted; the kinematics

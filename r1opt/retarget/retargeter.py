@@ -57,6 +57,7 @@ from r1opt.qp import (
     FrameTaskBatch,
     IKSolver,
     PostureTask,
+    TaskStack,
     VelocityLimit,
     coordinate_mask,
 )
@@ -129,6 +130,8 @@ class _Clip:
     yaw_band: CoordinateBand
     solver: IKSolver
     arm_solver: IKSolver  # the same limits, at most [retarget.reroot] iterations steps a frame
+    table_stack: TaskStack  # the solver's stack of the task tables' levels
+    arm_stacks: dict[frozenset[str], TaskStack]  # the arm solver's stack of each arm pass's level
     qs: np.ndarray  # (T, nq)
     task_errors: np.ndarray
     iterations: np.ndarray
@@ -214,7 +217,7 @@ class Retargeter:
         for task, rows in zip(self.tasks.values(), self._stage_rows[stage]):
             task.weights[:] = 0.0 if task.frame in muted else rows
 
-    def _solve_tables(self, solver: IKSolver, q: np.ndarray, first: bool,
+    def _solve_tables(self, clip: _Clip, q: np.ndarray, first: bool,
                       muted: frozenset[str] = frozenset()) -> tuple[np.ndarray, list]:
         """Stage-1 then stage-2 task tables; the tasks of an arm on its way to a seeded branch are ``muted`` (the base
         and torso must not chase its transition). Frame 0 (from the neutral pose): each table up to
@@ -228,7 +231,7 @@ class Retargeter:
                 self._set_stage(stage, muted)
                 cap = cfg.stage1_iterations if stage == "stage1" and not first else None
                 for _ in range(cfg.first_frame_rounds if first else 1):
-                    results.append(solver.solve(q, self.levels, max_iterations=cap))
+                    results.append(clip.solver.solve(q, clip.table_stack, max_iterations=cap))
                     q = results[-1].q
                     if results[-1].converged:
                         break
@@ -298,8 +301,7 @@ class Retargeter:
                                                    + shift)
                 w_p, w_r = stage2[columns[link]]
                 self.tasks[link].set_weights(w_p, w_r * scale)
-        levels, free = self.arm_passes[roots]
-        result = clip.arm_solver.solve(q, levels, free=free)
+        result = clip.arm_solver.solve(q, clip.arm_stacks[roots], free=self.arm_passes[roots][1])
         return result.q, result, shifts
 
     def _solve_errors(self, body, arm_pass: tuple | None) -> np.ndarray:
@@ -377,12 +379,14 @@ class Retargeter:
         T, L = motion.num_frames, len(targets.link_names)
         if self.seeder is not None:
             self.seeder.reset()
+        solver, arm_solver = IKSolver(robot, self.qp, limits=limits), IKSolver(robot, self._arm_qp(), limits=limits)
         return _Clip(
             targets=targets,
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
-            rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
-            arm_solver=IKSolver(robot, self._arm_qp(), limits=limits),
+            rate_limit=rate_limit, yaw_band=yaw_band, solver=solver, arm_solver=arm_solver,
+            table_stack=solver.stack(self.levels),
+            arm_stacks={roots: arm_solver.stack(levels) for roots, (levels, _) in self.arm_passes.items()},
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
 
@@ -411,7 +415,7 @@ class Retargeter:
             else:
                 clip.yaw_band.clear()
         muted = self.seeder.moving_links() if self.seeder is not None else frozenset()
-        q, results = self._solve_tables(clip.solver, q, t == 0, muted)
+        q, results = self._solve_tables(clip, q, t == 0, muted)
         with self.timer("squat_arm_reik"):
             blended = clip.gate.override[t] > 0.0
             if blended:

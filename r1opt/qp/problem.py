@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import operator
 from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -259,8 +259,7 @@ def same_configuration(a: np.ndarray | None, b: np.ndarray) -> bool:
     return a is not None and a.tobytes() == b.tobytes()
 
 
-@dataclass(frozen=True)
-class StackErrors:
+class StackErrors(NamedTuple):  # immutable, and built in a fifth of a frozen dataclass's time: one a solve
     """Residuals and weights of a task stack at one configuration (a copy that later steps do not touch)."""
 
     residual: np.ndarray  # (rows,) e of every row: the frame tasks' 6 each, then the posture rows

@@ -24,8 +24,7 @@ At most ``qp.max_iterations`` steps. The returned ``q`` is never worse than the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -41,8 +40,7 @@ from r1opt.qp.tasks import Task
 _BETTER, _WORSE, _STALLED = 1, -1, 0
 
 
-@dataclass(frozen=True)
-class IKResult:
+class IKResult(NamedTuple):  # immutable, and built in a fifth of a frozen dataclass's time: one a solve
     """Outcome of one :meth:`IKSolver.solve` call."""
 
     q: np.ndarray  # the new configuration (robot.data are left at this q)

@@ -37,7 +37,7 @@ every constraint of that level); each replacement is counted in :attr:`Step.fall
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg import qr
@@ -52,8 +52,7 @@ _NO_ROWS = np.zeros((0, 0))
 _NO_BOUNDS = np.zeros(0)
 
 
-@dataclass(frozen=True)
-class Step:
+class Step(NamedTuple):  # immutable, and built in a third of a frozen dataclass's time: one a step
     """The step over the free coordinates, the status of each QP solved, and how many fell back."""
 
     dq: np.ndarray

@@ -66,12 +66,11 @@ class ArmSeeder:
         self.robot, self.chains, self.config = robot, chains, config
         self.columns = [np.flatnonzero(coordinate_mask(robot, chain.joints)) for chain in chains]
         self.masks = [coordinate_mask(robot, chain.joints) for chain in chains]
-        # each arm's joints as a slice where they are consecutive (a view: _pinned runs every frame), else its indices
-        self._joint_slices = [slice(cols[0], cols[-1] + 1) if np.array_equal(cols, np.arange(cols[0], cols[-1] + 1))
-                              else cols for cols in self.columns]
         self.lower, self.upper = robot.position_limits()
         margin = config.limit_margin
-        self._pinned_bounds = [(self.lower[cols] + margin, self.upper[cols] - margin) for cols in self.columns]
+        # per arm: (its joints' indices, their lower + margin, upper − margin) as plain lists (_pinned runs every frame)
+        self._pinned_bounds = [(cols.tolist(), (self.lower[cols] + margin).tolist(),
+                                (self.upper[cols] - margin).tolist()) for cols in self.columns]
         self.solver = IKSolver(robot, qp, limits=[ConfigurationLimit(robot, qp.limit_gain)])
         self.tasks = [[FrameTask(link, *weights[link]) for link in chain.links] for chain in chains]
         self._base_joint = [robot.model.parents[robot.model.getJointId(chain.joints[0])] for chain in chains]
@@ -134,9 +133,9 @@ class ArmSeeder:
 
     def _pinned(self, k: int, q: np.ndarray) -> bool:
         """Arm ``k`` has ``pinned_joints`` joints within ``limit_margin`` of a bound (no FK: this runs every frame)."""
-        low, high = self._pinned_bounds[k]
-        joints = q[self._joint_slices[k]]
-        return int(np.count_nonzero((joints <= low) | (joints >= high))) >= self.config.pinned_joints
+        columns, low, high = self._pinned_bounds[k]
+        joints = q.take(columns).tolist()
+        return sum(v <= a or v >= b for v, a, b in zip(joints, low, high)) >= self.config.pinned_joints
 
     def _search(self, k: int, q: np.ndarray, previous: np.ndarray, positions: np.ndarray,
                 rotations: np.ndarray, error: float) -> np.ndarray | None:

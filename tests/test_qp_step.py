@@ -8,7 +8,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepSolver, TaskStack, make_backend
+from r1opt.qp import BACKENDS, TASK_ROWS, FrameTask, QPSolution, StepBox, StepSolver, TaskStack, make_backend
 from r1opt.qp.step import BOX_ACTIVE_SET, box_active_set
 from r1opt.section import ConfigError
 
@@ -192,6 +192,39 @@ def test_box_active_set_equals_the_backend(cfg, seed, width):
     assert (fast.dq >= lower - 1e-12).all() and (fast.dq <= upper + 1e-12).all()
 
 
+class _FixedBox:
+    """A limit whose step box does not depend on q (the Limit protocol: ``a_lo − 0 q ≤ Δq ≤ a_hi − 0 q``)."""
+
+    def __init__(self, lower: np.ndarray, upper: np.ndarray):
+        self._affine = (lower, upper, np.zeros_like(lower))
+
+    def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self._affine
+
+
+@FEW
+@given(seed=SEEDS)
+def test_the_warm_started_box_step_equals_the_cold_active_set(cfg, seed):
+    """``solve_in_box`` (box, normal equations and active set in one compiled call, the active set started from the
+    previous step's) gives the cold active set's step on a run of problems whose active sets differ, some with a
+    bound the previous step held turned infinite, over all or some free coordinates."""
+    rng = np.random.default_rng(seed)
+    warm = _solver(cfg, mode="weighted", box_active_set_changes=50)
+    cold = _solver(cfg, mode="weighted", box_active_set_changes=50)
+    q = rng.standard_normal(NV)
+    for width in (0.05, 2.0, 0.01, 0.3, 0.02):
+        stack = _stack(rng, (1, 2))
+        lower, upper = _box(rng, width)
+        lower[rng.random(NV) < 0.2], upper[rng.random(NV) < 0.2] = -np.inf, np.inf
+        free = None if rng.random() < 0.5 else np.flatnonzero(rng.random(NV) < 0.7)
+        step = warm.solve_in_box(stack, StepBox([_FixedBox(lower, upper)], NV), q, free)
+        columns = slice(None) if free is None else free
+        reference = cold.solve(stack, lower[columns], upper[columns], free)
+        assume(reference.statuses == (BOX_ACTIVE_SET,))  # the cold start may cycle (rarely) and hand over
+        assert step.statuses == (BOX_ACTIVE_SET,)
+        np.testing.assert_allclose(step.dq, reference.dq, rtol=0.0, atol=1e-10)
+
+
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), width=st.floats(0.01, 2.0))
 def test_hierarchy_without_the_backend_equals_the_backend(cfg, seed, width):
@@ -205,6 +238,23 @@ def test_hierarchy_without_the_backend_equals_the_backend(cfg, seed, width):
     reference = _solver(cfg, **exact).solve(stack, lower, upper, None)
     np.testing.assert_allclose(fast.dq, reference.dq, atol=1e-7)
     assume(fast.statuses[0] == BOX_ACTIVE_SET)  # the top level's active set may cycle (rarely) and hand over
+
+
+def test_box_active_set_leaves_a_block_pivoting_cycle():
+    """A box QP on which changing every wrong coordinate at once cycles for ever (found by search): after the block
+    rounds the active set changes one coordinate a round (Murty's rule) and settles on the solution, the point where
+    the KKT conditions hold (gradient 0 where free, pushing into the box where at a bound)."""
+    H = np.array([[3.31, 1.42, -4.24], [1.42, 1.79, -2.68], [-4.24, -2.68, 6.31]])
+    g = np.array([1.9, -3.0, -0.6])
+    lower, upper = -np.ones(3), np.ones(3)
+    x = box_active_set(H, g, lower, upper, max_changes=16)
+    assert x is not None
+    gradient = H @ x + g
+    at_lower, at_upper = np.isclose(x, lower, atol=1e-12), np.isclose(x, upper, atol=1e-12)
+    assert (x >= lower - 1e-12).all() and (x <= upper + 1e-12).all()
+    assert (gradient[at_lower] >= -1e-12).all() and (gradient[at_upper] <= 1e-12).all()
+    np.testing.assert_allclose(gradient[~(at_lower | at_upper)], 0.0, atol=1e-12)
+    assert (at_lower | at_upper).any()  # the box holds it
 
 
 def test_box_active_set_gives_up_to_the_backend_when_it_has_not_settled():

@@ -10,16 +10,19 @@ so the QP has ``H = AᵀA + λI`` and ``g = Aᵀb`` (the common factor 2 does no
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
 from r1opt.kinematics import RobotModel
 from r1opt.qp import kernels
+from r1opt.qp.config import QPConfig
 from r1opt.qp.tasks import TASK_ROWS, FrameTask, FrameTaskBatch, PostureTask, Task
 
 _NO_STEP = np.zeros(0)  # task_norms / level_norms without a step
+_TARGET_VERSION = operator.attrgetter("target_version")
 _NO_ROWS = np.zeros((0, 0))
 
 
@@ -117,11 +120,12 @@ class TaskStack:
         dense = slice(0, rows - nv * len(self.postures))
         self._posture_rows = [slice(dense.stop + nv * i, dense.stop + nv * (i + 1)) for i in range(len(self.postures))]
         self._posture_block = slice(dense.stop, rows)  # every posture block, (P·nv,) rows
-        self._all_columns = np.arange(nv)
+        self.all_columns = np.arange(nv)  # every coordinate's index
         # views the kernels take (the buffers are only ever written in place)
         self._dense_views = (self.jacobian[dense], self.weights[dense], self.error[dense])
         self._posture_views = (self.weights[self._posture_block].reshape(-1, nv),
                                self.error[self._posture_block].reshape(-1, nv))
+        self._normal_rows = (*self._dense_views, *self._posture_views)
         if np.array_equal(self._frame_index, np.arange(len(self._frame_index))):  # the frame rows come first
             block = slice(0, len(self._frame_index))
             self._frame_views = (self.jacobian[block], self.weights[block], self.error[block])
@@ -149,11 +153,11 @@ class TaskStack:
                 self.weights[self._frame_index] = self._frame_views[1]
         for task, block in zip(self.others, self._other_rows):
             self.weights[block] = task.weights
-        for posture, block in zip(self.postures, self._posture_rows):
-            self.weights[block] = posture.weights
+        for posture, weights, error in zip(self.postures, *self._posture_views):
+            weights[:] = posture.weights
             if self.evaluated_q is not None:  # the reference may have moved: e = q − q*
-                np.subtract(self.evaluated_q, posture.reference, out=self.error[block])
-        versions = tuple(task.target_version for task in self.tasks)
+                np.subtract(self.evaluated_q, posture.reference, out=error)
+        versions = tuple(map(_TARGET_VERSION, self.tasks))
         if versions != self._targets_seen:
             self._targets_seen = versions
             self._batch.read_targets()
@@ -170,14 +174,26 @@ class TaskStack:
                 self.error[self._frame_index], self.jacobian[self._frame_index] = error, jacobian
         for task, block in zip(self.others, self._other_rows):
             task.fill(robot, q, self.error[block], self.jacobian[block])
-        for posture, block in zip(self.postures, self._posture_rows):
-            np.subtract(q, posture.reference, out=self.error[block])
+        for posture, error in zip(self.postures, self._posture_views[1]):
+            np.subtract(q, posture.reference, out=error)
         self.evaluated_q = q
 
     def is_evaluated_at(self, q: np.ndarray) -> bool:
         """The rows hold ``q``'s residuals and Jacobians (whether the robot's kinematics are at ``q`` too is the
         caller's to ask: ``same_configuration(robot.updated_q, q)``)."""
         return same_configuration(self.evaluated_q, q)
+
+    @property
+    def normal_rows(self) -> tuple[np.ndarray, ...]:
+        """The arrays :func:`~r1opt.qp.kernels.normal_equations` reads: the dense rows' ``J, w, e``, then the posture
+        blocks' weights and errors ``(P, nv)``."""
+        return self._normal_rows
+
+    def damping(self, config: QPConfig) -> float:
+        """``λ_e = λ + μ Σ w e²`` of the whole stack (``qp.damping``, ``qp.error_damping``)."""
+        if config.error_damping > 0.0:
+            return config.damping + config.error_damping * float(np.dot(self.weights, self.error**2))
+        return config.damping
 
     def normal_equations(self, damping: float, error_damping: float,
                          free: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
@@ -189,8 +205,7 @@ class TaskStack:
         (:func:`~r1opt.qp.kernels.normal_equations`)."""
         if error_damping > 0.0:
             damping += error_damping * float(np.dot(self.weights, self.error**2))
-        return kernels.normal_equations(*self._dense_views, *self._posture_views, damping,
-                                        self._all_columns if free is None else free)
+        return kernels.normal_equations(*self._normal_rows, damping, self.all_columns if free is None else free)
 
     def rows(self, block: slice, free: np.ndarray | None) -> TaskRows:
         """Positive-weight rows of a block, columns restricted to the ``free`` coordinate indices."""
@@ -244,8 +259,7 @@ def same_configuration(a: np.ndarray | None, b: np.ndarray) -> bool:
     return a is not None and a.tobytes() == b.tobytes()
 
 
-@dataclass(frozen=True)
-class StackErrors:
+class StackErrors(NamedTuple):  # immutable, and built in a fifth of a frozen dataclass's time: one a solve
     """Residuals and weights of a task stack at one configuration (a copy that later steps do not touch)."""
 
     residual: np.ndarray  # (rows,) e of every row: the frame tasks' 6 each, then the posture rows

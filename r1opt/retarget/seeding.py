@@ -11,7 +11,10 @@ pinned in the corner while another branch reaches the target. Per arm and frame,
 2. **Search**: a fixed library of ``library_size`` joint-box samples ``q_k`` (drawn once, seeded) with their FK in
    the frame of the joint the arm hangs from (elbow and wrist relative to the shoulder, ``d_k``) is ranked by
    ``max_j ‖d_{k,j} − R_bᵀ (p*_j − p*_s)‖`` (no FK per frame); the ``candidates`` best are refined by an arm-only
-   IK (the arm's tasks, targets moved to the robot's shoulder, joint limits only) and scored
+   IK (the arm's tasks at their stage-2 weights, targets moved to the robot's shoulder, joint limits only; with the
+   arm pass's yielded orientation weights and stopping rule instead, the cartwheel 05_06's one search won at frame 74
+   and its transition raised the worst-side wrist / elbow max 0.34 / 0.42 → 0.62 / 0.56 m, no other clip changed)
+   and scored
    ``c = ε(q) + continuity · ‖q_arm − q_arm,prev‖``; one that ends pinned is another corner and is dropped.
    A candidate with ``c < ε_current − min_gain`` wins and
    becomes the arm's *goal*; the arm is not searched again for ``cooldown`` frames after a search that found
@@ -65,7 +68,9 @@ class ArmSeeder:
         self.masks = [coordinate_mask(robot, chain.joints) for chain in chains]
         self.lower, self.upper = robot.position_limits()
         margin = config.limit_margin
-        self._pinned_bounds = [(self.lower[cols] + margin, self.upper[cols] - margin) for cols in self.columns]
+        # per arm: (its joints' indices, their lower + margin, upper − margin) as plain lists (_pinned runs every frame)
+        self._pinned_bounds = [(cols.tolist(), (self.lower[cols] + margin).tolist(),
+                                (self.upper[cols] - margin).tolist()) for cols in self.columns]
         self.solver = IKSolver(robot, qp, limits=[ConfigurationLimit(robot, qp.limit_gain)])
         self.tasks = [[FrameTask(link, *weights[link]) for link in chain.links] for chain in chains]
         self._base_joint = [robot.model.parents[robot.model.getJointId(chain.joints[0])] for chain in chains]
@@ -128,9 +133,9 @@ class ArmSeeder:
 
     def _pinned(self, k: int, q: np.ndarray) -> bool:
         """Arm ``k`` has ``pinned_joints`` joints within ``limit_margin`` of a bound (no FK: this runs every frame)."""
-        low, high = self._pinned_bounds[k]
-        joints = q[self.columns[k]]
-        return int(np.count_nonzero((joints <= low) | (joints >= high))) >= self.config.pinned_joints
+        columns, low, high = self._pinned_bounds[k]
+        joints = q.take(columns).tolist()
+        return sum(v <= a or v >= b for v, a, b in zip(joints, low, high)) >= self.config.pinned_joints
 
     def _search(self, k: int, q: np.ndarray, previous: np.ndarray, positions: np.ndarray,
                 rotations: np.ndarray, error: float) -> np.ndarray | None:

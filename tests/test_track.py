@@ -132,17 +132,19 @@ def test_zero_base_action_on_the_reference_gives_the_reference_twist(env, moving
 
 # ----- rewards -------------------------------------------------------------------------------------------
 def test_reward_terms_are_one_at_the_reference_and_smaller_away(cfg):
-    dt = 1.0 / cfg.track.policy_hz
+    dt, still = 1.0 / cfg.track.policy_hz, np.zeros(NUM_ACTIONS)
     reward = TrackingReward(cfg.track.reward, dt)
-    on = reward(np.zeros(2), 0.0, np.zeros(18), np.full(3, 200.0), 0.2)
-    assert (on.base, on.joint, on.focus, on.contact) == (1.0, 1.0, 1.0, 0.0)
+    on = reward(np.zeros(2), 0.0, np.zeros(18), np.full(3, 200.0), still, 0.2)
+    assert (on.base, on.joint, on.focus, on.contact, on.rate) == (1.0, 1.0, 1.0, 0.0, 0.0)
     assert cfg.track.reward.dt_scaled and on.total == pytest.approx((2.0 + 2.0 + 6.0) * dt)
-    off = reward(np.array([0.1, 0.0]), 0.2, np.full(18, 0.1), np.array([200.0, 5.0, 0.0]), 0.2)
+    change = np.r_[np.zeros(3), 0.5, np.zeros(16), -0.2]
+    off = reward(np.array([0.1, 0.0]), 0.2, np.full(18, 0.1), np.array([200.0, 5.0, 0.0]), change, 0.2)
     assert off.base < 1 and off.joint < 1 and off.focus < 1 and off.contact == -2.0
-    assert off.total == pytest.approx((2 * off.base + 2 * off.joint + 6 * off.focus - 0.2 * 2) * dt)
+    assert off.rate == pytest.approx(-0.29) and cfg.track.reward.action_rate_weight == 0.1
+    assert off.total == pytest.approx((2 * off.base + 2 * off.joint + 6 * off.focus - 0.2 * 2 - 0.1 * 0.29) * dt)
     focus_only = np.zeros(18)
     focus_only[BODY_JOINTS.index(cfg.track.reward.focus_joints[0])] = 0.5
-    hit = reward(np.zeros(2), 0.0, focus_only, np.full(3, 200.0), 0.2)
+    hit = reward(np.zeros(2), 0.0, focus_only, np.full(3, 200.0), still, 0.2)
     assert 1 - hit.focus > 1 - hit.joint > 0  # an error on a focus joint weighs more in r_focus
 
 
@@ -183,7 +185,7 @@ def test_step_shapes_and_seeded_determinism(moving, cfg, full_robot):
             result = env.step(a)
             obs.append(result.obs)
         assert result.reward.shape == result.terminated.shape == result.timed_out.shape == (2,)
-        assert result.terms.shape == (2, 4) and result.obs.shape == (2, OBS_SIZE)
+        assert result.terms.shape == (2, 5) and result.obs.shape == (2, OBS_SIZE)
         runs.append((starts, np.stack(obs)))
     assert runs[0][0] == runs[1][0] and np.array_equal(runs[0][1], runs[1][1])
     assert runs[0][0] != runs[2][0]
@@ -413,6 +415,29 @@ def test_the_physics_timestep_keeps_servos_and_wheel_contacts_stable(still, movi
     assert np.linalg.norm(env.data[0].qvel) < 0.05 and np.abs(env.track(0).pose_error[:2]).max() < 1e-3
 
 
+def test_actuator_targets_ramp_from_the_last_step_to_the_new_ones(moving, cfg, full_robot, monkeypatch):
+    """The rollout layer's first-order hold: over a step's n physics steps the body servo targets are
+    u_{t−1} + (s/n)(u_t − u_{t−1}), s = 1..n, from the reset frame's reference targets on the first step, the wheel
+    commands held; the PD replay then follows the moving reference within 2 mrad RMS (a target held for the whole
+    step lags it by about a frame: ≈ q̇_ref / fps, 11 mrad RMS on the demo)."""
+    env, n = TrackingEnv(moving, cfg, 1, robot=full_robot), cfg.track.substeps
+    env.reset(frame=5)
+    act, start = env.sensors.actuator, env.data[0].ctrl.copy()
+    assert np.allclose(start[act[:18]], moving.joint_pos[5, :18] + env.servo_offset[5], atol=1e-12)
+    assert np.allclose(start[act[18:]], np.r_[moving.steer_angle[5], moving.wheel_rate[5]], atol=1e-12)
+    seen, mj_step = [], mujoco.mj_step
+    monkeypatch.setattr(mujoco, "mj_step", lambda m, d, *args: (seen.append(d.ctrl.copy()), mj_step(m, d, *args)))
+    env.step(np.full((1, NUM_ACTIONS), 0.5))
+    end = env.data[0].ctrl.copy()
+    assert len(seen) == n and not np.allclose(start, end)
+    ramp = np.arange(1, n + 1)[:, None] / n
+    assert np.allclose(np.array(seen)[:, act[:18]], start[act[:18]] + ramp * (end - start)[act[:18]], atol=1e-12)
+    assert (np.array(seen)[:, act[18:]] == end[act[18:]]).all()
+    monkeypatch.undo()
+    joints, _, _ = _pd_replay(moving, cfg, full_robot, 40)
+    assert np.sqrt(np.mean((joints - moving.joint_pos[1:41, :18]) ** 2)) < 0.002
+
+
 def test_servo_feedforward_holds_a_loaded_pose_that_pure_pd_lets_sag(cfg, full_robot):
     """PD replay of a held forward-leaning pose (torso_joint1 ≈ 75 N m of gravity): with ``track.feedforward`` the
     body servos track it within 1 mrad; pure PD lags by ≈ τ_g / k_p. The env's offsets are the rollout layer's
@@ -526,18 +551,37 @@ def test_the_onnx_actor_agrees_with_the_torch_actor(reference_file, smoke_config
 
 
 def test_reward_terms_are_the_paper_exponentials(cfg):
-    """r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean exp(−Δq²/σ_q²), evaluated by hand (mutmut: the σ
-    exponents and the division survived the coarser test above)."""
-    r = cfg.track.reward
-    reward = TrackingReward(r, 1.0)
+    """At ``fine_scale = 1``, r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean exp(−Δq²/σ_q²), evaluated by hand
+    (mutmut: the σ exponents and the division survived the coarser test above)."""
+    r = cfg.override("track.reward.fine_scale", 1.0).track.reward
+    reward, still = TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
     joints = np.linspace(-0.3, 0.3, 18)
-    terms = reward(np.array([0.1, -0.05]), 0.2, joints, np.full(3, 200.0), 0.0)
+    terms = reward(np.array([0.1, -0.05]), 0.2, joints, np.full(3, 200.0), still, 0.0)
     assert terms.base == pytest.approx(np.exp(-0.0125 / r.base_position_sigma**2 - 0.04 / r.yaw_sigma**2), rel=1e-12)
-    yaw_only = reward(np.zeros(2), 0.2, joints, np.full(3, 200.0), 0.0)
+    yaw_only = reward(np.zeros(2), 0.2, joints, np.full(3, 200.0), still, 0.0)
     assert yaw_only.base == pytest.approx(np.exp(-0.04 / r.yaw_sigma**2))
-    assert reward(np.array([0.1, 0.0]), 0.0, joints, np.full(3, 200.0), 0.0).base == pytest.approx(
+    assert reward(np.array([0.1, 0.0]), 0.0, joints, np.full(3, 200.0), still, 0.0).base == pytest.approx(
         np.exp(-0.01 / r.base_position_sigma**2))
     assert terms.joint == pytest.approx(np.mean(np.exp(-joints**2 / r.joint_sigma**2)), rel=1e-12)
+
+
+def test_two_scale_kernels_average_the_paper_exponential_and_its_fine_twin(cfg):
+    """K(x; σ) = ½ [exp(−x/σ²) + exp(−x/(s σ)²)] (s = fine_scale) by hand, and what it is for: at a 2 mrad joint
+    error the paper's kernel is flat (reward changes of 10⁻⁵) while the two-scale one still changes by percents."""
+    r = cfg.track.reward
+    s, reward, still = r.fine_scale, TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
+    joints = np.linspace(-0.02, 0.02, 18)
+    terms = reward(np.array([0.01, -0.005]), 0.02, joints, np.full(3, 200.0), still, 0.0)
+
+    def kernel(x, sigma):
+        return 0.5 * (np.exp(-x / sigma**2) + np.exp(-x / (s * sigma) ** 2))
+
+    assert terms.joint == pytest.approx(np.mean(kernel(joints**2, r.joint_sigma)), rel=1e-12)
+    x_base = 1.25e-4 + (r.base_position_sigma / r.yaw_sigma * 0.02) ** 2
+    assert terms.base == pytest.approx(kernel(x_base, r.base_position_sigma), rel=1e-12)
+    paper = TrackingReward(cfg.override("track.reward.fine_scale", 1.0).track.reward, 1.0)
+    small = [f(np.zeros(2), 0.0, np.full(18, 0.002), np.full(3, 200.0), still, 0.0).joint for f in (paper, reward)]
+    assert 1 - small[0] < 1e-4 and 1 - small[1] > 0.01
 
 
 def test_wheel_forces_are_the_contact_forces_on_the_wheel_bodies(still, cfg, full_robot):

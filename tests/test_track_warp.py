@@ -5,6 +5,7 @@ training on the worlds, and the one-line error where mujoco-warp is missing."""
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 
 import numpy as np
@@ -91,11 +92,12 @@ def test_decoding_on_torch_tensors_is_the_numpy_decoding_per_environment(cpu_env
 def test_reward_terms_on_torch_batches_are_the_per_environment_terms(cpu_env):
     rng, reward = np.random.default_rng(1), cpu_env.reward
     position, yaw = rng.normal(0, 0.1, (5, 2)), rng.normal(0, 0.2, 5)
-    joints, forces = rng.normal(0, 0.1, (5, 18)), rng.uniform(0, 60, (5, 3))
-    terms, total = reward.terms(*map(_as_torch, (position, yaw, joints, forces)), 0.3)
+    joints, forces, change = rng.normal(0, 0.1, (5, 18)), rng.uniform(0, 60, (5, 3)), rng.normal(0, 0.3, (5, 21))
+    terms, total = reward.terms(*map(_as_torch, (position, yaw, joints, forces, change)), 0.3)
     for i in range(5):
-        alone = reward(position[i], float(yaw[i]), joints[i], forces[i], 0.3)
-        assert np.allclose(terms[i].numpy(), [alone.base, alone.joint, alone.focus, alone.contact], atol=1e-12)
+        alone = reward(position[i], float(yaw[i]), joints[i], forces[i], change[i], 0.3)
+        expected = [alone.base, alone.joint, alone.focus, alone.contact, alone.rate]
+        assert np.allclose(terms[i].numpy(), expected, atol=1e-12)
         assert total[i].item() == pytest.approx(alone.total, rel=1e-7)  # w_c × the integer count: float32 on torch
     assert len(set(terms[:, 3].tolist())) > 1  # some wheels counted as unloaded, some not
 
@@ -178,6 +180,15 @@ def test_warp_backend_without_mujoco_warp_is_one_clear_line_and_exit_2(moving, c
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "gpu extra" in err and "Traceback" not in err
     assert not (tmp_path / "run" / "track.json").exists()
+    # --backend overrides the config's track.backend, both ways
+    default_config = tmp_path / "default.toml"
+    default_config.write_text(tomli_w.dumps({**data, "track": {**data["track"], "backend": "mujoco"}}))
+    assert track_main([str(reference_file), "-o", str(tmp_path / "run"), "--backend", "warp",
+                       "--config", str(default_config)]) == 2
+    assert "gpu extra" in capsys.readouterr().err
+    assert track_main([str(reference_file), "-o", str(tmp_path / "run"), "--backend", "mujoco", "--iterations", "1",
+                       "--envs", "2", "--config", str(config_file)]) == 0
+    assert json.loads((tmp_path / "run" / "track.json").read_text())["env_steps"] > 0
     data["track"]["backend"] = "cuda"
     config_file.write_text(tomli_w.dumps(data))
     assert track_main([str(reference_file), "-o", str(tmp_path / "run"), "--config", str(config_file)]) == 2

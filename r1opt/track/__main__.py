@@ -1,4 +1,5 @@
-"""``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--seed S] [--config F]``: PPO training
+"""``python -m r1opt.track REF.npz -o RUN_DIR [--iterations N] [--envs M] [--backend mujoco|warp] [--seed S]
+[--config F]``: PPO training
 (``--resume RUN_DIR`` instead of ``-o``: continue a run from its last checkpoint);
 ``python -m r1opt.track REF.npz --play CHECKPOINT -o ERRORS.json``: one rollout of a trained policy, its errors as JSON;
 ``--play pd``: the same rollout with no policy (PD replay of the reference: the baseline); ``--export-onnx F.onnx``
@@ -15,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from r1opt.config import load_config
+from r1opt.config import Config, load_config
 from r1opt.errors import command
 
 
@@ -34,9 +35,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _training_options(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """The options training and eval share: iterations, environments, seed, config."""
+    """The options training and eval share: iterations, environments, physics backend, seed, config."""
     parser.add_argument("--iterations", type=int, help="PPO iterations per run (default: track.ppo.iterations)")
     parser.add_argument("--envs", type=int, help="environments (default: track.num_envs)")
+    parser.add_argument("--backend", choices=["mujoco", "warp"],
+                        help="training physics: CPU MuJoCo or MuJoCo Warp worlds (default: track.backend)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--config", type=Path, help="config TOML (default: configs/r1pro.toml)")
     return parser
@@ -61,6 +64,12 @@ def _positive_counts(args: argparse.Namespace) -> bool:
     return True
 
 
+def _config(args: argparse.Namespace) -> Config:
+    """The config file's settings, with ``--backend`` over ``track.backend``."""
+    config = load_config(args.config)
+    return config if args.backend is None else config.override("track.backend", args.backend)
+
+
 def eval_main(argv: list[str]) -> int:
     args = _eval_parser().parse_args(argv)
     if not _positive_counts(args):
@@ -68,7 +77,7 @@ def eval_main(argv: list[str]) -> int:
     from r1opt.io import load_reference
     from r1opt.track.evaluate import TABLE_MD, evaluate, reference_names
 
-    config = load_config(args.config)
+    config = _config(args)
     references = dict(zip(reference_names(args.references), map(load_reference, args.references)))
     ablation = load_reference(args.ablation) if args.ablation is not None else None
     table = evaluate(references, config, args.output, args.iterations or config.track.ppo.iterations,
@@ -95,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     from r1opt.io import atomic_write_bytes, load_reference  # after parsing: --help loads no torch
     from r1opt.track.train import export_onnx, play, play_pd, train
 
-    config = load_config(args.config)
+    config = _config(args)
     reference = load_reference(args.reference)
     if args.play == Path("pd"):
         errors = play_pd(reference, config)

@@ -15,7 +15,7 @@ from r1opt.io import atomic_write_bytes  # noqa: E402
 
 #: panel title → the history keys drawn in it
 PANELS = {
-    "reward per step (terms unweighted)": ["reward", "r_base", "r_joint", "r_focus", "r_contact"],
+    "reward per step (terms unweighted)": ["reward", "r_base", "r_joint", "r_focus", "r_contact", "r_rate"],
     "episodes": ["episode_length", "fall_rate"],
     "tracking errors": ["base_position_error_m", "yaw_error_rad", "joint_rmse_rad"],
     "KL(old ‖ new) of the update": ["kl_base", "kl_body"],

@@ -3,14 +3,19 @@
 One ``MjModel``, one ``MjData`` per environment (CPU). Each policy step decodes the 21-D action of every
 environment (:class:`~r1opt.track.action.BaseDecode`; residual mode targets the reference joints of the frame the
 step ends on; with ``track.feedforward`` the body targets are shifted by that frame's servo feed-forward offset
-``(τ_ff + k_v q̇_ref) / k_p``, :func:`servo_offsets`, as the rollout layer drives its servos), holds the actuator
-targets for ``substeps`` physics steps of ``1 / (policy_hz · substeps)`` s,
-stepped on ``track.threads`` threads (``mj_step`` releases the GIL), and advances the reference by
+``(τ_ff + k_v q̇_ref) / k_p``, :func:`servo_offsets`, as the rollout layer drives its servos), ramps the body
+servos' targets linearly from the previous step's to the new ones over ``substeps`` physics steps of
+``1 / (policy_hz · substeps)`` s, ``u_s = u_{t−1} + (s / n) (u_t − u_{t−1})``, s = 1..n (the rollout layer's
+first-order hold: a target held for the whole step makes the servos lag the reference by about a frame, a PD
+replay error ∝ q̇_ref that the ramp cut from 11 to 1.8 mrad RMS on the demo) and holds the steering and rolling
+commands (the decoder rate-limits them; ramped as well, a wheel of a PD-replayed walk lost the floor on 12 of 40
+steps), stepped on ``track.threads`` threads (``mj_step`` releases the GIL), and advances the reference by
 ``fps / policy_hz`` frames.
 
 * **reset** (reference-state initialisation): a random frame ``f`` of the reference (``0 ≤ f < T − 1``); the
   robot takes that frame's MuJoCo state (:class:`~r1opt.feasibility.mujoco_state.MujocoStates`: base on the
-  floor, joints and velocities of the reference), the decoder the frame's wheel commands.
+  floor, joints and velocities of the reference), the decoder the frame's wheel commands, the actuators the
+  frame's reference targets (the first step's body ramp starts there).
 * **observation** (float32, :data:`OBS_SIZE`): phase ``f / (T − 1)``; body joint positions, their reference,
   body joint velocities, their reference (18 each); steering angles and rolling rates (3 each); the base-frame
   pose error to the reference ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]``; the base-frame twist; gravity in the
@@ -62,7 +67,7 @@ class StepResult:
     reward: np.ndarray  # (N,)
     terminated: np.ndarray  # (N,) bool: a fall, a lost base or a non-wheel floor contact
     timed_out: np.ndarray  # (N,) bool
-    terms: np.ndarray  # (N, 4) r_base, r_joint, r_focus, r_contact
+    terms: np.ndarray  # (N, 5) r_base, r_joint, r_focus, r_contact, r_rate
     position_error: np.ndarray  # (N,) m, base xy
     yaw_error: np.ndarray  # (N,) rad, |wrapped|
     joint_rmse: np.ndarray  # (N,) rad, body joints
@@ -83,9 +88,16 @@ class Tracking:
 class _Episode:
     start: int  # reference frame of the reset
     steps: int  # policy steps since the reset
-    base: BaseState
-    action: np.ndarray  # (21,) previous clipped action
     tracking: Tracking | None = None  # the state read after the last step (or the reset)
+
+
+def set_row(state: BaseState, i: int, fresh: BaseState) -> None:
+    """Write one environment's base-decoding state ``fresh`` (each field (3,)) into row ``i`` of the batched
+    ``state`` (each field (N, 3))."""
+    for name in ("filtered", "applied"):
+        getattr(state, name)[i] = getattr(fresh, name)
+    for name in ("target", "steer", "rate", "moving"):
+        getattr(state.wheels, name)[i] = getattr(fresh.wheels, name)
 
 
 def build_decoder(config: Config, model: mujoco.MjModel, robot: RobotModel, body_qpos: np.ndarray) -> BaseDecode:
@@ -134,12 +146,17 @@ class TrackingEnv:
         self.decode = build_decoder(config, self.model, robot, self.sensors.joint_qpos[:NB])
         self.reward = TrackingReward(track.reward, 1.0 / track.policy_hz)
         self.substeps = track.substeps
+        self.ramp = np.arange(1, track.substeps + 1)[:, None] / track.substeps  # s / n, s = 1..n
+        self.body_from = np.zeros((num_envs, NB))  # each env's body servo targets before this step's
         self.frames_per_step = reference.fps / track.policy_hz
         self.max_steps = max(1, round(track.episode_seconds * track.policy_hz))
         self.fall = FallTest.from_config(config.feasibility.rollout)  # a fall as the rollout layer defines it
         self.contact_weight = 0.0  # w_c(k), set by the trainer's curriculum
         self.rng = np.random.default_rng(seed)
         self.episodes: list[_Episode] = [None] * num_envs  # type: ignore[list-item]
+        self.actions = np.zeros((num_envs, NUM_ACTIONS))  # each env's previous clipped action
+        # the base decoding of all environments as one batch (N, 3) (:class:`~r1opt.track.action.BaseDecode`)
+        self.base_state = self.decode.initial_state(*(np.zeros((num_envs, 3)) for _ in range(3)))
         threads = min(track.threads, num_envs)
         self._chunks = [chunk.tolist() for chunk in np.array_split(np.arange(num_envs), threads)]
         self._pool = ThreadPoolExecutor(threads, thread_name_prefix="track-physics") if threads > 1 else None
@@ -175,9 +192,20 @@ class TrackingEnv:
         ref = self.reference
         f = int(self.rng.integers(0, max(1, self.last_frame))) if frame is None else int(frame)
         self.sensors.set_state(self.data[i], self.qpos_ref[f], self.qvel_ref[f])
-        base = self.decode.initial_state(ref.base_twist[f], ref.steer_angle[f], ref.wheel_rate[f])
-        self.episodes[i] = _Episode(f, 0, base, np.zeros(NUM_ACTIONS))
+        set_row(self.base_state, i, self.decode.initial_state(ref.base_twist[f], ref.steer_angle[f],
+                                                              ref.wheel_rate[f]))
+        self.actions[i] = 0.0
+        self.episodes[i] = _Episode(f, 0)
         self.episodes[i].tracking = self.track(i)
+        self.write_ctrl(self.data[i], ref.joint_pos[f, :NB] + self.servo_offset[f], ref.steer_angle[f],
+                        ref.wheel_rate[f])
+
+    def write_ctrl(self, data: mujoco.MjData, body: np.ndarray, steer: np.ndarray, rate: np.ndarray) -> None:
+        """The actuator targets: body servos, steering servos, rolling-rate servos."""
+        s = self.sensors
+        data.ctrl[s.actuator[:NB]] = body
+        data.ctrl[s.actuator[NB : NB + 3]] = steer
+        data.ctrl[s.actuator[NB + 3 :]] = rate
 
     # ----- observations and rewards ------------------------------------------------------------------------
     def track(self, i: int) -> Tracking:
@@ -197,7 +225,7 @@ class TrackingEnv:
             np.array([f / max(1, self.last_frame)]), data.qpos[s.joint_qpos[:NB]], ref.joint_pos[f, :NB],
             data.qvel[s.joint_dof[:NB]], ref.joint_vel[f, :NB], data.qpos[s.joint_qpos[NB : NB + 3]],
             data.qvel[s.joint_dof[NB + 3 :]], tracking.pose_error, tracking.base.twist, tracking.base.gravity,
-            episode.action).astype(np.float32)
+            self.actions[i]).astype(np.float32)
 
     def observations(self) -> np.ndarray:
         return np.stack([self.observation(i) for i in range(self.num_envs)])
@@ -208,26 +236,34 @@ class TrackingEnv:
         tracking = self.episodes[i].tracking
         forces, _ = self.sensors.floor_contacts(self.data[i])
         return self.reward(tracking.pose_error[:2], float(tracking.pose_error[2]), tracking.joint_error, forces,
-                           self.contact_weight)
+                           np.zeros(NUM_ACTIONS), self.contact_weight)
 
     # ----- step --------------------------------------------------------------------------------------------
-    def command(self, i: int, action: np.ndarray) -> None:
-        """Decode ``action`` for environment ``i`` (from its state last read) and write its actuator targets."""
-        episode, ref, data, s = self.episodes[i], self.reference, self.data[i], self.sensors
-        f, target = episode.tracking.frame, self.frame(i, ahead=1)
-        command, episode.base = self.decode(action, ref.base_pose[f], ref.base_twist[f], ref.joint_pos[target, :NB],
-                                            episode.tracking.base.pose, episode.base)
-        episode.action = command.action
-        data.ctrl[s.actuator[:NB]] = command.body + self.servo_offset[target]
-        data.ctrl[s.actuator[NB : NB + 3]] = command.steer
-        data.ctrl[s.actuator[NB + 3 :]] = command.rate
+    def command(self, actions: np.ndarray) -> None:
+        """Decode the (N, 21) ``actions`` as one batch (from the states last read) and write every environment's
+        actuator targets."""
+        ref, n = self.reference, self.num_envs
+        f = np.array([episode.tracking.frame for episode in self.episodes])
+        target = np.array([self.frame(i, ahead=1) for i in range(n)])
+        pose = np.array([episode.tracking.base.pose for episode in self.episodes])
+        command, self.base_state = self.decode(actions, ref.base_pose[f], ref.base_twist[f], ref.joint_pos[target, :NB],
+                                               pose, self.base_state)
+        self.actions = command.action
+        body = command.body + self.servo_offset[target]
+        for i, data in enumerate(self.data):
+            self.write_ctrl(data, body[i], command.steer[i], command.rate[i])
 
     def _physics(self, envs: list[int]) -> None:
+        model, body = self.model, self.sensors.actuator[:NB]
         for i in envs:
-            mujoco.mj_step(self.model, self.data[i], nstep=self.substeps)
+            data, start = self.data[i], self.body_from[i]
+            for targets in start + self.ramp * (data.ctrl[body] - start):  # ends on the step's targets
+                data.ctrl[body] = targets
+                mujoco.mj_step(model, data)
 
     def physics(self) -> None:
-        """``substeps`` physics steps of every environment, the chunks of environments on parallel threads."""
+        """``substeps`` physics steps of every environment, the body servo targets ramped from :attr:`body_from` to
+        the step's; the chunks of environments on parallel threads."""
         if self._pool is None:
             self._physics(list(range(self.num_envs)))
         else:
@@ -236,31 +272,29 @@ class TrackingEnv:
             episode.steps += 1
 
     def step(self, actions: np.ndarray) -> StepResult:
-        """One policy step of every environment; finished ones are reset (their observation is the new episode's)."""
-        n = self.num_envs
-        reward, terms = np.zeros(n), np.zeros((n, 4))
-        terminated, timed_out = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-        position, yaw, rmse, tilt = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-        observations = np.empty((n, OBS_SIZE), dtype=np.float32)
-        actions = np.asarray(actions, dtype=float)
-        for i in range(n):
-            self.command(i, actions[i])
+        """One policy step of every environment; finished ones are reset (their observation is the new episode's).
+        The decoding and the reward are batched over the environments; reading each one's state is a loop."""
+        n, sensors, previous = self.num_envs, self.sensors, self.actions
+        for i, data in enumerate(self.data):
+            self.body_from[i] = data.ctrl[sensors.actuator[:NB]]
+        self.command(np.asarray(actions, dtype=float))
         self.physics()
-        for i in range(n):
-            episode, data = self.episodes[i], self.data[i]
-            tracking = episode.tracking = self.track(i)
-            error = tracking.pose_error
-            position[i], yaw[i] = math.hypot(error[0], error[1]), abs(error[2])
-            rmse[i] = math.sqrt(float(np.dot(tracking.joint_error, tracking.joint_error)) / NB)
-            tilt[i] = tracking.base.tilt
-            finite = bool(np.isfinite(data.qpos).all())
-            forces, ground_depth = self.sensors.floor_contacts(data)
-            terminated[i] = self.fall.down(tracking.base.tilt, ground_depth, finite) or self.fall.lost(position[i])
-            if finite:
-                r = self.reward(error[:2], float(error[2]), tracking.joint_error, forces, self.contact_weight)
-                reward[i], terms[i] = r.total, (r.base, r.joint, r.focus, r.contact)
-            timed_out[i] = not terminated[i] and (tracking.frame >= self.last_frame or episode.steps >= self.max_steps)
-            if terminated[i] or timed_out[i]:
-                self.reset_env(i)
-            observations[i] = self.observation(i)
-        return StepResult(observations, reward, terminated, timed_out, terms, position, yaw, rmse, tilt)
+        forces, depth, finite = np.zeros((n, 3)), np.zeros(n), np.zeros(n, dtype=bool)
+        for i, (episode, data) in enumerate(zip(self.episodes, self.data)):
+            episode.tracking = self.track(i)
+            forces[i], depth[i] = sensors.floor_contacts(data)
+            finite[i] = np.isfinite(data.qpos).all()
+        tracking = [episode.tracking for episode in self.episodes]
+        error, joints = np.array([t.pose_error for t in tracking]), np.array([t.joint_error for t in tracking])
+        tilt = np.array([t.base.tilt for t in tracking])
+        position, yaw = np.hypot(error[:, 0], error[:, 1]), np.abs(error[:, 2])
+        terminated = self.fall.down(tilt, depth, finite) | self.fall.lost(position)
+        terms, reward = self.reward.terms(error[:, :2], error[:, 2], joints, forces, self.actions - previous,
+                                          self.contact_weight)
+        terms[~finite], reward[~finite] = 0.0, 0.0
+        frames, steps = np.array([t.frame for t in tracking]), np.array([e.steps for e in self.episodes])
+        timed_out = ~terminated & ((frames >= self.last_frame) | (steps >= self.max_steps))
+        for i in np.flatnonzero(terminated | timed_out):
+            self.reset_env(int(i))
+        rmse = np.sqrt(np.mean(joints**2, axis=-1))
+        return StepResult(self.observations(), reward, terminated, timed_out, terms, position, yaw, rmse, tilt)

@@ -46,11 +46,11 @@ class DirectWheelEnv(TrackingEnv):
     reference steering angles and rolling rates (the planner's commands, as the rollout layer sends them); no base
     feedback."""
 
-    def command(self, i: int, action: np.ndarray) -> None:
-        ref, data, s, f = self.reference, self.data[i], self.sensors, self.frame(i, ahead=1)
-        data.ctrl[s.actuator[:NB]] = ref.joint_pos[f, :NB] + self.servo_offset[f]
-        data.ctrl[s.actuator[NB : NB + 3]] = ref.steer_angle[f]
-        data.ctrl[s.actuator[NB + 3 :]] = ref.wheel_rate[f]
+    def command(self, actions: np.ndarray) -> None:
+        ref = self.reference
+        for i, data in enumerate(self.data):
+            f = self.frame(i, ahead=1)
+            self.write_ctrl(data, ref.joint_pos[f, :NB] + self.servo_offset[f], ref.steer_angle[f], ref.wheel_rate[f])
 
 
 def stability_layer_off(config: Config) -> Config:

@@ -1,12 +1,21 @@
 """Tracking reward of paper §12 and its staged wheel-contact curriculum.
 
-With ``λ = 1/σ²`` (sigmas from ``[track.reward]``):
+With ``λ = 1/σ²`` (sigmas from ``[track.reward]``) and the two-scale kernel
+``K(x; σ) = ½ [exp(−x/σ²) + exp(−x/(s σ)²)]`` of a squared error ``x`` (``s = fine_scale``; ``s = 1``: the
+paper's single exponential):
 
-    r_base    = exp(−‖p − p_ref‖² / σ_p² − e_ψ² / σ_ψ²)
-    r_joint   = 1/|J| Σ_{j∈J} exp(−(q_j − q_ref,j)² / σ_q²)          (J: the 18 body joints)
-    r_focus   = 1/|J_f| Σ_{j∈J_f} exp(−(q_j − q_ref,j)² / σ_q²)      (J_f: ``focus_joints``)
+    r_base    = K(‖p − p_ref‖² + (σ_p/σ_ψ)² e_ψ²; σ_p)                 (= exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²) at s = 1)
+    r_joint   = 1/|J| Σ_{j∈J} K((q_j − q_ref,j)²; σ_q)                 (J: the 18 body joints)
+    r_focus   = 1/|J_f| Σ_{j∈J_f} K((q_j − q_ref,j)²; σ_q)             (J_f: ``focus_joints``)
     r_contact = −Σ_{i=1..3} 1[‖f_i‖ < f_min]  ∈ {0, −1, −2, −3}
-    r         = s_dt (w_b r_base + w_j r_joint + w_f r_focus + w_c(k) r_contact),
+    r_rate    = −‖ā_t − ā_{t−1}‖²                                     (the clipped actions of two steps)
+    r         = s_dt (w_b r_base + w_j r_joint + w_f r_focus + w_c(k) r_contact + w_a r_rate),
+
+The paper's σ (0.25 m, 0.3 rad) give a gradient ``2 e / σ²`` of almost nothing at the errors a servo-driven replay
+already reaches (≈ 2 mrad, 5 mm: ``1 − exp(−(0.002/0.3)²) = 4·10⁻⁵``), so PPO's advantages carried no signal there;
+the fine half (``s σ``: 12 mrad, 10 mm) does, and the coarse half still pulls back from errors of 0.1 rad. BeyondMimic
+sizes each tracking σ to the errors it has to resolve, and penalises the action rate (``action_rate_l2``, weight
+−0.1): ``r_rate``.
 
     w_c(k) = 0 for k < ⌊s K⌋, else w_c       (s = ``contact_switch``, K iterations; the paper: 750 + 750),
 
@@ -26,15 +35,19 @@ from r1opt.kinematics.planar import array_module
 from r1opt.track.action import Array
 from r1opt.track.config import TrackRewardConfig
 
+#: the terms' names, in the order of :meth:`TrackingReward.terms`'s columns
+TERM_NAMES = ("base", "joint", "focus", "contact", "rate")
+
 
 @dataclass(frozen=True)
 class RewardTerms:
-    """The four terms of one step (each a float) and the step's reward (their weighted sum, times ``s_dt``)."""
+    """The five terms of one step (each a float) and the step's reward (their weighted sum, times ``s_dt``)."""
 
     base: float
     joint: float
     focus: float
     contact: float
+    rate: float
     total: float
 
 
@@ -58,27 +71,39 @@ class TrackingReward:
         self.scale = dt if config.dt_scaled else 1.0
         self.focus = np.array([BODY_JOINTS.index(name) for name in config.focus_joints])  # indexes torch too
 
+    def kernel(self, squared_error: Array, sigma: float) -> Array:
+        """``K(x; σ) = ½ [exp(−x/σ²) + exp(−x/(s σ)²)]`` (``s = fine_scale``; at ``s = 1`` the paper's
+        ``exp(−x/σ²)``)."""
+        xp, fine = array_module(squared_error), self.config.fine_scale * sigma
+        return 0.5 * (xp.exp(-squared_error / sigma**2) + xp.exp(-squared_error / fine**2))
+
     def components(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
-                   contact_weight: float) -> tuple[Array, Array, Array, Array, Array]:
-        """``(r_base, r_joint, r_focus, r_contact, r)``, each (...), of ``position_error`` (..., 2) m, ``yaw_error``
-        (...) rad (wrapped), ``joint_error`` (..., 18) rad, ``contact_force`` (..., 3) N per wheel, with
-        ``contact_weight`` the curriculum's ``w_c(k)``."""
-        cfg, xp = self.config, array_module(joint_error)
-        base = xp.exp(-(position_error**2).sum(-1) / cfg.base_position_sigma**2 - yaw_error**2 / cfg.yaw_sigma**2)
-        per_joint = xp.exp(-(joint_error**2) / cfg.joint_sigma**2)
+                   action_change: Array, contact_weight: float) -> tuple[Array, Array, Array, Array, Array, Array]:
+        """``(r_base, r_joint, r_focus, r_contact, r_rate, r)``, each (...), of ``position_error`` (..., 2) m,
+        ``yaw_error`` (...) rad (wrapped), ``joint_error`` (..., 18) rad, ``contact_force`` (..., 3) N per wheel,
+        ``action_change`` (..., 21) ``ā_t − ā_{t−1}``, with ``contact_weight`` the curriculum's ``w_c(k)``."""
+        cfg = self.config
+        sigma_ratio = cfg.base_position_sigma / cfg.yaw_sigma
+        base = self.kernel((position_error**2).sum(-1) + (sigma_ratio * yaw_error) ** 2, cfg.base_position_sigma)
+        per_joint = self.kernel(joint_error**2, cfg.joint_sigma)
         joint, focus = per_joint.mean(-1), per_joint[..., self.focus].mean(-1)
         contact = -(contact_force < cfg.contact_force_min).sum(-1)  # an integer count
-        total = cfg.base_weight * base + cfg.joint_weight * joint + cfg.focus_weight * focus + contact_weight * contact
-        return base, joint, focus, contact, self.scale * total
+        rate = -(action_change**2).sum(-1)
+        total = (cfg.base_weight * base + cfg.joint_weight * joint + cfg.focus_weight * focus
+                 + contact_weight * contact + cfg.action_rate_weight * rate)
+        return base, joint, focus, contact, rate, self.scale * total
 
     def terms(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
-              contact_weight: float) -> tuple[Array, Array]:
-        """The (..., 4) terms ``r_base, r_joint, r_focus, r_contact`` and the (...) reward (:meth:`components`)."""
-        *terms, total = self.components(position_error, yaw_error, joint_error, contact_force, contact_weight)
-        return array_module(terms[0]).stack([terms[0], terms[1], terms[2], terms[3] * 1.0], -1), total
+              action_change: Array, contact_weight: float) -> tuple[Array, Array]:
+        """The (..., 5) terms ``r_base, r_joint, r_focus, r_contact, r_rate`` and the (...) reward
+        (:meth:`components`)."""
+        *terms, total = self.components(position_error, yaw_error, joint_error, contact_force, action_change,
+                                        contact_weight)
+        terms[3] = terms[3] * 1.0  # the integer count as a float column
+        return array_module(terms[0]).stack(terms, -1), total
 
     def __call__(self, position_error: Array, yaw_error: float, joint_error: Array, contact_force: Array,
-                 contact_weight: float) -> RewardTerms:
+                 action_change: Array, contact_weight: float) -> RewardTerms:
         """:meth:`components` of one environment as floats."""
         return RewardTerms(*map(float, self.components(position_error, yaw_error, joint_error, contact_force,
-                                                       contact_weight)))
+                                                       action_change, contact_weight)))

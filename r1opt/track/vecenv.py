@@ -10,15 +10,19 @@ of the episodes that ended, the share of them that fell) for the learning curves
 
 from __future__ import annotations
 
-import numpy as np
 import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from r1opt.track.env import NUM_ACTIONS, TrackingEnv
-from r1opt.track.rewards import ContactCurriculum
+from r1opt.track.rewards import TERM_NAMES, ContactCurriculum
 
 OBS_GROUP = "policy"
+#: the per-step columns tallied for the learning curves: the reward, the errors, then the reward terms
+TALLIES = ("reward", "base_position_error_m", "yaw_error_rad", "joint_rmse_rad", *(f"r_{n}" for n in TERM_NAMES))
+#: their TensorBoard names (rsl-rl's logger averages them over the iteration)
+LOG_KEYS = ("/reward/total", "/error/base_position_m", "/error/yaw_rad", "/error/joint_rmse_rad",
+            *(f"/reward/{n}" for n in TERM_NAMES))
 
 
 class TrackingVecEnv(VecEnv):
@@ -36,11 +40,15 @@ class TrackingVecEnv(VecEnv):
         self.cfg = env.config.track.model_dump()
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
         self.steps = 0
-        self._sums: dict[str, float] = {}  # per-step sums since :meth:`pop_iteration_stats`
-        self._count = 0
-        self._lengths: list[int] = []  # lengths of the episodes that ended since then
-        self._falls = 0
+        self._restart_tallies()
         self._obs = self.wrap(env.reset(seed))
+
+    def _restart_tallies(self) -> None:
+        """Per-step sums of :data:`TALLIES`, the ended episodes' summed lengths, their count and falls: tensors on
+        the env's device, read back (one host sync) only by :meth:`pop_iteration_stats`."""
+        self._sums = torch.zeros(len(TALLIES), dtype=torch.float64, device=self.device)
+        self._ended = torch.zeros(3, dtype=torch.float64, device=self.device)  # length sum, episodes, falls
+        self._count = 0
 
     @staticmethod
     def wrap(obs) -> TensorDict:
@@ -51,24 +59,25 @@ class TrackingVecEnv(VecEnv):
         return self.steps // self.steps_per_env
 
     def pop_iteration_stats(self) -> dict[str, float]:
-        """Means since the last call (one training iteration's rollout) per environment step — reward, its four
+        """Means since the last call (one training iteration's rollout) per environment step — reward, its five
         terms, base position / yaw error, joint RMSE — plus the mean length (steps) of the episodes that ended and
         the share of them that terminated (fell); then the tallies restart."""
-        stats = {name: total / max(1, self._count) for name, total in self._sums.items()}
-        stats["episode_length"] = float(np.mean(self._lengths)) if self._lengths else float("nan")
-        stats["fall_rate"] = self._falls / len(self._lengths) if self._lengths else float("nan")
-        self._sums, self._count, self._lengths, self._falls = {}, 0, [], 0
+        sums, (length, ended, falls) = self._sums.tolist(), self._ended.tolist()
+        stats = {name: total / max(1, self._count) for name, total in zip(TALLIES, sums)}
+        stats["episode_length"] = length / ended if ended else float("nan")
+        stats["fall_rate"] = falls / ended if ended else float("nan")
+        self._restart_tallies()
         return stats
 
-    def _tally(self, result, done: np.ndarray) -> None:
-        columns = {"reward": result.reward, "base_position_error_m": result.position_error,
-                   "yaw_error_rad": result.yaw_error, "joint_rmse_rad": result.joint_rmse,
-                   **{f"r_{name}": result.terms[:, k] for k, name in enumerate(("base", "joint", "focus", "contact"))}}
-        for name, values in columns.items():
-            self._sums[name] = self._sums.get(name, 0.0) + float(values.sum())
+    def _tally(self, result, done: torch.Tensor) -> torch.Tensor:
+        """Add the step to the tallies; returns its (N, len(TALLIES)) columns."""
+        columns = [result.reward, result.position_error, result.yaw_error, result.joint_rmse]
+        values = torch.cat([torch.stack([torch.as_tensor(c) for c in columns], -1), torch.as_tensor(result.terms)], -1)
+        self._sums += values.sum(0)
         self._count += self.num_envs
-        self._lengths += self.episode_length_buf[torch.as_tensor(done)].tolist()
-        self._falls += int(result.terminated.sum())
+        terminated = torch.as_tensor(result.terminated)
+        self._ended += torch.stack([(self.episode_length_buf * done).sum(), done.sum(), terminated.sum()])
+        return values
 
     def get_observations(self) -> TensorDict:
         return self._obs
@@ -77,14 +86,12 @@ class TrackingVecEnv(VecEnv):
         self.env.contact_weight = self.curriculum(self.iteration)
         result = self.env.step(actions.detach())  # the CPU env takes it as a numpy array
         self.steps += 1
-        done = result.terminated | result.timed_out
+        done = torch.as_tensor(result.terminated | result.timed_out)
         self.episode_length_buf += 1
-        self._tally(result, done)
-        self.episode_length_buf[torch.as_tensor(done)] = 0
+        means = self._tally(result, done).mean(0)
+        self.episode_length_buf.masked_fill_(done, 0)
         self._obs = self.wrap(result.obs)
-        terms = result.terms.mean(0)
-        log = {"/reward/base": terms[0], "/reward/joint": terms[1], "/reward/focus": terms[2],
-               "/reward/contact": terms[3], "/error/base_position_m": result.position_error.mean(),
-               "/error/joint_rmse_rad": result.joint_rmse.mean(), "/curriculum/contact_weight": self.env.contact_weight}
-        extras = {"time_outs": torch.as_tensor(result.timed_out), "log": {k: float(v) for k, v in log.items()}}
-        return self._obs, torch.as_tensor(result.reward).float(), torch.as_tensor(done), extras
+        log = {key: means[k] for k, key in enumerate(LOG_KEYS)}
+        log["/curriculum/contact_weight"] = self.env.contact_weight
+        extras = {"time_outs": torch.as_tensor(result.timed_out), "log": log}  # tensors: no host sync a step
+        return self._obs, torch.as_tensor(result.reward).float(), done, extras

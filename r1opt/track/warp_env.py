@@ -118,6 +118,7 @@ class WarpTrackingEnv:
         self.start = torch.zeros(n, dtype=torch.long, device=self.device)
         self.steps = torch.zeros(n, dtype=torch.long, device=self.device)
         self.action = torch.zeros(n, NUM_ACTIONS, device=self.device)
+        self.body_from = self.ctrl[:, self.index["body_u"]]  # the body servo targets before this step's
         self.base_state = self.decode.initial_state(*(torch.zeros(n, 3, device=self.device) for _ in range(3)))
 
     def tensor(self, value) -> object:
@@ -167,7 +168,10 @@ class WarpTrackingEnv:
         self.start = torch.where(mask, drawn, self.start)
         self.steps = torch.where(mask, 0, self.steps)
         self.action = torch.where(rows, 0.0, self.action)
-        ref = self.ref
+        ref, index = self.ref, self.index
+        for name, value in (("body_u", ref["joint_pos"][drawn, :NB] + self.servo_offset[drawn]),
+                            ("steer_u", ref["steer_angle"][drawn]), ("wheel_u", ref["wheel_rate"][drawn])):
+            self.ctrl[:, index[name]] = torch.where(rows, value, self.ctrl[:, index[name]])  # the frame's targets
         fresh = self.decode.initial_state(ref["base_twist"][drawn], ref["steer_angle"][drawn], ref["wheel_rate"][drawn])
         old = self.base_state
         wheels = DecoderState(*(torch.where(rows, getattr(fresh.wheels, k), getattr(old.wheels, k))
@@ -224,20 +228,25 @@ class WarpTrackingEnv:
         command, self.base_state = self.decode(actions, ref["base_pose"][f], ref["base_twist"][f],
                                                ref["joint_pos"][target, :NB], pose, self.base_state)
         self.action = command.action
+        self.body_from = self.ctrl[:, index["body_u"]]  # (advanced indexing: a copy)
         self.ctrl[:, index["body_u"]] = command.body + self.servo_offset[target]
         self.ctrl[:, index["steer_u"]] = command.steer
         self.ctrl[:, index["wheel_u"]] = command.rate
 
     def physics(self) -> None:
-        """``substeps`` physics steps of every world."""
+        """``substeps`` physics steps of every world, the body servo targets ramped linearly from
+        :attr:`body_from` to the step's (the CPU env's first-order hold)."""
+        body = self.index["body_u"]
+        start, end = self.body_from, self.ctrl[:, body]
         with self.warp_scope():
-            for _ in range(self.substeps):
+            for s in range(1, self.substeps + 1):
+                self.ctrl[:, body] = start + (s / self.substeps) * (end - start)
                 self.mjw.step(self.mjw_model, self.mjw_data)
         self.steps += 1
 
     def step(self, actions) -> StepResult:
         """One policy step of every world; finished ones are reset (their observation is the new episode's)."""
-        torch = self.torch
+        torch, previous = self.torch, self.action
         self.command(torch.as_tensor(actions, device=self.device).float())
         self.physics()
         f, ref = self.frame(), self.ref
@@ -250,7 +259,8 @@ class WarpTrackingEnv:
         finite = torch.isfinite(self.qpos).all(-1)
         forces, ground_depth = self.floor_contacts()
         terminated = self.fall.down(tilt, ground_depth, finite) | self.fall.lost(position)
-        terms, reward = self.reward.terms(position_error, yaw_error, joints, forces, self.contact_weight)
+        terms, reward = self.reward.terms(position_error, yaw_error, joints, forces, self.action - previous,
+                                          self.contact_weight)
         terms, reward = torch.where(finite[:, None], terms, 0.0), torch.where(finite, reward, 0.0)
         timed_out = ~terminated & ((f >= self.last_frame) | (self.steps >= self.max_steps))
         done = terminated | timed_out

@@ -550,10 +550,16 @@ def test_the_onnx_actor_agrees_with_the_torch_actor(reference_file, smoke_config
         assert actions.shape == (1, NUM_ACTIONS) and np.allclose(actions, expected, atol=1e-5)
 
 
+def _paper_reward(cfg):
+    """The reward config with the fine twins at the coarse sigmas: the paper's single exponentials."""
+    r = cfg.track.reward
+    return r.replace(fine_sigma=(r.base_position_sigma, r.yaw_sigma, r.joint_sigma))
+
+
 def test_reward_terms_are_the_paper_exponentials(cfg):
-    """At ``fine_scale = 1``, r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean exp(−Δq²/σ_q²), evaluated by hand
-    (mutmut: the σ exponents and the division survived the coarser test above)."""
-    r = cfg.override("track.reward.fine_scale", 1.0).track.reward
+    """With ``fine_sigma`` at the paper's sigmas, r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean
+    exp(−Δq²/σ_q²), evaluated by hand (mutmut: the σ exponents and the division survived the coarser test above)."""
+    r = _paper_reward(cfg)
     reward, still = TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
     joints = np.linspace(-0.3, 0.3, 18)
     terms = reward(np.array([0.1, -0.05]), 0.2, joints, np.full(3, 200.0), still, 0.0)
@@ -566,22 +572,20 @@ def test_reward_terms_are_the_paper_exponentials(cfg):
 
 
 def test_two_scale_kernels_average_the_paper_exponential_and_its_fine_twin(cfg):
-    """K(x; σ) = ½ [exp(−x/σ²) + exp(−x/(s σ)²)] (s = fine_scale) by hand, and what it is for: at a 2 mrad joint
-    error the paper's kernel is flat (reward changes of 10⁻⁵) while the two-scale one still changes by percents."""
+    """K = ½ [exp(−Σ x/σ²) + exp(−Σ x/(σ^f)²)] by hand, and what it is for: at a 2 mrad joint error the paper's
+    kernel is flat (reward changes of 10⁻⁵) while the two-scale one still changes by percents."""
     r = cfg.track.reward
-    s, reward, still = r.fine_scale, TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
+    (fp, fy, fq), reward, still = r.fine_sigma, TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
     joints = np.linspace(-0.02, 0.02, 18)
     terms = reward(np.array([0.01, -0.005]), 0.02, joints, np.full(3, 200.0), still, 0.0)
-
-    def kernel(x, sigma):
-        return 0.5 * (np.exp(-x / sigma**2) + np.exp(-x / (s * sigma) ** 2))
-
-    assert terms.joint == pytest.approx(np.mean(kernel(joints**2, r.joint_sigma)), rel=1e-12)
-    x_base = 1.25e-4 + (r.base_position_sigma / r.yaw_sigma * 0.02) ** 2
-    assert terms.base == pytest.approx(kernel(x_base, r.base_position_sigma), rel=1e-12)
-    paper = TrackingReward(cfg.override("track.reward.fine_scale", 1.0).track.reward, 1.0)
+    joint = 0.5 * (np.exp(-joints**2 / r.joint_sigma**2) + np.exp(-joints**2 / fq**2))
+    assert terms.joint == pytest.approx(np.mean(joint), rel=1e-12)
+    base = 0.5 * (np.exp(-1.25e-4 / r.base_position_sigma**2 - 4e-4 / r.yaw_sigma**2)
+                  + np.exp(-1.25e-4 / fp**2 - 4e-4 / fy**2))
+    assert terms.base == pytest.approx(base, rel=1e-12)
+    paper = TrackingReward(_paper_reward(cfg), 1.0)
     small = [f(np.zeros(2), 0.0, np.full(18, 0.002), np.full(3, 200.0), still, 0.0).joint for f in (paper, reward)]
-    assert 1 - small[0] < 1e-4 and 1 - small[1] > 0.01
+    assert 1 - small[0] < 1e-4 and 1 - small[1] > 0.05
 
 
 def test_wheel_forces_are_the_contact_forces_on_the_wheel_bodies(still, cfg, full_robot):

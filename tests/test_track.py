@@ -170,7 +170,10 @@ def test_a_still_robot_holding_the_reference_keeps_every_term(still, cfg, full_r
     for _ in range(10):  # the zero action is the default pose, which is this reference's pose
         result = env.step(np.zeros((1, NUM_ACTIONS)))
     assert result.terms[0, 3] == 0.0  # all three wheels press on the floor
-    assert result.terms[0, :3] == pytest.approx(np.ones(3), abs=1e-3)
+    assert result.terms[0, 0] == pytest.approx(1.0, abs=1e-3)
+    # the joints' Laplace twin falls by β |e| / σ^f: 0.01 is a mean joint error of 0.08 mrad
+    assert result.terms[0, 1:3] == pytest.approx(np.ones(2), abs=0.01)
+    assert np.abs(result.obs[0, 1:19] - result.obs[0, 19:37]).max() < 5e-4
     assert not result.terminated[0] and result.position_error[0] < 1e-3
 
 
@@ -551,13 +554,12 @@ def test_the_onnx_actor_agrees_with_the_torch_actor(reference_file, smoke_config
 
 
 def _paper_reward(cfg):
-    """The reward config with the fine twins at the coarse sigmas: the paper's single exponentials."""
-    r = cfg.track.reward
-    return r.replace(fine_sigma=(r.base_position_sigma, r.yaw_sigma, r.joint_sigma))
+    """The reward config with no Laplace twin: the paper's single exponentials."""
+    return cfg.track.reward.replace(fine_share=0.0)
 
 
 def test_reward_terms_are_the_paper_exponentials(cfg):
-    """With ``fine_sigma`` at the paper's sigmas, r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean
+    """With ``fine_share = 0``, r_base = exp(−‖Δp‖²/σ_p² − e_ψ²/σ_ψ²), r_joint = mean
     exp(−Δq²/σ_q²), evaluated by hand (mutmut: the σ exponents and the division survived the coarser test above)."""
     r = _paper_reward(cfg)
     reward, still = TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
@@ -571,21 +573,24 @@ def test_reward_terms_are_the_paper_exponentials(cfg):
     assert terms.joint == pytest.approx(np.mean(np.exp(-joints**2 / r.joint_sigma**2)), rel=1e-12)
 
 
-def test_two_scale_kernels_average_the_paper_exponential_and_its_fine_twin(cfg):
-    """K = ½ [exp(−Σ x/σ²) + exp(−Σ x/(σ^f)²)] by hand, and what it is for: at a 2 mrad joint error the paper's
-    kernel is flat (reward changes of 10⁻⁵) while the two-scale one still changes by percents."""
+def test_tracking_kernels_mix_the_paper_exponential_with_a_laplace_twin(cfg):
+    """K = (1 − β) exp(−Σ a²/σ²) + β exp(−Σ a/σ^f) by hand, and what it is for: at a 2 mrad joint error the paper's
+    kernel is flat (reward changes of 10⁻⁵) while the mixed one changes by a fifth, and the twin's slope at a zero
+    error is not zero (a Gaussian's is: it let joints tracked within a mrad wander)."""
     r = cfg.track.reward
-    (fp, fy, fq), reward, still = r.fine_sigma, TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
+    (fp, fy, fq), beta, reward, still = r.fine_sigma, r.fine_share, TrackingReward(r, 1.0), np.zeros(NUM_ACTIONS)
     joints = np.linspace(-0.02, 0.02, 18)
     terms = reward(np.array([0.01, -0.005]), 0.02, joints, np.full(3, 200.0), still, 0.0)
-    joint = 0.5 * (np.exp(-joints**2 / r.joint_sigma**2) + np.exp(-joints**2 / fq**2))
+    joint = (1 - beta) * np.exp(-joints**2 / r.joint_sigma**2) + beta * np.exp(-np.abs(joints) / fq)
     assert terms.joint == pytest.approx(np.mean(joint), rel=1e-12)
-    base = 0.5 * (np.exp(-1.25e-4 / r.base_position_sigma**2 - 4e-4 / r.yaw_sigma**2)
-                  + np.exp(-1.25e-4 / fp**2 - 4e-4 / fy**2))
+    base = ((1 - beta) * np.exp(-1.25e-4 / r.base_position_sigma**2 - 4e-4 / r.yaw_sigma**2)
+            + beta * np.exp(-np.sqrt(1.25e-4) / fp - 0.02 / fy))
     assert terms.base == pytest.approx(base, rel=1e-12)
     paper = TrackingReward(_paper_reward(cfg), 1.0)
     small = [f(np.zeros(2), 0.0, np.full(18, 0.002), np.full(3, 200.0), still, 0.0).joint for f in (paper, reward)]
-    assert 1 - small[0] < 1e-4 and 1 - small[1] > 0.05
+    assert 1 - small[0] < 1e-4 and 1 - small[1] > 0.1
+    tiny = [reward(np.zeros(2), 0.0, np.full(18, e), np.full(3, 200.0), still, 0.0).joint for e in (0.0, 1e-5)]
+    assert (tiny[0] - tiny[1]) / 1e-5 == pytest.approx(beta / fq, rel=0.01)
 
 
 def test_wheel_forces_are_the_contact_forces_on_the_wheel_bodies(still, cfg, full_robot):

@@ -15,8 +15,8 @@ class TrackRewardConfig(Section):
 
     The exponential terms use ``λ = 1/σ²``: ``r_base = exp(−‖p − p_ref‖²/σ_p² − e_ψ²/σ_ψ²)``, ``r_joint`` and
     ``r_focus`` average ``exp(−(q_j − q_ref,j)²/σ_q²)`` over the body joints and over ``focus_joints``; each
-    exponential is the mean of itself and its twin at the sigmas ``fine_sigma`` (:mod:`r1opt.track.rewards`), and
-    ``w_a r_rate`` penalises the action rate.
+    exponential is mixed with a Laplace twin at the scales ``fine_sigma`` (share ``fine_share``,
+    :mod:`r1opt.track.rewards`), and ``w_a r_rate`` penalises the action rate.
     """
 
     base_weight: float = Field(ge=0.0)  # w_b
@@ -30,9 +30,10 @@ class TrackRewardConfig(Section):
     contact_force_min: float = Field(gt=0.0)  # f_min (N): a wheel pressing less counts as off the floor
     focus_joints: list[str] = Field(min_length=1)  # J_focus, body joint names
     dt_scaled: bool  # the step's reward is r · Δt_policy (Isaac Lab's reward manager), else r as written
-    # σ^f (position m, yaw rad, joint rad) of the fine twin of each tracking exponential (r1opt.track.rewards);
-    # equal to (σ_p, σ_ψ, σ_q): the paper's terms
+    # σ^f (position m, yaw rad, joint rad) of the fine Laplace twin exp(−|e|/σ^f) of each tracking exponential
+    # (r1opt.track.rewards)
     fine_sigma: Positive3
+    fine_share: float = Field(ge=0.0, le=1.0)  # β: the Laplace twin's share of each tracking kernel; 0: the paper's
     action_rate_weight: float = Field(ge=0.0)  # w_a of r_rate = −‖ā_t − ā_{t−1}‖² (BeyondMimic's action_rate_l2)
 
     @field_validator("focus_joints")

@@ -1,21 +1,23 @@
 """Tracking reward of paper §12 and its staged wheel-contact curriculum.
 
-With ``λ = 1/σ²`` (sigmas from ``[track.reward]``), each exponential of the paper is the mean of itself and its
-fine twin at the sigmas ``σ^f = fine_sigma`` (position m, yaw rad, joint rad; ``σ^f = σ``: the paper's terms):
+With ``λ = 1/σ²`` (sigmas from ``[track.reward]``), each exponential of the paper is mixed with a fine Laplace
+twin at the scales ``σ^f = fine_sigma`` (position m, yaw rad, joint rad), of error magnitudes ``a_k``, in the share
+``β = fine_share`` (0: the paper's terms):
 
-    E(x; σ)   = exp(−Σ_k x_k / σ_k²),     K(x) = ½ [E(x; σ) + E(x; σ^f)]
-    r_base    = K(‖p − p_ref‖², e_ψ²)                                  (σ_p, σ_ψ; σ^f_p, σ^f_ψ)
-    r_joint   = 1/|J| Σ_{j∈J} K((q_j − q_ref,j)²)                      (σ_q; σ^f_q; J: the 18 body joints)
-    r_focus   = 1/|J_f| Σ_{j∈J_f} K((q_j − q_ref,j)²)                  (J_f: ``focus_joints``)
+    K(a)      = (1 − β) exp(−Σ_k a_k² / σ_k²) + β exp(−Σ_k a_k / σ^f_k)
+    r_base    = K(‖p − p_ref‖, |e_ψ|)                                  (σ_p, σ_ψ; σ^f_p, σ^f_ψ)
+    r_joint   = 1/|J| Σ_{j∈J} K(|q_j − q_ref,j|)                       (σ_q; σ^f_q; J: the 18 body joints)
+    r_focus   = 1/|J_f| Σ_{j∈J_f} K(|q_j − q_ref,j|)                   (J_f: ``focus_joints``)
     r_contact = −Σ_{i=1..3} 1[‖f_i‖ < f_min]  ∈ {0, −1, −2, −3}
     r_rate    = −‖ā_t − ā_{t−1}‖²                                     (the clipped actions of two steps)
     r         = s_dt (w_b r_base + w_j r_joint + w_f r_focus + w_c(k) r_contact + w_a r_rate),
 
-The paper's σ (0.25 m, 0.3 rad) give a gradient ``2 e / σ²`` of almost nothing at the errors a servo-driven replay
-already reaches (≈ 1–2 mrad, 6–8 mm: ``1 − exp(−(0.002/0.3)²) = 4·10⁻⁵``), so PPO's advantages carried no signal
-there; the fine twins do, and the coarse halves still pull back from errors of 0.1 rad. BeyondMimic sizes each
-tracking σ to the errors it has to resolve, and penalises the action rate (``action_rate_l2``, weight −0.1):
-``r_rate``.
+The paper's Gaussians alone (σ 0.25 m, 0.3 rad) change by almost nothing at the errors a servo-driven replay already
+reaches (≈ 1–2 mrad, 6–8 mm: ``1 − exp(−(0.002/0.3)²) = 4·10⁻⁵``), so PPO's advantages carried no signal there; a
+fine Gaussian twin (σ^f 4 mrad) still let the policy's joints wander off the reference where the PD replay's error
+is below a mrad (its slope ``2 e / σ²`` vanishes at e = 0), while the Laplace twin pulls back with the slope
+``1 / σ^f`` at any error; the coarse halves still pull back from errors of 0.1 rad. BeyondMimic sizes each tracking
+σ to the errors it has to resolve, and penalises the action rate (``action_rate_l2``, weight −0.1): ``r_rate``.
 
     w_c(k) = 0 for k < ⌊s K⌋, else w_c       (s = ``contact_switch``, K iterations; the paper: 750 + 750),
 
@@ -71,13 +73,13 @@ class TrackingReward:
         self.scale = dt if config.dt_scaled else 1.0
         self.focus = np.array([BODY_JOINTS.index(name) for name in config.focus_joints])  # indexes torch too
 
-    @staticmethod
-    def kernel(squared_errors: tuple[Array, ...], sigma: tuple[float, ...], fine: tuple[float, ...]) -> Array:
-        """``K(x) = ½ [exp(−Σ_k x_k/σ_k²) + exp(−Σ_k x_k/(σ^f_k)²)]`` of squared errors ``x_k`` (each (...))."""
-        xp = array_module(squared_errors[0])
-        coarse = sum(x / v**2 for x, v in zip(squared_errors, sigma))
-        twin = sum(x / v**2 for x, v in zip(squared_errors, fine))
-        return 0.5 * (xp.exp(-coarse) + xp.exp(-twin))
+    def kernel(self, errors: tuple[Array, ...], sigma: tuple[float, ...], fine: tuple[float, ...]) -> Array:
+        """``K(a) = (1 − β) exp(−Σ_k a_k²/σ_k²) + β exp(−Σ_k a_k/σ^f_k)`` of error magnitudes ``a_k ≥ 0`` (each
+        (...)), ``β = fine_share``."""
+        xp, share = array_module(errors[0]), self.config.fine_share
+        gauss = sum((a / v) ** 2 for a, v in zip(errors, sigma))
+        laplace = sum(a / v for a, v in zip(errors, fine))
+        return (1.0 - share) * xp.exp(-gauss) + share * xp.exp(-laplace)
 
     def components(self, position_error: Array, yaw_error: Array, joint_error: Array, contact_force: Array,
                    action_change: Array, contact_weight: float) -> tuple[Array, Array, Array, Array, Array, Array]:
@@ -86,9 +88,10 @@ class TrackingReward:
         ``action_change`` (..., 21) ``ā_t − ā_{t−1}``, with ``contact_weight`` the curriculum's ``w_c(k)``."""
         cfg = self.config
         fine_position, fine_yaw, fine_joint = cfg.fine_sigma
-        base = self.kernel(((position_error**2).sum(-1), yaw_error**2), (cfg.base_position_sigma, cfg.yaw_sigma),
-                           (fine_position, fine_yaw))
-        per_joint = self.kernel((joint_error**2,), (cfg.joint_sigma,), (fine_joint,))
+        xp = array_module(joint_error)
+        base = self.kernel((xp.sqrt((position_error**2).sum(-1)), abs(yaw_error)),
+                           (cfg.base_position_sigma, cfg.yaw_sigma), (fine_position, fine_yaw))
+        per_joint = self.kernel((abs(joint_error),), (cfg.joint_sigma,), (fine_joint,))
         joint, focus = per_joint.mean(-1), per_joint[..., self.focus].mean(-1)
         contact = -(contact_force < cfg.contact_force_min).sum(-1)  # an integer count
         rate = -(action_change**2).sum(-1)

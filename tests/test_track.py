@@ -133,14 +133,14 @@ def test_zero_base_action_on_the_reference_gives_the_reference_twist(env, moving
 # ----- rewards -------------------------------------------------------------------------------------------
 def test_reward_terms_are_one_at_the_reference_and_smaller_away(cfg):
     dt, still = 1.0 / cfg.track.policy_hz, np.zeros(NUM_ACTIONS)
-    reward = TrackingReward(cfg.track.reward, dt)
+    reward = TrackingReward(cfg.track.reward.replace(action_rate_weight=0.1), dt)  # BeyondMimic's weight
     on = reward(np.zeros(2), 0.0, np.zeros(18), np.full(3, 200.0), still, 0.2)
     assert (on.base, on.joint, on.focus, on.contact, on.rate) == (1.0, 1.0, 1.0, 0.0, 0.0)
     assert cfg.track.reward.dt_scaled and on.total == pytest.approx((2.0 + 2.0 + 6.0) * dt)
     change = np.r_[np.zeros(3), 0.5, np.zeros(16), -0.2]
     off = reward(np.array([0.1, 0.0]), 0.2, np.full(18, 0.1), np.array([200.0, 5.0, 0.0]), change, 0.2)
     assert off.base < 1 and off.joint < 1 and off.focus < 1 and off.contact == -2.0
-    assert off.rate == pytest.approx(-0.29) and cfg.track.reward.action_rate_weight == 0.1
+    assert off.rate == pytest.approx(-0.29)
     assert off.total == pytest.approx((2 * off.base + 2 * off.joint + 6 * off.focus - 0.2 * 2 - 0.1 * 0.29) * dt)
     focus_only = np.zeros(18)
     focus_only[BODY_JOINTS.index(cfg.track.reward.focus_joints[0])] = 0.5

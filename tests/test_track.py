@@ -418,6 +418,18 @@ def test_the_physics_timestep_keeps_servos_and_wheel_contacts_stable(still, movi
     assert np.linalg.norm(env.data[0].qvel) < 0.05 and np.abs(env.track(0).pose_error[:2]).max() < 1e-3
 
 
+def test_the_previous_action_is_observed_only_when_configured(moving, cfg, full_robot):
+    """``observe_previous_action``: the observation's last 21 entries are the clipped, scaled action of the step
+    (``S a``, base scaled by k), else zeros (a fed-back noisy action grew a noise integrator in training)."""
+    actions = np.full((1, NUM_ACTIONS), 0.5)
+    for observed in (True, False):
+        env = TrackingEnv(moving, _with_track(cfg, observe_previous_action=observed), 1, robot=full_robot)
+        env.reset(frame=3)
+        obs = env.step(actions).obs
+        expected = env.decode.scale * 0.5 if observed else np.zeros(NUM_ACTIONS)
+        assert np.allclose(obs[0, -NUM_ACTIONS:], expected, atol=1e-7) and np.abs(expected).max() in (0.0, 0.5)
+
+
 def test_actuator_targets_ramp_from_the_last_step_to_the_new_ones(moving, cfg, full_robot, monkeypatch):
     """The rollout layer's first-order hold: over a step's n physics steps the body servo targets are
     u_{t−1} + (s/n)(u_t − u_{t−1}), s = 1..n, from the reset frame's reference targets on the first step, the wheel

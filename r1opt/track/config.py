@@ -93,6 +93,8 @@ class TrackConfig(Section):
     # body servos: PD + the reference's inverse dynamics, the rollout layer's feed-forward (a per-frame target offset
     # (τ_ff + k_v q̇_ref) / k_p added to the decoded body target); false: pure PD (the ablation)
     feedforward: bool
+    # the previous clipped action in the observation (the paper's, BeyondMimic's); false: that block is zeros
+    observe_previous_action: bool
     threads: int = Field(ge=1)  # threads stepping the environments' physics in parallel (MuJoCo releases the GIL)
     # the physics engine: "mujoco" (CPU MuJoCo, one MjData per environment) or "warp" (MuJoCo Warp, N worlds on
     # the GPU, or the CPU for development; needs the ``gpu`` extra: r1opt.track.warp_env)

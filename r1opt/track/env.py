@@ -19,7 +19,10 @@ steps), stepped on ``track.threads`` threads (``mj_step`` releases the GIL), and
 * **observation** (float32, :data:`OBS_SIZE`): phase ``f / (T − 1)``; body joint positions, their reference,
   body joint velocities, their reference (18 each); steering angles and rolling rates (3 each); the base-frame
   pose error to the reference ``[R(ψ)ᵀ (p_ref − p); wrap(ψ_ref − ψ)]``; the base-frame twist; gravity in the
-  base frame; the previous (clipped) action (21).
+  base frame; the previous (clipped) action (21; zeros unless ``track.observe_previous_action``: observed, it let
+  PPO's noisy updates grow a feedback of the previous noisy action into the next one, ∂a_t/∂ā_{t−1} of spectral
+  radius 0.004 → 0.2 → 0.85 after 0, 50, 100 iterations, which integrates the exploration noise: the walk's joint
+  RMSE rose from 1.3 to 4 mrad as the training reward fell).
 * **termination**: a fall as the rollout layer defines it (:class:`~r1opt.feasibility.fall.FallTest` on
   ``[feasibility.rollout]``: base tilt above ``max_tilt_deg``, anything but a wheel in the floor, a non-finite
   state, base xy error above ``max_base_error``). BeyondMimic's tracking task ends an episode on the anchor
@@ -155,6 +158,7 @@ class TrackingEnv:
         self.rng = np.random.default_rng(seed)
         self.episodes: list[_Episode] = [None] * num_envs  # type: ignore[list-item]
         self.actions = np.zeros((num_envs, NUM_ACTIONS))  # each env's previous clipped action
+        self.observe_action = float(track.observe_previous_action)  # 0: the observation's action block is zeros
         # the base decoding of all environments as one batch (N, 3) (:class:`~r1opt.track.action.BaseDecode`)
         self.base_state = self.decode.initial_state(*(np.zeros((num_envs, 3)) for _ in range(3)))
         threads = min(track.threads, num_envs)
@@ -225,7 +229,7 @@ class TrackingEnv:
             np.array([f / max(1, self.last_frame)]), data.qpos[s.joint_qpos[:NB]], ref.joint_pos[f, :NB],
             data.qvel[s.joint_dof[:NB]], ref.joint_vel[f, :NB], data.qpos[s.joint_qpos[NB : NB + 3]],
             data.qvel[s.joint_dof[NB + 3 :]], tracking.pose_error, tracking.base.twist, tracking.base.gravity,
-            self.actions[i]).astype(np.float32)
+            self.actions[i] * self.observe_action).astype(np.float32)
 
     def observations(self) -> np.ndarray:
         return np.stack([self.observation(i) for i in range(self.num_envs)])

@@ -62,11 +62,13 @@ def runner_config(ppo: PPOConfig) -> dict:
 
 
 def action_contract(config: Config) -> dict:
-    """What a policy's 21 outputs mean: the decoding settings a checkpoint was trained with and must be played with."""
+    """What a policy's 21 outputs mean — the decoding settings a checkpoint was trained with and must be played with —
+    and whether its observation carries the previous action."""
     track = config.track
     return {"action_mode": track.action_mode, "residual_scale": track.residual_scale,
             "joint_limit_scale": track.joint_limit_scale, "base_offset_max": list(track.base_offset_max),
             "action_clip": track.action_clip, "policy_hz": track.policy_hz,
+            "observe_previous_action": track.observe_previous_action,
             "base_scale": track.ppo.base_init_noise_std / track.ppo.init_noise_std}
 
 

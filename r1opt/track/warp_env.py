@@ -118,6 +118,7 @@ class WarpTrackingEnv:
         self.start = torch.zeros(n, dtype=torch.long, device=self.device)
         self.steps = torch.zeros(n, dtype=torch.long, device=self.device)
         self.action = torch.zeros(n, NUM_ACTIONS, device=self.device)
+        self.observe_action = float(track.observe_previous_action)  # 0: the observation's action block is zeros
         self.body_from = self.ctrl[:, self.index["body_u"]]  # the body servo targets before this step's
         self.base_state = self.decode.initial_state(*(torch.zeros(n, 3, device=self.device) for _ in range(3)))
 
@@ -218,7 +219,7 @@ class WarpTrackingEnv:
         return observation_vector(
             phase, self.qpos[:, index["joint_q"]], ref["joint_pos"][f, :NB], self.qvel[:, index["joint_v"]],
             ref["joint_vel"][f, :NB], self.qpos[:, index["steer_q"]], self.qvel[:, index["wheel_v"]],
-            pose_error(ref["base_pose"][f], pose, self.torch), twist, gravity, self.action)
+            pose_error(ref["base_pose"][f], pose, self.torch), twist, gravity, self.action * self.observe_action)
 
     # ----- step --------------------------------------------------------------------------------------------
     def command(self, actions) -> None:

@@ -8,7 +8,7 @@
 heading, the torso and left elbow moving; planned by :func:`r1opt.planner.plan_reference`). For each seed the
 policy is trained for ``--iterations`` PPO iterations on ``--envs`` environments (``DIR/seed_<s>``, with its
 ``learning_curves.png``), then its deterministic rollout from frame 0 is compared with the PD replay (no policy):
-steps, fall, base error, joint RMSE, and the run's wall minutes.
+steps, fall, base error, yaw error, joint RMSE, and the run's wall minutes.
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ def synthetic_walk(seconds: float = 3.0) -> RawMotion:
 
 def row(name: str, errors: dict, minutes: float | None = None) -> str:
     return (f"| {name} | {errors['steps']} | {errors['fell']} | {errors['base_position_error_m']['mean']:.4f} | "
-            f"{errors['joint_rmse_rad']:.4f} | {errors['unloaded_wheels_mean']:.2f} | "
+            f"{errors['yaw_error_rad']['mean']:.4f} | {errors['joint_rmse_rad']:.5f} | "
+            f"{errors['unloaded_wheels_mean']:.2f} | "
             f"{'' if minutes is None else f'{minutes:.1f}'} |")
 
 
@@ -69,9 +70,8 @@ def main() -> None:
                   else {"walk_3s": plan_reference(synthetic_walk(), config)})
     out = args.output or Path(tempfile.mkdtemp(prefix="learn_track_"))
     print(f"{args.iterations} iterations on {args.envs} envs; overrides {args.set}; runs in {out}")
-    print("| reference | rollout | steps | fell | base error mean (m) | joint RMSE (rad) | unloaded wheels | run min |"
-          "\n"
-          "|---|---|---|---|---|---|---|---|")
+    print("| reference | rollout | steps | fell | base error mean (m) | yaw error mean (rad) | joint RMSE (rad) | "
+          "unloaded wheels | run min |\n|---|---|---|---|---|---|---|---|---|")
     for name, reference in references.items():
         print(f"| {name} ({reference.num_frames} frames) " + row("PD replay", play_pd(reference, config)), flush=True)
         for seed in args.seeds:

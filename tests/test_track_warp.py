@@ -107,7 +107,8 @@ def test_reward_terms_on_torch_batches_are_the_per_environment_terms(cpu_env):
 def test_warp_worlds_agree_with_cpu_mujoco_on_a_short_rollout(moving, cfg, full_robot):
     """Same reset frame, same actions (world 0: the PD replay, world 1: random residual and base actions) for
     10 policy steps (120 physics steps): states, rewards, observations and wheel loads agree within float32 and
-    solver tolerances. Measured here: body joints 8e-4 rad, base xy 2.5e-4 m, yaw 1.2e-4 rad, reward 1.5e-5,
+    solver tolerances. Measured here: body joints 8e-4 rad, base xy 2.5e-4 m, yaw 1.2e-4 rad, reward 1.5e-5 with the
+    paper's kernels (0.2 % with the joints' fine Laplace twin),
     mean wheel loads 2 %."""
     from r1opt.track.warp_env import WarpTrackingEnv
 
@@ -127,7 +128,8 @@ def test_warp_worlds_agree_with_cpu_mujoco_on_a_short_rollout(moving, cfg, full_
         assert np.abs(qpos_cpu[:, body_q] - qpos_warp[:, body_q]).max() < 5e-3  # rad
         assert np.abs(qpos_cpu[:, :2] - qpos_warp[:, :2]).max() < 2e-3  # m
         assert np.allclose(b.yaw_error.cpu().numpy(), a.yaw_error, atol=2e-3)
-        assert np.allclose(b.reward.cpu().numpy(), a.reward, atol=2e-4)
+        # the joints' 4 mrad Laplace twin turns the joint differences into reward differences of ~0.2 %
+        assert np.allclose(b.reward.cpu().numpy(), a.reward, rtol=5e-3, atol=0.0)
         assert np.array_equal(b.terms[:, 3].cpu().numpy(), a.terms[:, 3])  # the same wheels count as unloaded
         assert not a.terminated.any() and not b.terminated.cpu().numpy().any() and not b.timed_out.any()
         obs_cpu, obs_warp = a.obs, b.obs.cpu().numpy()

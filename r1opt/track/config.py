@@ -14,7 +14,9 @@ class TrackRewardConfig(Section):
     ``r = w_b r_base + w_j r_joint + w_f r_focus + w_c(k) r_contact``.
 
     The exponential terms use ``λ = 1/σ²``: ``r_base = exp(−‖p − p_ref‖²/σ_p² − e_ψ²/σ_ψ²)``, ``r_joint`` and
-    ``r_focus`` average ``exp(−(q_j − q_ref,j)²/σ_q²)`` over the body joints and over ``focus_joints``.
+    ``r_focus`` average ``exp(−(q_j − q_ref,j)²/σ_q²)`` over the body joints and over ``focus_joints``; each
+    exponential is mixed with a Laplace twin at the scales ``fine_sigma`` (share ``fine_share``,
+    :mod:`r1opt.track.rewards`), and ``w_a r_rate`` penalises the action rate.
     """
 
     base_weight: float = Field(ge=0.0)  # w_b
@@ -28,6 +30,11 @@ class TrackRewardConfig(Section):
     contact_force_min: float = Field(gt=0.0)  # f_min (N): a wheel pressing less counts as off the floor
     focus_joints: list[str] = Field(min_length=1)  # J_focus, body joint names
     dt_scaled: bool  # the step's reward is r · Δt_policy (Isaac Lab's reward manager), else r as written
+    # σ^f (position m, yaw rad, joint rad) of the fine Laplace twin exp(−|e|/σ^f) of each tracking exponential
+    # (r1opt.track.rewards)
+    fine_sigma: Positive3
+    fine_share: float = Field(ge=0.0, le=1.0)  # β: the Laplace twin's share of each tracking kernel; 0: the paper's
+    action_rate_weight: float = Field(ge=0.0)  # w_a of r_rate = −‖ā_t − ā_{t−1}‖² (BeyondMimic's action_rate_l2)
 
     @field_validator("focus_joints")
     @classmethod
@@ -86,6 +93,8 @@ class TrackConfig(Section):
     # body servos: PD + the reference's inverse dynamics, the rollout layer's feed-forward (a per-frame target offset
     # (τ_ff + k_v q̇_ref) / k_p added to the decoded body target); false: pure PD (the ablation)
     feedforward: bool
+    # the previous clipped action in the observation (the paper's, BeyondMimic's); false: that block is zeros
+    observe_previous_action: bool
     threads: int = Field(ge=1)  # threads stepping the environments' physics in parallel (MuJoCo releases the GIL)
     # the physics engine: "mujoco" (CPU MuJoCo, one MjData per environment) or "warp" (MuJoCo Warp, N worlds on
     # the GPU, or the CPU for development; needs the ``gpu`` extra: r1opt.track.warp_env)

@@ -93,7 +93,7 @@ def test_balance_rows_are_the_first_order_model(ik_robot, fixed):
     q = _smooth_motion(ik_robot, 20)
     region = SupportRegion.of(ik_robot, 1.0, 0.0, 0.0, GRAVITY)
     direction = np.random.default_rng(1).normal(0.0, 1.0, q.shape)
-    G, _, _ = stack(balance_rows(BalanceLinearization.at(ik_robot, q), H, region, fixed), q.size)
+    G, _, _, _ = stack(balance_rows(BalanceLinearization.at(ik_robot, q), H, region, fixed), q.size)
     K = len(region.offsets)
 
     def exact(x):
@@ -120,7 +120,7 @@ def test_balance_rows_are_the_first_order_model(ik_robot, fixed):
 def test_effort_rows_are_the_first_order_model(ik_robot):
     q = _smooth_motion(ik_robot, 12, lean=0.6)
     effort = EffortLimits.of(ik_robot, 0.0, 0.0)  # every bounded joint gets its rows
-    G, low, high = stack([effort_rows(ik_robot, q, H, effort, 0)], q.size)
+    G, low, high, _ = stack([effort_rows(ik_robot, q, H, effort, 0)], q.size)
     assert G.shape[0] == 18 * (len(q) - 2)
     direction = np.random.default_rng(2).normal(0.0, 1.0, q.shape)
 

@@ -52,11 +52,14 @@ def test_cost_is_the_sum_of_squares(frames):
 
 
 def test_rows_stack_into_the_matrix_they_stand_for():
-    """Two classes of different widths, one scaled, stacked: each row's values at its columns, bounds alongside."""
+    """Two classes of different widths, one scaled and elastic, stacked: each row's values at its columns, bounds
+    and penalties alongside; hard rows alone have no penalties."""
     first = Rows(np.array([[0, 2], [1, 3]]), np.array([[1.0, -1.0], [2.0, 0.5]]), np.array([-1.0, 0.0]),
-                 np.array([1.0, np.inf])).scaled(np.array([2.0, 4.0]))
+                 np.array([1.0, np.inf])).elastic(5.0).scaled(np.array([2.0, 4.0]))
     second = Rows.bounds(np.array([3]), np.array([0.5]), np.array([0.5]))
-    A, lower, upper = stack([first, Rows.bounds(np.zeros(0, int), np.zeros(0), np.zeros(0)), second], 4)
+    A, lower, upper, penalty = stack([first, Rows.bounds(np.zeros(0, int), np.zeros(0), np.zeros(0)), second], 4)
+    np.testing.assert_array_equal(penalty, [5.0, 5.0, 0.0])
+    assert stack([second], 4)[3] is None
     np.testing.assert_array_equal(A.toarray(), [[0.5, 0.0, -0.5, 0.0], [0.0, 0.5, 0.0, 0.125], [0.0, 0.0, 0.0, 1.0]])
     np.testing.assert_array_equal(lower, [-0.5, 0.0, 0.5])
     np.testing.assert_array_equal(upper, [0.5, np.inf, 0.5])

@@ -22,6 +22,7 @@ from r1opt.retarget.trajectory import (
 )
 from r1opt.retarget.trajectory.admm import band_of
 from r1opt.retarget.trajectory.ipm import (
+    ELASTIC,
     EQUAL,
     LOWER,
     UPPER,
@@ -235,51 +236,121 @@ def test_interior_point_agrees_with_the_backends_on_random_banded_qps(backend, s
     np.testing.assert_allclose(ours.x, theirs.x, atol=1e-4)
 
 
+def _elastic(rng: np.random.Generator, qp: SparseQP, kind: np.ndarray, infeasible: bool) -> SparseQP:
+    """``qp`` with penalties on ~40 % of its inequality rows; with ``infeasible``, a third of them shifted by 5 and
+    a copy of one row asking for the opposite side (no point meets them all as hard rows)."""
+    m = len(qp.lower)
+    penalty = np.where((kind != 3) & (rng.random(m) < 0.4), rng.uniform(0.1, 50.0, m), 0.0)
+    lower, upper, A = qp.lower.copy(), qp.upper.copy(), qp.A
+    if infeasible:
+        shift = np.where((penalty > 0) & (rng.random(m) < 0.3), 5.0, 0.0)
+        lower, upper = lower + shift, upper + shift
+        row = int(np.flatnonzero((penalty > 0) & np.isfinite(upper))[0])
+        A = sp.vstack([A, A[row]], format="csc")  # the same row, above its upper bound by 1
+        lower, upper, penalty = np.r_[lower, upper[row] + 1.0], np.r_[upper, np.inf], np.r_[penalty, 3.0]
+    return SparseQP(qp.P, qp.q, A, lower, upper, penalty)
+
+
+@pytest.mark.parametrize("backend", ["clarabel", "piqp"])
+@settings(max_examples=6, deadline=None)
+@given(seed=SEEDS, n=st.integers(10, 60), width=st.integers(2, 8), infeasible=st.booleans())
+def test_elastic_interior_point_agrees_with_explicit_slacks(backend, seed, n, width, infeasible):
+    """Random banded QPs with elastic rows — some that no point meets as hard rows — solved by ours (the slacks
+    eliminated row by row) and by the backend with explicit slack variables: the same minimiser and objective
+    (penalties included), the hard rows met."""
+    rng = np.random.default_rng(seed)
+    qp = _elastic(rng, *_banded_qp(rng, n, width), infeasible)
+    ours = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-9, eps_rel=1e-9)).solve(qp)
+    theirs = solve_with_qpsolvers(qp, backend, 1e-9)
+    assert ours.converged and theirs.ok
+    assert qp.violation(ours.x) < 1e-6
+    assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-6 * max(1.0, abs(qp.objective(theirs.x)))
+    np.testing.assert_allclose(ours.x, theirs.x, atol=1e-4)
+    if infeasible:
+        assert qp.excess(ours.x)[qp.elastic].max() > 0.1  # the contradictory rows: violated by the solution
+
+
+def test_elastic_rows_above_their_multipliers_are_exact():
+    """Exact penalty: a penalty above the hard solution's largest multiplier gives the hard solution; one below
+    it leaves that row violated."""
+    rng = np.random.default_rng(5)
+    qp, kind = _banded_qp(rng, 30, 4)
+    exact = BandedInteriorPoint(IPMSettings(eps_primal=1e-9, eps_abs=1e-9, eps_rel=1e-9, max_iter=200))
+    hard = exact.solve(qp)
+    inequality = kind != 3
+    largest = np.abs(hard.y[inequality]).max()
+    assert hard.converged and largest > 1.0  # some inequality rows bind
+    for factor, met in ((2.0, True), (0.5, False)):
+        penalty = np.where(inequality, factor * largest, 0.0)
+        elastic = exact.solve(SparseQP(qp.P, qp.q, qp.A, qp.lower, qp.upper, penalty))
+        assert elastic.converged
+        if met:
+            np.testing.assert_allclose(elastic.x, hard.x, atol=1e-3)
+            assert qp.excess(elastic.x).max() < 1e-6
+        else:
+            assert qp.excess(elastic.x).max() > 1e-3
+
+
 @settings(max_examples=10, deadline=None)
 @given(SEEDS, st.integers(10, 40), st.integers(2, 6), st.booleans())
 def test_interior_point_step_solves_the_newton_system(seed, n, width, corrector):
     """One step of the compiled kernels (residuals, K, right-hand side, recovery) from an interior point solves
-    the linearised KKT conditions of the scaled problem: ``P̂Δx + Âᵀ(Δz_u − Δz_l + Δy) = −r_d``,
-    ``Δs_l = ÂΔx + r_l``, ``Δs_u = −ÂΔx + r_u``, ``z Δs + s Δz = c`` per side and ``ÂΔx + r_E = δ Δy``, with ``r_d``
-    the scaled dual residual ``P̂x + q̂ + Âᵀ(z_u − z_l + y)``."""
+    the linearised KKT conditions of the scaled problem with elastic rows: ``P̂Δx + Âᵀ(Δz_u − Δz_l + Δy) = −r_d``,
+    ``Δs_l = ÂΔx + Δv_l + r_l``, ``Δs_u = −ÂΔx + Δv_u + r_u`` (``Δv = 0`` on hard rows), ``z Δs + s Δz = c`` and
+    ``w Δv + v Δw = c_v`` per side, ``Δw = −Δz`` (``z + w = ρ``) and ``ÂΔx + r_E = δ Δy``, with ``r_d`` the scaled
+    dual residual ``P̂x + q̂ + Âᵀ(z_u − z_l + y)``."""
     rng = np.random.default_rng(seed)
-    qp, _ = _banded_qp(rng, n, width)
+    qp = _elastic(rng, *_banded_qp(rng, n, width), False)
     p, settings_ = _Scaled.of(qp), IPMSettings()
     csr, kind, m = (p.indptr, p.indices, p.data), p.kind, len(p.kind)
     x = rng.normal(size=n) * 0.1
-    s_l, s_u, z_l, z_u = (np.empty(m) for _ in range(4))
-    _start(*csr, p.lo, p.up, kind, x, settings_.start_slack, s_l, s_u, z_l, z_u)
-    for v in (s_l, s_u, z_l, z_u):  # an interior iterate: any positive slacks and multipliers
+    s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u = (np.empty(m) for _ in range(8))
+    _start(*csr, p.lo, p.up, kind, p.rho, x, settings_.start_slack, s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u)
+    for v in (s_l, s_u, v_l, v_u):  # an interior iterate: any positive slacks, multipliers with z + w = ρ
         v *= rng.uniform(0.1, 10.0, m)
+    for z, w in ((z_l, w_l), (z_u, w_u)):
+        z *= rng.uniform(0.1, 10.0, m)
+        split = rng.uniform(0.05, 0.95, m)
+        z[:] = np.where(kind & ELASTIC, split * p.rho, z)
+        w[:] = np.where(kind & ELASTIC, p.rho - z, 0.0)
     y = np.where(kind & EQUAL, rng.normal(size=m), 0.0)
+    sides = (s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u)
     inv_delta = np.where(kind & EQUAL, 1.0 / settings_.delta, 0.0)
     (Ax, r_l, r_u, r_e), r_d, Px = (np.zeros(m) for _ in range(4)), np.zeros(n), np.zeros(n)
-    _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l, z_u, y, Ax, r_l, r_u, r_e, r_d, Px)
+    _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l, z_u, y, v_l, v_u, w_l, w_u, Ax,
+               r_l, r_u, r_e, r_d, Px)
     A = sp.csr_matrix((p.data, p.indices, p.indptr), shape=(m, n))
     P = sp.diags(p.D) @ qp.P @ sp.diags(p.D)
     np.testing.assert_allclose(r_d, P @ x + p.q + A.T @ (z_u - z_l + y), rtol=1e-10, atol=1e-10)
     band = np.empty_like(p.P_band, order="F")
-    _system(p.P_band, *csr, kind, s_l, s_u, z_l, z_u, inv_delta, band)
+    _system(p.P_band, *csr, kind, *sides, inv_delta, band)
     factor, info = lapack.dpbtrf(band, lower=1, overwrite_ab=1)
     assert info == 0
-    zeros = [np.zeros(m) for _ in range(4)]
     sigma_mu = rng.uniform(0.0, 1.0) if corrector else 0.0
-    step = [rng.normal(size=m) * 0.1 for _ in range(4)] if corrector else zeros  # an affine step's Δs, Δz
-    c_l, c_u, rhs = np.zeros(m), np.zeros(m), np.zeros(n)
-    _targets(kind, s_l, s_u, z_l, z_u, *step, sigma_mu, corrector, c_l, c_u)
-    _rhs(*csr, kind, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, r_d, c_l, c_u, rhs)
+    affine = tuple(rng.normal(size=m) * 0.1 if corrector else np.zeros(m) for _ in range(9))  # an affine step
+    targets, rhs = tuple(np.zeros(m) for _ in range(4)), np.zeros(n)
+    _targets(kind, *sides, affine, sigma_mu, corrector, *targets)
+    _rhs(*csr, kind, *sides, r_l, r_u, r_e, inv_delta, r_d, *targets, rhs)
     dx, _ = lapack.dpbtrs(factor, rhs, lower=1)
-    ds_l, ds_u, dz_l, dz_u, dy = (np.zeros(m) for _ in range(5))
-    alpha, _ = _recover(*csr, kind, dx, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, c_l, c_u, ds_l, ds_u, dz_l,
-                        dz_u, dy)
-    lo, up, eq = (kind & LOWER) > 0, (kind & UPPER) > 0, (kind & EQUAL) > 0
+    step = tuple(np.zeros(m) for _ in range(9))
+    alpha, _ = _recover(*csr, kind, dx, *sides, r_l, r_u, r_e, inv_delta, *targets, step)
+    ds_l, ds_u, dz_l, dz_u, dy, dv_l, dv_u, dw_l, dw_u = step
+    c_l, c_u, cv_l, cv_u = targets
+    lo, up, eq, el = (kind & LOWER) > 0, (kind & UPPER) > 0, (kind & EQUAL) > 0, (kind & ELASTIC) > 0
+    assert el.any()
     scale = max(1.0, np.abs(r_d).max())
     np.testing.assert_allclose(P @ dx + A.T @ (dz_u - dz_l + dy), -r_d, atol=1e-6 * scale)
     Adx = A @ dx
-    np.testing.assert_allclose(ds_l[lo], Adx[lo] + r_l[lo], atol=1e-9)
-    np.testing.assert_allclose(ds_u[up], -Adx[up] + r_u[up], atol=1e-9)
+    np.testing.assert_allclose(ds_l[lo], (Adx + dv_l + r_l)[lo], atol=1e-9)
+    np.testing.assert_allclose(ds_u[up], (-Adx + dv_u + r_u)[up], atol=1e-9)
     np.testing.assert_allclose((z_l * ds_l + s_l * dz_l)[lo], c_l[lo], atol=1e-9)
     np.testing.assert_allclose((z_u * ds_u + s_u * dz_u)[up], c_u[up], atol=1e-9)
+    for side, (v, w, dv, dw, dz, cv) in ((lo, (v_l, w_l, dv_l, dw_l, dz_l, cv_l)), (up, (v_u, w_u, dv_u, dw_u, dz_u,
+                                                                                      cv_u))):
+        np.testing.assert_allclose((w * dv + v * dw)[side & el], cv[side & el], atol=1e-9)
+        np.testing.assert_allclose(dw[side & el], -dz[side & el], atol=1e-12)
+        assert np.all(dv[side & ~el] == 0.0)
     np.testing.assert_allclose(Adx[eq] + r_e[eq], settings_.delta * dy[eq], atol=1e-9)
-    positive = [v + alpha * d for v, d in ((s_l, ds_l), (z_l, dz_l))]  # the step to the boundary keeps them ≥ 0
-    assert 0.0 < alpha <= 1.0 and all(np.all(v[lo] >= -1e-12) for v in positive)
+    positive = [v + alpha * d for v, d in ((s_l, ds_l), (z_l, dz_l), (v_l, dv_l), (w_l, dw_l))]  # stays ≥ 0
+    assert 0.0 < alpha <= 1.0 and all(np.all(v[lo & (el if k > 1 else True)] >= -1e-12) for k, v in
+                                      enumerate(positive))

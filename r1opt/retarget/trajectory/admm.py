@@ -38,30 +38,73 @@ from scipy.linalg import lapack
 
 @dataclass(frozen=True)
 class SparseQP:
-    """``min ½ xᵀPx + qᵀx  s.t.  l ≤ Ax ≤ u``; ``P`` symmetric (both triangles stored), ±inf bounds allowed."""
+    """``min ½ xᵀPx + qᵀx + Σᵢ ρᵢ max(0, lᵢ − aᵢᵀx, aᵢᵀx − uᵢ)  s.t.  l ≤ Ax ≤ u`` on the rows with ``ρᵢ = 0``;
+    ``P`` symmetric (both triangles stored), ±inf bounds allowed. Rows with a ``penalty`` ``ρᵢ > 0`` are
+    *elastic* (an exact L1 penalty, Nocedal & Wright §17.2): the problem is feasible whatever they ask, and a row
+    that can be met is met exactly where ``ρᵢ`` exceeds its multiplier (inequality rows only)."""
 
     P: sp.csc_matrix
     q: np.ndarray
     A: sp.csc_matrix
     lower: np.ndarray  # l
     upper: np.ndarray  # u
+    penalty: np.ndarray | None = None  # (m,) ρ ≥ 0 per row, 0: hard; None: every row hard
 
     @property
     def n(self) -> int:
         return self.q.shape[0]
 
-    def violation(self, x: np.ndarray) -> float:
-        """``max(l − Ax, Ax − u, 0)`` (∞-norm) at ``x``."""
+    @property
+    def elastic(self) -> np.ndarray:
+        """(m,) bool: the rows with a penalty."""
+        return np.zeros(len(self.lower), dtype=bool) if self.penalty is None else self.penalty > 0
+
+    def excess(self, x: np.ndarray) -> np.ndarray:
+        """(m,) ``max(l − Ax, Ax − u, 0)`` per row at ``x``."""
         Ax = self.A @ x
-        return float(max(np.max(self.lower - Ax, initial=0.0), np.max(Ax - self.upper, initial=0.0)))
+        return np.maximum(np.maximum(self.lower - Ax, Ax - self.upper), 0.0)
+
+    def violation(self, x: np.ndarray) -> float:
+        """``max(l − Ax, Ax − u, 0)`` (∞-norm) over the hard rows at ``x``."""
+        return float(np.max(self.excess(x)[~self.elastic], initial=0.0))
 
     def objective(self, x: np.ndarray) -> float:
-        return float(0.5 * x @ (self.P @ x) + self.q @ x)
+        """``½ xᵀPx + qᵀx`` plus the elastic rows' penalties."""
+        penalty = 0.0 if self.penalty is None else float(self.penalty[self.elastic] @ self.excess(x)[self.elastic])
+        return float(0.5 * x @ (self.P @ x) + self.q @ x) + penalty
 
     def shifted(self, x0: np.ndarray) -> "SparseQP":
         """The same problem in ``δ = x − x0``: ``q + P x0`` and ``l − A x0 ≤ A δ ≤ u − A x0``."""
         Ax0 = self.A @ x0
-        return SparseQP(self.P, self.q + self.P @ x0, self.A, self.lower - Ax0, self.upper - Ax0)
+        return SparseQP(self.P, self.q + self.P @ x0, self.A, self.lower - Ax0, self.upper - Ax0, self.penalty)
+
+    def with_slacks(self) -> "SparseQP":
+        """The same problem with explicit slacks and hard rows only, in ``[x; v]`` (for solvers without elastic
+        rows, the qpsolvers references): each finite side of an elastic row gets a ``v ≥ 0`` of cost ``ρᵢ``,
+        ``aᵢᵀx + v ≥ lᵢ`` and ``aᵢᵀx − v ≤ uᵢ``; ``x`` is the first ``n`` entries of its solution."""
+        elastic = self.elastic
+        if not elastic.any():
+            return self
+        A = self.A.tocsr()
+        sides = [(np.flatnonzero(elastic & np.isfinite(bound)), sign) for bound, sign in
+                 ((self.lower, 1.0), (self.upper, -1.0))]
+        k = sum(len(rows) for rows, _ in sides)
+        hard = np.flatnonzero(~elastic)
+        blocks, lower, upper, start = [sp.hstack([A[hard], sp.csr_matrix((len(hard), k))])], [self.lower[hard]], \
+            [self.upper[hard]], 0
+        for rows, sign in sides:
+            slack = sp.csr_matrix((np.full(len(rows), sign), (np.arange(len(rows)), start + np.arange(len(rows)))),
+                                  shape=(len(rows), k))
+            blocks.append(sp.hstack([A[rows], slack]))
+            lower.append(self.lower[rows] if sign > 0 else np.full(len(rows), -np.inf))
+            upper.append(self.upper[rows] if sign < 0 else np.full(len(rows), np.inf))
+            start += len(rows)
+        blocks.append(sp.hstack([sp.csr_matrix((k, self.n)), sp.identity(k, format="csr")]))
+        lower.append(np.zeros(k))
+        upper.append(np.full(k, np.inf))
+        cost = np.concatenate([self.penalty[rows] for rows, _ in sides])
+        return SparseQP(sp.block_diag([self.P, sp.csc_matrix((k, k))], format="csc"), np.r_[self.q, cost],
+                        sp.vstack(blocks, format="csc"), np.concatenate(lower), np.concatenate(upper))
 
 
 @dataclass(frozen=True)
@@ -167,6 +210,9 @@ class BandedADMM:
         self.settings = settings or ADMMSettings()
 
     def solve(self, qp: SparseQP, x0: np.ndarray | None = None, y0: np.ndarray | None = None) -> ADMMResult:
+        if qp.elastic.any():
+            raise ValueError("banded_admm takes hard rows only: elastic rows (a penalty > 0: [retarget.trajectory] "
+                             "balance_penalty, effort_penalty) need banded_ipm or a qpsolvers backend")
         s = self.settings
         scale = _Scaling.jacobi(qp) if s.scaling else _Scaling(np.ones(qp.n), np.ones(qp.A.shape[0]), 1.0)
         D, E, c = scale.D, scale.E, scale.c

@@ -3,7 +3,8 @@
 (osqp, clarabel, piqp, highs), the references it is compared against and tested with.
 
 A qpsolvers backend gets ``l ≤ Ax ≤ u`` as ``G x ≤ h`` (the finite sides of the inequality rows) and
-``A_eq x = b`` (the rows with ``l = u``), with ``P`` and the rows as canonical CSC matrices.
+``A_eq x = b`` (the rows with ``l = u``), with ``P`` and the rows as canonical CSC matrices; elastic rows (a
+penalty, :class:`~r1opt.retarget.trajectory.admm.SparseQP`) as explicit slack variables (``SparseQP.with_slacks``).
 """
 
 from __future__ import annotations
@@ -65,6 +66,7 @@ def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySol
 
     if solver not in SPARSE_BACKENDS:
         raise ValueError(f"unknown sparse QP backend {solver!r}; valid: {', '.join(SPARSE_BACKENDS)}")
+    n, qp = qp.n, qp.with_slacks()  # elastic rows as explicit slacks (SparseQP.with_slacks)
     G, h, A_eq, b = _split_rows(qp)
     options = {"osqp": {"eps_abs": eps, "eps_rel": eps, "max_iter": 100000, "polishing": True},
                "clarabel": {"tol_gap_abs": eps, "tol_feas": eps}, "piqp": {"eps_abs": eps}, "highs": {}}[solver]
@@ -72,9 +74,9 @@ def solve_with_qpsolvers(qp: SparseQP, solver: str, eps: float) -> TrajectorySol
     try:
         solution = qpsolvers.solve_problem(problem, solver=solver, **options)
     except (*SOLVER_FAILURES, qpsolvers.SolverError):
-        return TrajectorySolution(np.zeros(qp.n), None, 0, False)
+        return TrajectorySolution(np.zeros(n), None, 0, False)
     ok = solution.found and solution.x is not None and np.isfinite(solution.x).all()
-    return TrajectorySolution(solution.x if ok else np.zeros(qp.n), None, 0, bool(ok))
+    return TrajectorySolution(solution.x[:n] if ok else np.zeros(n), None, 0, bool(ok))
 
 
 class TrajectorySolver:

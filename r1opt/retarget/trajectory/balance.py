@@ -55,16 +55,17 @@ class SupportRegion:
     zmp_inset: float
     gravity: float
     mass: float
+    penalty: float = 0.0  # ρ of the rows per BALANCE_SCALE of violation (elastic rows; 0: hard)
 
     @classmethod
     def of(cls, robot: RobotModel, support_scale: float, com_inset: float, zmp_inset: float,
-           gravity: float) -> "SupportRegion":
+           gravity: float, penalty: float = 0.0) -> "SupportRegion":
         """The triangle of ``robot``'s wheel contacts at the base origin (any body pose: the contacts sit on
         the base), scaled about its centroid by ``support_scale`` (``[feasibility] support_scale``)."""
         robot.update(robot.neutral())
         polygon = scale_polygon(robot.support_polygon(), support_scale)
         normals, offsets = half_planes(polygon)
-        return cls(normals, offsets, com_inset, zmp_inset, gravity, robot.total_mass)
+        return cls(normals, offsets, com_inset, zmp_inset, gravity, robot.total_mass, penalty)
 
     def distance(self, points: np.ndarray) -> np.ndarray:
         """(T,) signed distance of base-frame points (T, 2): the screen's :func:`signed_distance`."""
@@ -147,10 +148,10 @@ def balance_rows(lin: BalanceLinearization, h: float, region: SupportRegion, fix
     coefficient = np.einsum("kd,ndc->nkc", n, body[frames])  # (F', K, 21)
     constant = com_base(lin)[frames] @ n.T - np.einsum("nkc,nc->nk", coefficient, lin.q[frames])
     com = _at_least(np.repeat(frames * nv, K)[:, None] + np.arange(nv), coefficient.reshape(-1, nv),
-                    (region.offsets + region.com_inset - constant).ravel())
+                    (region.offsets + region.com_inset - constant).ravel(), region.penalty)
     first = max(fixed - 1, 1)
     if N < 3 or first > N - 2:
-        return com, _at_least(np.zeros((0, 3 * nv), int), np.zeros((0, 3 * nv)), np.zeros(0))
+        return com, _at_least(np.zeros((0, 3 * nv), int), np.zeros((0, 3 * nv)), np.zeros(0), region.penalty)
     kappa, mu = _dynamic_factors(lin, h, region)
     half = 0.5 * (lin.momentum[1:] + lin.momentum[:-1])
     t = np.arange(first, N - 1)
@@ -165,10 +166,10 @@ def balance_rows(lin: BalanceLinearization, h: float, region: SupportRegion, fix
     stacked = np.concatenate([lin.q[t - 1], lin.q[t], lin.q[t + 1]], axis=-1)
     constant = zmp_base(lin, h, region)[t - 1] @ n.T - np.einsum("nkc,nc->nk", coefficient, stacked)
     zmp = _at_least(np.repeat((t - 1) * nv, K)[:, None] + np.arange(3 * nv), coefficient.reshape(-1, 3 * nv),
-                    (region.offsets + region.zmp_inset - constant).ravel())
+                    (region.offsets + region.zmp_inset - constant).ravel(), region.penalty)
     return com, zmp
 
 
-def _at_least(columns: np.ndarray, values: np.ndarray, lower: np.ndarray) -> Rows:
-    """``values · x[columns] ≥ lower``, divided by :data:`BALANCE_SCALE`."""
-    return Rows(columns, values, lower, np.full(len(lower), np.inf)).scaled(BALANCE_SCALE)
+def _at_least(columns: np.ndarray, values: np.ndarray, lower: np.ndarray, penalty: float) -> Rows:
+    """``values · x[columns] ≥ lower``, divided by :data:`BALANCE_SCALE`, with ``penalty`` (elastic where > 0)."""
+    return Rows(columns, values, lower, np.full(len(lower), np.inf)).scaled(BALANCE_SCALE).elastic(penalty)

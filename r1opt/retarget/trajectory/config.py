@@ -43,6 +43,11 @@ class TrajectoryConfig(Section):
     balance: bool = True
     com_inset: float = Field(default=0.01, ge=0.0)
     zmp_inset: float = Field(default=0.02, ge=0.0)
+    # elastic balance and torque rows (an exact L1 penalty: min … + ρ·violation, so a QP is always feasible; 0: hard
+    # rows), ρ per cm of COM / ZMP outside its inset triangle and per effort limit of torque beyond its bound;
+    # above the rows' multipliers, so rows the body can meet are met exactly (see stage.py)
+    balance_penalty: float = Field(default=1e3, ge=0.0)
+    effort_penalty: float = Field(default=1e3, ge=0.0)
     # joint torques (inverse dynamics, linearised) within (1 − effort_margin) of the URDF effort (effort.py), rows
     # where |τ| at the linearisation point exceeds effort_select of it
     effort: bool = True
@@ -68,4 +73,8 @@ class TrajectoryConfig(Section):
         if self.window_overlap >= self.window_frames // 2:
             raise ValueError(f"window_overlap ({self.window_overlap}) must be below half of window_frames "
                              f"({self.window_frames})")
+        elastic = (self.balance and self.balance_penalty > 0) or (self.effort and self.effort_penalty > 0)
+        if elastic and "banded_admm" in (self.solver, self.fallback_solver):
+            raise ValueError("solver / fallback_solver banded_admm takes hard rows only: set balance_penalty and "
+                             "effort_penalty to 0, or use banded_ipm or a qpsolvers backend")
         return self

@@ -34,13 +34,14 @@ class EffortLimits:
     limit: np.ndarray
     margin: float
     select: float
+    penalty: float = 0.0  # ρ of the rows per joint limit of violation (elastic rows; 0: hard)
 
     @classmethod
-    def of(cls, robot: RobotModel, margin: float, select: float) -> "EffortLimits":
+    def of(cls, robot: RobotModel, margin: float, select: float, penalty: float = 0.0) -> "EffortLimits":
         limit = np.array(robot.model.effortLimit, dtype=float)
         limit[:3] = np.inf
         limit[~(limit < 1e300)] = np.inf
-        return cls(limit, margin, select)
+        return cls(limit, margin, select, penalty)
 
 
 def differences(q: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
@@ -94,7 +95,7 @@ def effort_rows(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits
         selected[first - 1:] = bounded & (np.abs(tau[first - 1:]) > effort.select * np.where(bounded, effort.limit, 0))
     frames = np.flatnonzero(selected.any(axis=1)) + 1
     if not frames.size:
-        return Rows(np.zeros((0, 3 * nv), int), np.zeros((0, 3 * nv)), np.zeros(0), np.zeros(0))
+        return Rows(np.zeros((0, 3 * nv), int), np.zeros((0, 3 * nv)), np.zeros(0), np.zeros(0), effort.penalty)
     v, a = differences(q, h)
     derivatives = np.array([_derivatives(robot, q[t], v[t - 1], a[t - 1], tau[t - 1]) for t in frames])
     dq, dv, M = derivatives.transpose(1, 0, 2, 3)
@@ -105,4 +106,4 @@ def effort_rows(robot: RobotModel, q: np.ndarray, h: float, effort: EffortLimits
     constant = tau[frame - 1, joint] - np.einsum("rc,rc->r", rows, np.hstack([q[frame - 1], q[frame], q[frame + 1]]))
     keep = (1.0 - effort.margin) * effort.limit[joint]
     return Rows((frame - 1)[:, None] * nv + np.arange(3 * nv), rows, -keep - constant,
-                keep - constant).scaled(effort.limit[joint])
+                keep - constant).scaled(effort.limit[joint]).elastic(effort.penalty)

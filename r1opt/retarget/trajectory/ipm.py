@@ -56,7 +56,8 @@ from scipy.linalg import lapack
 
 from r1opt.retarget.trajectory.admm import ADMMResult, SparseQP, band_of, bandwidth
 
-LOWER, UPPER, EQUAL = 1, 2, 4  # row kinds (bit flags): a finite lower side, a finite upper side, l = u
+#: row kinds (bit flags): a finite lower side, a finite upper side, l = u, a penalty (its finite sides elastic)
+LOWER, UPPER, EQUAL, ELASTIC = 1, 2, 4, 8
 
 
 @njit(cache=True, nogil=True)
@@ -139,36 +140,55 @@ def _band_product(band, x, out):
         out[j] += total
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _weight(s, z, v, w, elastic):
+    """A side's ``W``: ``z/s`` (hard) or ``zw / (zv + ws)`` (elastic; module docstring)."""
+    return z * w / (z * v + w * s) if elastic else z / s
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _kappa(s, z, v, w, c, cv, elastic):
+    """A side's ``κ``: ``c/s`` (hard) or ``(wc − z c_v) / (zv + ws)`` (elastic; module docstring)."""
+    return (w * c - z * cv) / (z * v + w * s) if elastic else c / s
+
+
 @njit(cache=True, nogil=True)
-def _residuals(indptr, indices, data, P_band, q, lo, up, kind, D, E, x, s_l, s_u, z_l, z_u, y, Ax, r_l, r_u, r_e,
-               r_d, Px):
-    """``Ax``, ``Px``, the residuals ``r_l = Ax − l − s_l``, ``r_u = u − Ax − s_u``, ``r_E = Ax − b``,
-    ``r_d = Px + q + Aᵀ(z_u − z_l + y)`` (in place) and ``(μ, unscaled violation, unscaled ‖r_d‖∞, ‖Px‖∞ ∨ ‖q‖∞)``."""
+def _residuals(indptr, indices, data, P_band, q, lo, up, kind, D, E, x, s_l, s_u, z_l, z_u, y, v_l, v_u, w_l, w_u,
+               Ax, r_l, r_u, r_e, r_d, Px):
+    """``Ax``, ``Px``, the residuals ``r_l = Ax + v_l − l − s_l``, ``r_u = u − Ax + v_u − s_u`` (``v = 0`` on hard
+    rows), ``r_E = Ax − b``, ``r_d = Px + q + Aᵀ(z_u − z_l + y)`` (in place) and ``(μ, unscaled violation, unscaled
+    ‖r_d‖∞, ‖Px‖∞ ∨ ‖q‖∞, the hard rows' violation)``; ``μ`` over the pairs ``s z`` and ``v w``, the violation of
+    ``Ax + v ≥ l`` and ``Ax − v ≤ u``."""
     n, m = len(x), len(kind)
     _band_product(P_band, x, Px)
     for j in range(n):
         r_d[j] = Px[j] + q[j]
-    gap, count, primal = 0.0, 0, 0.0
+    gap, count, primal, hard = 0.0, 0, 0.0, 0.0
     for i in range(m):
         total = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             total += data[k] * x[indices[k]]
         Ax[i] = total
         worst = 0.0
+        elastic = kind[i] & ELASTIC
         if kind[i] & LOWER:
-            r_l[i] = total - lo[i] - s_l[i]
-            gap += s_l[i] * z_l[i]
-            count += 1
-            worst = max(worst, lo[i] - total)
+            give = v_l[i] if elastic else 0.0
+            r_l[i] = total + give - lo[i] - s_l[i]
+            gap += s_l[i] * z_l[i] + (v_l[i] * w_l[i] if elastic else 0.0)
+            count += 2 if elastic else 1
+            worst = max(worst, lo[i] - total - give)
         if kind[i] & UPPER:
-            r_u[i] = up[i] - total - s_u[i]
-            gap += s_u[i] * z_u[i]
-            count += 1
-            worst = max(worst, total - up[i])
+            give = v_u[i] if elastic else 0.0
+            r_u[i] = up[i] - total + give - s_u[i]
+            gap += s_u[i] * z_u[i] + (v_u[i] * w_u[i] if elastic else 0.0)
+            count += 2 if elastic else 1
+            worst = max(worst, total - up[i] - give)
         if kind[i] & EQUAL:
             r_e[i] = total - lo[i]
             worst = max(worst, abs(r_e[i]))
         primal = max(primal, worst / E[i])
+        if not elastic:
+            hard = max(hard, worst / E[i])
         v = z_u[i] - z_l[i] + y[i]
         if v != 0.0:
             for k in range(indptr[i], indptr[i + 1]):
@@ -177,19 +197,19 @@ def _residuals(indptr, indices, data, P_band, q, lo, up, kind, D, E, x, s_l, s_u
     for j in range(n):
         dual = max(dual, abs(r_d[j] / D[j]))
         dual_n = max(dual_n, abs(Px[j] / D[j]), abs(q[j] / D[j]))
-    return gap / max(count, 1), primal, dual, dual_n
+    return gap / max(count, 1), primal, dual, dual_n, hard
 
 
 @njit(cache=True, nogil=True)
-def _system(P_band, indptr, indices, data, kind, s_l, s_u, z_l, z_u, inv_delta, band):
-    """``band = K = P + Aᵀ W A`` (:func:`add_gram_band`) in place."""
+def _system(P_band, indptr, indices, data, kind, s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u, inv_delta, band):
+    """``band = K = P + Aᵀ W A`` (:func:`add_gram_band`) in place, ``W`` the sides' :func:`_weight`."""
     W = np.empty(len(kind))
     for i in range(len(kind)):
-        w = inv_delta[i]
+        w, elastic = inv_delta[i], kind[i] & ELASTIC
         if kind[i] & LOWER:
-            w += z_l[i] / s_l[i]
+            w += _weight(s_l[i], z_l[i], v_l[i], w_l[i], elastic)
         if kind[i] & UPPER:
-            w += z_u[i] / s_u[i]
+            w += _weight(s_u[i], z_u[i], v_u[i], w_u[i], elastic)
         W[i] = w
     for j in range(band.shape[1]):  # band = P (Fortran order: column by column)
         for d in range(band.shape[0]):
@@ -198,96 +218,139 @@ def _system(P_band, indptr, indices, data, kind, s_l, s_u, z_l, z_u, inv_delta, 
 
 
 @njit(cache=True, nogil=True)
-def _targets(kind, s_l, s_u, z_l, z_u, ds_l, ds_u, dz_l, dz_u, sigma_mu, corrector, c_l, c_u):
-    """Complementarity targets ``s z = −c`` per side: ``c = −s z`` (affine) or, for the corrector,
-    ``c = −s z − Δs_aff Δz_aff + σμ`` (Mehrotra), zero on absent sides (in place)."""
+def _targets(kind, s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u, affine, sigma_mu, corrector, c_l, c_u, cv_l, cv_u):
+    """Complementarity targets per pair, ``s z = −c`` and ``v w = −c_v``: ``c = −s z`` (affine) or, for the
+    corrector, ``c = −s z − Δs_aff Δz_aff + σμ`` (Mehrotra; ``affine``: the affine step's Δs_l, Δs_u, Δz_l, Δz_u,
+    Δy, Δv_l, Δv_u, Δw_l, Δw_u), zero on absent sides (in place)."""
+    ds_l, ds_u, dz_l, dz_u, _, dv_l, dv_u, dw_l, dw_u = affine
     for i in range(len(kind)):
-        c_l[i] = c_u[i] = 0.0
+        c_l[i] = c_u[i] = cv_l[i] = cv_u[i] = 0.0
+        elastic = kind[i] & ELASTIC
         if kind[i] & LOWER:
             c_l[i] = -s_l[i] * z_l[i] + (sigma_mu - ds_l[i] * dz_l[i] if corrector else 0.0)
+            if elastic:
+                cv_l[i] = -v_l[i] * w_l[i] + (sigma_mu - dv_l[i] * dw_l[i] if corrector else 0.0)
         if kind[i] & UPPER:
             c_u[i] = -s_u[i] * z_u[i] + (sigma_mu - ds_u[i] * dz_u[i] if corrector else 0.0)
+            if elastic:
+                cv_u[i] = -v_u[i] * w_u[i] + (sigma_mu - dv_u[i] * dw_u[i] if corrector else 0.0)
 
 
 @njit(cache=True, nogil=True)
-def _rhs(indptr, indices, data, kind, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, r_d, c_l, c_u, rhs):
-    """``rhs = −r_d − Aᵀc`` with ``c = (c_u − z_u r_u)/s_u − (c_l − z_l r_l)/s_l + r_E/δ`` (in place)."""
+def _rhs(indptr, indices, data, kind, s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u, r_l, r_u, r_e, inv_delta, r_d, c_l, c_u,
+         cv_l, cv_u, rhs):
+    """``rhs = −r_d − Aᵀc`` with ``c = (κ_u − W_u r_u) − (κ_l − W_l r_l) + r_E/δ`` (:func:`_weight`, :func:`_kappa`;
+    in place)."""
     for j in range(len(r_d)):
         rhs[j] = -r_d[j]
     for i in range(len(kind)):
         c = inv_delta[i] * r_e[i] if kind[i] & EQUAL else 0.0
+        elastic = kind[i] & ELASTIC
         if kind[i] & UPPER:
-            c += (c_u[i] - z_u[i] * r_u[i]) / s_u[i]
+            c += _kappa(s_u[i], z_u[i], v_u[i], w_u[i], c_u[i], cv_u[i], elastic) - \
+                _weight(s_u[i], z_u[i], v_u[i], w_u[i], elastic) * r_u[i]
         if kind[i] & LOWER:
-            c += (z_l[i] * r_l[i] - c_l[i]) / s_l[i]
+            c += _weight(s_l[i], z_l[i], v_l[i], w_l[i], elastic) * r_l[i] - \
+                _kappa(s_l[i], z_l[i], v_l[i], w_l[i], c_l[i], cv_l[i], elastic)
         if c != 0.0:
             for k in range(indptr[i], indptr[i + 1]):
                 rhs[indices[k]] -= data[k] * c
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _side_step(g, s, z, v, w, c, cv, elastic):
+    """``(Δs, Δz, Δv, Δw)`` of one side from ``g = ±AΔx + r`` (module docstring); hard: ``Δs = g``, ``Δv = Δw = 0``."""
+    if not elastic:
+        return g, (c - z * g) / s, 0.0, 0.0
+    den = z * v + w * s
+    dv = (s * cv + v * c - v * z * g) / den
+    dz = (w * c - z * cv - z * w * g) / den
+    return g + dv, dz, dv, -dz
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _boundary(alpha, value, step):
+    """The largest ``α`` up to ``alpha`` keeping ``value + α step ≥ 0``."""
+    return min(alpha, -value / step) if step < 0.0 else alpha
+
+
 @njit(cache=True, nogil=True)
-def _recover(indptr, indices, data, kind, dx, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, c_l, c_u, ds_l, ds_u,
-             dz_l, dz_u, dy):
-    """``Δs_l = AΔx + r_l``, ``Δs_u = −AΔx + r_u``, ``Δz = (c − z Δs)/s``, ``Δy = (AΔx + r_E)/δ`` (in place) and the
-    largest ``α ≤ 1`` keeping every slack and multiplier positive, then the mean complementarity at that ``α``."""
+def _recover(indptr, indices, data, kind, dx, s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u, r_l, r_u, r_e, inv_delta, c_l,
+             c_u, cv_l, cv_u, out):
+    """Into ``out`` (Δs_l, Δs_u, Δz_l, Δz_u, Δy, Δv_l, Δv_u, Δw_l, Δw_u): per side :func:`_side_step` of
+    ``g_l = AΔx + r_l``, ``g_u = −AΔx + r_u``, and ``Δy = (AΔx + r_E)/δ``; returns the largest ``α ≤ 1`` keeping every
+    slack and multiplier positive and the mean complementarity at that ``α``."""
+    ds_l, ds_u, dz_l, dz_u, dy, dv_l, dv_u, dw_l, dw_u = out
     alpha = 1.0
     for i in range(len(kind)):
         Adx = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             Adx += data[k] * dx[indices[k]]
+        elastic = kind[i] & ELASTIC
         if kind[i] & LOWER:
-            ds_l[i] = Adx + r_l[i]
-            dz_l[i] = (c_l[i] - z_l[i] * ds_l[i]) / s_l[i]
-            if ds_l[i] < 0.0:
-                alpha = min(alpha, -s_l[i] / ds_l[i])
-            if dz_l[i] < 0.0:
-                alpha = min(alpha, -z_l[i] / dz_l[i])
+            ds_l[i], dz_l[i], dv_l[i], dw_l[i] = _side_step(Adx + r_l[i], s_l[i], z_l[i], v_l[i], w_l[i], c_l[i],
+                                                            cv_l[i], elastic)
+            alpha = _boundary(_boundary(alpha, s_l[i], ds_l[i]), z_l[i], dz_l[i])
+            if elastic:
+                alpha = _boundary(_boundary(alpha, v_l[i], dv_l[i]), w_l[i], dw_l[i])
         if kind[i] & UPPER:
-            ds_u[i] = -Adx + r_u[i]
-            dz_u[i] = (c_u[i] - z_u[i] * ds_u[i]) / s_u[i]
-            if ds_u[i] < 0.0:
-                alpha = min(alpha, -s_u[i] / ds_u[i])
-            if dz_u[i] < 0.0:
-                alpha = min(alpha, -z_u[i] / dz_u[i])
+            ds_u[i], dz_u[i], dv_u[i], dw_u[i] = _side_step(r_u[i] - Adx, s_u[i], z_u[i], v_u[i], w_u[i], c_u[i],
+                                                            cv_u[i], elastic)
+            alpha = _boundary(_boundary(alpha, s_u[i], ds_u[i]), z_u[i], dz_u[i])
+            if elastic:
+                alpha = _boundary(_boundary(alpha, v_u[i], dv_u[i]), w_u[i], dw_u[i])
         if kind[i] & EQUAL:
             dy[i] = inv_delta[i] * (Adx + r_e[i])
     gap, count = 0.0, 0
     for i in range(len(kind)):
+        elastic = kind[i] & ELASTIC
         if kind[i] & LOWER:
             gap += (s_l[i] + alpha * ds_l[i]) * (z_l[i] + alpha * dz_l[i])
             count += 1
+            if elastic:
+                gap += (v_l[i] + alpha * dv_l[i]) * (w_l[i] + alpha * dw_l[i])
+                count += 1
         if kind[i] & UPPER:
             gap += (s_u[i] + alpha * ds_u[i]) * (z_u[i] + alpha * dz_u[i])
             count += 1
+            if elastic:
+                gap += (v_u[i] + alpha * dv_u[i]) * (w_u[i] + alpha * dw_u[i])
+                count += 1
     return alpha, gap / max(count, 1)
 
 
 @njit(cache=True, nogil=True)
-def _advance(alpha, x, dx, s_l, s_u, z_l, z_u, y, ds_l, ds_u, dz_l, dz_u, dy):
-    """The iterate plus ``α`` times the step (in place)."""
+def _advance(alpha, x, dx, state, step):
+    """The iterate plus ``α`` times the step (in place): ``x`` and each of ``state`` (s_l, s_u, z_l, z_u, y, v_l,
+    v_u, w_l, w_u) by its ``step``."""
     for j in range(len(x)):
         x[j] += alpha * dx[j]
-    for i in range(len(s_l)):
-        s_l[i] += alpha * ds_l[i]
-        s_u[i] += alpha * ds_u[i]
-        z_l[i] += alpha * dz_l[i]
-        z_u[i] += alpha * dz_u[i]
-        y[i] += alpha * dy[i]
+    for value, delta in zip(state, step):
+        for i in range(len(value)):
+            value[i] += alpha * delta[i]
 
 
 @njit(cache=True, nogil=True)
-def _start(indptr, indices, data, lo, up, kind, x, s_min, s_l, s_u, z_l, z_u):
-    """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers 1 on every finite side (module
-    docstring; in place)."""
+def _start(indptr, indices, data, lo, up, kind, rho, x, s_min, s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u):
+    """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers 1 on every finite side; on an
+    elastic side ``z = min(1, ρ/2)``, ``w = ρ − z`` and ``v = s z / w`` (module docstring; in place)."""
     for i in range(len(kind)):
         Ax = 0.0
         for k in range(indptr[i], indptr[i + 1]):
             Ax += data[k] * x[indices[k]]
         s_l[i] = max(Ax - lo[i], s_min) if kind[i] & LOWER else 1.0
         s_u[i] = max(up[i] - Ax, s_min) if kind[i] & UPPER else 1.0
-    for i in range(len(kind)):
         z_l[i] = 1.0 if kind[i] & LOWER else 0.0
         z_u[i] = 1.0 if kind[i] & UPPER else 0.0
+        v_l[i] = v_u[i] = w_l[i] = w_u[i] = 0.0
+        if kind[i] & ELASTIC:
+            z = min(1.0, 0.5 * rho[i])
+            if kind[i] & LOWER:
+                z_l[i], w_l[i] = z, rho[i] - z
+                v_l[i] = max(lo[i] - Ax, 0.0) + s_l[i] * z / w_l[i]
+            if kind[i] & UPPER:
+                z_u[i], w_u[i] = z, rho[i] - z
+                v_u[i] = max(Ax - up[i], 0.0) + s_u[i] * z / w_u[i]
 
 
 @dataclass(frozen=True)
@@ -317,11 +380,13 @@ class _Scaled:
     q: np.ndarray
     lo: np.ndarray  # E l (0 where absent; b on equality rows)
     up: np.ndarray
-    kind: np.ndarray  # LOWER | UPPER | EQUAL flags
+    kind: np.ndarray  # LOWER | UPPER | EQUAL | ELASTIC flags
+    rho: np.ndarray  # the elastic rows' penalties in the scaled rows, ρ / E (0 on hard rows)
 
     @classmethod
     def of(cls, qp: SparseQP) -> "_Scaled":
-        """Jacobi variables ``D = diag(P)^(−1/2)``, unit rows (``_Scaling.jacobi``'s scaling)."""
+        """Jacobi variables ``D = diag(P)^(−1/2)``, unit rows (``_Scaling.jacobi``'s scaling); a row scaled by ``E``
+        measures its violation ``E``-fold, so its penalty becomes ``ρ / E``."""
         D = 1.0 / np.sqrt(np.clip(qp.P.diagonal(), 1e-8, None))
         A = qp.A.tocsr()
         A.sum_duplicates()  # canonical: sorted indices, no duplicates
@@ -330,10 +395,14 @@ class _Scaled:
         P_band = band_of(qp.P, kd, D)
         lo, up = E * qp.lower, E * qp.upper
         equality = (up - lo) < 1e-9 * np.maximum(1.0, np.abs(lo))
+        elastic = qp.elastic
+        if np.any(elastic & equality):
+            raise ValueError("SparseQP: a penalty on an equality row (elastic rows are inequality rows)")
         has_lo, has_up = np.isfinite(lo) & ~equality, np.isfinite(up) & ~equality
-        kind = (LOWER * has_lo + UPPER * has_up + EQUAL * equality).astype(np.int8)
+        kind = (LOWER * has_lo + UPPER * has_up + EQUAL * equality + ELASTIC * elastic).astype(np.int8)
+        rho = np.zeros(len(kind)) if qp.penalty is None else np.where(elastic, qp.penalty / E, 0.0)
         return cls(D, E, P_band, A.indptr, A.indices, data, D * qp.q, np.where(has_lo | equality, lo, 0.0),
-                   np.where(has_up, up, 0.0), kind)
+                   np.where(has_up, up, 0.0), kind, rho)
 
 
 class BandedInteriorPoint:
@@ -348,41 +417,42 @@ class BandedInteriorPoint:
         csr, kind = (p.indptr, p.indices, p.data), p.kind
         n, m = qp.n, len(kind)
         x = np.zeros(n)
-        s_l, s_u, z_l, z_u = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-        _start(*csr, p.lo, p.up, kind, x, s_.start_slack, s_l, s_u, z_l, z_u)
-        y = np.zeros(m)
+        state = tuple(np.zeros(m) for _ in range(9))  # s_l, s_u, z_l, z_u, y, v_l, v_u, w_l, w_u
+        s_l, s_u, z_l, z_u, y, v_l, v_u, w_l, w_u = state
+        sides = (s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u)
+        _start(*csr, p.lo, p.up, kind, p.rho, x, s_.start_slack, *sides)
         inv_delta = np.where(kind & EQUAL, 1.0 / s_.delta, 0.0)
         Ax, r_l, r_u, r_e = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
         r_d, Px, rhs = np.zeros(n), np.zeros(n), np.zeros(n)
-        c_l, c_u = np.zeros(m), np.zeros(m)
-        affine = [np.zeros(m) for _ in range(5)]  # Δs_l, Δs_u, Δz_l, Δz_u, Δy
-        step = [np.zeros(m) for _ in range(5)]
+        targets = tuple(np.zeros(m) for _ in range(4))  # c_l, c_u, cv_l, cv_u
+        affine = tuple(np.zeros(m) for _ in range(9))  # Δ of the state, in its order
+        step = tuple(np.zeros(m) for _ in range(9))
         band = np.empty_like(p.P_band, order="F")
         primal = dual = np.inf
         history = []  # the largest violation per iteration
         for k in range(1, s_.max_iter + 1):
-            mu, primal, dual, dual_n = _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l,
-                                                  z_u, y, Ax, r_l, r_u, r_e, r_d, Px)
+            mu, primal, dual, dual_n, hard = _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l,
+                                                  z_u, y, v_l, v_u, w_l, w_u, Ax, r_l, r_u, r_e, r_d, Px)
             if primal <= s_.eps_primal and dual <= s_.eps_abs + s_.eps_rel * dual_n and mu <= s_.eps_abs:
                 return ADMMResult(p.D * x, p.E * (z_u - z_l + y), k, k - 1, True, primal, dual)
-            history.append(primal)
-            if k >= s_.stall_after and primal > max(s_.stall_violation, 0.5 * history[-1 - s_.stall_window]):
+            history.append(hard)  # elastic rows can always be met (by their v): the stall rule watches the hard ones
+            if k >= s_.stall_after and hard > max(s_.stall_violation, 0.5 * history[-1 - s_.stall_window]):
                 return ADMMResult(p.D * x, p.E * (z_u - z_l + y), k, k - 1, False, primal, dual)
-            _system(p.P_band, *csr, kind, s_l, s_u, z_l, z_u, inv_delta, band)
+            _system(p.P_band, *csr, kind, *sides, inv_delta, band)
             factor, info = lapack.dpbtrf(band, lower=1, overwrite_ab=1)
             if info != 0:
                 break
 
-            def direction(into: list[np.ndarray]) -> tuple[np.ndarray, float, float]:
-                """Δ of (x, s, z, y) for the targets ``c_l, c_u`` into ``into``; the step to the boundary, μ there."""
-                _rhs(*csr, kind, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, r_d, c_l, c_u, rhs)
+            def direction(into: tuple[np.ndarray, ...]) -> tuple[np.ndarray, float, float]:
+                """Δ of (x, s, z, y, v, w) for the current targets into ``into``; the step to the boundary, μ there."""
+                _rhs(*csr, kind, *sides, r_l, r_u, r_e, inv_delta, r_d, *targets, rhs)
                 dx, _ = lapack.dpbtrs(factor, rhs, lower=1)
-                return (dx, *_recover(*csr, kind, dx, s_l, s_u, z_l, z_u, r_l, r_u, r_e, inv_delta, c_l, c_u, *into))
+                return (dx, *_recover(*csr, kind, dx, *sides, r_l, r_u, r_e, inv_delta, *targets, into))
 
-            _targets(kind, s_l, s_u, z_l, z_u, *affine[:4], 0.0, False, c_l, c_u)
+            _targets(kind, *sides, affine, 0.0, False, *targets)
             _, _, mu_aff = direction(affine)
             sigma = (mu_aff / max(mu, 1e-300)) ** 3
-            _targets(kind, s_l, s_u, z_l, z_u, *affine[:4], sigma * mu, True, c_l, c_u)
+            _targets(kind, *sides, affine, sigma * mu, True, *targets)
             dx, alpha, _ = direction(step)
-            _advance(min(1.0, s_.step * alpha), x, dx, s_l, s_u, z_l, z_u, y, *step)
+            _advance(min(1.0, s_.step * alpha), x, dx, state, step)
         return ADMMResult(p.D * x, p.E * (z_u - z_l + y), s_.max_iter, s_.max_iter, False, primal, dual)

@@ -247,11 +247,11 @@ def limit_rows(data: WindowData, limits: RobotLimits, h: float, margin: float) -
 
 def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
                 region: SupportRegion | None = None, body_trust: float | None = None,
-                extra: tuple[Rows, ...] = (), fixed_rows: list[Rows] | None = None) -> tuple[sp.csr_matrix, np.ndarray,
-                                                                                            np.ndarray]:
-    """``(A, l, u)`` of every constraint of the window (module docstring), scaled as :func:`limit_rows`' (the
-    trust regions by one frame's step, the twist rows by their bounds); ``fixed_rows``: :func:`limit_rows` of
-    the window when already built (they are the same at every linearisation)."""
+                extra: tuple[Rows, ...] = (), fixed_rows: list[Rows] | None = None
+                ) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray, np.ndarray | None]:
+    """``(A, l, u, ρ)`` (:func:`~r1opt.retarget.trajectory.rows.stack`) of every constraint of the window (module
+    docstring), scaled as :func:`limit_rows`' (the trust regions by one frame's step, the twist rows by their
+    bounds); ``fixed_rows``: :func:`limit_rows` of the window when already built (the same at every linearisation)."""
     N, keep, step = data.frames, 1.0 - margin, step_scale(limits, h)
     F = data.fixed.shape[0]
     blocks = list(limit_rows(data, limits, h, margin) if fixed_rows is None else fixed_rows)
@@ -297,8 +297,7 @@ def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: fl
     (and ``data.balance``) the balance rows; with ``body_trust`` δ_b every body joint within ``δ_b`` of ``q̄``;
     ``extra``: more scaled rows; ``fixed_rows``: the window's :func:`limit_rows` when already built."""
     P, q = cost(data, smoothing, h)
-    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra, fixed_rows)
-    return SparseQP(P, q, A, lower, upper)
+    return SparseQP(P, q, *constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra, fixed_rows))
 
 
 def base_twist(q: np.ndarray, h: float) -> np.ndarray:

@@ -39,10 +39,10 @@ from r1opt.qp import TASK_ROWS, FrameTask, FrameTaskBatch
 from r1opt.retarget.retargeter import RetargetResult, stage_weights
 from r1opt.retarget.squat import SquatGate
 from r1opt.retarget.targets import TargetSequence
-from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky
+from r1opt.retarget.trajectory.admm import ADMMSettings, BandedCholesky, SparseQP
 from r1opt.retarget.trajectory.arms import ArmRows, ArmState
 from r1opt.retarget.trajectory.backends import TrajectorySolver
-from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within
+from r1opt.retarget.trajectory.balance import BalanceLinearization, SupportRegion, balance_within, com_base, zmp_base
 from r1opt.retarget.trajectory.config import TrajectoryConfig
 from r1opt.retarget.trajectory.effort import EffortLimits, effort_rows, effort_within, torques
 from r1opt.retarget.trajectory.problem import NV, RobotLimits, Smoothing, WindowData, cost, limit_rows, window_qp
@@ -83,6 +83,10 @@ class TrajectoryReport:
     solver_failures: int  # QPs no solver settled (the window keeps its previous iterate)
     limit_use: dict[str, float]  # max |value| / limit over the output per limit kind (≤ 1: within)
     source_frames: np.ndarray  # (T_out,) the input frame (fractional) each output frame shows: the time map
+    # output frames whose exact COM or ZMP is outside the support triangle / a joint torque beyond its effort limit
+    # (the elastic rows left violated: the best the body could do there; empty without balance / effort rows)
+    unbalanced_frames: np.ndarray
+    over_effort_frames: np.ndarray
 
     def to_meta(self) -> dict:
         return dataclasses.asdict(self)
@@ -161,9 +165,9 @@ class TrajectoryStage:
         self.solver = TrajectorySolver(settings.solver, admm, settings.fallback_solver, settings.ipm_max_iter)
         feasibility = cfg.feasibility
         self.region = SupportRegion.of(self.robot, feasibility.support_scale, settings.com_inset, settings.zmp_inset,
-                                       feasibility.gravity) if settings.balance else None
-        self.effort = EffortLimits.of(self.robot, settings.effort_margin, settings.effort_select) \
-            if settings.effort else None
+                                       feasibility.gravity, settings.balance_penalty) if settings.balance else None
+        self.effort = EffortLimits.of(self.robot, settings.effort_margin, settings.effort_select,
+                                      settings.effort_penalty) if settings.effort else None
         self.arms = ArmRows.of(cfg, self.links, settings.arm_yield_lead) if settings.arm_pass else None
 
     def frame_limits(self, h: float) -> RobotLimits:
@@ -260,25 +264,23 @@ class TrajectoryStage:
             hold = None if hold is None else nearest(np.r_[hold, hold[-1:]], s)[:-1]
         else:
             targets = result.targets
-        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known, arms, hold,
-                                        self.effort is not None)
-        if counts[-1] and self.effort is not None:  # a window solved without them still had none: the whole clip
-            q, again = self._solve_windows(q_ik, targets, override, acceleration, h, known, arms, hold, False)
-            counts = (*(a + b for a, b in zip(counts[:-1], again[:-1])), again[-1])
+        q, counts = self._solve_windows(q_ik, targets, override, acceleration, h, known, arms, hold)
         errors = self.task_errors(q, targets)
+        unbalanced, over_effort = self.violated_frames(q, h)
         seconds = time.perf_counter() - start
         report = TrajectoryReport(
             seconds, (len(s) - 1) / max(len(result.base_pose) - 1, 1), float(slowdown.max(initial=1.0)), need.ratio,
             f"{need.binding} (coordinate {need.coordinate}, frame {need.frame})",
             need.ratio / (1.0 + settings.speed_excess) <= toppra.max_slowdown,
-            0 if hold is None else int(np.count_nonzero(hold)), *counts, self.limit_use(q, h), np.asarray(s, float))
+            0 if hold is None else int(np.count_nonzero(hold)), *counts, self.limit_use(q, h), np.asarray(s, float),
+            unbalanced, over_effort)
         return TrajectoryResult(_resampled(result, q, targets, errors, s, seconds), report)
 
     def _solve_windows(self, q_ik: np.ndarray, targets: TargetSequence, override: np.ndarray, acceleration: np.ndarray,
                        h: float, known: Linearization | None, arms: ArmState | None,
-                       hold: np.ndarray | None, effort: bool) -> tuple[np.ndarray, tuple[int, ...]]:
-        """Overlapping windows (module docstring), with the torque rows where ``effort``; returns the sequence and
-        (windows, QPs, iterations, fallbacks, failures)."""
+                       hold: np.ndarray | None) -> tuple[np.ndarray, tuple[int, ...]]:
+        """Overlapping windows (module docstring); returns the sequence and (windows, QPs, iterations, fallbacks,
+        failures)."""
         settings, M = self.settings, len(q_ik)
         q = q_ik.copy()  # solved frames are overwritten; the rest warm-start from the per-frame solution
         windows = solves = iterations = fallbacks = failures = 0
@@ -293,10 +295,7 @@ class TrajectoryStage:
             known_here = None if known is None else known.subset(frames)
             window = (q_ik[frames], fixed, window_targets, smoothing, h, known_here,
                       None if arms is None else arms.subset(frames), None if hold is None else hold[first:end - 1])
-            q_lin, counts = self._gauss_newton(q[frames].copy(), *window, effort=effort)
-            if effort and counts[3]:  # the torque rows made a QP unsolvable: the window without them
-                q_lin, again = self._gauss_newton(q[frames].copy(), *window, effort=False)
-                counts = (*(a + b for a, b in zip(counts[:3], again[:3])), again[3])
+            q_lin, counts = self._gauss_newton(q[frames].copy(), *window)
             totals = (solves, iterations, fallbacks, failures)
             solves, iterations, fallbacks, failures = (a + b for a, b in zip(totals, counts))
             keep = end if end == M else end - settings.window_overlap
@@ -308,37 +307,32 @@ class TrajectoryStage:
 
     def _gauss_newton(self, q_lin: np.ndarray, anchor: np.ndarray, fixed: np.ndarray, targets: TargetSequence,
                       smoothing: Smoothing, h: float, known: Linearization | None = None,
-                      arms: ArmState | None = None, hold: np.ndarray | None = None,
-                      effort: bool = False) -> tuple[np.ndarray, tuple[int, ...]]:
+                      arms: ArmState | None = None,
+                      hold: np.ndarray | None = None) -> tuple[np.ndarray, tuple[int, ...]]:
         """``outer_iterations`` linearisations of one window — the first with the base rotation frozen, the
         next ones with the yaw term in its trust region ``δ 2^{1−k}`` at iteration ``k``
         (:func:`~r1opt.retarget.trajectory.problem.window_qp`) — and up to :data:`TWIST_ITERATIONS` more while the
         exact base twist breaks its bounds or the COM / ZMP its triangle (the yaw term and the balance rows are
         linearised, so a fast turn or a deep bend needs a few); with balance rows the body joints keep within a
-        trust region ``δ_b 2^{1−k}`` of ``q̄`` too; with ``effort`` the torque rows join from the first linearisation
-        whose exact torques break a limit (a window within them pays one RNEA a frame). Where a QP has no
-        solution, it is solved again without the body's trust region, then without the balance and torque rows
-        (the limits first).
+        trust region ``δ_b 2^{1−k}`` of ``q̄`` too; the torque rows join from the first linearisation whose exact
+        torques break a limit (a window within them pays one RNEA a frame). The balance and torque rows are
+        elastic (module docstring), so a QP has a solution unless its hard rows have none; where the trust region
+        keeps the QP from meeting them (or leaves it without a solution), it is solved again without the region.
 
-        Skip rules (each leaves out QPs that cannot change the output's limits): where the balance rows have no
-        solution at a linearisation after the first (the per-frame IK's point) made at the solution of the QP
-        without them — the window's best motion is out of the robot's balance: a bend whose hands reach the floor —
-        they are given up for the window and are no longer a reason to re-linearise (the synthetic bend: 26 QPs a
-        window before, 8 linearisations of 3 QPs each); where the body's trust region has no solution at two
-        linearisations in a row, the steps without it are not small (01_03, 05_06: 1–2.6 rad a linearisation, the
-        exact ZMP moving by up to 30 cm from one to the next) and re-linearising does not converge, so from then
+        Skip rules (each leaves out QPs that cannot change the output's limits): where a QP after the first (the
+        per-frame IK's point) leaves its own balance or torque rows violated, the window's best motion is out of
+        the robot's balance or torques (a bend whose hands reach the floor) and they are no longer a reason to
+        re-linearise; where the body's trust region was dropped at two linearisations in a row, the steps without it
+        are not small (01_03, 05_06: 1–2.6 rad a linearisation) and re-linearising does not converge, so from then
         on only the exact twist is a reason to. Returns the window's sequence and (QPs, solver iterations,
         fallbacks, failures)."""
         settings, dual, region, limits = self.settings, None, self.region, self.frame_limits(h)
         solves = iterations = fallbacks = failures = 0
-        torque_rows, first_variant, fixed_rows = False, 0, None
-        # whether q_lin is the unbalanced QP's solution; linearisations in a row where the trust region had none
-        from_unbalanced, untrusted = False, 0
+        torque_rows, fixed_rows, judged, untrusted = False, None, True, 0
         for iteration in range(settings.outer_iterations + TWIST_ITERATIONS):
-            balanced = region is not None and first_variant < 2  # balance and torque rows still in the QPs
-            centroidal = BalanceLinearization.at(self.robot, q_lin) if balanced else None
-            tau = torques(self.robot, q_lin, h) if effort and first_variant < 2 and len(q_lin) >= 3 else None
-            judged = untrusted < 2  # balance and torques a reason to re-linearise (see the skip rules)
+            centroidal = BalanceLinearization.at(self.robot, q_lin) if region is not None else None
+            tau = torques(self.robot, q_lin, h) if self.effort is not None and len(q_lin) >= 3 else None
+            judged = judged and untrusted < 2  # balance and torques a reason to re-linearise (the skip rules)
             if iteration >= settings.outer_iterations and self._within(q_lin, centroidal if judged else None, h,
                                                                        len(fixed), tau if judged else None):
                 break
@@ -351,30 +345,46 @@ class TrajectoryStage:
             # torque rows from the first linearisation whose exact torques break a limit on, then in every QP
             torque_rows = torque_rows or (tau is not None and not effort_within(self.robot, q_lin, h, self.effort,
                                                                                 len(fixed), tau))
-            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed), tau),) if torque_rows and tau is not \
-                None else ()
-            # the QP, then where it has no solution: without the body's trust region, then without the balance and
-            # effort rows (the limits first); variants given up in this window are left out
-            variants = [(region, body, extra), (region, None, extra), (None, None, ())]
-            tried = [k for k in range(first_variant, 3) if k == first_variant or variants[k] != variants[k - 1]]
-            for k in tried:
-                rows, box, more = variants[k]
-                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, rows, box, more, fixed_rows)
-                solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 and k == first_variant else None)
+            extra = (effort_rows(self.robot, q_lin, h, self.effort, len(fixed), tau),) if torque_rows else ()
+            for box in (body, None)[:2 if body is not None else 1]:  # the QP, then without the body's trust region
+                qp = window_qp(data, smoothing, limits, h, settings.limit_margin, trust, region, box, extra, fixed_rows)
+                solution = self.solver.solve(qp, q_lin.ravel(), dual if iteration > 1 and box is body else None)
                 solves, iterations = solves + 1, iterations + solution.iterations
-                if solution.ok:
+                met = solution.ok and self._elastic_met(qp, solution.x)
+                if met:
                     break
-            if region is not None and iteration > 0 and from_unbalanced and k == 2:
-                first_variant = 2  # no balance from the window's best unbalanced motion: given up
-            from_unbalanced = k == 2
-            untrusted = untrusted + 1 if body is not None and k == 1 else 0
-            if k != tried[0]:
+            if iteration > 0 and solution.ok and not met:
+                judged = False  # the window's best motion breaks its balance or torque rows: not a reason any more
+            untrusted = untrusted + 1 if body is not None and box is None else 0
+            if box is not body:
                 solution = dataclasses.replace(solution, y=None)  # its rows are not the next QP's
             fallbacks, failures = fallbacks + solution.fell_back, failures + (not solution.ok)
             if not solution.ok:
                 break
             q_lin, dual = solution.x.reshape(q_lin.shape), solution.y
         return q_lin, (solves, iterations, fallbacks, failures)
+
+    def _elastic_met(self, qp: SparseQP, x: np.ndarray) -> bool:
+        """Every elastic row of ``qp`` within the solver's tolerance at ``x`` (twice ``eps_primal``)."""
+        return float(np.max(qp.excess(x)[qp.elastic], initial=0.0)) <= 2.0 * self.settings.eps_primal
+
+    def violated_frames(self, q: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+        """Frames of (M, 21) configurations whose exact COM or ZMP is outside the support triangle (no inset:
+        the screen's test) and whose torque on a body joint exceeds its effort limit (none where the stage has no
+        such rows)."""
+        none = np.zeros(0, dtype=int)
+        if len(q) < 3:
+            return none, none
+        unbalanced = none
+        if self.region is not None:
+            lin = BalanceLinearization.at(self.robot, q)
+            outside = self.region.distance(com_base(lin)) < 0.0
+            outside[1:-1] |= self.region.distance(zmp_base(lin, h, self.region)) < 0.0
+            unbalanced = np.flatnonzero(outside)
+        over = none
+        if self.effort is not None:
+            over = np.flatnonzero(np.any(np.abs(torques(self.robot, q, h)) > self.effort.limit, axis=1)) + 1
+        return unbalanced, over
 
     def _within(self, q: np.ndarray, centroidal: BalanceLinearization | None, h: float, fixed: int,
                 tau: np.ndarray | None) -> bool:

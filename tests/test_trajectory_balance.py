@@ -149,7 +149,7 @@ def test_stage_keeps_a_leaning_motion_balanced(cfg, ik_robot):
     before = BalanceLinearization.at(ik_robot, q)
     assert region.distance(com_base(before)).min() < -0.02
     out = stage.run(_result(stage, q))
-    assert out.report.solver_failures == 0
+    assert out.report.solver_failures == 0 and out.report.unbalanced_frames.size == 0
     result = _output(out.result)
     after = BalanceLinearization.at(ik_robot, result)
     assert region.distance(com_base(after)).min() >= 0.0
@@ -162,24 +162,24 @@ def _skipping_stage(cfg, ik_robot, **changes) -> TrajectoryStage:
     return TrajectoryStage(cfg, settings, ik_robot)
 
 
-def test_a_window_whose_balance_rows_are_given_up_still_meets_every_bound(cfg, ik_robot):
-    """COM rows inset past the triangle's middle (no COM can meet them): the balance rows have no solution at any
-    linearisation, so after one at the unbalanced QP's solution the windows give them up (2 + 3 QPs a window, then
-    one more while the exact twist breaks its bounds, instead of 2 + 8 × 3) and the output is within every limit."""
+def test_balance_rows_no_body_can_meet_end_the_relinearisation(cfg, ik_robot):
+    """COM rows inset past the triangle's middle (no COM can meet them): the (elastic) rows leave every QP a
+    solution, the first re-linearisation's QP leaves them violated, so they are no longer a reason to re-linearise
+    (2 QPs a window, instead of 1 + 8 with a new trust region each) and the output is within every limit."""
     stage = _skipping_stage(cfg, ik_robot, com_inset=0.5)
     out = stage.run(_result(stage, _smooth_motion(ik_robot, 70, lean=0.3)))
     report = out.report
     assert report.solver_failures == 0
-    assert report.qp_solves <= 6 * report.windows
+    assert report.qp_solves <= 3 * report.windows
     _within_limits(stage, _output(out.result))
     assert max(report.limit_use.values()) <= 1.0
 
 
 def test_a_window_whose_trust_region_is_given_up_still_meets_every_bound(cfg, ik_robot):
     """A body trust region too small for the balance rows' re-linearisations to be met within it (1 mrad) on the
-    fast walk and turn that once broke the twist rate at a window junction: where the QP with it has no solution
-    at two linearisations in a row, the window re-linearises only while the exact twist breaks its bounds (17 QPs
-    in 5 windows; 36 without the rule) and the output is still within every limit."""
+    fast walk and turn that once broke the twist rate at a window junction: where the QP with it cannot meet its
+    balance rows at two linearisations in a row (and is solved again without it), the window re-linearises only
+    while the exact twist breaks its bounds (17 QPs in 5 windows) and the output is still within every limit."""
     stage = _skipping_stage(cfg, ik_robot, body_trust_region=1e-3)
     out = stage.run(_result(stage, _motion(stage, np.random.default_rng(3944300), 51, 6.0, 0)))
     report = out.report

@@ -270,6 +270,19 @@ def test_elastic_interior_point_agrees_with_explicit_slacks(backend, seed, n, wi
         assert qp.excess(ours.x)[qp.elastic].max() > 0.1  # the contradictory rows: violated by the solution
 
 
+def test_admm_refuses_elastic_rows(cfg):
+    """ADMM takes hard rows only: an elastic QP is refused with an error naming the fix, and so is a config that
+    would hand it one (elastic balance rows with banded_admm)."""
+    rng = np.random.default_rng(1)
+    qp = _elastic(rng, *_banded_qp(rng, 12, 3), False)
+    with pytest.raises(ValueError, match="banded_admm takes hard rows only"):
+        BandedADMM(ADMMSettings()).solve(qp)
+    with pytest.raises(ValueError, match="banded_admm takes hard rows only"):
+        cfg.retarget.trajectory.replace(solver="banded_admm")
+    assert cfg.retarget.trajectory.replace(solver="banded_admm", balance_penalty=0.0, effort_penalty=0.0).solver == \
+        "banded_admm"
+
+
 def test_elastic_rows_above_their_multipliers_are_exact():
     """Exact penalty: a penalty above the hard solution's largest multiplier gives the hard solution; one below
     it leaves that row violated."""

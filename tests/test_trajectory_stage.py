@@ -14,6 +14,7 @@ from r1opt.retarget.squat import SquatGate
 from r1opt.retarget.targets import TargetSequence
 from r1opt.retarget.trajectory import TrajectoryStage
 from r1opt.retarget.trajectory.balance import BalanceLinearization, com_base, zmp_base
+from r1opt.retarget.trajectory.effort import torques
 from r1opt.retarget.trajectory.problem import base_twist
 
 FPS = 30.0
@@ -159,11 +160,18 @@ def test_standing_still_gives_a_still_base_and_no_retiming(stage, cfg):
     assert np.mean(out.result.task_errors[..., 0]) < 0.02  # the body takes up the pelvis's jitter
 
 
-def test_a_clip_the_effort_rows_make_unsolvable_is_solved_without_them(cfg, ik_robot):
-    """The 6x-too-fast draw: with the torque rows one of its QPs had no solution and the output broke the limits;
-    the clip is solved again without them."""
+def test_elastic_torque_rows_leave_no_qp_unsolved_and_report_the_frames_over(cfg, ik_robot, stage):
+    """The 6x-too-fast draw whose torque rows once made a QP unsolvable (its output then broke the limits): with
+    the rows elastic every QP has a solution, the output is within the limits, the frames whose exact torques stay
+    over are the ones reported, and there are fewer of them than without the rows."""
     settings = cfg.retarget.trajectory.replace(window_frames=40, window_overlap=10, effort=True)
-    stage = TrajectoryStage(cfg, settings, ik_robot)
-    out = stage.run(_result(stage, _motion(stage, np.random.default_rng(3944300), 51, 6.0, 0)))
+    elastic = TrajectoryStage(cfg, settings, ik_robot)
+    motion = _motion(elastic, np.random.default_rng(3944300), 51, 6.0, 0)
+    out = elastic.run(_result(elastic, motion))
     assert out.report.solver_failures == 0
-    _within_limits(stage, _output(out.result))
+    q = _output(out.result)
+    _within_limits(elastic, q)
+    over = np.flatnonzero(np.any(np.abs(torques(ik_robot, q, H)) > elastic.effort.limit, axis=1)) + 1
+    np.testing.assert_array_equal(out.report.over_effort_frames, over)
+    without = _output(stage.run(_result(stage, motion)).result)
+    assert over.size < np.count_nonzero(np.any(np.abs(torques(ik_robot, without, H)) > elastic.effort.limit, axis=1))

@@ -66,7 +66,7 @@ class TrajectoryConfig(Section):
     max_iter: int = Field(default=500, ge=1)
     # interior-point iterations per QP before it counts as unsolved (then the next variant: balance.py, stage.py);
     # converged QPs took <= 20 (05_06; demo, 01_03, squat, walks <= 9), an infeasible one all of them
-    ipm_max_iter: int = Field(default=30, ge=1)
+    ipm_max_iter: int = Field(default=50, ge=1)
 
     @model_validator(mode="after")
     def _overlap(self) -> "TrajectoryConfig":

@@ -1,6 +1,7 @@
 """A primal–dual interior-point method for QPs banded in the variable order (Mehrotra's predictor–corrector).
 
-Problem (:class:`~r1opt.retarget.trajectory.admm.SparseQP`): ``min ½ xᵀPx + qᵀx  s.t.  l ≤ Ax ≤ u``. Rows with
+Problem (:class:`~r1opt.retarget.trajectory.admm.SparseQP`): ``min ½ xᵀPx + qᵀx  s.t.  l ≤ Ax ≤ u`` (some rows
+elastic: below). Rows with
 ``l < u`` get slacks ``s_l = Ax − l ≥ 0`` / ``s_u = u − Ax ≥ 0`` (finite sides only) and multipliers
 ``z_l, z_u ≥ 0``; rows with ``l = u`` a multiplier ``y``. One Newton step of the perturbed KKT conditions
 (``s ∘ z = σμ``) reduces to one banded system (Nocedal & Wright, *Numerical Optimization*, §16.6)::
@@ -18,6 +19,25 @@ variables, half-bandwidth 63) costs ≈ 3.4 ms at best: ``pbtrf`` 1.6, the Gram 
 (:mod:`~r1opt.retarget.trajectory.admm`) needs hundreds of iterations — the balance rows' long active stretches
 — this takes 6–30 factorisations, whatever the conditioning.
 
+Elastic rows (``SparseQP.penalty`` ``ρ_i > 0``: the exact L1 penalty ``ρ_i max(0, l_i − a_iᵀx, a_iᵀx − u_i)``,
+Nocedal & Wright §17.2; SNOPT's elastic mode): each finite side gets a slack ``v ≥ 0`` of cost ``ρ v`` —
+``a_iᵀx + v_l ≥ l_i``, ``a_iᵀx − v_u ≤ u_i`` — so ``s_l = Ax + v_l − l``, and the multiplier ``w ≥ 0`` of ``v ≥ 0``
+is ``w = ρ − z`` (stationarity in ``v``: kept exact, ``Δw = −Δz``; so ``0 ≤ z ≤ ρ``). With ``g = aᵀΔx + r`` (the
+lower side; the upper one with ``−aᵀΔx``), the linearised ``Δs = g + Δv``, ``z Δs + s Δz = c`` and
+``w Δv + v Δw = c_v`` give, row by row,
+
+    Δv = (s c_v + v c − v z g) / (zv + ws),     Δz = κ − W g,
+    W = zw / (zv + ws),     κ = (wc − z c_v) / (zv + ws),
+
+the hard side's ``W = z/s``, ``κ = c/s`` in series with the slack's ``w/v`` (``v → 0``: the hard row). So ``v`` and
+``w`` leave the Newton system as they come: ``K = P + Aᵀ W A`` keeps its band and half-bandwidth, the right-hand
+side has ``Wr − κ`` in place of ``(zr − c)/s``, and only the recovery and the step length see ``Δv, Δw``. A row's
+scaling ``E`` multiplies its violation, so its penalty is ``ρ / E`` in the scaled problem. Start: ``z = min(1, ρ/2)``,
+``w = ρ − z`` and ``v = max(l − Ax, 0) + s`` (the violation at the start covered; ``v = sz/w``, the complementary
+guess, took 26–48 iterations on the stage's QPs whose rows ask for metres at the per-frame IK's point, this 22–32,
+and ``z`` near ``ρ`` on the rows violated at the start 38–80+: the step moves most of them inside). The stall rule
+below watches the hard rows only (an elastic row is always met by its ``v``).
+
 Not done, measured: leaving rows of small weight ``W_i ‖a_i‖²`` out of ``K`` (an inexact Newton step). On the
 trajectory QP 97 % of the Gram work is the balance and torque rows (18–63 nonzeros each), and at the stopping
 tolerance (``μ ≤ 10⁻²``) over 90 % of that work has ``W_i ‖a_i‖² > 10⁻²`` relative to the scaled ``diag P = 1`` at
@@ -34,12 +54,13 @@ from this start) stalled, which changes the stage's output; ``μ₀`` 1 or 10 co
 not warm-started: consecutive linearisations of a window have different rows (the balance and torque rows come and
 go), so a row's multiplier has no successor to start.
 
-Stopping: every row within ``eps_primal`` of its bounds, ``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the
-mean complementarity ``μ ≤ eps_abs``, on the problem scaled as ours (Jacobi variables, unit rows). Unsolved: after
-``max_iter`` iterations, or from iteration ``stall_after`` on where the largest violation is still above one limit
-(``stall_violation``) and less than halved over the last ``stall_window`` iterations — an infeasible QP (the balance
-rows of a bend the body cannot balance: stuck at 1–20 limits) rather than a slow one (the trajectory stage's
-converged QPs had a violation below 1 or falling ≥ 3x per 6 iterations by iteration 12: demo, 01_03, 05_06, bend).
+Stopping: every row within ``eps_primal`` of its bounds (elastic rows: with their ``v``),
+``‖r_d‖∞ ≤ eps_abs + eps_rel max(‖Px‖∞, ‖q‖∞)`` and the mean complementarity ``μ ≤ eps_abs``, on the problem
+scaled as ours (Jacobi variables, unit rows). Unsolved: after ``max_iter`` iterations, or from iteration
+``stall_after`` on where the hard rows' largest violation is still above one limit (``stall_violation``) and less
+than halved over the last ``stall_window`` iterations — an infeasible QP (hard balance rows of a bend the body
+cannot balance: stuck at 1–20 limits) rather than a slow one (the trajectory stage's converged QPs had a violation
+below 1 or falling ≥ 3x per 6 iterations by iteration 12: demo, 01_03, 05_06, bend).
 Earlier is not safe: ``stall_after`` 8 with ``stall_window`` 4 (or 10 with 5) ends the same QPs unsolved on the
 199 QPs of the demo, bend, 01_03, 05_06 and squat stages (bend 721 → 572 iterations), but also a converging QP of
 the stage test's draw 3944300 (``tests/test_trajectory_stage.py``), which then keeps its previous iterate.
@@ -330,10 +351,17 @@ def _advance(alpha, x, dx, state, step):
             value[i] += alpha * delta[i]
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _elastic_start(excess, s, rho):
+    """``(v, z, w)`` of an elastic side exceeding its bound by ``excess`` at the start, with slack ``s``."""
+    z = min(1.0, 0.5 * rho)
+    return max(excess, 0.0) + s, z, rho - z
+
+
 @njit(cache=True, nogil=True)
 def _start(indptr, indices, data, lo, up, kind, rho, x, s_min, s_l, s_u, z_l, z_u, v_l, v_u, w_l, w_u):
     """Slacks at their residuals at ``x`` pushed to at least ``s_min``, multipliers 1 on every finite side; on an
-    elastic side ``z = min(1, ρ/2)``, ``w = ρ − z`` and ``v = s z / w`` (module docstring; in place)."""
+    elastic side ``z = min(1, ρ/2)``, ``w = ρ − z`` and ``v = max(l − Ax, 0) + s`` (module docstring; in place)."""
     for i in range(len(kind)):
         Ax = 0.0
         for k in range(indptr[i], indptr[i + 1]):
@@ -344,13 +372,10 @@ def _start(indptr, indices, data, lo, up, kind, rho, x, s_min, s_l, s_u, z_l, z_
         z_u[i] = 1.0 if kind[i] & UPPER else 0.0
         v_l[i] = v_u[i] = w_l[i] = w_u[i] = 0.0
         if kind[i] & ELASTIC:
-            z = min(1.0, 0.5 * rho[i])
             if kind[i] & LOWER:
-                z_l[i], w_l[i] = z, rho[i] - z
-                v_l[i] = max(lo[i] - Ax, 0.0) + s_l[i] * z / w_l[i]
+                v_l[i], z_l[i], w_l[i] = _elastic_start(lo[i] - Ax, s_l[i], rho[i])
             if kind[i] & UPPER:
-                z_u[i], w_u[i] = z, rho[i] - z
-                v_u[i] = max(Ax - up[i], 0.0) + s_u[i] * z / w_u[i]
+                v_u[i], z_u[i], w_u[i] = _elastic_start(Ax - up[i], s_u[i], rho[i])
 
 
 @dataclass(frozen=True)
@@ -431,8 +456,8 @@ class BandedInteriorPoint:
         primal = dual = np.inf
         history = []  # the largest violation per iteration
         for k in range(1, s_.max_iter + 1):
-            mu, primal, dual, dual_n, hard = _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u, z_l,
-                                                  z_u, y, v_l, v_u, w_l, w_u, Ax, r_l, r_u, r_e, r_d, Px)
+            mu, primal, dual, dual_n, hard = _residuals(*csr, p.P_band, p.q, p.lo, p.up, kind, p.D, p.E, x, s_l, s_u,
+                                                        z_l, z_u, y, v_l, v_u, w_l, w_u, Ax, r_l, r_u, r_e, r_d, Px)
             if primal <= s_.eps_primal and dual <= s_.eps_abs + s_.eps_rel * dual_n and mu <= s_.eps_abs:
                 return ADMMResult(p.D * x, p.E * (z_u - z_l + y), k, k - 1, True, primal, dual)
             history.append(hard)  # elastic rows can always be met (by their v): the stall rule watches the hard ones

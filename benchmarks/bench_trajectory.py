@@ -13,7 +13,9 @@ backend). Columns: frames in → out, mean task position error (m, FK against th
 worst-side shoulder-relative elbow / wrist error (m, mean over frames: ``r1opt.eval.executability``), max joint
 step (rad per frame), max joint speed / URDF limit, max joint acceleration / ``body_acc_max``, max base
 twist-rate / limit, the stage's slowdown (duration ratio; the largest local one; the limit that set it), QPs our
-solver left to the fallback / QPs, QPs per window, stage seconds and frames/s (input frames; the best of
+solver left to the fallback / QPs, QPs per window, the output frames whose exact COM / ZMP stays outside the
+support triangle and whose torques stay over the effort limits (the elastic rows left violated), stage seconds
+and frames/s (input frames; the best of
 ``--repeats``). With planning (default) each clip's IK-only and first-solver rows are also planned
 (``ReferencePlanner``) and screened: the planner's own TOPP-RA slowdown (1.00: it only confirmed the timing),
 planning seconds, the largest difference between the base twist re-composed from the wheel commands and the
@@ -46,8 +48,8 @@ from r1opt.retarget.pipeline import to_raw  # noqa: E402
 from r1opt.retarget.trajectory import TRAJECTORY_SOLVERS, TrajectoryStage  # noqa: E402
 
 COLUMNS = ("clip", "row", "frames", "pos err m", "elbow / wrist m", "max step", "speed / limit", "acc / limit",
-           "twist rate / limit", "slowdown", "max local", "binding", "fallbacks / QPs", "QPs / window", "stage s",
-           "frames/s", "TOPP-RA", "plan s", "wheel twist err m/s", "screening")
+           "twist rate / limit", "slowdown", "max local", "binding", "fallbacks / QPs", "QPs / window",
+           "unbalanced / over effort", "stage s", "frames/s", "TOPP-RA", "plan s", "wheel twist err m/s", "screening")
 
 
 def plan_columns(raw, planner: ReferencePlanner, screen: FeasibilityFilter, cfg: Config) -> list[str]:
@@ -83,7 +85,7 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
     ik_seconds = time.perf_counter() - start
     rows = []
     stage = TrajectoryStage(cfg, robot=retargeter.robot)
-    ik_row = [name, f"IK only ({ik_seconds:.1f} s)"] + motion_columns(stage, result, motion, cfg) + [""] * 7
+    ik_row = [name, f"IK only ({ik_seconds:.1f} s)"] + motion_columns(stage, result, motion, cfg) + [""] * 8
     if planner is not None:
         ik_row += plan_columns(to_raw(result, motion, cfg, ik_seconds), planner, screen, cfg)
     rows.append(ik_row)
@@ -98,7 +100,8 @@ def clip_rows(name: str, motion: HumanMotion, cfg: Config, retargeter: Retargete
         row = [name, backend] + motion_columns(stage, out.result, motion, cfg) + [
             f"{r.slowdown:.2f}", f"{r.max_local_slowdown:.2f}",
             r.binding.split(" (")[0] + f" ({r.required_slowdown:.1f})",
-            f"{r.solver_fallbacks}/{r.qp_solves}", f"{r.qp_solves / r.windows:.1f}", f"{seconds:.2f}",
+            f"{r.solver_fallbacks}/{r.qp_solves}", f"{r.qp_solves / r.windows:.1f}",
+            f"{len(r.unbalanced_frames)} / {len(r.over_effort_frames)}", f"{seconds:.2f}",
             f"{result.num_frames / seconds:.0f}"]
         if planner is not None:
             raw = to_raw(out.result, motion, cfg, ik_seconds + seconds, r)

@@ -8,6 +8,8 @@ steering, the linearisation)::
 
     n_kᵀ c^b_t ≥ b_k + inset_c,        n_kᵀ z^b_t ≥ b_k + inset_z            (k = 1 … 3)
 
+(elastic: ``balance_penalty`` per :data:`BALANCE_SCALE` of violation, :class:`~r1opt.retarget.trajectory.admm.
+SparseQP`, so a pose the body cannot balance leaves the QP feasible and its COM / ZMP as far in as the tasks allow)
 with ``(n_k, b_k)`` the half-planes of the triangle in the base frame (:func:`~r1opt.kinematics.support.
 half_planes`; the triangle is fixed in the base frame: steering does not move the contacts) and, in the base
 frame of frame ``t`` (``R_t = R(ψ_t)``, ``p_t`` the base's xy):

@@ -64,8 +64,9 @@ class TrajectoryConfig(Section):
     eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
     # ADMM iteration cap per QP, then the fallback (01_03: 200 left 5 of 15 QPs to clarabel and took 1.6x the time)
     max_iter: int = Field(default=500, ge=1)
-    # interior-point iterations per QP before it counts as unsolved (then the next variant: balance.py, stage.py);
-    # converged QPs took <= 20 (05_06; demo, 01_03, squat, walks <= 9), an infeasible one all of them
+    # interior-point iterations per QP before it counts as unsolved (then without the body trust region: stage.py);
+    # with elastic balance / torque rows converged QPs took <= 32 (05_06, whose rows at the per-frame IK's point ask
+    # for metres), an infeasible one (hard rows only) all of them
     ipm_max_iter: int = Field(default=50, ge=1)
 
     @model_validator(mode="after")

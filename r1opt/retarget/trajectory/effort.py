@@ -11,7 +11,9 @@ included), with ``v_t = (q_{t+1} − q_{t−1}) / 2h`` and ``a_t = (q_{t+1} − 
 
 (``m_τ``: ``effort_margin``, the servos' headroom for tracking errors). Rows touch frames ``t − 1 … t + 1``
 (banded as the rest). Only body joints whose torque at ``q̄`` exceeds ``effort_select`` of their limit get
-rows (the stage checks the exact torques after each solve and re-linearises where one is over).
+rows (the stage checks the exact torques after each solve and re-linearises where one is over). The rows are
+elastic with ``effort_penalty`` per limit of excess (:class:`~r1opt.retarget.trajectory.admm.SparseQP`): torques the
+motion cannot avoid are minimised, not a QP without a solution.
 """
 
 from __future__ import annotations

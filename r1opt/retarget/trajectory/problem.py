@@ -27,7 +27,8 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
 * a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``);
 * balance: the COM and the ZMP inside the inset support triangle, linearised at ``q̄``
   (:mod:`~r1opt.retarget.trajectory.balance`; ZMP rows touch frames ``t − 1 … t + 1``), and the joint torques
-  within the effort limits (:mod:`~r1opt.retarget.trajectory.effort`, the same frames).
+  within the effort limits (:mod:`~r1opt.retarget.trajectory.effort`, the same frames); both elastic (an L1 penalty
+  per unit of violation, :class:`~r1opt.retarget.trajectory.admm.SparseQP`): the QP is feasible whatever they ask.
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
 the yaw linearisation (position limits are inset by ``m`` of one frame's largest step; by ``m/2`` in the

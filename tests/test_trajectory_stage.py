@@ -98,6 +98,7 @@ def _output(result: RetargetResult) -> np.ndarray:
 @given(SEEDS, st.integers(20, 90), st.sampled_from([0.5, 2.0, 6.0]), st.integers(0, 3))
 @example(seed=3944300, frames=51, speed=6.0, jumps=0)  # broke the twist rate at a window junction by 1.089
 @example(seed=1548, frames=50, speed=0.5, jumps=0)  # balance rows moving the base: twist rate 1.035
+@example(seed=58615687, frames=50, speed=2.0, jumps=0)  # elastic balance rows, a junction at 0.953 of the twist: 1.025
 def test_output_is_within_every_limit(stage, seed, frames, speed, jumps):
     q = _motion(stage, np.random.default_rng(seed), frames, speed, jumps)
     out = stage.run(_result(stage, q))

@@ -276,9 +276,11 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, 
             rate = np.tile(limits.twist_rate * h * h, N - 2 - first)
             width = keep * rate
             if F >= 2:  # from a fixed twist beyond (1 − m) ξ_max (the previous window's yaw linearisation), the
-                # first rate row allows the step back within the bound (else no continuation is feasible)
+                # first rate row allows the step back within the bound where that is more than its own width (else
+                # no continuation is feasible); widened by the whole excess, a window used it as extra rate (draw
+                # 58615687 of the limits test: 1.025 of the twist rate after a junction at 0.953 of the twist)
                 fixed_twist = np.abs(base_twist(data.fixed[-2:], h)[0]) * h
-                width[:3] += np.maximum(fixed_twist - keep * limits.twist * h, 0.0)
+                width[:3] += np.maximum(fixed_twist - keep * limits.twist * h - width[:3], 0.0)
             before, after = K[first:-1], K[first + 1:]  # the twist of transitions t and t + 1
             change = np.concatenate([-before[:, :, :1], after[:, :, :1] - before[:, :, 1:], after[:, :, 1:]], axis=2)
             b = (offset[first + 1:] - offset[first:-1]).ravel()

@@ -13,13 +13,15 @@ Balance is part of the QP: the COM and the ZMP stay inside the wheel triangle th
 (:mod:`~r1opt.retarget.trajectory.balance`), re-linearised while the exact ones are outside, and so are the joint
 torques (:mod:`~r1opt.retarget.trajectory.effort`). Both are *elastic* rows — an exact L1 penalty
 ``ρ · max(0, l − aᵀx, aᵀx − u)`` instead of a hard bound (``balance_penalty`` per cm, ``effort_penalty`` per effort
-limit; :class:`~r1opt.retarget.trajectory.admm.SparseQP`) — so every window QP has a solution: where the body can
-balance and hold the torques (``ρ`` above the rows' multipliers, ≤ 170 on the squat) they are met exactly, where it
-cannot (a bend whose hands reach the floor; the per-frame IK's point, whose ZMP can be metres outside) their
-violation is minimised, and the frames left outside are reported (``unbalanced_frames``, ``over_effort_frames``).
-With hard rows, 9 of 25 windows of demo, bend, 01_03, 05_06 and squat had an infeasible first QP, which ran to the
-solver's stall rule and was solved again without the body trust region, then without the balance and torque rows
-(and a window, or the whole clip, without its torque rows: 01_03 fell in the rollout where one was).
+limit; :class:`~r1opt.retarget.trajectory.admm.SparseQP`) — so every window QP has a solution. Where the body can
+balance and hold the torques they are met exactly (``ρ`` above the rows' multipliers: 10³ keeps the demo, squat,
+walks and overhead as they were with hard rows, task errors within 0.3 %; 300 left 43 frames of 01_03 over their
+torque and moved the demo's task error by 2 %); where it cannot (a bend whose hands reach the floor; the per-frame
+IK's point, whose ZMP can be metres outside) their violation is minimised, and the frames left outside are reported
+(``unbalanced_frames``, ``over_effort_frames``). With hard rows, 9 of 25 windows of demo, bend, 01_03, 05_06 and
+squat had an infeasible first QP, which ran to the solver's stall rule and was solved again without the body trust
+region, then without the balance and torque rows (and a window, or the whole clip, without its torque rows: 01_03
+fell in the rollout where one was).
 
 A still person gets a still base: where the smoothed base's wheel contacts move slower than the decoder's
 ``s_off`` for ``hold_min_s`` or longer (:func:`still_base`), the base is held (``Δ(x, y, ψ) = 0``) and the body

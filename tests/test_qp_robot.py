@@ -91,6 +91,18 @@ def test_frame_task_residual_is_world_position_and_rotation_error(ik_robot):
     np.testing.assert_allclose(task.residual(ik_robot), np.concatenate([offset, turn]), atol=1e-12)
 
 
+def test_placement_rows_are_the_frame_placements_in_place(ik_robot):
+    """The (frames, 12) view the frame tasks read is ``data.oMf`` itself: after every update it holds each frame's
+    rotation (column-major) and translation, with nothing to refresh."""
+    rows = ik_robot.placement_rows()
+    rng = np.random.default_rng(3)
+    for _ in range(2):
+        ik_robot.update(_random_q(ik_robot, rng, 0.8))
+        for row, placement in zip(rows, ik_robot.data.oMf):
+            np.testing.assert_array_equal(row[:9].reshape(3, 3).T, placement.rotation)
+            np.testing.assert_array_equal(row[9:], placement.translation)
+
+
 def test_frame_task_rejects_negative_weights():
     with pytest.raises(ValueError, match="'left_arm_link7'.*position_weight"):
         FrameTask("left_arm_link7", -1.0, 1.0)
@@ -179,6 +191,27 @@ def test_warm_started_solver_matches_a_fresh_one(cfg, ik_robot):
         fresh = solve_ik(ik_robot, q, [tasks], solver.config)
         np.testing.assert_allclose(warm.q, fresh.q, atol=1e-7)
         q = warm.q
+
+
+def test_a_solve_on_the_solvers_stack_is_the_solve_on_its_levels(cfg, ik_robot):
+    """``solve(q, solver.stack(levels))`` is ``solve(q, levels)``: the stack is the one the levels map to, its targets
+    and weights read again at every call."""
+    rng = np.random.default_rng(8)
+    config = _config(cfg, max_iterations=3)
+    by_levels, by_stack = IKSolver(ik_robot, config), IKSolver(ik_robot, config)
+    tasks = [FrameTask(link, 1.0, 1.0) for link in LINKS]
+    stack = by_stack.stack([tasks])
+    assert by_stack.stack([tasks]) is stack
+    q = _random_q(ik_robot, rng, 0.0)
+    for weight in (1.0, 0.3):
+        ik_robot.update(_random_q(ik_robot, rng, 0.3))
+        for task in tasks:
+            task.set_target(ik_robot.frame_placement(task.frame))
+            task.set_weights(weight, 1.0)
+        expected, result = by_levels.solve(q, [tasks]), by_stack.solve(q, stack)
+        np.testing.assert_array_equal(result.q, expected.q)
+        assert result.iterations == expected.iterations
+        q = result.q
 
 
 class _FailingBackend:

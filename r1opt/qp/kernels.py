@@ -17,11 +17,12 @@ _COMPILE = {"cache": True, "nogil": True}
 
 
 @njit(**_COMPILE)
-def frame_task_rows(placement, world_jacobian, support, target_rotation, target_translation, error, jacobian):
+def frame_task_rows(placements, frames, world_jacobian, support, target_rotation, target_translation, error, jacobian):
     """Residual and Jacobian rows of every frame task (:class:`~r1opt.qp.tasks.FrameTaskBatch`), in place.
 
-    Task ``k`` at placement ``(R, p)`` with target ``(R*, p*)``, ``E = R*ᵀR``, the world joint Jacobian
-    columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
+    Task ``k`` at the placement ``(R, p)`` of frame ``frames[k]`` (``placements``: one row of 12 per frame of the
+    model, ``R`` column-major then ``p``, Pinocchio's ``data.oMf`` read in place) with target ``(R*, p*)``,
+    ``E = R*ᵀR``, the world joint Jacobian columns ``[J_v; J_ω]`` (at the world origin) and the 0/1 support ``S``::
 
         e = [ p − p* ;  R* log3(E) ]        J = [ (J_v + J_ω × p) S ;  R* Jlog3(E) Rᵀ J_ω S ]
 
@@ -31,8 +32,9 @@ def frame_task_rows(placement, world_jacobian, support, target_rotation, target_
     E, jl, skew, rs_jl, rate_map = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), \
         np.empty((3, 3))
     log = np.empty(3)
-    for k in range(placement.shape[0]):
-        R, p, Rs = placement[k, :3, :3], placement[k, :3, 3], target_rotation[k]
+    for k in range(frames.shape[0]):
+        placement = placements[frames[k]]
+        R, p, Rs = placement[:9].reshape((3, 3)).T, placement[9:], target_rotation[k]
         _mul3_into(Rs.T, R, E)
         _log3_into(E, log)
         _jlog3_into(log, skew, jl)
@@ -144,7 +146,17 @@ def normal_equations(jacobian, weights, error, posture_weights, posture_errors, 
     row's zero entries (the columns that do not move its frame), one triangle of ``H`` then mirrored.
     """
     n = free.shape[0]
-    H, g = np.zeros((n, n)), np.zeros(n)
+    H, g = np.empty((n, n)), np.empty(n)
+    _normal_equations_into(jacobian, weights, error, posture_weights, posture_errors, damping, free, H, g)
+    return H, g
+
+
+@njit(**_COMPILE)
+def _normal_equations_into(jacobian, weights, error, posture_weights, posture_errors, damping, free, H, g):
+    """:func:`normal_equations` written into ``H`` (n, n) and ``g`` (n,)."""
+    n = free.shape[0]
+    H[:, :] = 0.0
+    g[:] = 0.0
     row, nonzero = np.empty(n), np.empty(n, np.int64)
     for r in range(jacobian.shape[0]):
         w = weights[r]
@@ -169,7 +181,6 @@ def normal_equations(jacobian, weights, error, posture_weights, posture_errors, 
             g[a] += posture_weights[p, free[a]] * posture_errors[p, free[a]]
         for b in range(a):
             H[a, b] = H[b, a]
-    return H, g
 
 
 @njit(**_COMPILE)
@@ -200,20 +211,38 @@ def _spd_solve_into(H, b, index, m, L, y, x):
     return True
 
 
+#: rounds of block pivoting before the box active set changes one coordinate a round (05_06 and the demo, cold starts:
+#: 22 of 2,616 step QPs cycled unsettled past 16 rounds, 2 with this switch, at 2.83 rounds a QP instead of 2.77)
+_BLOCK_ROUNDS = 6
+
+
 @njit(**_COMPILE)
 def box_active_set(H, g, lower, upper, max_changes):
     """``argmin ½ xᵀHx + gᵀx  s.t.  lower ≤ x ≤ upper`` for ``H ≻ 0``, primal active set (see
     :func:`r1opt.qp.step.box_active_set`). Returns ``(x, settled)``; ``settled`` False: not positive
-    definite, not finite, or still changing after ``max_changes`` rounds.
-
-    ``state`` holds the active set (−1 at the lower bound, +1 at the upper, 0 free); a round solves the free block
-    ``H_FF x_F = −(g_F + H_FA x_A)``, then moves the free coordinates outside their bounds onto them and releases the
-    active ones whose gradient ``(Hx + g)_i`` points out of the box. Loops over preallocated buffers (the
-    products ``Hx`` summed in index order): a whole solve allocates six arrays."""
+    definite, not finite, or still changing after ``max_changes`` rounds."""
     n = g.shape[0]
-    state = np.zeros(n, np.int8)
-    x, rhs, y, index, L = np.zeros(n), np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty((n, n))
-    for _ in range(max_changes + 1):
+    x = np.zeros(n)
+    settled = _box_active_set_into(H, g, lower, upper, max_changes, np.zeros(n, np.int8), x)
+    return x, settled
+
+
+@njit(**_COMPILE)
+def _box_active_set_into(H, g, lower, upper, max_changes, state, x):
+    """:func:`box_active_set` from the active set ``state`` (−1 at the lower bound, +1 at the upper, 0 free; updated
+    in place) into ``x``; returns ``settled``.
+
+    A round solves the free block ``H_FF x_F = −(g_F + H_FA x_A)``, then moves the free coordinates outside their bounds
+    onto them and releases the active ones whose gradient ``(Hx + g)_i`` points out of the box: every such change at
+    once for the first :data:`_BLOCK_ROUNDS` rounds (block pivoting, which can cycle), then only the last coordinate
+    that needs one (Murty's least-index rule, which cannot: ``H ≻ 0``). Loops over preallocated buffers (the products
+    ``Hx`` summed in index order): a whole solve allocates four arrays."""
+    n = g.shape[0]
+    rhs, y, index, L = np.empty(n), np.empty(n), np.empty(n, np.int64), np.empty((n, n))
+    for i in range(n):  # a warm start never holds a coordinate at an infinite bound
+        if (state[i] < 0 and not np.isfinite(lower[i])) or (state[i] > 0 and not np.isfinite(upper[i])):
+            state[i] = 0
+    for round in range(max_changes + 1):
         m = 0
         for i in range(n):
             x[i] = lower[i] if state[i] < 0 else (upper[i] if state[i] > 0 else 0.0)
@@ -227,13 +256,13 @@ def box_active_set(H, g, lower, upper, max_changes):
                     s += H[i, j] * x[j]
             rhs[i] = -(g[i] + s)
         if not _spd_solve_into(H, rhs, index, m, L, y, x):
-            return x, False
-        changed = False
+            return False
+        last = -1  # the last coordinate whose state changes
         for i in range(n):
             if state[i] == 0:
                 if x[i] < lower[i] or x[i] > upper[i]:
                     rhs[i] = -1.0 if x[i] < lower[i] else 1.0  # the new state, applied after the gradients
-                    changed = True
+                    last = i
                 else:
                     rhs[i] = 0.0
                 continue
@@ -243,12 +272,32 @@ def box_active_set(H, g, lower, upper, max_changes):
             gradient = s + g[i]
             release = gradient < 0.0 if state[i] < 0 else gradient > 0.0
             rhs[i] = 0.0 if release else state[i]
-            changed |= release
-        if not changed:
-            return x, bool(np.isfinite(x).all())
-        for i in range(n):
-            state[i] = np.int8(rhs[i])
-    return x, False
+            if release:
+                last = i
+        if last < 0:
+            return bool(np.isfinite(x).all())
+        if round < _BLOCK_ROUNDS:
+            for i in range(n):
+                state[i] = np.int8(rhs[i])
+        else:
+            state[last] = np.int8(rhs[last])
+    return False
+
+
+@njit(**_COMPILE)
+def box_step(q, a_lo, a_hi, gain, jacobian, weights, error, posture_weights, posture_errors, damping, free,
+             max_changes, state, H, g, lower, upper, x):
+    """One weighted step in one call (:meth:`r1opt.qp.step.StepSolver.solve_in_box`): the step box at ``q``
+    (:func:`step_box`) over the ``free`` coordinates into ``lower, upper``, the normal equations
+    (:func:`normal_equations`) into ``H, g``, and their box QP by the active set (:func:`box_active_set`, from
+    ``state``: a warm start, updated in place) into ``x``. Returns ``settled``; where it is False the caller hands
+    ``H, g, lower, upper`` to a backend."""
+    full_lower, full_upper = np.empty(q.shape[0]), np.empty(q.shape[0])
+    _step_box_into(q, a_lo, a_hi, gain, full_lower, full_upper)
+    for a in range(free.shape[0]):
+        lower[a], upper[a] = full_lower[free[a]], full_upper[free[a]]
+    _normal_equations_into(jacobian, weights, error, posture_weights, posture_errors, damping, free, H, g)
+    return _box_active_set_into(H, g, lower, upper, max_changes, state, x)
 
 
 @njit(**_COMPILE)
@@ -290,8 +339,15 @@ def level_norms(weights, error, jacobian, dq, row_level, levels):
 def step_box(q, a_lo, a_hi, gain):
     """``max_k (a_lo,k − g_k q) ≤ Δq ≤ min_k (a_hi,k − g_k q)`` per coordinate, an empty interval collapsed onto
     its end nearer zero (:class:`r1opt.qp.limits.StepBox`). Returns ``(lower, upper)``."""
+    lower, upper = np.empty(q.shape[0]), np.empty(q.shape[0])
+    _step_box_into(q, a_lo, a_hi, gain, lower, upper)
+    return lower, upper
+
+
+@njit(**_COMPILE)
+def _step_box_into(q, a_lo, a_hi, gain, lower, upper):
+    """:func:`step_box` written into ``lower``, ``upper``."""
     k, n = a_lo.shape
-    lower, upper = np.empty(n), np.empty(n)
     for j in range(n):
         low, high = -np.inf, np.inf
         for i in range(k):
@@ -300,4 +356,3 @@ def step_box(q, a_lo, a_hi, gain):
         if low > high:
             low = high = low if abs(low) < abs(high) else high
         lower[j], upper[j] = low, high
-    return lower, upper

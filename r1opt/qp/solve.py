@@ -24,8 +24,7 @@ At most ``qp.max_iterations`` steps. The returned ``q`` is never worse than the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -41,8 +40,7 @@ from r1opt.qp.tasks import Task
 _BETTER, _WORSE, _STALLED = 1, -1, 0
 
 
-@dataclass(frozen=True)
-class IKResult:
+class IKResult(NamedTuple):  # immutable, and built in a fifth of a frozen dataclass's time: one a solve
     """Outcome of one :meth:`IKSolver.solve` call."""
 
     q: np.ndarray  # the new configuration (robot.data are left at this q)
@@ -110,13 +108,24 @@ class IKSolver:
         self.step_solver = StepSolver(config, make_backend(config))
         self._lexicographic = config.mode == "hierarchical"
         self._stacks: dict[tuple[tuple[int, ...], ...], TaskStack] = {}
+        self._free_indices: dict[bytes, np.ndarray | None] = {}
+        self._q_shape, self._v_shape = (robot.nq,), (robot.nv,)
 
-    def _stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
-        key = tuple(tuple(id(task) for task in level) for level in levels)
+    def stack(self, levels: Sequence[Sequence[Task]]) -> TaskStack:
+        """The task stack of ``levels``, allocated on first use and kept (keyed by task identity). :meth:`solve` takes
+        it in place of ``levels``: a caller solving the same levels every frame skips the lookup."""
+        key = tuple(tuple(map(id, level)) for level in levels)
         stack = self._stacks.get(key)
         if stack is None:
             stack = self._stacks[key] = TaskStack(levels, self.robot.nv)
         return stack
+
+    def _free_index(self, free: np.ndarray) -> np.ndarray | None:
+        """The indices of a ``free`` mask (None when every coordinate is free), cached per mask."""
+        key = free.tobytes()
+        if key not in self._free_indices:
+            self._free_indices[key] = None if free.all() else np.flatnonzero(free)
+        return self._free_indices[key]
 
     def _evaluate(self, stack: TaskStack, q: np.ndarray, kinematics_at_q: bool = False) -> np.ndarray:
         if not kinematics_at_q:
@@ -136,23 +145,24 @@ class IKSolver:
         return q_next, errors_next, verdict
 
     def solve(
-        self, q: np.ndarray, levels: Sequence[Sequence[Task]], free: np.ndarray | None = None,
+        self, q: np.ndarray, levels: Sequence[Sequence[Task]] | TaskStack, free: np.ndarray | None = None,
         max_iterations: int | None = None,
     ) -> IKResult:
-        """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode).
+        """Iterate from ``q`` on the task ``levels`` (priority order; merged into one QP in weighted mode), or on the
+        stack :meth:`stack` made of them.
 
         ``free``: optional boolean (nv,) mask of the coordinates that may move (:func:`coordinate_mask`);
         the others keep their value in ``q``. ``max_iterations``: this call's step cap (default ``qp.max_iterations``).
         """
         robot, config = self.robot, self.config
         q = np.array(q, dtype=float)
-        if q.shape != (robot.nq,) or not math.isfinite(np.add.reduce(q)):  # an inf or NaN entry makes the sum one
+        if q.shape != self._q_shape or not math.isfinite(np.add.reduce(q)):  # an inf or NaN entry makes the sum one
             raise ValueError(f"solve_ik: q must be {robot.nq} finite numbers, got shape {q.shape}: {q}")
-        if free is not None and (free.shape != (robot.nv,) or free.dtype != bool):
+        if free is not None and (free.shape != self._v_shape or free.dtype != bool):
             raise ValueError(f"solve_ik: free must be a boolean mask of shape ({robot.nv},), "
                              f"got {free.dtype} {free.shape}")
-        stack = self._stack(levels)
-        free_index = None if free is None or free.all() else np.flatnonzero(free)
+        stack = levels if isinstance(levels, TaskStack) else self.stack(levels)
+        free_index = None if free is None else self._free_index(free)
         stack.refresh()
         # the same q with the same targets (e.g. the next task table): reuse the rows, re-weighted; the kinematics
         # at q (e.g. the previous solve's, on other tasks): reuse the FK
@@ -169,10 +179,7 @@ class IKSolver:
         cap = config.max_iterations if max_iterations is None else max_iterations
         while iterations < cap:
             iterations += 1
-            lower, upper = self._box.bounds(q)
-            if free_index is not None:
-                lower, upper = lower[free_index], upper[free_index]
-            step = self.step_solver.solve(stack, lower, upper, free_index)
+            step = self.step_solver.solve_in_box(stack, self._box, q, free_index)
             statuses.extend(step.statuses)
             fallbacks += step.fallbacks
             if free_index is None:

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -56,6 +57,7 @@ from r1opt.qp import (
     FrameTaskBatch,
     IKSolver,
     PostureTask,
+    TaskStack,
     VelocityLimit,
     coordinate_mask,
 )
@@ -70,6 +72,7 @@ LOG = logging.getLogger(__name__)
 TORSO_BLEND = [IK_COORDS.index(j) for j in TORSO_JOINTS[:3]]  # torso_joint1..3 in the IK configuration
 TORSO_YAW = IK_COORDS.index(TORSO_JOINTS[3])  # torso_joint4
 BASE_YAW = IK_COORDS.index("yaw")
+_ORIGIN = [0.0, 0.0, 0.0]
 
 
 @dataclass
@@ -127,6 +130,8 @@ class _Clip:
     yaw_band: CoordinateBand
     solver: IKSolver
     arm_solver: IKSolver  # the same limits, at most [retarget.reroot] iterations steps a frame
+    table_stack: TaskStack  # the solver's stack of the task tables' levels
+    arm_stacks: dict[frozenset[str], TaskStack]  # the arm solver's stack of each arm pass's level
     qs: np.ndarray  # (T, nq)
     task_errors: np.ndarray
     iterations: np.ndarray
@@ -180,6 +185,9 @@ class Retargeter:
         self._columns = {link: k for k, link in enumerate(links)}  # link -> its column in the targets
         self._arm_columns = [[self._columns[link] for link in chain] for chain in self.arm_chains.values()]
         self._link_order: dict[tuple[str, ...], list[int]] = {}  # a solve's task order -> index of each target link
+        self._arm_rows: dict[tuple[str, ...], np.ndarray] = {}  # a solve's task order -> its arm position rows
+        self._target_tasks: dict[tuple[str, ...], list[FrameTask]] = {}  # the targets' links -> their tasks
+        self._arm_pass_columns: dict[tuple[str, ...], list[int]] = {}  # an arm pass's task order -> target columns
         self._error_batch = FrameTaskBatch([FrameTask(link, 1.0, 1.0) for link in links], self.robot.nv)
         self._error_rows = (np.zeros(TASK_ROWS * len(links)), np.zeros((TASK_ROWS * len(links), self.robot.nv)))
         stage2 = dict(zip(links, self._stage_weights["stage2"]))
@@ -197,8 +205,11 @@ class Retargeter:
         return q
 
     def _set_targets(self, targets: TargetSequence, t: int) -> None:
-        for k, link in enumerate(targets.link_names):
-            self.tasks[link].set_target_arrays(targets.rotations[t, k], targets.positions[t, k])
+        tasks = self._target_tasks.get(targets.link_names)
+        if tasks is None:
+            tasks = self._target_tasks[targets.link_names] = [self.tasks[link] for link in targets.link_names]
+        for task, rotation, position in zip(tasks, targets.rotations[t], targets.positions[t]):
+            task.set_target_arrays(rotation, position)
 
     def _set_stage(self, stage: str, muted: frozenset[str] = frozenset()) -> None:
         """Weights of one task table (:func:`stage_weights`, as row weights checked once by ``FrameTask``); the
@@ -206,7 +217,7 @@ class Retargeter:
         for task, rows in zip(self.tasks.values(), self._stage_rows[stage]):
             task.weights[:] = 0.0 if task.frame in muted else rows
 
-    def _solve_tables(self, solver: IKSolver, q: np.ndarray, first: bool,
+    def _solve_tables(self, clip: _Clip, q: np.ndarray, first: bool,
                       muted: frozenset[str] = frozenset()) -> tuple[np.ndarray, list]:
         """Stage-1 then stage-2 task tables; the tasks of an arm on its way to a seeded branch are ``muted`` (the base
         and torso must not chase its transition). Frame 0 (from the neutral pose): each table up to
@@ -220,7 +231,7 @@ class Retargeter:
                 self._set_stage(stage, muted)
                 cap = cfg.stage1_iterations if stage == "stage1" and not first else None
                 for _ in range(cfg.first_frame_rounds if first else 1):
-                    results.append(solver.solve(q, self.levels, max_iterations=cap))
+                    results.append(clip.solver.solve(q, clip.table_stack, max_iterations=cap))
                     q = results[-1].q
                     if results[-1].converged:
                         break
@@ -247,16 +258,25 @@ class Retargeter:
         if not cfg.enabled:
             return dict.fromkeys(self.arm_chains, rho), dict.fromkeys(self.arm_chains, 0.0)
         if body is None:
-            placements = self.robot.data.oMf
-            reached = np.array([[placements[i].translation for i in chain] for chain in self._arm_frames])
+            reached = self.robot.placement_rows()[self._arm_frames, 9:]  # (C, 3, 3) the links' positions
             miss = reached - clip.targets.positions[t, self._arm_columns]  # (C, 3, 3)
         else:
-            residual = body.errors.residual[body.errors.frame_rows].reshape(-1, 2, 3)[:, 0]
-            miss = residual[self._order(body.task_names)][self._arm_columns]
-        shoulder = np.sqrt(np.square(miss[:, 0]).sum(axis=1))
-        chain = np.sqrt(np.square(miss[:, 1:] - miss[:, :1]).sum(axis=2)).max(axis=1)
-        weights = [max(rho, _ramp(miss, cfg.start, cfg.ramp)) for miss in shoulder.tolist()]
-        return dict(zip(self.arm_chains, weights)), dict(zip(self.arm_chains, chain.tolist()))
+            miss = body.errors.residual[body.errors.frame_rows[self._arm_position_rows(body.task_names)]]  # (C, 3, 3)
+        weights, chains = {}, {}
+        for root, (shoulder, *links) in zip(self.arm_chains, miss.tolist()):
+            weights[root] = max(rho, _ramp(_distance(shoulder, _ORIGIN), cfg.start, cfg.ramp))
+            chains[root] = max(_distance(link, shoulder) for link in links)
+        return weights, chains
+
+    def _arm_position_rows(self, task_names: tuple[str, ...]) -> np.ndarray:
+        """(C, 3, 3) rows of a solve's frame-task residuals (6 a task, position first) that hold the position
+        residuals ``p − p*`` of each arm chain's links, cached per task order."""
+        rows = self._arm_rows.get(task_names)
+        if rows is None:
+            order = self._order(task_names)
+            rows = self._arm_rows[task_names] = np.array(
+                [[TASK_ROWS * order[column] + np.arange(3) for column in chain] for chain in self._arm_columns])
+        return rows
 
     def _reroot_arms(self, clip: _Clip, q: np.ndarray, t: int, weights: dict[str, float], misses: dict[str, float],
                      roots: frozenset[str]):
@@ -273,7 +293,7 @@ class Retargeter:
         stage2, shifts = self._stage_weights["stage2"], {}
         for root in roots:
             chain = self.arm_chains[root]
-            shift = weights[root] * (self.robot.frame_placement(root).translation - positions[columns[root]])
+            shift = weights[root] * (self.robot.frame_position(root) - positions[columns[root]])
             scale = 1.0 - (1.0 - cfg.orientation_scale) * _ramp(misses[root], cfg.arm_start, cfg.arm_ramp)
             for link in chain:
                 shifts[link] = shift
@@ -281,8 +301,7 @@ class Retargeter:
                                                    + shift)
                 w_p, w_r = stage2[columns[link]]
                 self.tasks[link].set_weights(w_p, w_r * scale)
-        levels, free = self.arm_passes[roots]
-        result = clip.arm_solver.solve(q, levels, free=free)
+        result = clip.arm_solver.solve(q, clip.arm_stacks[roots], free=self.arm_passes[roots][1])
         return result.q, result, shifts
 
     def _solve_errors(self, body, arm_pass: tuple | None) -> np.ndarray:
@@ -290,13 +309,20 @@ class Retargeter:
         the last table solve's, and where an arm pass followed it (``(its result, link -> target shift)``), its own
         for its links: their position residuals ``p − (p* + d)`` plus the shift ``d``, their rotation residuals as
         they are (the pass moves only its arms' joints, so the other links keep the table solve's errors)."""
-        errors = body.task_errors[self._order(body.task_names)]
+        residual = body.errors.residual[body.errors.frame_rows].reshape(-1, 2, 3)[self._order(body.task_names)]
         if arm_pass is not None:
             arm, shifts = arm_pass
-            residual = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
-            residual[:, 0] += np.array([shifts[link] for link in arm.task_names])
-            errors[[self._columns[link] for link in arm.task_names]] = np.sqrt(np.square(residual).sum(axis=2))
-        return errors
+            moved = arm.errors.residual[arm.errors.frame_rows].reshape(-1, 2, 3)
+            moved[:, 0] += np.array([shifts[link] for link in arm.task_names])
+            residual[self._arm_targets(arm.task_names)] = moved
+        return np.sqrt(np.square(residual).sum(axis=2))
+
+    def _arm_targets(self, task_names: tuple[str, ...]) -> list[int]:
+        """The target column of each task of an arm pass, in its task order (cached per order)."""
+        columns = self._arm_pass_columns.get(task_names)
+        if columns is None:
+            columns = self._arm_pass_columns[task_names] = [self._columns[link] for link in task_names]
+        return columns
 
     def _order(self, task_names: tuple[str, ...]) -> list[int]:
         """Index of each target link in a solve's task order (cached per order)."""
@@ -327,9 +353,8 @@ class Retargeter:
         as the frame's velocity bound lets torso_joint4 move (the rest is left to the next frame's IK)."""
         low, high = self._torso_yaw_band(chest_yaw)
         yaw = float(q[TORSO_YAW])
-        banded = q.copy()
-        banded[TORSO_YAW] = min(max(yaw, low), high)
-        excess = yaw - float(rate_limit.clip(banded)[TORSO_YAW])
+        slowest, fastest = rate_limit.interval(TORSO_YAW)
+        excess = yaw - min(max(min(max(yaw, low), high), slowest), fastest)
         q[TORSO_YAW] -= excess
         q[BASE_YAW] += excess
         return float(excess)
@@ -354,12 +379,14 @@ class Retargeter:
         T, L = motion.num_frames, len(targets.link_names)
         if self.seeder is not None:
             self.seeder.reset()
+        solver, arm_solver = IKSolver(robot, self.qp, limits=limits), IKSolver(robot, self._arm_qp(), limits=limits)
         return _Clip(
             targets=targets,
             gate=SquatGate.from_motion(motion, cfg.retarget.squat), chest_yaw=chest_relative_yaw(motion),
             guarded=(pelvis_tilt(motion) <= cfg.retarget.squat.max_pelvis_tilt) & cfg.retarget.yaw.enabled,
-            rate_limit=rate_limit, yaw_band=yaw_band, solver=IKSolver(robot, self.qp, limits=limits),
-            arm_solver=IKSolver(robot, self._arm_qp(), limits=limits),
+            rate_limit=rate_limit, yaw_band=yaw_band, solver=solver, arm_solver=arm_solver,
+            table_stack=solver.stack(self.levels),
+            arm_stacks={roots: arm_solver.stack(levels) for roots, (levels, _) in self.arm_passes.items()},
             qs=np.empty((T, robot.nq)), task_errors=np.empty((T, L, 2)), iterations=np.zeros(T, int),
             fallbacks=np.zeros(T, int), yaw_moved=np.zeros(T), seeded=np.zeros(T, int))
 
@@ -370,7 +397,9 @@ class Retargeter:
         4.5 → 3.4, 02_01 7.2 → 5.8 IK iterations per frame at equal error."""
         q = q.copy()
         if t >= 2:
-            q[2:] = np.clip(2.0 * q[2:] - clip.qs[t - 2, 2:], self.lower[2:], self.upper[2:])
+            joints = q[2:]
+            np.subtract(np.multiply(joints, 2.0, out=joints), clip.qs[t - 2, 2:], out=joints)
+            np.minimum(np.maximum(joints, self.lower[2:], out=joints), self.upper[2:], out=joints)  # np.clip
         q[:2] = clip.targets.positions[t, 0, :2]
         return q
 
@@ -386,7 +415,7 @@ class Retargeter:
             else:
                 clip.yaw_band.clear()
         muted = self.seeder.moving_links() if self.seeder is not None else frozenset()
-        q, results = self._solve_tables(clip.solver, q, t == 0, muted)
+        q, results = self._solve_tables(clip, q, t == 0, muted)
         with self.timer("squat_arm_reik"):
             blended = clip.gate.override[t] > 0.0
             if blended:
@@ -507,6 +536,12 @@ def _arm_joints(root: str) -> list[str]:
     """The joints of the arm whose chain starts at the link ``root`` (``left_…`` or ``right_…``)."""
     sides = {"left": LEFT_ARM_JOINTS, "right": RIGHT_ARM_JOINTS}
     return next(joints for side, joints in sides.items() if root.startswith(side))
+
+
+def _distance(a: list[float], b: list[float]) -> float:
+    """``‖a − b‖`` of two 3-vectors as plain floats (a few a frame: NumPy's dispatch costs more than the sums)."""
+    x, y, z = a[0] - b[0], a[1] - b[1], a[2] - b[2]
+    return math.sqrt(x * x + y * y + z * z)
 
 
 def _ramp(value: float, start: float, width: float) -> float:

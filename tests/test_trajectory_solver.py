@@ -283,6 +283,19 @@ def test_admm_refuses_elastic_rows(cfg):
         "banded_admm"
 
 
+def test_an_elastic_qp_ours_does_not_settle_goes_to_the_fallback():
+    """Our interior point capped at 2 iterations on an elastic QP: the fallback (clarabel, explicit slacks) answers,
+    the solution records it, and it is the elastic minimiser."""
+    rng = np.random.default_rng(2)
+    qp = _elastic(rng, *_banded_qp(rng, 30, 4), True)
+    x0 = rng.normal(size=qp.n)
+    solution = TrajectorySolver("banded_ipm", ADMMSettings(eps_abs=1e-9), fallback="clarabel", ipm_max_iter=2).solve(
+        qp, x0)
+    assert solution.ok and solution.fell_back
+    exact = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-9, eps_rel=1e-9)).solve(qp)
+    np.testing.assert_allclose(solution.x, exact.x, atol=1e-4)
+
+
 def test_elastic_rows_above_their_multipliers_are_exact():
     """Exact penalty: a penalty above the hard solution's largest multiplier gives the hard solution; one below
     it leaves that row violated."""

@@ -16,8 +16,9 @@ class TrajectoryConfig(Section):
     enabled: bool = True  # false (or ``--no-trajectory``): the per-frame IK's output is saved as it is
     # ours: banded_ipm (interior point; ADMM stalled on the balance rows) or banded_admm, or a qpsolvers reference
     solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
-    # where ours does not settle (banded_admm: within max_iter), the window's QP goes to this backend
-    fallback_solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
+    # where ours does not settle (banded_admm: within max_iter; banded_ipm: its stall rule or ipm_max_iter), the
+    # window's QP goes to this backend (a QP no solver settles keeps the window's previous iterate)
+    fallback_solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "clarabel"
     outer_iterations: int = Field(default=1, ge=1)  # Gauss–Newton linearisations per window (2 changed nothing on bend)
     window_frames: int = Field(default=150, ge=8)  # frames per QP window
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)

@@ -16,8 +16,9 @@ class TrajectoryConfig(Section):
     enabled: bool = True  # false (or ``--no-trajectory``): the per-frame IK's output is saved as it is
     # ours: banded_ipm (interior point; ADMM stalled on the balance rows) or banded_admm, or a qpsolvers reference
     solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
-    # where ours does not settle (banded_admm: within max_iter), the window's QP goes to this backend
-    fallback_solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "banded_ipm"
+    # where ours does not settle (banded_admm: within max_iter; banded_ipm: its stall rule or ipm_max_iter), the
+    # window's QP goes to this backend (a QP no solver settles keeps the window's previous iterate)
+    fallback_solver: Literal["banded_admm", "banded_ipm", "osqp", "clarabel", "piqp", "highs"] = "clarabel"
     outer_iterations: int = Field(default=1, ge=1)  # Gauss–Newton linearisations per window (2 changed nothing on bend)
     window_frames: int = Field(default=150, ge=8)  # frames per QP window
     window_overlap: int = Field(default=30, ge=0)  # frames a window solves past the ones it keeps (look-ahead)
@@ -43,6 +44,11 @@ class TrajectoryConfig(Section):
     balance: bool = True
     com_inset: float = Field(default=0.01, ge=0.0)
     zmp_inset: float = Field(default=0.02, ge=0.0)
+    # elastic balance and torque rows (an exact L1 penalty: min … + ρ·violation, so a QP is always feasible; 0: hard
+    # rows), ρ per cm of COM / ZMP outside its inset triangle and per effort limit of torque beyond its bound;
+    # above the rows' multipliers, so rows the body can meet are met exactly (see stage.py)
+    balance_penalty: float = Field(default=1e3, ge=0.0)
+    effort_penalty: float = Field(default=1e3, ge=0.0)
     # joint torques (inverse dynamics, linearised) within (1 − effort_margin) of the URDF effort (effort.py), rows
     # where |τ| at the linearisation point exceeds effort_select of it
     effort: bool = True
@@ -59,13 +65,18 @@ class TrajectoryConfig(Section):
     eps_dual: float = Field(default=1e-3, gt=0.0)  # relative optimality (dual residual) accuracy of the QP solver
     # ADMM iteration cap per QP, then the fallback (01_03: 200 left 5 of 15 QPs to clarabel and took 1.6x the time)
     max_iter: int = Field(default=500, ge=1)
-    # interior-point iterations per QP before it counts as unsolved (then the next variant: balance.py, stage.py);
-    # converged QPs took <= 20 (05_06; demo, 01_03, squat, walks <= 9), an infeasible one all of them
-    ipm_max_iter: int = Field(default=30, ge=1)
+    # interior-point iterations per QP before it counts as unsolved (then without the body trust region: stage.py);
+    # with elastic balance / torque rows converged QPs took <= 32 (05_06, whose rows at the per-frame IK's point ask
+    # for metres), an infeasible one (hard rows only) all of them
+    ipm_max_iter: int = Field(default=50, ge=1)
 
     @model_validator(mode="after")
     def _overlap(self) -> "TrajectoryConfig":
         if self.window_overlap >= self.window_frames // 2:
             raise ValueError(f"window_overlap ({self.window_overlap}) must be below half of window_frames "
                              f"({self.window_frames})")
+        elastic = (self.balance and self.balance_penalty > 0) or (self.effort and self.effort_penalty > 0)
+        if elastic and "banded_admm" in (self.solver, self.fallback_solver):
+            raise ValueError("solver / fallback_solver banded_admm takes hard rows only: set balance_penalty and "
+                             "effort_penalty to 0, or use banded_ipm or a qpsolvers backend")
         return self

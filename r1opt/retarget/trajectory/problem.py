@@ -27,7 +27,8 @@ Constraints (rows ``l ≤ A x ≤ u``), each row touching at most three consecut
 * a still base ``q_{t+1,b} = q_{t,b}`` (x, y, yaw) on the frames the stage holds it (``hold``);
 * balance: the COM and the ZMP inside the inset support triangle, linearised at ``q̄``
   (:mod:`~r1opt.retarget.trajectory.balance`; ZMP rows touch frames ``t − 1 … t + 1``), and the joint torques
-  within the effort limits (:mod:`~r1opt.retarget.trajectory.effort`, the same frames).
+  within the effort limits (:mod:`~r1opt.retarget.trajectory.effort`, the same frames); both elastic (an L1 penalty
+  per unit of violation, :class:`~r1opt.retarget.trajectory.admm.SparseQP`): the QP is feasible whatever they ask.
 
 ``m`` is the safety margin (``[retarget.trajectory] limit_margin``) that absorbs the solver's tolerance and
 the yaw linearisation (position limits are inset by ``m`` of one frame's largest step; by ``m/2`` in the
@@ -247,11 +248,11 @@ def limit_rows(data: WindowData, limits: RobotLimits, h: float, margin: float) -
 
 def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, yaw_trust: float | None = None,
                 region: SupportRegion | None = None, body_trust: float | None = None,
-                extra: tuple[Rows, ...] = (), fixed_rows: list[Rows] | None = None) -> tuple[sp.csr_matrix, np.ndarray,
-                                                                                            np.ndarray]:
-    """``(A, l, u)`` of every constraint of the window (module docstring), scaled as :func:`limit_rows`' (the
-    trust regions by one frame's step, the twist rows by their bounds); ``fixed_rows``: :func:`limit_rows` of
-    the window when already built (they are the same at every linearisation)."""
+                extra: tuple[Rows, ...] = (), fixed_rows: list[Rows] | None = None
+                ) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray, np.ndarray | None]:
+    """``(A, l, u, ρ)`` (:func:`~r1opt.retarget.trajectory.rows.stack`) of every constraint of the window (module
+    docstring), scaled as :func:`limit_rows`' (the trust regions by one frame's step, the twist rows by their
+    bounds); ``fixed_rows``: :func:`limit_rows` of the window when already built (the same at every linearisation)."""
     N, keep, step = data.frames, 1.0 - margin, step_scale(limits, h)
     F = data.fixed.shape[0]
     blocks = list(limit_rows(data, limits, h, margin) if fixed_rows is None else fixed_rows)
@@ -275,9 +276,11 @@ def constraints(data: WindowData, limits: RobotLimits, h: float, margin: float, 
             rate = np.tile(limits.twist_rate * h * h, N - 2 - first)
             width = keep * rate
             if F >= 2:  # from a fixed twist beyond (1 − m) ξ_max (the previous window's yaw linearisation), the
-                # first rate row allows the step back within the bound (else no continuation is feasible)
+                # first rate row allows the step back within the bound where that is more than its own width (else
+                # no continuation is feasible); widened by the whole excess, a window used it as extra rate (draw
+                # 58615687 of the limits test: 1.025 of the twist rate after a junction at 0.953 of the twist)
                 fixed_twist = np.abs(base_twist(data.fixed[-2:], h)[0]) * h
-                width[:3] += np.maximum(fixed_twist - keep * limits.twist * h, 0.0)
+                width[:3] += np.maximum(fixed_twist - keep * limits.twist * h - width[:3], 0.0)
             before, after = K[first:-1], K[first + 1:]  # the twist of transitions t and t + 1
             change = np.concatenate([-before[:, :, :1], after[:, :, :1] - before[:, :, 1:], after[:, :, 1:]], axis=2)
             b = (offset[first + 1:] - offset[first:-1]).ravel()
@@ -297,8 +300,7 @@ def window_qp(data: WindowData, smoothing: Smoothing, limits: RobotLimits, h: fl
     (and ``data.balance``) the balance rows; with ``body_trust`` δ_b every body joint within ``δ_b`` of ``q̄``;
     ``extra``: more scaled rows; ``fixed_rows``: the window's :func:`limit_rows` when already built."""
     P, q = cost(data, smoothing, h)
-    A, lower, upper = constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra, fixed_rows)
-    return SparseQP(P, q, A, lower, upper)
+    return SparseQP(P, q, *constraints(data, limits, h, margin, yaw_trust, region, body_trust, extra, fixed_rows))
 
 
 def base_twist(q: np.ndarray, h: float) -> np.ndarray:

@@ -221,6 +221,18 @@ def _banded_qp(rng: np.random.Generator, n: int, width: int) -> tuple[SparseQP, 
     return SparseQP(P, rng.normal(size=n) * 10.0, A, lower, upper), kind
 
 
+def _ours_equal_to(qp: SparseQP, backend: str):
+    """Our IPM's solution of ``qp`` at tight tolerances, asserted equal to ``backend``'s (minimiser and objective,
+    penalties included) and within the hard rows."""
+    ours = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-9, eps_rel=1e-9)).solve(qp)
+    theirs = solve_with_qpsolvers(qp, backend, 1e-9)
+    assert ours.converged and theirs.ok
+    assert qp.violation(ours.x) < 1e-6
+    assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-6 * max(1.0, abs(qp.objective(theirs.x)))
+    np.testing.assert_allclose(ours.x, theirs.x, atol=1e-4)
+    return ours
+
+
 @pytest.mark.parametrize("backend", ["clarabel", "piqp", "osqp"])
 @settings(max_examples=6, deadline=None)
 @given(seed=SEEDS, n=st.integers(10, 60), width=st.integers(2, 8))
@@ -228,12 +240,7 @@ def test_interior_point_agrees_with_the_backends_on_random_banded_qps(backend, s
     """Random banded QPs with every row kind (equality rows and one-sided rows of either side): the same minimiser
     and objective as the backend's (which reads ``l = −inf`` rows as inequalities, not equalities)."""
     qp, _ = _banded_qp(np.random.default_rng(seed), n, width)
-    ours = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-9, eps_rel=1e-9)).solve(qp)
-    theirs = solve_with_qpsolvers(qp, backend, 1e-9)
-    assert ours.converged and theirs.ok
-    assert qp.violation(ours.x) < 1e-6
-    assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-6 * max(1.0, abs(qp.objective(theirs.x)))
-    np.testing.assert_allclose(ours.x, theirs.x, atol=1e-4)
+    _ours_equal_to(qp, backend)
 
 
 def _elastic(rng: np.random.Generator, qp: SparseQP, kind: np.ndarray, infeasible: bool) -> SparseQP:
@@ -260,12 +267,7 @@ def test_elastic_interior_point_agrees_with_explicit_slacks(backend, seed, n, wi
     (penalties included), the hard rows met."""
     rng = np.random.default_rng(seed)
     qp = _elastic(rng, *_banded_qp(rng, n, width), infeasible)
-    ours = BandedInteriorPoint(IPMSettings(eps_primal=1e-8, eps_abs=1e-9, eps_rel=1e-9)).solve(qp)
-    theirs = solve_with_qpsolvers(qp, backend, 1e-9)
-    assert ours.converged and theirs.ok
-    assert qp.violation(ours.x) < 1e-6
-    assert abs(qp.objective(ours.x) - qp.objective(theirs.x)) <= 1e-6 * max(1.0, abs(qp.objective(theirs.x)))
-    np.testing.assert_allclose(ours.x, theirs.x, atol=1e-4)
+    ours = _ours_equal_to(qp, backend)
     if infeasible:
         assert qp.excess(ours.x)[qp.elastic].max() > 0.1  # the contradictory rows: violated by the solution
 

@@ -195,3 +195,29 @@ def test_the_clip_slows_down_where_the_wheels_cannot_follow_the_twist(cfg, full_
     as_planned = plan_reference(raw, cfg.override("planner.wheel_twist_error_max", 10.0), robot=full_robot)
     assert as_planned.meta["wheel_twist_error"]["max_m_s"] > 0.1
     assert not as_planned.meta["time_scaling"]["retimed"]
+
+
+def test_slip_retiming_repeats_with_bounds_that_only_tighten(cfg, full_robot, monkeypatch):
+    """A re-timed, re-planned swing can still lag (CMU 01_03 after one pass: 0.051 m/s against the 0.04 asked): the
+    planner re-times again from the wheels it got, each time under the running minimum of every pass's bounds, and
+    stops when they realise the twist (no bounds) or after ``SLIP_PASSES``."""
+    import r1opt.planner.pipeline as pipeline
+
+    raw = RawMotion(FPS, _winding_base(), np.zeros((int(15.0 * FPS), 18)), {"dataset": "winding"})
+    T = raw.num_frames
+    passes = [np.r_[np.ones(T // 2), np.full(T - T // 2, 0.8)], np.r_[np.full(T // 2, 0.9), np.ones(T - T // 2)]]
+    handed, seen = iter(passes + [None]), []
+    monkeypatch.setattr(pipeline, "slip_speed_bounds", lambda *args: next(handed))
+    planner = pipeline.ReferencePlanner(cfg, full_robot)
+    scale = planner.scaler.scale
+    monkeypatch.setattr(planner.scaler, "scale", lambda *a, **k: seen.append(a[3] if len(a) > 3 else None) or
+                        scale(*a, **k))
+    planner.plan(raw)
+    assert len(seen) == 3 and seen[0] is None  # the first scaling, then one per pass with bounds
+    np.testing.assert_array_equal(seen[1], passes[0])
+    np.testing.assert_array_equal(seen[2], np.minimum(passes[0], passes[1]))
+    endless = iter([passes[0]] * 10)
+    monkeypatch.setattr(pipeline, "slip_speed_bounds", lambda *args: next(endless))
+    seen.clear()
+    planner.plan(raw)
+    assert len(seen) == 1 + pipeline.SLIP_PASSES

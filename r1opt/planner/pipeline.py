@@ -3,7 +3,7 @@
 1. TOPP-RA time scaling of base + body joints when the clip breaks a limit at its own speed (the base's
    acceleration and wheel limits judged on its low-passed version, ``timescale.py``), and once more where the
    decoded wheels (step 3) would not realise the planned twist within ``planner.wheel_twist_error_max``
-   (``slip.py``: slower time where a wheel still turns), then steps 2–3 again;
+   (``slip.py``: slower time where a wheel still turns), then steps 2–3 again (up to :data:`SLIP_PASSES` times);
 2. reference twist of the (re-timed) raw base by forward differences, tracked by the ``reactive`` or
    ``mpc`` planner;
 3. the planned twists decoded into steering angles and rolling rates, the steering targets chosen over the
@@ -36,6 +36,10 @@ from r1opt.planner.timescale import TimeScaler, TimeScaling
 from r1opt.planner.twist import reference_twist, unwrap_pose, world_velocity
 
 PlannerKind = Literal["reactive", "mpc"]
+
+#: slip re-timings at most per clip: a re-timed, re-planned swing can still lag (01_03 after one pass: 0.051 m/s
+#: against wheel_twist_error_max 0.04)
+SLIP_PASSES = 3
 
 
 def make_planner(config: Config, dt: float, kind: PlannerKind | None = None) -> ReactivePlanner | MpcPlanner:
@@ -94,10 +98,16 @@ class ReferencePlanner:
         decoder = WheelDecoder(self.geometry, config.planner.decoder, dt)
         wheels = _timed(seconds, "decoder_s", decoder.decode, plan.twist, None, True)
         start = time.perf_counter()
-        bounds = slip_speed_bounds(self.geometry, wheels, plan.twist, scaling.path_time, scaling.time_scale, raw.fps,
-                                   config.planner.wheel_twist_error_max, config.planner.decoder.s_on, raw.num_frames)
-        slower = None if bounds is None else self.scaler.scale(base, raw.joint_pos, raw.fps, bounds)
-        if slower is not None and slower.feasible:  # the wheels lag the twist: slower there, planned again
+        bounds = None
+        for _ in range(SLIP_PASSES):  # the wheels lag the twist: slower there, planned again (the bounds only tighten)
+            more = slip_speed_bounds(self.geometry, wheels, plan.twist, scaling.path_time, scaling.time_scale, raw.fps,
+                                     config.planner.wheel_twist_error_max, config.planner.decoder.s_on, raw.num_frames)
+            if more is None:
+                break
+            bounds = more if bounds is None else np.minimum(bounds, more)
+            slower = self.scaler.scale(base, raw.joint_pos, raw.fps, bounds)
+            if not slower.feasible:
+                break
             scaling = slower
             plan = planner.plan(scaling.base_pose, reference_twist(scaling.base_pose, dt))
             wheels = decoder.decode(plan.twist, None, True)

@@ -10,6 +10,7 @@ from r1opt.human import HumanMotion, make_demo_motion
 from r1opt.io import load_raw
 from r1opt.retarget import Retargeter, SquatGate, build_targets
 from r1opt.retarget.__main__ import main as retarget_main
+from r1opt.retarget.__main__ import trajectory_summary
 from r1opt.retarget.retargeter import TORSO_YAW, _output_ema, chest_relative_yaw
 
 
@@ -227,3 +228,13 @@ def test_cli_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys):
     assert retarget_main([str(tmp_path / "missing.bvh"), "-o", str(out)]) == 2
     assert "missing.bvh" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_summary_line_counts_the_frames_the_elastic_rows_left_outside():
+    meta = {"enabled": True, "slowdown": 1.1, "required_slowdown": 1.3, "binding": "velocity", "seconds": 0.5,
+            "unbalanced_frames": np.array([4, 5]), "over_effort_frames": np.array([7, 8, 9])}
+    line = trajectory_summary(meta)
+    assert "slowdown 1.10" in line and "2 frames unbalanced" in line and "3 over effort" in line
+    meta["unbalanced_frames"] = meta["over_effort_frames"] = np.zeros(0, int)
+    assert "unbalanced" not in trajectory_summary(meta) and "effort" not in trajectory_summary(meta)
+    assert trajectory_summary({"enabled": False}) == ""

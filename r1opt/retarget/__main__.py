@@ -70,11 +70,15 @@ def summary_line(raw: RawMotion, path: Path) -> str:
 
 
 def trajectory_summary(meta: dict) -> str:
-    """``, trajectory stage: slowdown k (…)`` from ``meta["trajectory"]``, empty when the stage was off."""
+    """``, trajectory stage: slowdown k (…)`` from ``meta["trajectory"]``, empty when the stage was off; with the
+    counts of output frames its elastic rows left unbalanced or over effort, where there are any."""
     if not meta.get("enabled"):
         return ""
+    outside = ", ".join(f"{len(meta[key])} {label}" for key, label in
+                        (("unbalanced_frames", "frames unbalanced"), ("over_effort_frames", "over effort"))
+                        if len(meta.get(key, ())))
     return (f", trajectory stage: slowdown {meta['slowdown']:.2f} (needed up to {meta['required_slowdown']:.2f}: "
-            f"{meta['binding']}), {meta['seconds']:.2f} s")
+            f"{meta['binding']}), {meta['seconds']:.2f} s" + (f", {outside}" if outside else ""))
 
 
 @command

@@ -326,18 +326,23 @@ def _recover(indptr, indices, data, kind, dx, s_l, s_u, z_l, z_u, v_l, v_u, w_l,
     for i in range(len(kind)):
         elastic = kind[i] & ELASTIC
         if kind[i] & LOWER:
-            gap += (s_l[i] + alpha * ds_l[i]) * (z_l[i] + alpha * dz_l[i])
-            count += 1
-            if elastic:
-                gap += (v_l[i] + alpha * dv_l[i]) * (w_l[i] + alpha * dw_l[i])
-                count += 1
+            slack, extra, pairs = _side_gap(alpha, s_l[i], ds_l[i], z_l[i], dz_l[i], v_l[i], dv_l[i], w_l[i], dw_l[i],
+                                            elastic)
+            gap, count = gap + slack + extra, count + pairs
         if kind[i] & UPPER:
-            gap += (s_u[i] + alpha * ds_u[i]) * (z_u[i] + alpha * dz_u[i])
-            count += 1
-            if elastic:
-                gap += (v_u[i] + alpha * dv_u[i]) * (w_u[i] + alpha * dw_u[i])
-                count += 1
+            slack, extra, pairs = _side_gap(alpha, s_u[i], ds_u[i], z_u[i], dz_u[i], v_u[i], dv_u[i], w_u[i], dw_u[i],
+                                            elastic)
+            gap, count = gap + slack + extra, count + pairs
     return alpha, gap / max(count, 1)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _side_gap(alpha, s, ds, z, dz, v, dv, w, dw, elastic):
+    """One side's complementarity products at ``α``: ``(s + αΔs)(z + αΔz)``, the elastic pair's ``(v + αΔv)(w + αΔw)``
+    (0 for a hard side) and how many pairs that is."""
+    if elastic:
+        return (s + alpha * ds) * (z + alpha * dz), (v + alpha * dv) * (w + alpha * dw), 2
+    return (s + alpha * ds) * (z + alpha * dz), 0.0, 1
 
 
 @njit(cache=True, nogil=True)

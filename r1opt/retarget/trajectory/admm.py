@@ -45,7 +45,7 @@ class SparseQP:
 
     P: sp.csc_matrix
     q: np.ndarray
-    A: sp.csc_matrix
+    A: sp.spmatrix  # CSR (the stage's window_qp) or CSC
     lower: np.ndarray  # l
     upper: np.ndarray  # u
     penalty: np.ndarray | None = None  # (m,) ρ ≥ 0 per row, 0: hard; None: every row hard

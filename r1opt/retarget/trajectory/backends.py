@@ -1,6 +1,7 @@
-"""Solvers of the trajectory QP: ours (:class:`~r1opt.retarget.trajectory.admm.BandedADMM`, with
-:class:`~r1opt.retarget.trajectory.ipm.BandedInteriorPoint` where it does not settle) or a sparse qpsolvers backend
-(osqp, clarabel, piqp, highs), the references it is compared against and tested with.
+"""Solvers of the trajectory QP: ours (``banded_ipm``, :class:`~r1opt.retarget.trajectory.ipm.BandedInteriorPoint`, the
+default, or ``banded_admm``, :class:`~r1opt.retarget.trajectory.admm.BandedADMM`, hard rows only), with a fallback
+where ours does not settle, or a sparse qpsolvers backend (osqp, clarabel, piqp, highs), the references it is
+compared against and tested with.
 
 A qpsolvers backend gets ``l ≤ Ax ≤ u`` as ``G x ≤ h`` (the finite sides of the inequality rows) and
 ``A_eq x = b`` (the rows with ``l = u``), with ``P`` and the rows as canonical CSC matrices; elastic rows (a

@@ -124,9 +124,16 @@ def zmp_base(lin: BalanceLinearization, h: float, region: SupportRegion) -> np.n
     """(N − 2, 2) ``z^b_t`` of frames 1 … N − 2 at the linearisation point (module docstring)."""
     kappa, mu = _dynamic_factors(lin, h, region)
     half = 0.5 * (lin.momentum[1:] + lin.momentum[:-1])  # Ā_{t+½}, (N − 1, 2, 21)
+    return _zmp(lin, kappa, mu, half, _rotations_transposed(lin.q[1:-1, 2]), com_base(lin))
+
+
+def _zmp(lin: BalanceLinearization, kappa: np.ndarray, mu: np.ndarray, half: np.ndarray, rotations: np.ndarray,
+         com: np.ndarray) -> np.ndarray:
+    """:func:`zmp_base` from what :func:`balance_rows` has already computed: the dynamic factors, the half-step
+    momentum matrices ``Ā_{t+½}``, ``R(ψ_t)ᵀ`` of frames 1 … N − 2 and the COM in the base frame ``c^b`` (N, 2)."""
     momentum = np.einsum("nij,nj->ni", half, np.diff(lin.q, axis=0))  # h L_{t+½}
     dynamic = kappa[:, None] * np.diff(lin.com[:, :2], 2, axis=0) + mu[:, None] * (np.diff(momentum, axis=0) @ _S.T)
-    return com_base(lin)[1:-1] - np.einsum("nij,nj->ni", _rotations_transposed(lin.q[1:-1, 2]), dynamic)
+    return com[1:-1] - np.einsum("nij,nj->ni", rotations, dynamic)
 
 
 def balance_within(lin: BalanceLinearization, h: float, region: SupportRegion, fixed: int = 0) -> bool:
@@ -148,7 +155,8 @@ def balance_rows(lin: BalanceLinearization, h: float, region: SupportRegion, fix
     body[:, :, 3:] = np.einsum("nij,njc->nic", Rt, lin.com_jacobian[:, :2, 3:])
     frames = np.arange(fixed, N)
     coefficient = np.einsum("kd,ndc->nkc", n, body[frames])  # (F', K, 21)
-    constant = com_base(lin)[frames] @ n.T - np.einsum("nkc,nc->nk", coefficient, lin.q[frames])
+    com_b = com_base(lin)
+    constant = com_b[frames] @ n.T - np.einsum("nkc,nc->nk", coefficient, lin.q[frames])
     com = _at_least(np.repeat(frames * nv, K)[:, None] + np.arange(nv), coefficient.reshape(-1, nv),
                     (region.offsets + region.com_inset - constant).ravel(), region.penalty)
     first = max(fixed - 1, 1)
@@ -166,7 +174,7 @@ def balance_rows(lin: BalanceLinearization, h: float, region: SupportRegion, fix
                                   for shift in (-1, 0, 1)], axis=-1)  # (T', 2, 63)
     coefficient = np.einsum("kd,ndc->nkc", n, coefficient)  # (T', K, 63)
     stacked = np.concatenate([lin.q[t - 1], lin.q[t], lin.q[t + 1]], axis=-1)
-    constant = zmp_base(lin, h, region)[t - 1] @ n.T - np.einsum("nkc,nc->nk", coefficient, stacked)
+    constant = _zmp(lin, kappa, mu, half, Rt[1:-1], com_b)[t - 1] @ n.T - np.einsum("nkc,nc->nk", coefficient, stacked)
     zmp = _at_least(np.repeat((t - 1) * nv, K)[:, None] + np.arange(3 * nv), coefficient.reshape(-1, 3 * nv),
                     (region.offsets + region.zmp_inset - constant).ravel(), region.penalty)
     return com, zmp

@@ -98,10 +98,8 @@ class WindowData:
         return self.q_lin.shape[0]
 
 
-@lru_cache(maxsize=64)
 def difference(frames: int, order: int) -> sp.csr_matrix:
-    """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major); built
-    once per window length (callers do not modify it)."""
+    """(``(N − order)·21``, ``N·21``) forward difference of ``order`` along time, per coordinate (time-major)."""
     n = frames * NV
     rows = max(frames - order, 0) * NV
     return sp.diags(COEFFICIENTS[order], [NV * k for k in range(order + 1)], shape=(rows, n), format="csr")

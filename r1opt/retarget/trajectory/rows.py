@@ -46,10 +46,6 @@ class Rows:
         """The same rows with ``penalty`` (0: hard)."""
         return Rows(self.columns, self.values, self.lower, self.upper, penalty)
 
-    def matrix(self, n: int) -> sp.csr_matrix:
-        """``A`` (R, n)."""
-        return stack([self], n)[0]
-
 
 def stack(blocks: Sequence[Rows], n: int) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray, np.ndarray | None]:
     """``(A, l, u, ρ)`` of the row classes one below the other; ``A`` in CSR with sorted column indices, ``ρ`` the

@@ -60,21 +60,26 @@ class PipelineResult:
     timings: dict[str, float] = field(default_factory=dict)  # stage -> wall seconds
 
 
-def require_feasible_timing(reference: Reference, max_slowdown: float) -> None:
-    """Raise :class:`InfeasibleTiming` for a reference whose time scaling, or the trajectory stage before it
-    (``meta.raw_meta.trajectory``), marked it infeasible: the stage slows a clip by at most ``max_slowdown``, and
-    what it outputs beyond that breaks the limits by one-frame steps the planner's frame derivatives (central
-    differences) need not see."""
+def timing_problem(reference: Reference, max_slowdown: float) -> str | None:
+    """Why a reference is infeasible at its timing — its time scaling, or the trajectory stage before it
+    (``meta.raw_meta.trajectory``), marked it so — or None. The stage slows a clip by at most ``max_slowdown``, and what
+    it outputs beyond that breaks the limits by one-frame steps the planner's frame derivatives (central differences)
+    need not see."""
     timing = reference.meta.get("time_scaling", {})
     stage = reference.meta.get("raw_meta", {}).get("trajectory", {})
-    name = reference.meta.get("source", {}).get("relative_path", "clip")
-    if timing.get("feasible") is False:
-        raise InfeasibleTiming(f"{name}: needs slowdown {timing.get('slowdown', float('nan')):.3f} > "
-                               f"planner.toppra.max_slowdown {max_slowdown} to respect the limits; not screened")
-    if stage.get("feasible") is False:
-        raise InfeasibleTiming(f"{name}: the trajectory stage needs slowdown "
-                               f"{stage.get('required_slowdown', float('nan')):.3f} > planner.toppra.max_slowdown "
-                               f"{max_slowdown} to respect the limits; not screened")
+    for who, marked, key in (("", timing, "slowdown"), ("the trajectory stage ", stage, "required_slowdown")):
+        if marked.get("feasible") is False:
+            return (f"{who}needs slowdown {marked.get(key, float('nan')):.3f} > planner.toppra.max_slowdown "
+                    f"{max_slowdown} to respect the limits")
+    return None
+
+
+def require_feasible_timing(reference: Reference, max_slowdown: float) -> None:
+    """Raise :class:`InfeasibleTiming` for a reference :func:`timing_problem` finds infeasible."""
+    problem = timing_problem(reference, max_slowdown)
+    if problem is not None:
+        name = reference.meta.get("source", {}).get("relative_path", "clip")
+        raise InfeasibleTiming(f"{name}: {problem}; not screened")
 
 
 class Pipeline:

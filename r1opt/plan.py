@@ -20,14 +20,12 @@ def reference_summary(path: Path, reference: Reference, config: Config, source: 
     scaling, tracking = reference.meta["time_scaling"], reference.meta["tracking"]
     summary = (f"{path}: {reference.num_frames} frames at {reference.fps:g} fps, planner {reference.meta['planner']}, "
                f"max base error {tracking['max_position_error_m']:.4f} m, slowdown {scaling['slowdown']:.3f}")
-    from r1opt.pipeline import InfeasibleTiming, require_feasible_timing
+    from r1opt.pipeline import timing_problem
 
-    try:
-        require_feasible_timing(reference, config.planner.toppra.max_slowdown)
-    except InfeasibleTiming as infeasible:
-        reason = str(infeasible).removesuffix("; not screened")
-        return summary, f"warning: {source}: infeasible within the limits ({reason}); written as it is"
-    return summary, None
+    problem = timing_problem(reference, config.planner.toppra.max_slowdown)
+    if problem is None:
+        return summary, None
+    return summary, f"warning: {source}: infeasible within the limits ({problem}); written as it is"
 
 
 @command

@@ -4,7 +4,7 @@ The R1 Pro stands on three wheel contacts; its support polygon is their triangle
 world xy). The safety margin scales it about its centroid ``c``:  ``P' = c + s (P − c)``, ``0 < s ≤ 1``
 (``[feasibility] support_scale``; ``s = 1`` is the full triangle).
 
-For a convex CCW polygon with vertices ``v_k`` and outward edge normals ``n_k``, the signed distance of a
+For a convex CCW polygon with vertices ``v_k`` and inward unit edge normals ``n_k``, the signed distance of a
 point ``p`` used here is ``d(p) = min_k n_kᵀ (p − v_k)`` with ``n_k`` the inward unit normal of edge
 ``v_k → v_{k+1}``: ``d ≥ 0`` inside (the distance to the nearest edge), ``d < 0`` outside (the distance
 past the most violated edge line; a lower bound of the Euclidean distance near a vertex).

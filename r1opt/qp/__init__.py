@@ -44,8 +44,7 @@ from r1opt._lazy import lazy_exports
 _EXPORTS = {
     "backends": ["BACKENDS", "QPSOLVERS_BACKENDS", "ProxsuiteBackend", "QPBackend", "QPSolution", "QpsolversBackend",
         "make_backend"],
-    "limits": ["ConfigurationLimit", "CoordinateBand", "Limit", "StepBox", "VelocityLimit", "default_limits",
-        "step_bounds"],
+    "limits": ["ConfigurationLimit", "CoordinateBand", "Limit", "StepBox", "VelocityLimit", "default_limits"],
     "problem": ["QPProblem", "TaskRows", "TaskStack"],
     "solve": ["IKResult", "IKSolver", "coordinate_mask", "solve_ik"],
     "step": ["Step", "StepSolver", "damped_least_squares"],

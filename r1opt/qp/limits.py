@@ -5,8 +5,8 @@ Each limit bounds the step affinely in the configuration over the ``nv`` coordin
     a_lo − g ⊙ q  ≤  Δq  ≤  a_hi − g ⊙ q        (:meth:`Limit.affine` gives ``a_lo, a_hi, g``)
 
 :class:`StepBox` stacks the limits' ``(a_lo, a_hi, g)`` once per solve (they change between solves: anchors,
-bands) and intersects them at every step in one compiled call (:func:`r1opt.qp.kernels.step_box`);
-:func:`step_bounds` is that box at one ``q``. They hold in every QP of every level.
+bands) and intersects them at every step in one compiled call (:func:`r1opt.qp.kernels.step_box`).
+They hold in every QP of every level.
 """
 
 from __future__ import annotations
@@ -27,15 +27,7 @@ class Limit(Protocol):
     def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
 
-class _Bounds:
-    """``bounds(q)``: the limit's box at one ``q`` from its :meth:`affine` parts."""
-
-    def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        a_lo, a_hi, gain = self.affine()
-        return a_lo - gain * q, a_hi - gain * q
-
-
-class ConfigurationLimit(_Bounds):
+class ConfigurationLimit:
     """Keep ``q ⊕ Δq`` inside ``[q_min, q_max]``, approaching a bound by at most a fraction ``gain`` per step::
 
         gain·(q_min − q) ≤ Δq ≤ gain·(q_max − q)
@@ -58,7 +50,7 @@ class ConfigurationLimit(_Bounds):
         return self._affine
 
 
-class VelocityLimit(_Bounds):
+class VelocityLimit:
     """``|v| ≤ v_max`` from the URDF over a step of ``dt``: ``|Δq| ≤ v_max·dt`` (inf for the base).
 
     With an :attr:`anchor` (the previous frame's solution, when ``dt`` is one frame of a clip) the bound holds
@@ -90,13 +82,6 @@ class VelocityLimit(_Bounds):
     def affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self._affine
 
-    def clip(self, q: np.ndarray) -> np.ndarray:
-        """``q`` clipped into the anchor's box (for values set directly rather than by a step)."""
-        if self.anchor is None:
-            return q
-        low, high, _ = self._affine
-        return np.clip(q, low, high)
-
     def interval(self, index: int) -> tuple[float, float]:
         """The anchor's box on coordinate ``index``, ``q_anchor ± v_max dt`` (±inf without an anchor)."""
         if self.anchor is None:
@@ -119,7 +104,7 @@ class VelocityLimit(_Bounds):
         return q
 
 
-class CoordinateBand(_Bounds):
+class CoordinateBand:
     """A per-call position band on one coordinate ``i``, approached like :class:`ConfigurationLimit`::
 
         gain·(low − q_i) ≤ Δq_i ≤ gain·(high − q_i)
@@ -133,17 +118,14 @@ class CoordinateBand(_Bounds):
             raise ValueError(f"CoordinateBand: gain must be in (0, 1], got {gain!r}")
         self.index, self.gain = index, gain
         self._affine = (np.full(nv, -np.inf), np.full(nv, np.inf), np.zeros(nv))
-        self.band: tuple[float, float] | None = None
 
     def set(self, low: float, high: float) -> None:
         if not low <= high:
             raise ValueError(f"CoordinateBand: expected low <= high, got {low!r}, {high!r}")
-        self.band = (low, high)
         a_lo, a_hi, gain = self._affine
         a_lo[self.index], a_hi[self.index], gain[self.index] = self.gain * low, self.gain * high, self.gain
 
     def clear(self) -> None:
-        self.band = None
         a_lo, a_hi, gain = self._affine
         a_lo[self.index], a_hi[self.index], gain[self.index] = -np.inf, np.inf, 0.0
 
@@ -179,8 +161,3 @@ class StepBox:
 
     def bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return kernels.step_box(q, self.a_lo, self.a_hi, self.gain)
-
-
-def step_bounds(limits: Sequence[Limit], q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:class:`StepBox` of ``limits`` at one ``q``."""
-    return StepBox(limits, q.shape[0]).bounds(q)

@@ -93,20 +93,20 @@ class RolloutLayer:
         T = reference.num_frames
         tilt, error, down = np.full(T, np.inf), np.full(T, np.inf), np.ones(T, dtype=bool)
         load = np.zeros((T, len(self.servos.actuator)))
-        limit = self.servos.force_limit
+        actuators = self.servos.actuator
         ramp = np.arange(1, substeps + 1)[:, None] / substeps
         for t in range(T):
             # frame 0 is the initial state; the commands ramp linearly from frame t - 1's to frame t's
             for command in ctrl[t - 1] + ramp * (ctrl[t] - ctrl[t - 1]) if t else ():
                 data.ctrl[:] = command
                 mujoco.mj_step(model, data)
-                np.maximum(load[t], np.abs(data.actuator_force[self.servos.actuator]) / limit, out=load[t])
+                np.maximum(load[t], np.abs(data.actuator_force[actuators]), out=load[t])
             tilt[t] = self.states.tilt(data.qpos)
             error[t] = np.linalg.norm(data.qpos[base : base + 2] - reference.base_pose[t, :2])
             down[t] = self.fall.down(tilt[t], self.contacts.depths(data)[1], bool(np.isfinite(data.qpos).all()))
             if down[t]:
                 break
-        return tilt, error, down, load
+        return tilt, error, down, load / self.servos.force_limit  # max |f| / limit = max (|f| / limit): limits > 0
 
     def check(self, reference: Reference) -> LayerResult:
         states = self.reference_states(reference)
